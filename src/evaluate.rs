@@ -5,15 +5,13 @@
 //! and caches the [`ResponseModel`] of the current load: a load change rebuilds model, modes
 //! and stored transfer functions; a speed change only recombines excitation and response.
 
-use crate::comfort::{
-    assess, line_mean_square, point_vibration_total_value, ComfortAssessment, ComfortError, Parts,
-};
+use crate::comfort::{assess, point_vibration_total_value, ComfortAssessment, ComfortError, Parts};
 use crate::excitation::track::{MeasuredTrack, PowerLaw, Profile, TrackError, TrackSpectrum};
 use crate::excitation::wheel::WheelExcitation;
 use crate::modal::{ModalError, ModalModel, Mode};
 use crate::model::{check_load, Model, ModelError};
 use crate::params::{Config, TrackPsdKind};
-use crate::response::{Output, ResponseModel, Spectra, N_OUTPUT};
+use crate::response::{MeanSquares, ResponseModel, Spectra};
 use serde::Serialize;
 
 /// Where the car is running: speed (m/s) and passenger load (fraction of rated).
@@ -100,6 +98,9 @@ pub struct Evaluator {
 
 impl Evaluator {
     pub fn new(config: Config) -> Result<Evaluator, EvaluateError> {
+        // The matrices are 46×46 and the grids a few thousand points: faer's thread hand-offs
+        // cost more than they save (and the study already runs its cases in parallel).
+        faer::set_global_parallelism(faer::Par::Seq);
         let track = track_spectrum(&config)?;
         let wheels = WheelExcitation::from_config(&config);
         Ok(Evaluator {
@@ -153,7 +154,7 @@ impl Evaluator {
                 let model = Model::new(&self.config, load_fraction)?;
                 let modal = ModalModel::new(&model)?;
                 self.decompositions += 1;
-                ResponseModel::new(&self.config, modal)?
+                ResponseModel::new(&self.config, modal, &self.wheels)?
             }
         };
         Ok(self.response.insert(response))
@@ -188,19 +189,14 @@ impl Evaluator {
     pub fn evaluate(&mut self, op: OperatingPoint) -> Result<RideReport, EvaluateError> {
         self.check(op)?;
         let v = op.speed_m_per_s;
-        let lines = self.wheels.lines(v, self.config.analysis.band_high_hz);
         let wheel_frequency_hz = self.wheels.wheel_frequency_hz(v);
         self.ensure_response(op.load_fraction)?;
         let response = self.cached_response()?;
         let track_speed = if self.config.track.enabled { v } else { 0.0 };
-        let psd = response.track_psd(&self.track, track_speed);
-        let wheel = response.wheel_lines(&lines);
-        let axis = |o: Output| axis_metrics(response, o, &psd, &wheel);
-        let (vertical, roll, pitch) = (
-            axis(Output::OperatorVertical)?,
-            axis(Output::CarRoll)?,
-            axis(Output::CarPitch)?,
-        );
+        let [vertical, roll, pitch] = response
+            .evaluate_metrics(&self.track, track_speed, &self.wheels, v)?
+            .map(axis_metrics);
+        let (vertical, roll, pitch) = (vertical?, roll?, pitch?);
         let pvtv = point_vibration_total_value(
             vertical.weighted.total,
             roll.weighted.total,
@@ -223,31 +219,14 @@ impl Evaluator {
     }
 }
 
-fn axis_metrics(
-    response: &ResponseModel,
-    output: Output,
-    psd: &[Vec<f64>; N_OUTPUT],
-    wheel: &[Vec<crate::comfort::Line>; N_OUTPUT],
-) -> Result<AxisMetrics, ComfortError> {
-    let o = output.index();
-    let w = response.weights(output);
-    let bands = response.bands;
-    let dot = |weights: &[f64]| weights.iter().zip(&psd[o]).map(|(a, b)| a * b).sum::<f64>();
-    let lines = &wheel[o];
-    let weighting = Some(output.weighting());
+/// One axis's rms values from its mean squares.
+fn axis_metrics(ms: MeanSquares) -> Result<AxisMetrics, ComfortError> {
+    let [overall, weighted, band] =
+        std::array::from_fn(|m| Parts::from_mean_squares(ms.track[m], ms.wheel[m]));
     Ok(AxisMetrics {
-        overall: Parts::from_mean_squares(
-            dot(&w.overall),
-            line_mean_square(lines, bands.overall, None)?,
-        )?,
-        weighted: Parts::from_mean_squares(
-            dot(&w.weighted),
-            line_mean_square(lines, bands.overall, weighting)?,
-        )?,
-        band: Parts::from_mean_squares(
-            dot(&w.band),
-            line_mean_square(lines, bands.comfort, None)?,
-        )?,
+        overall: overall?,
+        weighted: weighted?,
+        band: band?,
     })
 }
 

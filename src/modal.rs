@@ -183,6 +183,15 @@ pub struct ModalModel {
     tyre_force: Mat<c64>,
 }
 
+/// A load pattern projected on the modes ([`ModalModel::modal_load`]): at ω the modal input
+/// is stiffness + iω·damping + ω²·force.
+#[derive(Debug, Clone)]
+pub struct ModalLoad {
+    stiffness: Vec<c64>,
+    damping: Vec<c64>,
+    force: Vec<c64>,
+}
+
 /// A displacement output projected on the modes: o_r = c·V_r.
 #[derive(Debug, Clone)]
 pub struct ModalOutput {
@@ -269,28 +278,20 @@ impl ModalModel {
     /// [`road_frf`](Self::road_frf) of several outputs on a whole frequency grid at once, as one
     /// complex matrix product: row i, column o·8 + j holds H_oj(grid_hz[i]).
     ///
-    /// H = [G | iωG]·[Rₚ; R_q] with G_ir = 1/(iω_i − λ_r) and the residues Rₚ = o_r P_rj,
-    /// R_q = o_r Q_rj: faer's GEMM does the 46-term sums for all points together.
+    /// In partial fractions, (P_rj + iωQ_rj)/(iω − λ_r) = Q_rj + (P_rj + λ_rQ_rj)/(iω − λ_r), and
+    /// Σ_r o_r Q_rj = c·(V V⁻¹[0; M⁻¹C_F])_top = 0 exactly (the top half of the lifted input is
+    /// zero), so H = G·R with G_ir = 1/(iω_i − λ_r) and R_rj = o_r (P_rj + λ_r Q_rj): faer's GEMM
+    /// does the 46-term sums for all points together.
     pub fn road_frf_grid(&self, outputs: &[ModalOutput], grid_hz: &[f64]) -> Mat<c64> {
         let n_out = outputs.len() * N_WHEEL;
-        let residues = Mat::<c64>::from_fn(2 * N_STATE, n_out, |row, col| {
+        let residues = Mat::<c64>::from_fn(N_STATE, n_out, |r, col| {
             let (o, j) = (col / N_WHEEL, col % N_WHEEL);
-            let r = row % N_STATE;
-            let input = if row < N_STATE {
-                self.input_stiffness[(r, j)]
-            } else {
-                self.input_damping[(r, j)]
-            };
+            let input =
+                self.input_stiffness[(r, j)] + self.eigenvalues[r] * self.input_damping[(r, j)];
             outputs[o].weights[r] * input
         });
-        let poles = Mat::<c64>::from_fn(grid_hz.len(), 2 * N_STATE, |i, col| {
-            let iw = c64::new(0.0, 2.0 * PI * grid_hz[i]);
-            let g = (iw - self.eigenvalues[col % N_STATE]).inv();
-            if col < N_STATE {
-                g
-            } else {
-                iw * g
-            }
+        let poles = Mat::<c64>::from_fn(grid_hz.len(), N_STATE, |i, r| {
+            (c64::new(0.0, 2.0 * PI * grid_hz[i]) - self.eigenvalues[r]).inv()
         });
         poles * residues
     }
@@ -306,6 +307,48 @@ impl ModalModel {
             }
         }
         h
+    }
+
+    /// Projects a fixed load pattern on the modes: road displacements `displacement_m` at the
+    /// tyres (acting through K_F + iωC_F like the track) and tyre contact forces that scale with
+    /// ω², `force_per_w2` (N·s², e.g. a mass unbalance m·e). [`respond`](Self::respond) then
+    /// needs no 8-wheel sums per frequency.
+    pub fn modal_load(
+        &self,
+        displacement_m: &[c64; N_WHEEL],
+        force_per_w2: &[c64; N_WHEEL],
+    ) -> ModalLoad {
+        let project = |m: &Mat<c64>, x: &[c64; N_WHEEL]| -> Vec<c64> {
+            (0..N_STATE)
+                .map(|r| (0..N_WHEEL).map(|j| m[(r, j)] * x[j]).sum())
+                .collect()
+        };
+        ModalLoad {
+            stiffness: project(&self.input_stiffness, displacement_m),
+            damping: project(&self.input_damping, displacement_m),
+            force: project(&self.tyre_force, force_per_w2),
+        }
+    }
+
+    /// Displacement of each output under `load` at `f_hz`:
+    /// Σ_r o_r (s_r + iω·d_r + ω²·t_r) / (iω − λ_r), the denominators shared by the outputs.
+    pub fn respond<const N: usize>(
+        &self,
+        outputs: &[&ModalOutput; N],
+        load: &ModalLoad,
+        f_hz: f64,
+    ) -> [c64; N] {
+        let w = 2.0 * PI * f_hz;
+        let iw = c64::new(0.0, w);
+        let mut out = [c64::new(0.0, 0.0); N];
+        for r in 0..N_STATE {
+            let u = (load.stiffness[r] + iw * load.damping[r] + load.force[r] * (w * w))
+                / (iw - self.eigenvalues[r]);
+            for (o, x) in outputs.iter().zip(out.iter_mut()) {
+                *x += o.weights[r] * u;
+            }
+        }
+        out
     }
 
     /// The mode nearest to `f_hz` in natural frequency.

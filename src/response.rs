@@ -8,15 +8,27 @@
 //! cross-spectrum: S_o(f) = Σ_r |Σ_j A_oj a_rj|² with a_rj = b_r[side j]·e^{iωx_j/v}
 //! (`excitation::track`), a few complex products per grid point (DESIGN §5). Wheel lines are
 //! evaluated exactly at k·f_w, the 8 wheels' complex responses summed before squaring.
+//!
+//! [`ResponseModel::evaluate_metrics`] is the fast path [`crate::evaluate`] uses for the three
+//! outputs of the report: the track part regrouped by axle-delay class ([`delay_classes`]) and
+//! the wheel lines from patterns projected on the modes ([`wheel_projection`]), both prepared per
+//! load. [`ResponseModel::track_psd`] and [`ResponseModel::wheel_lines`] (all four outputs,
+//! transfer functions computed on first use) serve the PSD plots, measured tracks and the tests.
 
-use crate::comfort::{band_weights, Band, ComfortError, Line, Weighting};
+mod delay_classes;
+mod wheel_projection;
+
+use crate::comfort::{band_weights, line_mean_square, Band, ComfortError, Line, Weighting};
 use crate::excitation::track::{axle_phasors, rail_cholesky_factors, TrackSpectrum};
-use crate::excitation::wheel::WheelLine;
+use crate::excitation::wheel::{WheelExcitation, WheelLine};
 use crate::modal::{ModalModel, ModalOutput, Mode};
 use crate::model::{car_floor_point, dof_output, AxleId, Dof, Side, Wheel, N_WHEEL};
 use crate::params::{Analysis, Config};
+use delay_classes::{DelayClassSums, OutputInput, N_METRIC};
 use num_complex::Complex64;
 use std::f64::consts::PI;
+use std::sync::OnceLock;
+use wheel_projection::WheelProjection;
 
 /// The car-body outputs the pipeline computes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
@@ -41,6 +53,10 @@ impl Output {
         Output::CarRoll,
         Output::CarPitch,
     ];
+
+    /// The outputs of the ride report: operator vertical, car roll and car pitch.
+    pub const EVALUATED: [Output; 3] =
+        [Output::OperatorVertical, Output::CarRoll, Output::CarPitch];
 
     pub fn index(self) -> usize {
         self as usize
@@ -94,16 +110,27 @@ impl Bands {
     }
 }
 
+/// Track and wheel mean squares of one output, [overall, weighted, band] (ISO weighting of the
+/// output), in (m/s²)² or (rad/s²)².
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeanSquares {
+    pub track: [f64; N_METRIC],
+    pub wheel: [f64; N_METRIC],
+}
+
 /// Per-load response cache: modal model, grid, stored transfer functions, metric weights.
 #[derive(Debug, Clone)]
 pub struct ResponseModel {
     pub modal: ModalModel,
     pub grid_hz: Vec<f64>,
     pub bands: Bands,
-    /// accel_frf[i][o][j] = A_oj(grid_hz[i]), (m/s² or rad/s²) per m of road elevation.
-    accel_frf: Vec<[[Complex64; N_WHEEL]; N_OUTPUT]>,
+    /// accel_frf[i][o][j] = A_oj(grid_hz[i]), (m/s² or rad/s²) per m of road elevation; built
+    /// on first use (the fast path does not need it).
+    accel_frf: OnceLock<Vec<[[Complex64; N_WHEEL]; N_OUTPUT]>>,
     outputs: Vec<ModalOutput>,
     weights: Vec<MetricWeights>,
+    track_sums: DelayClassSums,
+    wheel_projection: WheelProjection,
     delays: AxleDelays,
     coherence: f64,
     /// The power law's waviness w and f^-w on the grid.
@@ -155,7 +182,11 @@ pub struct Spectra {
 }
 
 impl ResponseModel {
-    pub fn new(config: &Config, modal: ModalModel) -> Result<ResponseModel, ComfortError> {
+    pub fn new(
+        config: &Config,
+        modal: ModalModel,
+        wheels: &WheelExcitation,
+    ) -> Result<ResponseModel, ComfortError> {
         let bands = Bands::from_config(&config.analysis);
         let grid_hz = frequency_grid(&config.analysis, &modal.modes);
         let op = &config.operator_point;
@@ -168,22 +199,44 @@ impl ResponseModel {
         .iter()
         .map(|c| modal.output(c))
         .collect();
-        let accel_frf = accel_frf_on_grid(&modal, &outputs, &grid_hz);
-        let weights = Output::ALL
-            .iter()
-            .map(|o| metric_weights(&grid_hz, bands, o.weighting()))
-            .collect::<Result<_, _>>()?;
+        let weights = metric_weights(&grid_hz, bands)?;
         let w = config.track.waviness;
-        let power_law = (w, grid_hz.iter().map(|f| f.powf(-w)).collect());
+        let power_law: Vec<f64> = grid_hz.iter().map(|f| f.powf(-w)).collect();
+        let evaluated: Vec<ModalOutput> = Output::EVALUATED
+            .iter()
+            .map(|o| outputs[o.index()].clone())
+            .collect();
+        let frf = accel_frf_on_grid::<3>(&modal, &evaluated, &grid_hz);
+        let inputs: Vec<OutputInput<'_>> = Output::EVALUATED
+            .iter()
+            .enumerate()
+            .map(|(k, o)| {
+                let w = &weights[o.index()];
+                OutputInput {
+                    accel_frf: &frf[k],
+                    weights: [&w.overall, &w.weighted, &w.band],
+                }
+            })
+            .collect();
+        let track_sums = DelayClassSums::new(
+            &grid_hz,
+            config.axle_x_m(),
+            rail_cholesky_factors(1.0, 1.0, config.track.lr_coherence),
+            &power_law,
+            &inputs,
+        );
+        let wheel_projection = WheelProjection::new(&modal, wheels);
         Ok(ResponseModel {
             modal,
             grid_hz,
             bands,
-            accel_frf,
+            accel_frf: OnceLock::new(),
             outputs,
             weights,
+            track_sums,
+            wheel_projection,
             delays: AxleDelays::new(config.axle_x_m()),
-            power_law,
+            power_law: (w, power_law),
             coherence: config.track.lr_coherence,
         })
     }
@@ -206,6 +259,7 @@ impl ResponseModel {
             _ => None,
         };
         let unit = rail_cholesky_factors(1.0, 1.0, self.coherence);
+        let accel_frf = self.accel_frf();
         for (i, &f) in self.grid_hz.iter().enumerate() {
             let phasors = self.delays.phasors(f, speed_m_per_s);
             let (scale, factors) = match same_law {
@@ -220,10 +274,87 @@ impl ResponseModel {
                 }
             };
             for (o, out) in psd.iter_mut().enumerate() {
-                out[i] = scale * factored_power(&self.accel_frf[i][o], &factors, &phasors);
+                out[i] = scale * factored_power(&accel_frf[i][o], &factors, &phasors);
             }
         }
         psd
+    }
+
+    /// A_oj on the grid for all four outputs, computed once on first use.
+    fn accel_frf(&self) -> &[[[Complex64; N_WHEEL]; N_OUTPUT]] {
+        self.accel_frf.get_or_init(|| {
+            let per_output =
+                accel_frf_on_grid::<N_OUTPUT>(&self.modal, &self.outputs, &self.grid_hz);
+            (0..self.grid_hz.len())
+                .map(|i| std::array::from_fn(|o| per_output[o][i]))
+                .collect()
+        })
+    }
+
+    /// Track and wheel mean squares of [`Output::EVALUATED`] at speed v (track part zero when
+    /// `track_speed_m_per_s` is 0, i.e. standing or the track switched off).
+    ///
+    /// Equal rails under the power law take the delay-class sums; any other spectrum (a
+    /// measured profile) integrates [`track_psd`](Self::track_psd) with the same weights.
+    pub fn evaluate_metrics(
+        &self,
+        track: &TrackSpectrum,
+        track_speed_m_per_s: f64,
+        wheels: &WheelExcitation,
+        speed_m_per_s: f64,
+    ) -> Result<[MeanSquares; 3], ComfortError> {
+        let track_ms = self.track_mean_squares(track, track_speed_m_per_s);
+        let refs = Output::EVALUATED.map(|o| &self.outputs[o.index()]);
+        let lines = self.wheel_projection.lines(
+            &self.modal,
+            &refs,
+            wheels,
+            speed_m_per_s,
+            self.bands.overall.hi_hz.max(self.bands.comfort.hi_hz),
+        );
+        let mut out = [MeanSquares {
+            track: [0.0; N_METRIC],
+            wheel: [0.0; N_METRIC],
+        }; 3];
+        for (k, o) in Output::EVALUATED.iter().enumerate() {
+            let b = self.bands;
+            let l = &lines[k];
+            out[k] = MeanSquares {
+                track: track_ms[k],
+                wheel: [
+                    line_mean_square(l, b.overall, None)?,
+                    line_mean_square(l, b.overall, Some(o.weighting()))?,
+                    line_mean_square(l, b.comfort, None)?,
+                ],
+            };
+        }
+        Ok(out)
+    }
+
+    /// Track mean squares [output][metric] of [`Output::EVALUATED`].
+    fn track_mean_squares(
+        &self,
+        track: &TrackSpectrum,
+        speed_m_per_s: f64,
+    ) -> [[f64; N_METRIC]; 3] {
+        if !(speed_m_per_s > 0.0) {
+            return [[0.0; N_METRIC]; 3];
+        }
+        if let TrackSpectrum::PowerLaw(p) = track {
+            if p.waviness == self.power_law.0 {
+                let v = speed_m_per_s;
+                let level = p.s0_m3 * (v * p.n0_cyc_per_m).powf(p.waviness) / v;
+                let ms = self.track_sums.mean_squares(level, v);
+                return std::array::from_fn(|k| ms[k]);
+            }
+        }
+        let psd = self.track_psd(track, speed_m_per_s);
+        let dot = |w: &[f64], s: &[f64]| w.iter().zip(s).map(|(a, b)| a * b).sum::<f64>();
+        Output::EVALUATED.map(|o| {
+            let w = self.weights(o);
+            let s = &psd[o.index()];
+            [dot(&w.overall, s), dot(&w.weighted, s), dot(&w.band, s)]
+        })
     }
 
     /// Acceleration line amplitudes of all outputs due to the wheel lines.
@@ -257,21 +388,23 @@ impl ResponseModel {
     }
 }
 
-/// A_oj(f) = −ω² H_oj(f) of every output and wheel at every grid point.
-fn accel_frf_on_grid(
+/// A_oj(f) = −ω² H_oj(f) of `N` outputs and every wheel: [output][grid point][wheel].
+fn accel_frf_on_grid<const N: usize>(
     modal: &ModalModel,
     outputs: &[ModalOutput],
     grid_hz: &[f64],
-) -> Vec<[[Complex64; N_WHEEL]; N_OUTPUT]> {
-    let h = modal.road_frf_grid(outputs, grid_hz);
-    grid_hz
-        .iter()
-        .enumerate()
-        .map(|(i, &f)| {
-            let w2 = (2.0 * PI * f).powi(2);
-            std::array::from_fn(|o| std::array::from_fn(|j| -w2 * h[(i, o * N_WHEEL + j)]))
-        })
-        .collect()
+) -> [Vec<[Complex64; N_WHEEL]>; N] {
+    let h = modal.road_frf_grid(&outputs[..N], grid_hz);
+    std::array::from_fn(|o| {
+        grid_hz
+            .iter()
+            .enumerate()
+            .map(|(i, &f)| {
+                let w2 = (2.0 * PI * f).powi(2);
+                std::array::from_fn(|j| -w2 * h[(i, o * N_WHEEL + j)])
+            })
+            .collect()
+    })
 }
 
 /// Wheel indices of the left and right tyre of each axle.
@@ -318,23 +451,41 @@ fn factored_power(
     first.norm_sqr() + b2_left * b2_left * second.norm_sqr()
 }
 
-fn metric_weights(
-    grid: &[f64],
-    bands: Bands,
-    weighting: Weighting,
-) -> Result<MetricWeights, ComfortError> {
-    Ok(MetricWeights {
-        overall: band_weights(grid, bands.overall, None)?,
-        weighted: band_weights(grid, bands.overall, Some(weighting))?,
-        band: band_weights(grid, bands.comfort, None)?,
-    })
+/// The metric weights of every output, in [`Output::ALL`] order. Overall and band weights are
+/// the same for all outputs and each weighting is evaluated once (|W(f)| is the costly part).
+fn metric_weights(grid: &[f64], bands: Bands) -> Result<Vec<MetricWeights>, ComfortError> {
+    let overall = band_weights(grid, bands.overall, None)?;
+    let band = band_weights(grid, bands.comfort, None)?;
+    let mut weighted: Vec<(Weighting, Vec<f64>)> = Vec::new();
+    for o in Output::ALL {
+        if !weighted.iter().any(|(w, _)| *w == o.weighting()) {
+            let w = band_weights(grid, bands.overall, Some(o.weighting()))?;
+            weighted.push((o.weighting(), w));
+        }
+    }
+    Ok(Output::ALL
+        .iter()
+        .map(|o| MetricWeights {
+            overall: overall.clone(),
+            weighted: weighted
+                .iter()
+                .find(|(w, _)| *w == o.weighting())
+                .map(|(_, w)| w.clone())
+                .unwrap_or_default(),
+            band: band.clone(),
+        })
+        .collect())
 }
 
 /// Grid growth away from a resonance, relative to the resolution: step ≈ res·|f − f_d|.
 const GROWTH: f64 = 1.0;
 
 /// The integration grid: nodes at every band edge, steps of `resolution`·ζf_n at each damped
-/// frequency growing linearly away from it, never more than `max_step_hz`.
+/// frequency growing linearly away from it, never more than `max_step_hz`. The grading is
+/// smooth on purpose: the trapezoid rule keeps its Euler–Maclaurin cancellation on a smoothly
+/// graded grid, while abrupt step changes (e.g. steps rounded to max_step/2^k) cost ~3e-4 at
+/// the resonances. Away from the modes the cap makes long uniform runs, which is what the
+/// delay-class sums need.
 pub fn frequency_grid(analysis: &Analysis, modes: &[Mode]) -> Vec<f64> {
     let mut edges = vec![
         analysis.band_low_hz,

@@ -84,38 +84,74 @@ impl WheelExcitation {
     /// The lines at k·f_w up to `f_max_hz` (none when the defects are switched off or v = 0).
     pub fn lines(&self, speed_m_per_s: f64, f_max_hz: f64) -> Vec<WheelLine> {
         let f_w = self.wheel_frequency_hz(speed_m_per_s);
-        if !self.enabled || !(f_w > 0.0) {
-            return Vec::new();
-        }
         let omega = 2.0 * PI * f_w;
         self.harmonics
             .iter()
+            .take(self.line_count(speed_m_per_s, f_max_hz))
             .enumerate()
-            .map(|(i, d)| (i + 1, d))
-            .take_while(|(k, _)| *k as f64 * f_w <= f_max_hz)
-            .map(|(k, d)| self.line(k, f_w, omega, d))
+            .map(|(i, d)| self.pattern(i + 1, d))
+            .map(|p| WheelLine {
+                harmonic: p.harmonic,
+                freq_hz: p.harmonic as f64 * f_w,
+                displacement_m: p.displacement_m,
+                force_n: p.force_per_w2.map(|f| f * (omega * omega)),
+            })
             .collect()
     }
 
-    fn line(&self, k: usize, f_w: f64, omega: f64, d: &[f64; N_WHEEL]) -> WheelLine {
+    /// How many harmonics k·f_w lie at or below `f_max_hz` (0 when switched off or v = 0).
+    pub fn line_count(&self, speed_m_per_s: f64, f_max_hz: f64) -> usize {
+        let f_w = self.wheel_frequency_hz(speed_m_per_s);
+        if !self.enabled || !(f_w > 0.0) {
+            return 0;
+        }
+        (1..=self.harmonics.len())
+            .take_while(|&k| k as f64 * f_w <= f_max_hz)
+            .count()
+    }
+
+    /// The speed-independent input of every harmonic (none when switched off): line k at speed
+    /// v is this pattern at k·f_w with the force times ω² = (2πf_w)². The response stage
+    /// projects these on the modes once per load.
+    pub fn patterns(&self) -> Vec<HarmonicPattern> {
+        if !self.enabled {
+            return Vec::new();
+        }
+        self.harmonics
+            .iter()
+            .enumerate()
+            .map(|(i, d)| self.pattern(i + 1, d))
+            .collect()
+    }
+
+    fn pattern(&self, k: usize, d: &[f64; N_WHEEL]) -> HarmonicPattern {
         let kf = k as f64;
         let displacement_m =
             std::array::from_fn(|j| Complex64::from_polar(d[j], -kf * self.phase_rad[j]));
-        let force_n = std::array::from_fn(|j| {
+        let force_per_w2 = std::array::from_fn(|j| {
             if k == 1 {
-                let magnitude = self.unbalanced_mass_kg * self.eccentricity_m[j] * omega * omega;
+                let magnitude = self.unbalanced_mass_kg * self.eccentricity_m[j];
                 -Complex64::from_polar(magnitude, -self.phase_rad[j])
             } else {
                 Complex64::new(0.0, 0.0)
             }
         });
-        WheelLine {
+        HarmonicPattern {
             harmonic: k,
-            freq_hz: kf * f_w,
             displacement_m,
-            force_n,
+            force_per_w2,
         }
     }
+}
+
+/// The input pattern of harmonic k, independent of speed.
+#[derive(Debug, Clone, Copy)]
+pub struct HarmonicPattern {
+    pub harmonic: usize,
+    /// Radius-deviation displacement input at each tyre (m, complex amplitude).
+    pub displacement_m: [Complex64; N_WHEEL],
+    /// Unbalance force at each tyre per ω² (N·s², complex amplitude; zero for k > 1).
+    pub force_per_w2: [Complex64; N_WHEEL],
 }
 
 /// Eq. 2.23: e = 0.0088·OOR² + 0.0281·OOR − 0.0064 (both in mm), floored at 0 (the fit goes

@@ -10,7 +10,8 @@ use crate::model::{DofVector, Model};
 
 fn nominal(config: &Config) -> ResponseModel {
     let model = Model::new(config, 1.0).expect("model");
-    ResponseModel::new(config, ModalModel::new(&model).expect("modal")).expect("response")
+    let wheels = WheelExcitation::from_config(config);
+    ResponseModel::new(config, ModalModel::new(&model).expect("modal"), &wheels).expect("response")
 }
 
 fn output_vectors(config: &Config) -> [DofVector; N_OUTPUT] {
@@ -141,5 +142,70 @@ fn grid_has_the_band_edges_as_nodes_and_resolves_every_mode() {
             "{}: step {local} vs half-width {half_width}",
             m.label
         );
+    }
+}
+
+#[test]
+fn grid_is_made_of_a_few_uniform_runs() {
+    let response = nominal(&Config::mr73());
+    let runs = response.track_sums.run_count();
+    let n = response.grid_hz.len();
+    eprintln!("{runs} runs over {n} points");
+    // The cap makes long uniform runs; only the graded stretches near the lightly damped
+    // modes (single points) and the band edges break them.
+    assert!(runs < n / 20, "{runs} runs over {n} points");
+}
+
+/// The fast path (delay classes, projected wheel patterns) regroups the same sums as the PSD
+/// route (4-output transfer functions, 8-wheel line responses): they agree to round-off.
+#[test]
+fn fast_metrics_equal_the_psd_and_line_route() {
+    let mut config = Config::mr73();
+    config.analysis.resolution /= 2.0;
+    config.analysis.max_step_hz /= 2.0;
+    let response = nominal(&config);
+    let track = track_spectrum(&config).expect("track");
+    let wheels = WheelExcitation::from_config(&config);
+    let b = response.bands;
+    for kmh in [3.0, 20.0, 45.0, 60.0, 75.0, 90.0] {
+        let v = kmh / 3.6;
+        let fast = response
+            .evaluate_metrics(&track, v, &wheels, v)
+            .expect("fast");
+        let psd = response.track_psd(&track, v);
+        let lines = response.wheel_lines(&wheels.lines(v, b.overall.hi_hz));
+        for (k, o) in Output::EVALUATED.iter().enumerate() {
+            let w = response.weights(*o);
+            let dot = |u: &[f64]| {
+                u.iter()
+                    .zip(&psd[o.index()])
+                    .map(|(a, s)| a * s)
+                    .sum::<f64>()
+            };
+            let l = &lines[o.index()];
+            let ms = |band, weighting| line_mean_square(l, band, weighting).expect("lines");
+            let reference = MeanSquares {
+                track: [dot(&w.overall), dot(&w.weighted), dot(&w.band)],
+                wheel: [
+                    ms(b.overall, None),
+                    ms(b.overall, Some(o.weighting())),
+                    ms(b.comfort, None),
+                ],
+            };
+            let parts = [
+                (fast[k].track, reference.track),
+                (fast[k].wheel, reference.wheel),
+            ];
+            for (got, want) in parts {
+                for m in 0..N_METRIC {
+                    assert!(
+                        (got[m] - want[m]).abs() <= 1e-9 * want[m],
+                        "{kmh} km/h {o:?} metric {m}: {} vs {}",
+                        got[m],
+                        want[m]
+                    );
+                }
+            }
+        }
     }
 }

@@ -1,0 +1,297 @@
+//! The track part of the metrics by axle-delay class: the speed-only fast path of
+//! [`super::ResponseModel`].
+//!
+//! For equal rails under the power law the PSD of an output is
+//! S(f) = ℓ(v)·f^-w·Σ_r |Σ_a e_a c_ra(f)|², with ℓ(v) = S0 (v n0)^w / v, the axle phasors
+//! e_a = e^{iωx_a/v} and c_ra the output's acceleration response to rail factor r at axle a.
+//! Expanding the square, Σ_r |Σ_a e_a c_ra|² = Q_0(f) + 2·Re Σ_c Q_c(f)·e^{iωΔ_c/v}, where the
+//! Δ_c are the distinct axle spacings x_a − x_b > 0 and Q_c = Σ_r Σ_{(a,b) in c} c_ra·c̄_rb
+//! depend on the load only. Every metric is a fixed-weight sum over the grid (trapezoid weights
+//! times |W(f)|² times f^-w, `u_i`), so
+//!
+//!   ms(v) = ℓ(v)·[Σ_i u_i Q_0(f_i) + 2·Σ_c Σ_i u_i Re(Q_c(f_i)·e^{iω_iΔ_c/v})].
+//!
+//! This is the same trapezoid sum as integrating [`super::ResponseModel::track_psd`], regrouped,
+//! not a new quadrature: the numbers agree to round-off. Per speed it costs one complex rotation
+//! per class and grid point (away from the modes the grid is uniform, so e^{iω_iΔ/v} follows by
+//! recurrence with one sin/cos pair per run; the few graded points near the modes take one
+//! sin/cos each) and a few real products per point.
+
+use crate::model::{AxleId, Side, Wheel, N_WHEEL};
+use num_complex::Complex64;
+use std::f64::consts::PI;
+
+/// The three metrics of an axis, in [`super::MetricWeights`] order: overall, weighted, band.
+pub const N_METRIC: usize = 3;
+
+/// Consecutive grid points with one step: f_{start+k} = f_start + k·step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Run {
+    start: usize,
+    len: usize,
+    step_hz: f64,
+}
+
+/// Splits a grid into uniform runs (steps equal to 1e-9 relative).
+fn uniform_runs(grid_hz: &[f64]) -> Vec<Run> {
+    let mut runs = Vec::new();
+    let mut i = 0;
+    while i < grid_hz.len() {
+        let mut end = i;
+        if i + 1 < grid_hz.len() {
+            let step = grid_hz[i + 1] - grid_hz[i];
+            end = i + 1;
+            while end + 1 < grid_hz.len()
+                && ((grid_hz[end + 1] - grid_hz[end]) - step).abs() <= 1e-9 * step
+            {
+                end += 1;
+            }
+        }
+        let len = end - i + 1;
+        let step_hz = if len > 1 {
+            (grid_hz[end] - grid_hz[i]) / (len - 1) as f64
+        } else {
+            0.0
+        };
+        runs.push(Run {
+            start: i,
+            len,
+            step_hz,
+        });
+        i = end + 1;
+    }
+    runs
+}
+
+/// The load-dependent parts of the track mean squares of several outputs.
+#[derive(Debug, Clone)]
+pub struct DelayClassSums {
+    grid_hz: Vec<f64>,
+    runs: Vec<Run>,
+    /// Δ_c, m.
+    spacings_m: Vec<f64>,
+    /// Σ_i u_m,i Q_0(f_i) per output and metric.
+    constant: Vec<[f64; N_METRIC]>,
+    /// u_m,i (trapezoid weight × |W|² × f^-w), laid out [point][output].
+    weights: Vec<[f64; N_METRIC]>,
+    /// Q_c(f_i), laid out [point][output][class]: what one grid point needs is contiguous.
+    q: Vec<Complex64>,
+}
+
+/// What [`DelayClassSums::new`] needs for one output.
+pub struct OutputInput<'a> {
+    /// A_j(f_i): acceleration per m of road elevation at wheel j, on the grid.
+    pub accel_frf: &'a [[Complex64; N_WHEEL]],
+    /// Metric weights on the grid (overall, weighted, band), without f^-w.
+    pub weights: [&'a [f64]; N_METRIC],
+}
+
+impl DelayClassSums {
+    /// `rail_factors` are the unit rail factors of `rail_cholesky_factors(1, 1, ρ)`,
+    /// `power_law` is f_i^-w on the grid.
+    pub fn new(
+        grid_hz: &[f64],
+        axle_x_m: [f64; 4],
+        rail_factors: [[f64; 2]; 2],
+        power_law: &[f64],
+        outputs: &[OutputInput<'_>],
+    ) -> DelayClassSums {
+        let classes = delay_classes(axle_x_m);
+        let n = grid_hz.len();
+        let mut q = vec![Complex64::new(0.0, 0.0); n * outputs.len() * classes.len()];
+        let mut weights = vec![[0.0; N_METRIC]; n * outputs.len()];
+        let mut constant = vec![[0.0; N_METRIC]; outputs.len()];
+        for (o, input) in outputs.iter().enumerate() {
+            for (i, frf) in input.accel_frf.iter().enumerate().take(n) {
+                let u: [f64; N_METRIC] =
+                    std::array::from_fn(|m| input.weights[m][i] * power_law[i]);
+                let (q0, qc) = class_products(frf, rail_factors, &classes);
+                for m in 0..N_METRIC {
+                    constant[o][m] += u[m] * q0;
+                }
+                weights[i * outputs.len() + o] = u;
+                let at = (i * outputs.len() + o) * classes.len();
+                q[at..at + classes.len()].copy_from_slice(&qc);
+            }
+        }
+        DelayClassSums {
+            grid_hz: grid_hz.to_vec(),
+            runs: uniform_runs(grid_hz),
+            spacings_m: classes.iter().map(|c| c.spacing_m).collect(),
+            constant,
+            weights,
+            q,
+        }
+    }
+
+    /// The number of uniform runs of the grid (each costs one sin/cos pair per class and speed).
+    pub fn run_count(&self) -> usize {
+        self.runs.len()
+    }
+
+    /// Track mean squares [output][metric] at speed v > 0 for the level ℓ(v) = S0 (v n0)^w / v.
+    pub fn mean_squares(&self, level: f64, speed_m_per_s: f64) -> Vec<[f64; N_METRIC]> {
+        let alphas: Vec<f64> = self
+            .spacings_m
+            .iter()
+            .map(|d| 2.0 * PI * d / speed_m_per_s)
+            .collect();
+        let oscillating = match alphas.len() {
+            1 => self.oscillating_sums::<1>(&alphas),
+            2 => self.oscillating_sums::<2>(&alphas),
+            3 => self.oscillating_sums::<3>(&alphas),
+            4 => self.oscillating_sums::<4>(&alphas),
+            5 => self.oscillating_sums::<5>(&alphas),
+            6 => self.oscillating_sums::<6>(&alphas),
+            _ => vec![[0.0; N_METRIC]; self.constant.len()],
+        };
+        self.constant
+            .iter()
+            .zip(oscillating)
+            .map(|(k, osc)| {
+                // Round-off can leave −1e-30 where the response is nil.
+                std::array::from_fn(|m| (level * (k[m] + 2.0 * osc[m])).max(0.0))
+            })
+            .collect()
+    }
+
+    /// Σ_i u_m,i·Re Σ_c Q_c(f_i)·e^{iα_c f_i} per output and metric, for `C` classes (a
+    /// compile-time count keeps the phasors in registers). e^{iα_c f_i} follows by recurrence
+    /// within each uniform run: one sin/cos pair per run and class.
+    fn oscillating_sums<const C: usize>(&self, alphas: &[f64]) -> Vec<[f64; N_METRIC]> {
+        let n_out = self.constant.len();
+        let mut sums = vec![[0.0; N_METRIC]; n_out];
+        for run in &self.runs {
+            let f0 = self.grid_hz[run.start];
+            let mut z: [Complex64; C] =
+                std::array::from_fn(|c| Complex64::from_polar(1.0, alphas[c] * f0));
+            // A single point (in the graded stretches near the modes) needs no rotation.
+            let rotation: [Complex64; C] = std::array::from_fn(|c| match run.len {
+                1 => Complex64::new(1.0, 0.0),
+                _ => Complex64::from_polar(1.0, alphas[c] * run.step_hz),
+            });
+            let points = run.start..run.start + run.len;
+            let q =
+                self.q[points.start * n_out * C..points.end * n_out * C].chunks_exact(n_out * C);
+            let u = self.weights[points.start * n_out..points.end * n_out].chunks_exact(n_out);
+            for (q, u) in q.zip(u) {
+                for ((q, u), s) in q.chunks_exact(C).zip(u).zip(sums.iter_mut()) {
+                    let mut p = 0.0;
+                    for c in 0..C {
+                        p += q[c].re * z[c].re - q[c].im * z[c].im;
+                    }
+                    for m in 0..N_METRIC {
+                        s[m] += u[m] * p;
+                    }
+                }
+                for c in 0..C {
+                    z[c] *= rotation[c];
+                }
+            }
+        }
+        sums
+    }
+}
+
+/// Q_0 = Σ_r Σ_a |c_ra|² and Q_c = Σ_r Σ_{(a,b) in c} c_ra·c̄_rb at one grid point.
+fn class_products(
+    frf: &[Complex64; N_WHEEL],
+    rail_factors: [[f64; 2]; 2],
+    classes: &[DelayClass],
+) -> (f64, Vec<Complex64>) {
+    let mut q0 = 0.0;
+    let mut qc = vec![Complex64::new(0.0, 0.0); classes.len()];
+    for c_r in rail_responses(frf, rail_factors) {
+        q0 += c_r.iter().map(|c| c.norm_sqr()).sum::<f64>();
+        for (q, class) in qc.iter_mut().zip(classes) {
+            *q += class
+                .pairs
+                .iter()
+                .map(|&(a, b)| c_r[a] * c_r[b].conj())
+                .sum::<Complex64>();
+        }
+    }
+    (q0, qc)
+}
+
+/// The pairs of axles (a, b) with x_a − x_b = Δ > 0, grouped by Δ.
+#[derive(Debug, Clone, PartialEq)]
+struct DelayClass {
+    spacing_m: f64,
+    pairs: Vec<(usize, usize)>,
+}
+
+fn delay_classes(axle_x_m: [f64; 4]) -> Vec<DelayClass> {
+    let mut classes: Vec<DelayClass> = Vec::new();
+    for a in 0..4 {
+        for b in 0..4 {
+            let spacing = axle_x_m[a] - axle_x_m[b];
+            if !(spacing > 0.0) {
+                continue;
+            }
+            let same = |c: &&mut DelayClass| (c.spacing_m - spacing).abs() <= 1e-9 * spacing;
+            match classes.iter_mut().find(|c| same(c)) {
+                Some(c) => c.pairs.push((a, b)),
+                None => classes.push(DelayClass {
+                    spacing_m: spacing,
+                    pairs: vec![(a, b)],
+                }),
+            }
+        }
+    }
+    classes
+}
+
+/// c_ra = A_left(a)·b_r,left + A_right(a)·b_r,right for both rail factors r.
+fn rail_responses(frf: &[Complex64; N_WHEEL], rail_factors: [[f64; 2]; 2]) -> [[Complex64; 4]; 2] {
+    rail_factors.map(|[left, right]| {
+        std::array::from_fn(|a| {
+            let axle = AxleId::ALL[a];
+            let l = frf[Wheel {
+                axle,
+                side: Side::Left,
+            }
+            .index()];
+            let r = frf[Wheel {
+                axle,
+                side: Side::Right,
+            }
+            .index()];
+            l * left + r * right
+        })
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn runs_cover_the_grid_once_with_their_steps() {
+        let grid = [0.5, 0.51, 0.52, 0.53, 0.535, 0.54, 0.545, 0.6, 0.7];
+        let runs = uniform_runs(&grid);
+        assert_eq!(runs.iter().map(|r| r.len).sum::<usize>(), grid.len());
+        for r in &runs {
+            for k in 0..r.len {
+                let f = grid[r.start] + k as f64 * r.step_hz;
+                assert!((f - grid[r.start + k]).abs() < 1e-12, "{r:?}");
+            }
+        }
+        assert_eq!(runs[0].len, 4);
+    }
+
+    #[test]
+    fn mr73_axles_have_four_spacings() {
+        // Bogie centres ±5.38 m, axles ±0.819 m about them: 2d, L − 2d, L, L + 2d.
+        let x = [6.199, 4.561, -4.561, -6.199];
+        let classes = delay_classes(x);
+        let mut spacings: Vec<f64> = classes.iter().map(|c| c.spacing_m).collect();
+        spacings.sort_by(f64::total_cmp);
+        let expected = [1.638, 9.122, 10.76, 12.398];
+        assert_eq!(spacings.len(), 4);
+        for (s, e) in spacings.iter().zip(expected) {
+            assert!((s - e).abs() < 1e-12, "{s} vs {e}");
+        }
+        assert_eq!(classes.iter().map(|c| c.pairs.len()).sum::<usize>(), 6);
+    }
+}
