@@ -6,8 +6,10 @@
 //! Pure library: [`advise`] sweeps the range with one [`Evaluator`] (a speed change only
 //! recombines excitation and response, DESIGN §5, so the sweep costs one modal model per
 //! load), [`Advice::at_speed`] assesses the current speed against the sweep. The ROS node keeps the
-//! [`Advice`] of its current load, re-runs [`advise`] on a load change, and publishes
-//! [`crate::ros::msgs::RideAdvice`] on `/ride/advice`; the CLI prints it (`metro_ride advise`).
+//! [`Advice`] of its current load, re-runs [`advise`] on a load change, fills the current-speed
+//! part from each evaluation's report with [`Advice::now_of`] (`crate::ros::advisor`), and
+//! publishes [`crate::ros::msgs::RideAdvice`] on `/ride/advice`; the CLI prints it
+//! (`metro_ride advise`).
 //!
 //! **The band.** The range is swept at `step_m_per_s`. Speeds where the resonance warning fires
 //! are excluded. From the warning-free speed with the lowest predicted rms, the band grows to
@@ -21,7 +23,7 @@
 //! k ≤ `harmonics` (default margin 5 %, k = 1, 2: the out-of-roundness and unbalance lines are
 //! strongest at f_w and 2f_w). The nearest such pair (smallest relative detuning) is reported.
 
-use crate::evaluate::{EvaluateError, Evaluator, OperatingPoint};
+use crate::evaluate::{EvaluateError, Evaluator, OperatingPoint, RideReport};
 use crate::modal::Mode;
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -257,13 +259,21 @@ impl Advice {
             speed_m_per_s,
             load_fraction: self.load_fraction,
         })?;
-        Ok(Now {
+        Ok(self.now_of(&report))
+    }
+
+    /// The assessment at the operating point of a report already evaluated (the node's way:
+    /// no second evaluation). The report should be at this advice's load; its speed, wheel
+    /// frequency and weighted vertical rms are taken as they are.
+    pub fn now_of(&self, report: &RideReport) -> Now {
+        let speed_m_per_s = report.operating_point.speed_m_per_s;
+        Now {
             speed_m_per_s,
             wheel_frequency_hz: report.wheel_frequency_hz,
             weighted_vertical_rms: report.vertical.weighted.total,
             in_band: self.contains(speed_m_per_s),
             resonance: self.resonance(speed_m_per_s),
-        })
+        }
     }
 }
 

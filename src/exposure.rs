@@ -27,9 +27,11 @@
 //! - Directive 2002/44/EC, Art. 3 (whole-body vibration): daily exposure action value
 //!   **0.5 m/s²** and limit value **1.15 m/s²**, A(8) based.
 //!
-//! The ROS node feeds [`ShiftExposure`] with each evaluation's a_w and the time it held,
-//! publishes [`ExposureStatus`] as [`crate::ros::msgs::RideExposure`] on `/ride/exposure` (and so
-//! into bags), and resets at the configured shift start ([`ShiftSchedule`]).
+//! The ROS node (and bag replay, through the same code: `crate::ros::dosimeter`) feeds
+//! [`ShiftExposure`] at each evaluation with the interval since the previous one at the
+//! previous evaluation's a_w, publishes [`ExposureStatus`] as
+//! [`crate::ros::msgs::RideExposure`] on `/ride/exposure` (and so into bags), and resets at the
+//! configured shift start ([`ShiftSchedule`]).
 
 use serde::Serialize;
 
@@ -52,6 +54,8 @@ pub enum ExposureError {
     Acceleration(f64),
     #[error("duration must be finite and >= 0 s, got {0}")]
     Duration(f64),
+    #[error("dose (sum of a_w^2 T) must be finite and >= 0 (m/s^2)^2 s, got {0}")]
+    Dose(f64),
     #[error(
         "exposure limits must satisfy 0 < caution lower < caution upper and 0 < action < limit"
     )]
@@ -218,8 +222,32 @@ impl ExposureMeter {
         })
     }
 
+    /// A meter that already holds `dose` = Σ a_w,i²·T_i ((m/s²)²·s) over `duration_s`, e.g.
+    /// rebuilt from a published A(8) (dose = A(8)²·8 h) to check the next value.
+    pub fn with_dose(
+        limits: ExposureLimits,
+        dose: f64,
+        duration_s: f64,
+    ) -> Result<ExposureMeter, ExposureError> {
+        if !(dose.is_finite() && dose >= 0.0) {
+            return Err(ExposureError::Dose(dose));
+        }
+        if !(duration_s.is_finite() && duration_s >= 0.0) {
+            return Err(ExposureError::Duration(duration_s));
+        }
+        let mut meter = ExposureMeter::new(limits)?;
+        meter.dose = dose;
+        meter.duration_s = duration_s;
+        Ok(meter)
+    }
+
     pub fn limits(&self) -> &ExposureLimits {
         &self.limits
+    }
+
+    /// Σ a_w,i²·T_i, (m/s²)²·s.
+    pub fn dose(&self) -> f64 {
+        self.dose
     }
 
     /// Adds `duration_s` seconds at the health-weighted rms `a_w_m_per_s2` (k = 1, vertical).
