@@ -14,6 +14,8 @@
     rms_topic: /ride/rms                 # out: ride_msgs/msg/RideRms
     modes_topic: /ride/modes             # out: ride_msgs/msg/RideModes (transient local: late joiners get it)
     diagnostics_topic: /diagnostics      # out: diagnostic_msgs/msg/DiagnosticArray
+    advice_topic: /ride/advice           # out: ride_msgs/msg/RideAdvice (speed advice, every evaluation)
+    exposure_topic: /ride/exposure       # out: ride_msgs/msg/RideExposure (daily exposure A(8), every evaluation)
 
     # When to evaluate.
     evaluation_rate_hz: 1.0              # at least one evaluation per period, Hz
@@ -31,6 +33,22 @@
     hardware_id: MR-73                   # diagnostic hardware_id
 
     use_sim_time: false                  # true: stamp with /clock (rosgraph_msgs/msg/Clock), e.g. a replayed bag
+
+    # Speed advice (/ride/advice): the speed band with the lowest predicted Wk-weighted vertical rms
+    # at the current load, swept again only when the model load changes.
+    advice_min_speed_m_per_s: 8.333333333333334   # lowest speed searched, m/s (30 km/h)
+    advice_max_speed_m_per_s: 22.22222222222222   # highest speed searched, m/s (80 km/h; <= the model's max speed)
+    advice_step_m_per_s: 0.1388888888888889       # sweep step, m/s (0.5 km/h; at most 1000 speeds)
+    advice_band_tolerance: 0.1           # the band keeps speeds within (1 + this) x the lowest rms
+    resonance_margin: 0.05               # warn when k*f_w is within 5 % of a lightly damped mode (< 1)
+    resonance_harmonics: 2               # wheel harmonics k = 1..2 checked (integer, 1..20)
+
+    # Daily exposure A(8) (/ride/exposure): Wk-weighted vertical rms, k = 1, accumulated between
+    # evaluations; a new period starts at the shift start every day.
+    exposure_shift_start: "04:00"        # local time HH:MM of the shift start (before the first trains)
+    exposure_utc_offset_s: 0.0           # local time minus UTC, s (e.g. -18000.0 for UTC-5, Montreal winter)
+    exposure_caution_lower_m_per_s2: 0.45  # ISO 2631-1 Annex B caution zone (8 h), lower bound, m/s^2
+    exposure_caution_upper_m_per_s2: 0.9   # ... upper bound, m/s^2
 
     # stdout_format: none                # none, text (one line per evaluation) or json (every published
                                          # message); left unset here so that --demo defaults to text

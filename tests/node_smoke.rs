@@ -18,7 +18,7 @@ use std::time::{Duration, Instant};
 
 use metro_ride::evaluate::{Evaluator, OperatingPoint};
 use metro_ride::params::Config;
-use metro_ride::ros::msgs::{DiagnosticArray, RideComfort, RideRms};
+use metro_ride::ros::msgs::{DiagnosticArray, RideAdvice, RideComfort, RideExposure, RideRms};
 
 /// Longest wait for the lines a test needs.
 const LINES_TIMEOUT: Duration = Duration::from_secs(40);
@@ -298,6 +298,62 @@ fn published_values_equal_evaluate_and_remaps_apply() {
         checked += 1;
     }
     assert!(checked >= 12, "checked {checked}");
+    // Speed advice and exposure: one of each per evaluation, on the same stamp as the rms.
+    assert!(
+        err.contains(
+            "publishing /ride/advice [ride_msgs/msg/RideAdvice] (reliable, volatile, keep_last 10)"
+        ),
+        "{err}"
+    );
+    assert!(
+        err.contains("publishing /ride/exposure [ride_msgs/msg/RideExposure]"),
+        "{err}"
+    );
+    let message = |topic: &str| -> Vec<serde_json::Value> {
+        lines
+            .iter()
+            .filter(|l| is_topic(l, topic))
+            .map(|l| json(l)["message"].clone())
+            .collect()
+    };
+    let (rms, advice, exposure) = (
+        message("/ride/rms"),
+        message("/ride/advice"),
+        message("/ride/exposure"),
+    );
+    assert!(
+        advice.len() >= 6 && exposure.len() >= 6,
+        "{} {}",
+        advice.len(),
+        exposure.len()
+    );
+    for a in &advice {
+        let a: RideAdvice = serde_json::from_value(a.clone()).expect("advice");
+        let op = OperatingPoint {
+            speed_m_per_s: a.current_speed,
+            load_fraction: a.load_fraction,
+        };
+        let r = evaluator.evaluate(op).expect("evaluate");
+        assert_eq!(a.predicted_weighted_rms_now, r.vertical.weighted.total);
+        assert_eq!(a.wheel_frequency, r.wheel_frequency_hz);
+        assert!(a.band_min_speed <= a.best_speed && a.best_speed <= a.band_max_speed);
+    }
+    let mut last_a8 = 0.0;
+    for x in &exposure {
+        let x: RideExposure = serde_json::from_value(x.clone()).expect("exposure");
+        let same_stamp = rms
+            .iter()
+            .find(|m| m["header"]["stamp"] == serde_json::to_value(x.header.stamp).expect("stamp"))
+            .expect("an rms message with the exposure's stamp");
+        assert_eq!(
+            Some(x.current_weighted_rms),
+            same_stamp["vertical"]["weighted_total"].as_f64()
+        );
+        assert!(x.a8 >= last_a8, "A(8) fell from {last_a8} to {}", x.a8);
+        last_a8 = x.a8;
+        assert_eq!(x.axes, "z (Wk, k = 1)");
+    }
+    assert!(last_a8 > 0.0);
     // Modes were published at start, and the diagnostics are OK once the feed runs.
     assert!(lines.iter().any(|l| is_topic(l, "/ride/modes")));
     assert!(lines

@@ -95,6 +95,8 @@ pub fn json_line(r: &Record<'_>) -> String {
         Message::Clock(m) => json(r, m),
         Message::Comfort(m) => json(r, m),
         Message::Rms(m) => json(r, m),
+        Message::Advice(m) => json(r, m),
+        Message::Exposure(m) => json(r, m),
         Message::Modes(m) => json(r, m),
         Message::Diagnostics(m) => json(r, m),
     }

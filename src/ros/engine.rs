@@ -5,10 +5,18 @@
 //! How it fits: per sample, [`Engine::on_sample`] records the input to the sinks, validates
 //! it and logs rejections (throttled per input) and load changes; after every wake-up
 //! [`Engine::step`] evaluates when [`InputState::due`] says so. An evaluation reuses the last
-//! report when the operating point did not move, publishes `RideComfort` and `RideRms` (plus
-//! `RideModes` at start and after a load change) and then the diagnostics, whose level comes
-//! from [`convert::level_and_message`]. Failures never stop the engine: they become ERROR
-//! diagnostics and one log line per distinct error.
+//! report when the operating point did not move, publishes `RideComfort` and `RideRms`, then
+//! `RideAdvice` ([`Advisor`]: the sweep is re-run only when the model load changed) and
+//! `RideExposure` ([`Dosimeter`]: the interval since the previous evaluation at the previous
+//! a_w), all four with one stamp, plus `RideModes` at start and after a load change, and then
+//! the diagnostics, whose level comes from [`convert::level_and_message`]. Bag replay calls
+//! the same advisor and dosimeter, so its messages are the node's. Failures never stop the
+//! engine: they become ERROR diagnostics and one log line per distinct error.
+//!
+//! Time: the stamp of an evaluation's messages is [`TimeSource::now`] (wall clock, or the
+//! latest `/clock` with `use_sim_time`, fed through [`Engine::on_clock`]); scheduling uses the
+//! `Instant` the loop passes in. A test drives both: `/clock` messages for the stamps (and so
+//! the exposure), `Instant`s for when evaluations are due.
 
 use std::time::{Duration, Instant};
 
@@ -16,14 +24,17 @@ use ros2_client::builtin_interfaces::Time;
 use ros2_client::ReadError;
 
 use crate::evaluate::{EvaluateError, Evaluator, OperatingPoint, RideReport};
+use crate::exposure::ExposureError;
 use crate::shutdown::StopSignal;
 
+use super::advisor::Advisor;
 use super::clock::TimeSource;
 use super::convert::{self, Health, Stale};
 use super::discovery::Discovery;
+use super::dosimeter::{Dosimeter, Interval};
 use super::input::{Accepted, Due, InputKind, InputState, Reason, Rejection};
 use super::logging::{NodeLog, Throttle};
-use super::msgs::{Clock, DiagnosticStatus, Float64, KeyValue};
+use super::msgs::{Clock, DiagnosticStatus, Float64, Header, KeyValue};
 use super::outputs::{Evaluation, Fanout, Message, OutputError, Outputs, Record};
 use super::qos;
 use super::settings::NodeSettings;
@@ -33,6 +44,8 @@ pub struct Engine {
     settings: NodeSettings,
     evaluator: Evaluator,
     input: InputState,
+    advisor: Advisor,
+    dosimeter: Dosimeter,
     time: TimeSource,
     log: NodeLog,
     outputs: Fanout,
@@ -52,17 +65,20 @@ pub struct Engine {
 const LOG_THROTTLE: Duration = Duration::from_secs(1);
 
 impl Engine {
-    /// An engine starting at `initial` now.
+    /// An engine starting at `initial` now. Fails only on exposure limits the settings did
+    /// not check.
     pub fn new(
         settings: NodeSettings,
         evaluator: Evaluator,
         initial: OperatingPoint,
         log: NodeLog,
         outputs: Fanout,
-    ) -> Engine {
+    ) -> Result<Engine, ExposureError> {
         let now = Instant::now();
         let input = InputState::new(settings.timing, settings.thresholds, initial, now);
-        Engine {
+        Ok(Engine {
+            advisor: Advisor::new(settings.advice),
+            dosimeter: Dosimeter::new(&settings.exposure)?,
             time: TimeSource::new(settings.use_sim_time),
             settings,
             evaluator,
@@ -79,7 +95,7 @@ impl Engine {
             last_eval_ms: 0.0,
             reject_log: [Throttle::new(LOG_THROTTLE), Throttle::new(LOG_THROTTLE)],
             read_error_log: Throttle::new(LOG_THROTTLE),
-        }
+        })
     }
 
     /// Logs the node's name, discovery, endpoints, timing and (if any) the demo feed.
@@ -100,6 +116,7 @@ impl Engine {
             self.info(&format!("{role} {} [{}] ({q})", e.topic, e.type_name));
         }
         self.info(&self.timing_text());
+        self.info(&self.advice_exposure_text());
         if let Some(text) = demo {
             self.info(&text);
         }
@@ -115,6 +132,26 @@ impl Engine {
             s.timing.min_interval.as_secs_f64(),
             s.timing.stale_timeout.as_secs_f64(),
             if s.use_sim_time { "; stamps follow /clock (use_sim_time)" } else { "" },
+        )
+    }
+
+    fn advice_exposure_text(&self) -> String {
+        let a = &self.settings.advice;
+        let e = &self.settings.exposure;
+        let start = e.schedule.start_s_of_day as u64;
+        format!(
+            "speed advice over {:.3}-{:.3} m/s every {:.3} m/s (band tolerance {}, resonance margin {}, harmonics 1-{}), swept again on each load change; exposure A(8) of the Wk-weighted vertical rms (k = 1), restarting daily at {:02}:{:02} local time (UTC{:+} s), caution zone {}-{} m/s²",
+            a.from_m_per_s,
+            a.to_m_per_s,
+            a.step_m_per_s,
+            a.band_tolerance,
+            a.resonance_margin,
+            a.harmonics,
+            start / 3600,
+            start % 3600 / 60,
+            e.schedule.utc_offset_s,
+            e.limits.caution_lower,
+            e.limits.caution_upper,
         )
     }
 
@@ -228,10 +265,14 @@ impl Engine {
         self.note_staleness(stale, now);
         match self.report_at(op) {
             Ok(report) => {
-                self.clear_eval_error();
-                self.publish_report(&report, reason, stale);
+                let mut problem = self.publish_report(&report, reason, stale);
                 if new_model {
-                    self.publish_modes(op.load_fraction);
+                    let failed = self.publish_modes(op.load_fraction);
+                    problem = problem.or(failed);
+                }
+                match problem {
+                    None => self.clear_eval_error(),
+                    Some(text) => self.set_eval_error(text),
                 }
                 self.last_report = Some(report);
             }
@@ -257,12 +298,24 @@ impl Engine {
         Ok(report)
     }
 
-    fn publish_report(&mut self, report: &RideReport, reason: Reason, stale: bool) {
+    /// Publishes comfort, rms, advice and exposure with one stamp; returns what failed.
+    fn publish_report(
+        &mut self,
+        report: &RideReport,
+        reason: Reason,
+        stale: bool,
+    ) -> Option<String> {
         let header = convert::header(self.time.now(), &self.settings.frame_id);
         let comfort = convert::comfort(report, header.clone(), stale);
-        let rms = convert::rms(report, header);
+        let rms = convert::rms(report, header.clone());
         self.emit(Message::Comfort(&comfort));
         self.emit(Message::Rms(&rms));
+        let mut problem = self.publish_advice(report, header.clone());
+        // With use_sim_time the stamps are zero until the first /clock: no exposure before it.
+        if !self.time.waiting_for_clock() {
+            let failed = self.publish_exposure(report, header);
+            problem = problem.or(failed);
+        }
         let evaluation = Evaluation {
             report,
             comfort: &comfort,
@@ -272,15 +325,68 @@ impl Engine {
         };
         let result = self.outputs.evaluated(&evaluation);
         self.note_output(result);
+        problem
     }
 
-    fn publish_modes(&mut self, load: f64) {
+    fn publish_advice(&mut self, report: &RideReport, header: Header) -> Option<String> {
+        let runs = self.advisor.runs();
+        let load = report.operating_point.load_fraction;
+        let msg = match self.advisor.message(&mut self.evaluator, report, header) {
+            Ok(msg) => msg,
+            Err(e) => return Some(format!("speed advice at load {load}: {e}")),
+        };
+        if self.advisor.runs() != runs {
+            let ms = self.advisor.last_sweep().unwrap_or_default().as_secs_f64() * 1e3;
+            self.log.info(
+                self.time.now(),
+                &format!(
+                    "speed advice for load {load:.3}: band {:.2}-{:.2} m/s, lowest {:.3} m/s² at {:.2} m/s{} ({} speeds swept in {ms:.0} ms)",
+                    msg.band_min_speed,
+                    msg.band_max_speed,
+                    msg.predicted_weighted_rms_best,
+                    msg.best_speed,
+                    if msg.band_warning_free { "" } else { "; every speed warns of a resonance" },
+                    self.advisor.settings().speeds().len(),
+                ),
+            );
+        }
+        self.emit(Message::Advice(&msg));
+        None
+    }
+
+    fn publish_exposure(&mut self, report: &RideReport, header: Header) -> Option<String> {
+        let update = match self.dosimeter.update(report, header) {
+            Ok(u) => u,
+            Err(e) => return Some(format!("exposure: {e}")),
+        };
+        let stamp = self.time.now();
+        match update.interval {
+            Interval::Backwards { seconds } => self.log.warn(
+                stamp,
+                &format!(
+                    "time went back {seconds:.3} s (a restarted /clock?): that interval adds no exposure; accumulating from the new time"
+                ),
+            ),
+            Interval::Reset { previous_a8, .. } => self.log.info(
+                stamp,
+                &format!(
+                    "shift start: a new exposure period begins (A(8) of the period that ended: {previous_a8:.4} m/s²)"
+                ),
+            ),
+            Interval::First | Interval::Added { .. } => {}
+        }
+        self.emit(Message::Exposure(&update.message));
+        None
+    }
+
+    fn publish_modes(&mut self, load: f64) -> Option<String> {
         let header = convert::header(self.time.now(), &self.settings.frame_id);
         let msg = match self.evaluator.modes(load) {
             Ok(modes) => convert::modes(load, modes, header),
-            Err(e) => return self.set_eval_error(format!("modes at load {load}: {e}")),
+            Err(e) => return Some(format!("modes at load {load}: {e}")),
         };
         self.emit(Message::Modes(&msg));
+        None
     }
 
     /// Publishes the diagnostics; output failures since the previous ones are reported in them.
@@ -331,6 +437,11 @@ impl Engine {
             "last_evaluation_ms",
             format!("{:.3}", self.last_eval_ms),
         ));
+        v.push(kv("advice_sweeps", self.advisor.runs()));
+        if let Some(d) = self.advisor.last_sweep() {
+            let ms = d.as_secs_f64() * 1e3;
+            v.push(kv("last_advice_sweep_ms", format!("{ms:.3}")));
+        }
         for kind in [InputKind::Speed, InputKind::Load] {
             if let Some(r) = self.input.last_rejection(kind) {
                 let ago = now.saturating_duration_since(r.at).as_secs_f64();
@@ -348,6 +459,8 @@ impl Engine {
         let topic = match message {
             Message::Comfort(_) => &t.comfort,
             Message::Rms(_) => &t.rms,
+            Message::Advice(_) => &t.advice,
+            Message::Exposure(_) => &t.exposure,
             Message::Modes(_) => &t.modes,
             Message::Diagnostics(_) => &t.diagnostics,
             Message::Speed(_) => &t.speed,
@@ -432,8 +545,11 @@ impl Engine {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::advice::AdviceSettings;
     use crate::params::Config;
-    use crate::ros::msgs::{DiagnosticArray, RideComfort, RideModes, RideRms};
+    use crate::ros::msgs::{
+        DiagnosticArray, RideAdvice, RideComfort, RideExposure, RideModes, RideRms,
+    };
     use ros2_client::ParameterValue;
     use std::cell::RefCell;
     use std::collections::BTreeMap;
@@ -445,6 +561,8 @@ mod tests {
         inputs: Vec<(String, f64)>,
         comfort: Vec<RideComfort>,
         rms: Vec<RideRms>,
+        advice: Vec<RideAdvice>,
+        exposure: Vec<RideExposure>,
         modes: Vec<RideModes>,
         diagnostics: Vec<DiagnosticArray>,
         evaluations: usize,
@@ -474,6 +592,8 @@ mod tests {
             match r.message {
                 Message::Comfort(m) => seen.comfort.push(m.clone()),
                 Message::Rms(m) => seen.rms.push(m.clone()),
+                Message::Advice(m) => seen.advice.push(m.clone()),
+                Message::Exposure(m) => seen.exposure.push(m.clone()),
                 Message::Modes(m) => seen.modes.push(m.clone()),
                 Message::Diagnostics(m) => seen.diagnostics.push(m.clone()),
                 _ => {}
@@ -512,7 +632,8 @@ mod tests {
             seen: Rc::clone(&seen),
             fail,
         }));
-        let e = Engine::new(settings, evaluator, initial, NodeLog::new("test"), outputs);
+        let e = Engine::new(settings, evaluator, initial, NodeLog::new("test"), outputs)
+            .expect("engine");
         (e, seen)
     }
 
@@ -660,5 +781,259 @@ mod tests {
         }
         assert_eq!(seen.borrow().comfort.len(), 5);
         assert_eq!(e.evaluations, 1);
+    }
+
+    // ---------------------------------------------------------- advice and exposure
+
+    const HOUR_NS: i64 = 3_600_000_000_000;
+    /// 2026-05-01 00:00 UTC, ns.
+    const DAY_NS: i64 = 1_777_593_600_000_000_000;
+
+    fn rel(a: f64, b: f64) -> f64 {
+        if a == b {
+            0.0
+        } else {
+            (a - b).abs() / a.abs().max(b.abs())
+        }
+    }
+
+    fn clock(e: &mut Engine, ns: i64) {
+        e.on_clock(Ok(Clock {
+            clock: Time::from_nanos(ns),
+        }));
+    }
+
+    fn sim(extra: &[(&str, ParameterValue)]) -> (Engine, Rc<RefCell<Seen>>) {
+        let mut params = vec![("use_sim_time", ParameterValue::Boolean(true))];
+        params.extend(extra.iter().cloned());
+        engine(&params, false)
+    }
+
+    #[test]
+    fn advice_and_exposure_follow_every_evaluation_with_its_stamp() {
+        let (mut e, seen) = engine(&[], false);
+        let t0 = Instant::now();
+        e.step(t0);
+        e.on_sample(InputKind::Speed, speed(15.0), t0 + ms(10));
+        e.step(t0 + ms(150));
+        e.step(t0 + ms(1200));
+        let s = seen.borrow();
+        assert_eq!(
+            (s.comfort.len(), s.advice.len(), s.exposure.len()),
+            (3, 3, 3)
+        );
+        for ((c, a), x) in s.comfort.iter().zip(&s.advice).zip(&s.exposure) {
+            assert_eq!(a.header, c.header);
+            assert_eq!(x.header, c.header);
+            assert_eq!(
+                (a.current_speed, a.load_fraction),
+                (c.speed, c.load_fraction)
+            );
+        }
+        for (r, x) in s.rms.iter().zip(&s.exposure) {
+            assert_eq!(x.current_weighted_rms, r.vertical.weighted_total);
+        }
+        // The first evaluation starts the period and adds nothing.
+        assert_eq!(
+            (s.exposure[0].a8, s.exposure[0].exposure_duration),
+            (0.0, 0.0)
+        );
+        assert_eq!(s.exposure[0].period_start, s.comfort[0].header.stamp);
+        // The advice "now" part is the evaluation's own report.
+        assert_eq!(
+            s.advice[1].predicted_weighted_rms_now,
+            s.rms[1].vertical.weighted_total
+        );
+        assert_eq!(s.advice[1].wheel_frequency, s.rms[1].wheel_frequency);
+        let values = &s.diagnostics.last().expect("diagnostics").status[0].values;
+        assert!(values
+            .iter()
+            .any(|kv| kv.key == "advice_sweeps" && kv.value == "1"));
+    }
+
+    #[test]
+    fn advice_excludes_the_resonance_speed_and_is_swept_only_on_load_change() {
+        let (mut e, seen) = engine(&[], false);
+        let t0 = Instant::now();
+        e.step(t0);
+        assert_eq!(e.advisor.runs(), 1);
+        let radius = Config::mr73().vehicle.tyre.radius_m;
+        let circumference = 2.0 * std::f64::consts::PI * radius;
+        let (advice, modes) = {
+            let s = seen.borrow();
+            (s.advice[0].clone(), s.modes[0].clone())
+        };
+        let settings = AdviceSettings::default();
+        // v* = 2πr·f_n/k of every lightly damped mode below 20 Hz inside the range.
+        let mut resonances = Vec::new();
+        for (i, m) in modes.modes.iter().enumerate() {
+            if m.damping_ratio > settings.max_damping_ratio || m.natural_frequency > 20.0 {
+                continue;
+            }
+            for k in 1..=settings.harmonics {
+                let v = circumference * m.natural_frequency / k as f64;
+                if (advice.range_min_speed..=advice.range_max_speed).contains(&v) {
+                    resonances.push((v, i + 1, k, m.label.clone()));
+                }
+            }
+        }
+        assert!(resonances.len() >= 3, "{resonances:?}");
+        for (v, ..) in &resonances {
+            assert!(
+                !(advice.band_min_speed..=advice.band_max_speed).contains(v),
+                "band {}-{} m/s holds the resonance speed {v}",
+                advice.band_min_speed,
+                advice.band_max_speed
+            );
+        }
+        // At the bogie vertical resonance speed (k = 1) the warning names that mode.
+        let (v_star, number, _, label) = resonances
+            .iter()
+            .find(|r| r.2 == 1 && r.3.contains("bogie vertical") && r.0 < 25.0)
+            .cloned()
+            .expect("a bogie vertical resonance in range");
+        for (i, v) in [v_star, 12.0, 13.0].into_iter().enumerate() {
+            let at = t0 + ms(200 * (i as u64 + 1));
+            e.on_sample(InputKind::Speed, speed(v), at);
+            e.step(at + ms(150));
+        }
+        {
+            let s = seen.borrow();
+            let warned = &s.advice[1];
+            assert_eq!(warned.current_speed, v_star);
+            assert!(warned.resonance_warning && !warned.in_band);
+            assert_eq!(warned.excited_mode.label, label);
+            assert_eq!(
+                (warned.excited_mode_number, warned.excited_harmonic),
+                (number as u32, 1)
+            );
+            assert!(
+                rel(
+                    warned.excitation_frequency,
+                    warned.excited_mode.natural_frequency
+                ) < 1e-9
+            );
+        }
+        // Speed changes never sweep again; a model load change does, small jitter does not.
+        assert_eq!(e.advisor.runs(), 1);
+        let at = t0 + ms(1000);
+        e.on_sample(InputKind::Load, Ok(Float64 { data: 0.4 }), at);
+        e.step(at + ms(150));
+        e.on_sample(InputKind::Load, Ok(Float64 { data: 0.41 }), at + ms(300));
+        e.step(at + ms(450));
+        e.step(at + ms(1600));
+        assert_eq!(e.advisor.runs(), 2);
+        // The sweeps reuse the modal model the evaluation built: one per model load.
+        assert_eq!(e.evaluator.decompositions(), 2);
+        let s = seen.borrow();
+        let last = s.advice.last().expect("advice");
+        assert_eq!(last.load_fraction, 0.4);
+        let mut fresh = Evaluator::new(Config::mr73()).expect("evaluator");
+        let op = OperatingPoint {
+            speed_m_per_s: 13.0,
+            load_fraction: 0.4,
+        };
+        let want = crate::advice::advise_at(&mut fresh, op, &settings).expect("advise");
+        assert_eq!(*last, RideAdvice::from_advice(last.header.clone(), &want));
+    }
+
+    /// Runs `steps` of (sim time after DAY_NS, speed) at 1.2 s intervals of process time; the
+    /// exposure messages and the health rms of each step.
+    fn exposure_run(
+        extra: &[(&str, ParameterValue)],
+        steps: &[(i64, f64)],
+    ) -> (Engine, Vec<RideExposure>, Vec<f64>) {
+        let (mut e, seen) = sim(extra);
+        let t0 = Instant::now();
+        e.step(t0); // before the first /clock: stamps are zero, no exposure
+        assert!(seen.borrow().exposure.is_empty());
+        for (i, &(t_ns, v)) in steps.iter().enumerate() {
+            let at = t0 + ms(1200 * (i as u64 + 1));
+            clock(&mut e, DAY_NS + t_ns);
+            e.on_sample(InputKind::Speed, speed(v), at);
+            e.step(at);
+        }
+        let s = seen.borrow();
+        assert_eq!(s.exposure.len(), steps.len());
+        let a: Vec<f64> = s.rms[1..]
+            .iter()
+            .map(|r| r.vertical.weighted_total)
+            .collect();
+        (e, s.exposure.clone(), a)
+    }
+
+    #[test]
+    fn constant_point_for_8_hours_gives_a8_equal_to_a_w() {
+        let steps = [(5 * HOUR_NS, 15.0), (13 * HOUR_NS, 15.0)];
+        let (_, x, a) = exposure_run(&[], &steps);
+        assert!(a[0] > 0.1, "{a:?}");
+        assert!(
+            rel(x[1].a8, a[0]) < 1e-9,
+            "A(8) {} vs a_w {}",
+            x[1].a8,
+            a[0]
+        );
+        assert!(rel(x[1].equivalent_weighted_rms, a[0]) < 1e-9);
+        assert_eq!(x[1].exposure_duration, 8.0 * 3600.0);
+        assert_eq!(x[1].period_start, Time::from_nanos(DAY_NS + 5 * HOUR_NS));
+    }
+
+    #[test]
+    fn two_halves_give_the_energy_mean() {
+        let steps = [
+            (5 * HOUR_NS, 10.0),
+            (9 * HOUR_NS, 17.7),
+            (13 * HOUR_NS, 17.7),
+        ];
+        let (_, x, a) = exposure_run(&[], &steps);
+        let (a1, a2) = (a[0], a[1]);
+        assert!(rel(a1, a2) > 0.2, "{a1} {a2}");
+        let want = ((a1 * a1 + a2 * a2) / 2.0).sqrt();
+        assert!(rel(x[2].a8, want) < 1e-9, "{} vs {want}", x[2].a8);
+        // Halfway, only the first 4 h at a1 count (the interval before a step is at the old a_w).
+        assert!(rel(x[1].a8, a1 / 2f64.sqrt()) < 1e-9);
+        assert_eq!(x[1].current_weighted_rms, a2);
+    }
+
+    #[test]
+    fn a_shift_start_inside_the_run_resets_the_exposure() {
+        // Shift at 04:00 local, UTC-5: 09:00 UTC. 08:00 -> 11:00 UTC keeps 09:00 -> 11:00.
+        let extra = [
+            (
+                "exposure_shift_start",
+                ParameterValue::String("04:00".into()),
+            ),
+            ("exposure_utc_offset_s", ParameterValue::Double(-18000.0)),
+        ];
+        let steps = [
+            (7 * HOUR_NS, 15.0),
+            (8 * HOUR_NS, 15.0),
+            (11 * HOUR_NS, 15.0),
+        ];
+        let (_, x, a) = exposure_run(&extra, &steps);
+        assert!(rel(x[1].a8, a[0] * (1.0f64 / 8.0).sqrt()) < 1e-9);
+        assert_eq!(x[1].period_start, x[0].period_start);
+        assert_eq!(x[2].period_start, Time::from_nanos(DAY_NS + 9 * HOUR_NS));
+        assert!(
+            rel(x[2].a8, a[0] * (2.0f64 / 8.0).sqrt()) < 1e-9,
+            "{}",
+            x[2].a8
+        );
+        assert_eq!(x[2].exposure_duration, 2.0 * 3600.0);
+    }
+
+    #[test]
+    fn time_going_back_adds_nothing_and_accumulation_goes_on() {
+        let steps = [
+            (5 * HOUR_NS, 15.0),
+            (6 * HOUR_NS, 15.0),
+            (5 * HOUR_NS + HOUR_NS / 2, 15.0), // the clock restarted 30 min earlier
+            (6 * HOUR_NS + HOUR_NS / 2, 15.0),
+        ];
+        let (_, x, a) = exposure_run(&[], &steps);
+        assert_eq!(x[2].a8, x[1].a8);
+        assert_eq!(x[2].exposure_duration, 3600.0);
+        assert!(rel(x[3].a8, a[0] * (2.0f64 / 8.0).sqrt()) < 1e-9);
+        assert_eq!(x[3].exposure_duration, 7200.0);
     }
 }

@@ -35,7 +35,8 @@ use super::engine::Engine;
 use super::input::InputKind;
 use super::logging::NodeLog;
 use super::msgs::{
-    message_type_name, Clock, DiagnosticArray, Float64, RideComfort, RideModes, RideRms, RosMessage,
+    message_type_name, Clock, DiagnosticArray, Float64, RideAdvice, RideComfort, RideExposure,
+    RideModes, RideRms, RosMessage,
 };
 use super::outputs::{Fanout, Message, OutputError, Outputs, Record};
 use super::qos;
@@ -73,6 +74,9 @@ pub enum NodeError {
     /// The demo profile.
     #[error(transparent)]
     Demo(#[from] DemoError),
+    /// The exposure limits.
+    #[error("exposure: {0}")]
+    Exposure(#[from] crate::exposure::ExposureError),
     /// The `--record` bag cannot be created.
     #[error("--record: {0}")]
     Record(crate::bag::BagError),
@@ -133,7 +137,7 @@ pub async fn run(
     let outputs = fanout(&mut node, &settings, extra)?;
     spawn_spinner(&mut node)?;
     let demo_text = io.demo.as_ref().map(|d| d.describe(&settings));
-    let mut engine = Engine::new(settings, evaluator, initial, log, outputs);
+    let mut engine = Engine::new(settings, evaluator, initial, log, outputs)?;
     engine.log_start(&discovery, demo_text);
     let signal = main_loop(&mut engine, io, &mut shutdown).await;
     engine.finish(signal);
@@ -186,6 +190,7 @@ fn build_evaluator(
         Some(path) => Config::load(path)?,
         None => Config::mr73(),
     };
+    s.check_against_model(config.operation.max_speed_m_per_s)?;
     let mut evaluator = Evaluator::new(config)?;
     let initial = OperatingPoint {
         speed_m_per_s: s.initial_speed_m_per_s,
@@ -317,6 +322,8 @@ fn fanout(
 struct DdsOutputs {
     comfort: Publisher<RideComfort>,
     rms: Publisher<RideRms>,
+    advice: Publisher<RideAdvice>,
+    exposure: Publisher<RideExposure>,
     modes: Publisher<RideModes>,
     diagnostics: Publisher<DiagnosticArray>,
 }
@@ -327,6 +334,8 @@ impl DdsOutputs {
         Ok(DdsOutputs {
             comfort: publisher(node, &t.comfort, qos::output())?,
             rms: publisher(node, &t.rms, qos::output())?,
+            advice: publisher(node, &t.advice, qos::output())?,
+            exposure: publisher(node, &t.exposure, qos::output())?,
             modes: publisher(node, &t.modes, qos::latched())?,
             diagnostics: publisher(node, &t.diagnostics, qos::output())?,
         })
@@ -347,6 +356,8 @@ impl Outputs for DdsOutputs {
         match r.message {
             Message::Comfort(m) => send(&self.comfort, r.topic, m),
             Message::Rms(m) => send(&self.rms, r.topic, m),
+            Message::Advice(m) => send(&self.advice, r.topic, m),
+            Message::Exposure(m) => send(&self.exposure, r.topic, m),
             Message::Modes(m) => send(&self.modes, r.topic, m),
             Message::Diagnostics(m) => send(&self.diagnostics, r.topic, m),
             Message::Speed(_) | Message::Load(_) | Message::Clock(_) => Ok(()),

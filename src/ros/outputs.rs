@@ -21,7 +21,9 @@ use ros2_client::builtin_interfaces::Time;
 use crate::evaluate::RideReport;
 
 use super::input::Reason;
-use super::msgs::{Clock, DiagnosticArray, Float64, RideComfort, RideModes, RideRms};
+use super::msgs::{
+    Clock, DiagnosticArray, Float64, RideAdvice, RideComfort, RideExposure, RideModes, RideRms,
+};
 
 /// One message of the node, borrowed.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -36,6 +38,10 @@ pub enum Message<'a> {
     Comfort(&'a RideComfort),
     /// Published rms values.
     Rms(&'a RideRms),
+    /// Published speed advice.
+    Advice(&'a RideAdvice),
+    /// Published daily exposure.
+    Exposure(&'a RideExposure),
     /// Published modes.
     Modes(&'a RideModes),
     /// Published diagnostics.

@@ -8,13 +8,17 @@
 //! |---|---|---|---|
 //! | speed, load (subscriptions) | best effort | volatile | keep last 100 |
 //! | `/clock` (subscription, with `use_sim_time`) | best effort | volatile | keep last 1 |
-//! | `/ride/comfort`, `/ride/rms`, `/diagnostics` | reliable | volatile | keep last 10 |
+//! | `/ride/comfort`, `/ride/rms`, `/ride/advice`, `/ride/exposure`, `/diagnostics` | reliable | volatile | keep last 10 |
 //! | `/ride/modes` | reliable | transient local | keep last 1 |
 //! | `--demo` feed of speed and load (publishers) | reliable | volatile | keep last 10 |
 //!
 //! Best-effort readers match both reliable and best-effort writers (`ros2 topic pub` is
 //! reliable, sensor drivers are often best-effort). The input depth of 100 holds 100 ms of a
 //! 1 kHz feed between two wake-ups of the node, which drains the whole queue every time.
+//! `/ride/advice` and `/ride/exposure` are published with every evaluation (at least once per
+//! `evaluation_rate_hz` period), like comfort and rms, so they share their profile: a late
+//! joiner gets the current values within one period without a latched writer, and the profile
+//! is what `ros2 topic echo` and rclcpp subscribers request.
 //! A reliable writer whose send window is full (a stuck reliable reader) waits at most
 //! [`WHEN_FULL_WAIT`] and then drops the sample with an error, so the node never stalls.
 
@@ -52,7 +56,8 @@ pub fn clock() -> QosProfile {
     input().history(keep_last(1))
 }
 
-/// `/ride/comfort`, `/ride/rms`, `/diagnostics`: the rmw default profile.
+/// `/ride/comfort`, `/ride/rms`, `/ride/advice`, `/ride/exposure`, `/diagnostics`: the rmw
+/// default profile.
 pub fn output() -> QosProfile {
     QosProfile::publisher_default()
         .reliability_reliable(when_full())
@@ -98,7 +103,8 @@ pub struct Endpoint {
 /// endpoints of ros2-client).
 pub fn endpoints(t: &Topics, use_sim_time: bool) -> Vec<Endpoint> {
     use super::msgs::{
-        Clock, DiagnosticArray, Float64, RideComfort, RideModes, RideRms, RosMessage,
+        Clock, DiagnosticArray, Float64, RideAdvice, RideComfort, RideExposure, RideModes, RideRms,
+        RosMessage,
     };
     let e = |topic: &str, type_name, role, qos| Endpoint {
         topic: topic.to_string(),
@@ -116,6 +122,13 @@ pub fn endpoints(t: &Topics, use_sim_time: bool) -> Vec<Endpoint> {
             output(),
         ),
         e(&t.rms, RideRms::TYPE_NAME, Role::Publisher, output()),
+        e(&t.advice, RideAdvice::TYPE_NAME, Role::Publisher, output()),
+        e(
+            &t.exposure,
+            RideExposure::TYPE_NAME,
+            Role::Publisher,
+            output(),
+        ),
         e(&t.modes, RideModes::TYPE_NAME, Role::Publisher, latched()),
         e(
             &t.diagnostics,
@@ -173,10 +186,21 @@ mod tests {
             rms: "/r".into(),
             modes: "/m".into(),
             diagnostics: "/d".into(),
+            advice: "/a".into(),
+            exposure: "/e".into(),
         };
-        assert_eq!(endpoints(&t, false).len(), 6);
+        assert_eq!(endpoints(&t, false).len(), 8);
         let all = endpoints(&t, true);
-        assert_eq!(all.len(), 7);
+        assert_eq!(all.len(), 9);
+        for (topic, type_name) in [
+            ("/a", "ride_msgs/msg/RideAdvice"),
+            ("/e", "ride_msgs/msg/RideExposure"),
+        ] {
+            assert!(all.iter().any(|e| e.topic == topic
+                && e.type_name == type_name
+                && e.qos == output()
+                && e.role == Role::Publisher));
+        }
         assert!(all
             .iter()
             .any(|e| e.topic == "/clock" && e.type_name == "rosgraph_msgs/msg/Clock"));

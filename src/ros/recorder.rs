@@ -20,7 +20,9 @@ use ros2_client::QosProfile;
 use crate::bag::metadata::{self, Qos};
 use crate::bag::{BagError, BagWriter, Topic};
 
-use super::msgs::{Clock, DiagnosticArray, Float64, RideComfort, RideModes, RideRms};
+use super::msgs::{
+    Clock, DiagnosticArray, Float64, RideAdvice, RideComfort, RideExposure, RideModes, RideRms,
+};
 use super::outputs::{Message, OutputError, Outputs, Record};
 use super::qos;
 use super::settings::Topics;
@@ -56,6 +58,8 @@ struct Handles {
     clock: Option<Topic<Clock>>,
     comfort: Topic<RideComfort>,
     rms: Topic<RideRms>,
+    advice: Topic<RideAdvice>,
+    exposure: Topic<RideExposure>,
     modes: Topic<RideModes>,
     diagnostics: Topic<DiagnosticArray>,
 }
@@ -87,6 +91,8 @@ impl Recorder {
             },
             comfort: w.add_topic(&topics.comfort, qos_of(&topics.comfort))?,
             rms: w.add_topic(&topics.rms, qos_of(&topics.rms))?,
+            advice: w.add_topic(&topics.advice, qos_of(&topics.advice))?,
+            exposure: w.add_topic(&topics.exposure, qos_of(&topics.exposure))?,
             modes: w.add_topic(&topics.modes, qos_of(&topics.modes))?,
             diagnostics: w.add_topic(&topics.diagnostics, qos_of(&topics.diagnostics))?,
         };
@@ -114,6 +120,8 @@ impl Recorder {
             },
             Message::Comfort(m) => w.write(h.comfort, log, nanos(&m.header.stamp), m),
             Message::Rms(m) => w.write(h.rms, log, nanos(&m.header.stamp), m),
+            Message::Advice(m) => w.write(h.advice, log, nanos(&m.header.stamp), m),
+            Message::Exposure(m) => w.write(h.exposure, log, nanos(&m.header.stamp), m),
             Message::Modes(m) => w.write(h.modes, log, nanos(&m.header.stamp), m),
             Message::Diagnostics(m) => w.write(h.diagnostics, log, nanos(&m.header.stamp), m),
         };

@@ -16,6 +16,11 @@ use std::time::Duration;
 
 use ros2_client::ParameterValue;
 
+use crate::advice::AdviceSettings;
+use crate::exposure::{
+    ExposureLimits, ShiftSchedule, HGCZ_LOWER_8H_M_PER_S2, HGCZ_UPPER_8H_M_PER_S2,
+};
+
 use super::args::{validate_topic_name, RosArgs};
 
 /// The node's name when no `__node` remap is given (params file key `/metro_ride:`).
@@ -34,6 +39,8 @@ pub enum Default {
     F64(f64),
     /// A boolean.
     Bool(bool),
+    /// An integer.
+    Int(i64),
 }
 
 impl Default {
@@ -43,6 +50,7 @@ impl Default {
             Default::Str(s) => ParameterValue::String(s.to_string()),
             Default::F64(x) => ParameterValue::Double(x),
             Default::Bool(b) => ParameterValue::Boolean(b),
+            Default::Int(i) => ParameterValue::Integer(i),
         }
     }
 }
@@ -74,6 +82,9 @@ const fn spec(
     }
 }
 
+/// km/h per m/s (the advice defaults are round km/h values).
+const KMH_PER_M_PER_S: f64 = 3.6;
+
 /// Every parameter the node accepts; any other name is a start-up error.
 pub const PARAMETERS: &[ParamSpec] = &[
     spec("config_path", Default::Str(""), "", "model configuration YAML; empty: the built-in MR-73 config/mr73.yaml"),
@@ -83,6 +94,8 @@ pub const PARAMETERS: &[ParamSpec] = &[
     spec("rms_topic", Default::Str("/ride/rms"), "", "output ride_msgs/msg/RideRms"),
     spec("modes_topic", Default::Str("/ride/modes"), "", "output ride_msgs/msg/RideModes (transient local)"),
     spec("diagnostics_topic", Default::Str("/diagnostics"), "", "output diagnostic_msgs/msg/DiagnosticArray"),
+    spec("advice_topic", Default::Str("/ride/advice"), "", "output ride_msgs/msg/RideAdvice (speed advice, every evaluation)"),
+    spec("exposure_topic", Default::Str("/ride/exposure"), "", "output ride_msgs/msg/RideExposure (daily exposure A(8), every evaluation)"),
     spec("evaluation_rate_hz", Default::F64(1.0), "Hz", "periodic evaluation rate (at least one evaluation per period)"),
     spec("max_evaluation_rate_hz", Default::F64(10.0), "Hz", "cap on evaluations triggered by input changes (bursts are coalesced)"),
     spec("speed_change_threshold_m_per_s", Default::F64(0.25), "m/s", "speed change since the last evaluation that triggers a new one (0: any change)"),
@@ -93,6 +106,16 @@ pub const PARAMETERS: &[ParamSpec] = &[
     spec("frame_id", Default::Str("operator_floor"), "", "header frame_id of the outputs"),
     spec("hardware_id", Default::Str("MR-73"), "", "diagnostic hardware_id"),
     spec("use_sim_time", Default::Bool(false), "", "stamp outputs with /clock (rosgraph_msgs/msg/Clock) time"),
+    spec("advice_min_speed_m_per_s", Default::F64(30.0 / KMH_PER_M_PER_S), "m/s", "speed advice: lowest speed of the range searched (default 30 km/h)"),
+    spec("advice_max_speed_m_per_s", Default::F64(80.0 / KMH_PER_M_PER_S), "m/s", "speed advice: highest speed of the range searched (default 80 km/h; at most the model's operation.max_speed_m_per_s)"),
+    spec("advice_step_m_per_s", Default::F64(0.5 / KMH_PER_M_PER_S), "m/s", "speed advice: sweep step (default 0.5 km/h; at most 1000 speeds, each one evaluation at every load change)"),
+    spec("advice_band_tolerance", Default::F64(0.1), "fraction", "speed advice: the band keeps speeds whose predicted rms is at most (1 + this) x the lowest"),
+    spec("resonance_margin", Default::F64(0.05), "fraction", "resonance warning when k*f_w is within this relative margin of a lightly damped mode (0 <= margin < 1)"),
+    spec("resonance_harmonics", Default::Int(2), "", "wheel harmonics k = 1..N checked by the resonance warning (1..20)"),
+    spec("exposure_shift_start", Default::Str("04:00"), "", "local time HH:MM at which the daily exposure A(8) starts again (a new shift)"),
+    spec("exposure_utc_offset_s", Default::F64(0.0), "s", "local time minus UTC for exposure_shift_start (e.g. -18000 for UTC-5; within +-14 h)"),
+    spec("exposure_caution_lower_m_per_s2", Default::F64(HGCZ_LOWER_8H_M_PER_S2), "m/s^2", "ISO 2631-1 Annex B health guidance caution zone (8 h), lower bound"),
+    spec("exposure_caution_upper_m_per_s2", Default::F64(HGCZ_UPPER_8H_M_PER_S2), "m/s^2", "ISO 2631-1 Annex B health guidance caution zone (8 h), upper bound"),
     spec("stdout_format", Default::Str("none"), "", "per-evaluation output on stdout: none, text (one readable line) or json (every published message); --demo defaults to text"),
     spec("demo_profile", Default::Str(""), "", "--demo: speed/load profile CSV (time_s, speed_m_per_s, load_fraction); empty: config/demo_profile.csv"),
     spec("demo_duration_s", Default::F64(0.0), "s", "--demo: play the profile in this long (time-scaled); 0: in real time"),
@@ -163,6 +186,10 @@ pub struct Topics {
     pub modes: String,
     /// Output: diagnostics.
     pub diagnostics: String,
+    /// Output: speed advice.
+    pub advice: String,
+    /// Output: daily exposure A(8).
+    pub exposure: String,
 }
 
 /// How often the node evaluates and when it calls the speed stale.
@@ -183,6 +210,15 @@ pub struct Thresholds {
     pub speed_m_per_s: f64,
     /// Load change since the load of the current modal model, fraction of rated.
     pub load_fraction: f64,
+}
+
+/// When the daily exposure starts again and what it is classified against.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExposureSettings {
+    /// The daily shift start (local time and UTC offset).
+    pub schedule: ShiftSchedule,
+    /// Caution zone bounds; EU action and limit values.
+    pub limits: ExposureLimits,
 }
 
 /// The `--demo` feed.
@@ -223,6 +259,10 @@ pub struct NodeSettings {
     pub hardware_id: String,
     /// Stamp with `/clock`.
     pub use_sim_time: bool,
+    /// Speed advice search and resonance warning.
+    pub advice: AdviceSettings,
+    /// Daily exposure.
+    pub exposure: ExposureSettings,
     /// Stdout output.
     pub stdout_format: StdoutFormat,
     /// Demo feed settings (used with `--demo`).
@@ -274,6 +314,8 @@ impl NodeSettings {
             frame_id: v.string("frame_id")?,
             hardware_id: v.string("hardware_id")?,
             use_sim_time: v.boolean("use_sim_time")?,
+            advice: advice_settings(&v)?,
+            exposure: exposure_settings(&v)?,
             stdout_format: stdout_format(&v)?,
             demo: demo_settings(&v)?,
             values: v.map,
@@ -284,6 +326,24 @@ impl NodeSettings {
     pub fn fully_qualified_name(&self) -> String {
         let ns = self.namespace.trim_end_matches('/');
         format!("{ns}/{}", self.node_name)
+    }
+
+    /// Checks the parameters that depend on the model configuration: the advice sweeps speeds
+    /// up to `advice_max_speed_m_per_s`, which the model must accept (`max_speed_m_per_s`, its
+    /// `operation.max_speed_m_per_s`).
+    pub fn check_against_model(&self, max_speed_m_per_s: f64) -> Result<(), SettingsError> {
+        let name = "advice_max_speed_m_per_s";
+        let v = self.advice.to_m_per_s;
+        if v <= max_speed_m_per_s {
+            return Ok(());
+        }
+        Err(invalid(
+            name,
+            &ParameterValue::Double(v),
+            &format!(
+                "must be at most the model's operation.max_speed_m_per_s ({max_speed_m_per_s} m/s)"
+            ),
+        ))
     }
 }
 
@@ -297,7 +357,101 @@ fn topics(v: &Values, remap: &impl Fn(&str) -> String) -> Result<Topics, Setting
         rms: topic("rms_topic")?,
         modes: topic("modes_topic")?,
         diagnostics: topic("diagnostics_topic")?,
+        advice: topic("advice_topic")?,
+        exposure: topic("exposure_topic")?,
     })
+}
+
+/// Most speeds one advice sweep may hold (each is one evaluation at every load change).
+const MAX_ADVICE_SPEEDS: f64 = 1000.0;
+/// Highest wheel harmonic the resonance warning may check.
+const MAX_HARMONICS: i64 = 20;
+/// Largest |local time - UTC| accepted, s (UTC-12 to UTC+14 exist).
+const MAX_UTC_OFFSET_S: f64 = 14.0 * 3600.0;
+
+fn advice_settings(v: &Values) -> Result<AdviceSettings, SettingsError> {
+    let from = v.positive("advice_min_speed_m_per_s")?;
+    let to = v.positive("advice_max_speed_m_per_s")?;
+    let to_name = "advice_max_speed_m_per_s";
+    if to < from {
+        let reason = format!("must be at least advice_min_speed_m_per_s ({from} m/s)");
+        return Err(invalid(to_name, v.get(to_name), &reason));
+    }
+    let step_name = "advice_step_m_per_s";
+    let step = v.positive(step_name)?;
+    let speeds = (to - from) / step + 1.0;
+    if speeds > MAX_ADVICE_SPEEDS {
+        let reason = format!(
+            "gives {speeds:.0} speeds from {from} to {to} m/s; at most {MAX_ADVICE_SPEEDS} (each is one evaluation at every load change)"
+        );
+        return Err(invalid(step_name, v.get(step_name), &reason));
+    }
+    let margin_name = "resonance_margin";
+    let margin = v.non_negative(margin_name)?;
+    if margin >= 1.0 {
+        return Err(invalid(margin_name, v.get(margin_name), "must be below 1"));
+    }
+    let settings = AdviceSettings {
+        from_m_per_s: from,
+        to_m_per_s: to,
+        step_m_per_s: step,
+        band_tolerance: v.non_negative("advice_band_tolerance")?,
+        resonance_margin: margin,
+        harmonics: harmonics(v)?,
+        ..AdviceSettings::default()
+    };
+    // Everything was checked above, parameter by parameter; this is the library's own check.
+    settings
+        .validate()
+        .map_err(|e| invalid(step_name, v.get(step_name), &e.to_string()))?;
+    Ok(settings)
+}
+
+fn harmonics(v: &Values) -> Result<usize, SettingsError> {
+    let name = "resonance_harmonics";
+    let k = v.integer(name)?;
+    match usize::try_from(k) {
+        Ok(n) if (1..=MAX_HARMONICS).contains(&k) => Ok(n),
+        _ => Err(invalid(
+            name,
+            v.get(name),
+            &format!("must be 1 to {MAX_HARMONICS}"),
+        )),
+    }
+}
+
+fn exposure_settings(v: &Values) -> Result<ExposureSettings, SettingsError> {
+    let offset_name = "exposure_utc_offset_s";
+    let offset = v.number(offset_name)?;
+    if offset.abs() > MAX_UTC_OFFSET_S {
+        let reason = format!("must be within +-{MAX_UTC_OFFSET_S} s (+-14 h)");
+        return Err(invalid(offset_name, v.get(offset_name), &reason));
+    }
+    let start_name = "exposure_shift_start";
+    let start = v.string(start_name)?;
+    let schedule = ShiftSchedule::parse(&start, offset).map_err(|_| {
+        invalid(
+            start_name,
+            v.get(start_name),
+            "expected a local time HH:MM (00:00 to 23:59)",
+        )
+    })?;
+    let lower = v.positive("exposure_caution_lower_m_per_s2")?;
+    let upper_name = "exposure_caution_upper_m_per_s2";
+    let upper = v.positive(upper_name)?;
+    if upper <= lower {
+        let reason = format!("must be above exposure_caution_lower_m_per_s2 ({lower} m/s^2)");
+        return Err(invalid(upper_name, v.get(upper_name), &reason));
+    }
+    let limits = ExposureLimits {
+        caution_lower: lower,
+        caution_upper: upper,
+        ..ExposureLimits::default()
+    };
+    limits
+        .validate()
+        .map_err(|e| invalid(upper_name, v.get(upper_name), &e.to_string()))?;
+    Ok(ExposureSettings { schedule, limits })
 }
 
 /// Highest rate accepted for any rate parameter, Hz.
@@ -411,6 +565,14 @@ impl Values {
         }
     }
 
+    /// An integer (a double is refused, as rclcpp does for an integer parameter).
+    fn integer(&self, name: &str) -> Result<i64, SettingsError> {
+        match self.get(name) {
+            ParameterValue::Integer(i) => Ok(*i),
+            other => Err(type_error(name, "an integer", other)),
+        }
+    }
+
     fn boolean(&self, name: &str) -> Result<bool, SettingsError> {
         match self.get(name) {
             ParameterValue::Boolean(b) => Ok(*b),
@@ -488,6 +650,7 @@ pub fn parameter_help() -> String {
             Default::Str(s) => format!("{s:?}"),
             Default::F64(x) => format!("{x}"),
             Default::Bool(b) => b.to_string(),
+            Default::Int(i) => i.to_string(),
         };
         let unit = if p.unit.is_empty() {
             String::new()
@@ -546,6 +709,15 @@ mod tests {
         assert_eq!(s.topics.rms, "/ride/rms");
         assert_eq!(s.topics.modes, "/ride/modes");
         assert_eq!(s.topics.diagnostics, "/diagnostics");
+        assert_eq!(s.topics.advice, "/ride/advice");
+        assert_eq!(s.topics.exposure, "/ride/exposure");
+        // The advice defaults are the library's (30-80 km/h every 0.5 km/h, ...).
+        assert_eq!(s.advice, AdviceSettings::default());
+        assert_eq!(s.exposure.limits, ExposureLimits::default());
+        assert_eq!(
+            s.exposure.schedule,
+            ShiftSchedule::parse("04:00", 0.0).expect("04:00")
+        );
         assert_eq!(s.timing.period, Duration::from_secs(1));
         assert_eq!(s.timing.min_interval, Duration::from_millis(100));
         assert_eq!(s.timing.stale_timeout, Duration::from_secs(3));
@@ -660,11 +832,55 @@ mod tests {
         assert_eq!(s.topics.rms, "/car7/ride/rms");
         assert_eq!(s.topics.modes, "/car7/modes");
         assert_eq!(s.topics.clock, "/sim/clock");
+        let s = ok(&[
+            "--ros-args",
+            "-r",
+            "/ride/advice:=/car7/advice",
+            "-p",
+            "exposure_topic:=exposure",
+        ]);
+        assert_eq!(s.topics.advice, "/car7/advice");
+        assert_eq!(s.topics.exposure, "/exposure");
+    }
+
+    #[test]
+    fn advice_and_exposure_parameters() {
+        let s = ok(&[
+            "--ros-args",
+            "-p",
+            "advice_min_speed_m_per_s:=5",
+            "-p",
+            "advice_max_speed_m_per_s:=20.0",
+            "-p",
+            "advice_step_m_per_s:=0.25",
+            "-p",
+            "resonance_harmonics:=3",
+            "-p",
+            "resonance_margin:=0.08",
+            "-p",
+            "exposure_shift_start:=06:30",
+            "-p",
+            "exposure_utc_offset_s:=-18000",
+        ]);
+        assert_eq!((s.advice.from_m_per_s, s.advice.to_m_per_s), (5.0, 20.0));
+        assert_eq!((s.advice.step_m_per_s, s.advice.harmonics), (0.25, 3));
+        assert_eq!(s.advice.resonance_margin, 0.08);
+        assert_eq!(s.advice.speeds().len(), 61);
+        assert_eq!(s.exposure.schedule.start_s_of_day, 6.5 * 3600.0);
+        assert_eq!(s.exposure.schedule.utc_offset_s, -18000.0);
+        // The model's speed limit bounds the range.
+        assert!(s.check_against_model(25.0).is_ok());
+        let e = s.check_against_model(18.0).expect_err("20 > 18");
+        let msg = e.to_string();
+        assert!(
+            msg.contains("`advice_max_speed_m_per_s` = 20.0") && msg.contains("18"),
+            "{msg}"
+        );
     }
 
     #[test]
     fn bad_values_name_the_parameter_and_value() {
-        let cases: [(&str, &str); 14] = [
+        let cases: [(&str, &str); 28] = [
             ("evaluation_rate_hz:=0.0", "0.0"),
             ("evaluation_rate_hz:=-1.0", "-1.0"),
             ("evaluation_rate_hz:=.nan", "NaN"),
@@ -679,6 +895,20 @@ mod tests {
             ("speed_topic:=bad name", "\"bad name\""),
             ("load_topic:=/a//b", "\"/a//b\""),
             ("demo_rate_hz:=0.0", "0.0"),
+            ("advice_min_speed_m_per_s:=0.0", "0.0"),
+            ("advice_max_speed_m_per_s:=5.0", "5.0"),
+            ("advice_step_m_per_s:=-0.5", "-0.5"),
+            ("advice_step_m_per_s:=0.001", "0.001"),
+            ("advice_band_tolerance:=-0.1", "-0.1"),
+            ("resonance_margin:=1.5", "1.5"),
+            ("resonance_harmonics:=0", "0"),
+            ("resonance_harmonics:=2.0", "2.0"),
+            ("exposure_shift_start:=25:00", "\"25:00\""),
+            ("exposure_shift_start:=6h", "\"6h\""),
+            ("exposure_utc_offset_s:=90000", "90000"),
+            ("exposure_caution_lower_m_per_s2:=0", "0"),
+            ("exposure_caution_upper_m_per_s2:=0.3", "0.3"),
+            ("advice_topic:=bad name", "\"bad name\""),
         ];
         for (arg, value) in cases {
             let name = arg.split(":=").next().unwrap_or_default();

@@ -1,0 +1,160 @@
+//! The node's speed advice: the [`Advice`] of the current model load, kept between evaluations,
+//! and the `/ride/advice` message ([`RideAdvice`]) of each evaluation.
+//!
+//! How it fits: the live engine ([`super::engine::Engine`]) and bag replay
+//! ([`crate::bag::replay`]) hand every evaluation's report to [`Advisor::message`], so a replay
+//! publishes `/ride/advice` exactly as the node does. The sweep ([`advise`]: about 100 speeds,
+//! each a speed-only evaluation on the cached modal model of that load) runs only when the
+//! report's load differs from the kept advice's, that is at start and after a model load change
+//! (never on a speed change). The current-speed part ("now": predicted weighted vertical rms,
+//! wheel frequency, in band, resonance) is taken from the report the caller already has
+//! ([`Advice::now_of`]), so an evaluation is never run twice.
+//!
+//! [`recompute`] is the other direction, for `metro_ride replay --check`: the message the node
+//! must have published for a recorded message's load and current speed, from a fresh sweep.
+
+use std::time::{Duration, Instant};
+
+use crate::advice::{advise, Advice, AdviceError, AdviceSettings};
+use crate::evaluate::{Evaluator, RideReport};
+
+use super::msgs::{Header, RideAdvice};
+
+/// The advice of the current load and how often it was swept.
+#[derive(Debug, Clone)]
+pub struct Advisor {
+    settings: AdviceSettings,
+    advice: Option<Advice>,
+    runs: u64,
+    last_sweep: Option<Duration>,
+}
+
+impl Advisor {
+    /// An advisor with no advice yet (the first report sweeps).
+    pub fn new(settings: AdviceSettings) -> Advisor {
+        Advisor {
+            settings,
+            advice: None,
+            runs: 0,
+            last_sweep: None,
+        }
+    }
+
+    /// The search and warning settings.
+    pub fn settings(&self) -> &AdviceSettings {
+        &self.settings
+    }
+
+    /// How many sweeps ran (one per model load).
+    pub fn runs(&self) -> u64 {
+        self.runs
+    }
+
+    /// How long the latest sweep took (wall time).
+    pub fn last_sweep(&self) -> Option<Duration> {
+        self.last_sweep
+    }
+
+    /// The `/ride/advice` message of `report`: the kept advice if it is for the report's load,
+    /// else a new sweep at that load; the current-speed part from `report`.
+    pub fn message(
+        &mut self,
+        evaluator: &mut Evaluator,
+        report: &RideReport,
+        header: Header,
+    ) -> Result<RideAdvice, AdviceError> {
+        let load = report.operating_point.load_fraction;
+        let kept = self.advice.take().filter(|a| a.load_fraction == load);
+        let advice = match kept {
+            Some(a) => a,
+            None => self.sweep(evaluator, load)?,
+        };
+        let advice = self.advice.insert(advice);
+        advice.now = Some(advice.now_of(report));
+        Ok(RideAdvice::from_advice(header, advice))
+    }
+
+    fn sweep(&mut self, evaluator: &mut Evaluator, load: f64) -> Result<Advice, AdviceError> {
+        let t0 = Instant::now();
+        let advice = advise(evaluator, load, &self.settings)?;
+        self.runs += 1;
+        self.last_sweep = Some(t0.elapsed());
+        Ok(advice)
+    }
+}
+
+/// The advice message the node publishes at `recorded`'s load and current speed, from a new
+/// sweep: the range, band tolerance and resonance margin are the recorded message's own (they
+/// are in it), the sweep step, harmonics and the lightly-damped criteria are `base`'s (they are
+/// not). The header is `recorded`'s.
+pub fn recompute(
+    evaluator: &mut Evaluator,
+    recorded: &RideAdvice,
+    base: &AdviceSettings,
+) -> Result<RideAdvice, AdviceError> {
+    let mut advice = advise(
+        evaluator,
+        recorded.load_fraction,
+        &settings_of(recorded, base),
+    )?;
+    advice.now = Some(advice.at_speed(evaluator, recorded.current_speed)?);
+    Ok(RideAdvice::from_advice(recorded.header.clone(), &advice))
+}
+
+/// The settings a recorded message was made with, as far as it says: see [`recompute`].
+pub fn settings_of(recorded: &RideAdvice, base: &AdviceSettings) -> AdviceSettings {
+    AdviceSettings {
+        from_m_per_s: recorded.range_min_speed,
+        to_m_per_s: recorded.range_max_speed,
+        band_tolerance: recorded.band_tolerance,
+        resonance_margin: recorded.resonance_margin,
+        ..*base
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::advice::advise_at;
+    use crate::evaluate::OperatingPoint;
+    use crate::params::Config;
+
+    fn op(speed_m_per_s: f64, load_fraction: f64) -> OperatingPoint {
+        OperatingPoint {
+            speed_m_per_s,
+            load_fraction,
+        }
+    }
+
+    #[test]
+    fn sweeps_once_per_load_and_matches_the_library() {
+        let settings = AdviceSettings::default();
+        let mut ev = Evaluator::new(Config::mr73()).expect("evaluator");
+        let mut advisor = Advisor::new(settings);
+        let mut last = None;
+        for (i, p) in [op(10.0, 1.0), op(15.0, 1.0), op(15.0, 0.5), op(12.0, 0.5)]
+            .into_iter()
+            .enumerate()
+        {
+            let report = ev.evaluate(p).expect("evaluate");
+            let decompositions = ev.decompositions();
+            let msg = advisor
+                .message(&mut ev, &report, Header::default())
+                .expect("advice");
+            // The sweep is at the report's load: it reuses the cached modal model.
+            assert_eq!(ev.decompositions(), decompositions, "point {i}");
+            assert_eq!(advisor.runs(), [1, 1, 2, 2][i], "point {i}");
+            let mut fresh = Evaluator::new(Config::mr73()).expect("evaluator");
+            let want = advise_at(&mut fresh, p, &settings).expect("advise_at");
+            assert_eq!(msg, RideAdvice::from_advice(Header::default(), &want));
+            assert_eq!(
+                recompute(&mut fresh, &msg, &settings).expect("recompute"),
+                msg
+            );
+            last = Some(msg);
+        }
+        let msg = last.expect("a message");
+        assert_eq!((msg.current_speed, msg.load_fraction), (12.0, 0.5));
+        assert!(advisor.last_sweep().is_some());
+    }
+}
