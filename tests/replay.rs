@@ -7,12 +7,14 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use metro_ride::bag::replay::{check, read_inputs, replay, write_outputs, Pace};
+use metro_ride::bag::replay::{check, read_inputs, replay, write_outputs, Pace, ReplayOutputs};
 use metro_ride::bag::{read_messages, BagWriter, Qos};
 use metro_ride::evaluate::Evaluator;
+use metro_ride::exposure::REFERENCE_DURATION_S;
 use metro_ride::params::Config;
 use metro_ride::ros::msgs::{
-    from_cdr, Clock, DiagnosticArray, Float64, RideComfort, RideModes, RideRms,
+    from_cdr, Clock, DiagnosticArray, Float64, RideAdvice, RideComfort, RideExposure, RideModes,
+    RideRms,
 };
 use metro_ride::ros::settings::NodeSettings;
 
@@ -72,7 +74,7 @@ fn two_replays_are_identical() {
     assert_eq!(ma, mb);
     // The committed expected bag holds the same messages.
     assert_eq!(ma, dump(&data("station_stop_expected")));
-    let r = check(&da, &mut evaluator(), "/ride/comfort", "/ride/rms", 1e-9, 5).expect("check");
+    let r = check(&da, &mut evaluator(), &s, 1e-9, 5).expect("check");
     assert!(r.passed() && r.comfort == a.comfort.len(), "{r:?}");
     let _ = std::fs::remove_dir_all(da);
     let _ = std::fs::remove_dir_all(db);
@@ -99,15 +101,7 @@ fn check_catches_an_altered_comfort_value() {
         w.write(r, *t, *t, rms).expect("write");
     }
     w.finish().expect("finish");
-    let rep = check(
-        &dir,
-        &mut evaluator(),
-        "/ride/comfort",
-        "/ride/rms",
-        1e-9,
-        3,
-    )
-    .expect("check");
+    let rep = check(&dir, &mut evaluator(), &s, 1e-9, 3).expect("check");
     assert_eq!(rep.failures, 1, "{rep:?}");
     let worst = &rep.worst[0];
     assert!(
@@ -128,6 +122,79 @@ fn check_catches_an_altered_comfort_value() {
         "{text}"
     );
     let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn replayed_exposure_is_the_log_time_integral_of_the_previous_rms() {
+    let s = settings();
+    let log = read_inputs(&data("station_stop"), "/train/speed", "/train/load").expect("read");
+    let out = replay(&log, &mut evaluator(), &s, Pace::AsFastAsPossible, |_| {}).expect("replay");
+    assert_eq!(out.exposure.len(), out.rms.len());
+    assert_eq!(out.advice.len(), out.rms.len());
+    // Independently of the dosimeter: Σ a_{k-1}² (t_k - t_{k-1}) over the log times (no shift
+    // start: the bag covers one minute of 2023-11-14, 22:13 UTC).
+    let mut dose = 0.0;
+    for k in 1..out.rms.len() {
+        let a = out.rms[k - 1].1.vertical.weighted_total;
+        dose += a * a * (out.rms[k].0 - out.rms[k - 1].0) as f64 * 1e-9;
+    }
+    let last = &out.exposure.last().expect("exposure").1;
+    let want = (dose / REFERENCE_DURATION_S).sqrt();
+    assert!(want > 1e-3, "{want}");
+    assert!(
+        (last.a8 - want).abs() <= 1e-12 * want,
+        "{} vs {want}",
+        last.a8
+    );
+    let span = (out.rms.last().expect("rms").0 - out.rms[0].0) as f64 * 1e-9;
+    assert!(
+        (last.exposure_duration - span).abs() < 1e-9,
+        "{}",
+        last.exposure_duration
+    );
+    // The load steps (1.0 -> 0.4 -> 0.8) sweep the advice again, speed changes do not.
+    let loads: Vec<f64> = out.advice.iter().map(|(_, a)| a.load_fraction).collect();
+    let sweeps = 1 + loads.windows(2).filter(|w| w[0] != w[1]).count();
+    assert_eq!((sweeps, out.modes.len()), (3, 3));
+}
+
+#[test]
+fn check_catches_altered_exposure_and_advice_values() {
+    let s = settings();
+    let log = read_inputs(&data("line_segment"), "/train/speed", "/train/load").expect("read");
+    let clean = replay(&log, &mut evaluator(), &s, Pace::AsFastAsPossible, |_| {}).expect("replay");
+    let k = clean.exposure.len() / 2;
+    type Alter = fn(&mut ReplayOutputs, usize);
+    let cases: [(&str, Alter); 3] = [
+        ("/ride/exposure[K].a8", |o, k| {
+            o.exposure[k].1.a8 *= 1.0 + 1e-6
+        }),
+        ("/ride/exposure[K].current_weighted_rms", |o, k| {
+            o.exposure[k].1.current_weighted_rms *= 1.0 + 1e-6
+        }),
+        ("/ride/advice[K].band_max_speed", |o, k| {
+            o.advice[k].1.band_max_speed += 0.01
+        }),
+    ];
+    for (i, (field, alter)) in cases.into_iter().enumerate() {
+        let mut out = clean.clone();
+        alter(&mut out, k);
+        let dir = tmp(&format!("altered_{i}"));
+        write_outputs(&out, &log, &dir, &s).expect("write");
+        let rep = check(&dir, &mut evaluator(), &s, 1e-9, 3).expect("check");
+        let field = field.replace('K', &k.to_string());
+        assert!(rep.failures >= 1, "{field}: {rep:?}");
+        assert!(
+            rep.worst.iter().any(|d| d.field == field),
+            "{field}: {:?}",
+            rep.worst
+        );
+        assert_eq!(
+            (rep.exposure, rep.advice),
+            (out.exposure.len(), out.advice.len())
+        );
+        let _ = std::fs::remove_dir_all(dir);
+    }
 }
 
 #[test]
@@ -234,6 +301,8 @@ fn node_records_a_bag_that_decodes_and_passes_check() {
             "/train/speed" | "/train/load" => from_cdr::<Float64>(&m.data).is_ok(),
             "/ride/comfort" => from_cdr::<RideComfort>(&m.data).is_ok(),
             "/ride/rms" => from_cdr::<RideRms>(&m.data).is_ok(),
+            "/ride/advice" => from_cdr::<RideAdvice>(&m.data).is_ok(),
+            "/ride/exposure" => from_cdr::<RideExposure>(&m.data).is_ok(),
             "/ride/modes" => from_cdr::<RideModes>(&m.data).is_ok(),
             "/diagnostics" => from_cdr::<DiagnosticArray>(&m.data).is_ok(),
             "/clock" => from_cdr::<Clock>(&m.data).is_ok(),
@@ -246,6 +315,8 @@ fn node_records_a_bag_that_decodes_and_passes_check() {
         "/train/speed",
         "/ride/comfort",
         "/ride/rms",
+        "/ride/advice",
+        "/ride/exposure",
         "/ride/modes",
         "/diagnostics",
     ] {

@@ -5,7 +5,7 @@
 //! ([`record::BagWriter`]: one `.mcap` file with profile `ros2` plus `metadata.yaml`, rosbag2
 //! version 9); replay reads its inputs through [`read`] ([`read::read_float64_topics`] for the
 //! speed and load topics, [`read::read_messages`] for everything, e.g. `replay --check` comparing
-//! recorded outputs decoded with [`crate::ros::msgs::from_cdr`]). [`metadata`] holds the rosbag2
+//! recorded outputs decoded with [`crate::ros::msgs::from_cdr`], in [`check`]). [`metadata`] holds the rosbag2
 //! `metadata.yaml` layout and QoS profiles both sides share. Schemas come from the `.msg` files
 //! under `msg/` through [`crate::ros::msgdef::full_definition`], never retyped.
 //!
@@ -22,6 +22,7 @@
 //! reports where it stopped as a [`Damage`]; [`recover`] writes a finished copy for other tools
 //! (as `mcap recover`, the Go CLI, would, had we one).
 
+pub mod check;
 pub mod metadata;
 pub mod read;
 pub mod record;

@@ -5,41 +5,43 @@
 //! Each sample is offered at a synthetic [`Instant`] = origin + (log time − first log time) to
 //! the node's own [`InputState`] with the node's timing and thresholds ([`NodeSettings`]), and
 //! whatever [`InputState::due`] asks for is evaluated with the same [`Evaluator`] and converted
-//! with [`crate::ros::convert`], exactly as the live engine does. Between two samples the
-//! replay also fires the timer wake-ups the node would ([`InputState::next_wake`]), so periodic
+//! with [`crate::ros::convert`], exactly as the live engine does; `/ride/advice` and
+//! `/ride/exposure` come from the node's own [`Advisor`] and [`Dosimeter`] (the exposure
+//! accumulates on the bag's log times, the stamps of the replayed messages). Between two
+//! samples the replay also fires the timer wake-ups the node would ([`InputState::next_wake`]), so periodic
 //! evaluations and staleness follow the bag's clock. Every decision depends only on log times:
 //! two replays of one bag give identical messages. Output stamps (header and log time) are the
 //! log time at which the decision was taken.
 //!
-//! `--check` ([`check`]) cannot compare a live recording message by message with a replay: in
-//! the live node, wall-clock jitter decides when evaluations happen (which sample was the latest
-//! when the timer fired). So it checks each recorded `/ride/comfort` and `/ride/rms` message
-//! against a re-evaluation AT ITS OWN OPERATING POINT (the `speed` and `load_fraction` fields
-//! of the message): every numeric field must agree to a relative tolerance, class and labels
-//! exactly. The physics is deterministic, so this holds for a live recording and for a replay's
-//! output alike.
+//! `--check` ([`check`], in [`super::check`]) checks a bag's recorded outputs against the
+//! model and the node's rules, message by message, for live recordings and replays alike.
 //!
 //! Diagnostics are as the node's, without the wall-clock `last_evaluation_ms` value.
 
-use std::collections::HashMap;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
 use ros2_client::builtin_interfaces::Time;
 
-use super::read::{read_float64_topics, read_messages, InputLog};
+use super::read::{read_float64_topics, InputLog};
 use super::record::{BagWriter, RecordSummary};
 use super::BagError;
+use crate::advice::AdviceError;
 use crate::evaluate::{EvaluateError, Evaluator, OperatingPoint, RideReport};
+use crate::exposure::ExposureError;
+use crate::ros::advisor::Advisor;
 use crate::ros::convert::{self, Health, Stale};
+use crate::ros::dosimeter::Dosimeter;
 use crate::ros::input::{Due, InputState, Reason};
 use crate::ros::msgs::{
-    from_cdr, DiagnosticArray, DiagnosticStatus, Float64, RideComfort, RideModes, RideRms,
-    RosMessage,
+    DiagnosticArray, DiagnosticStatus, Float64, Header, RideAdvice, RideComfort, RideExposure,
+    RideModes, RideRms,
 };
 use crate::ros::qos;
 use crate::ros::recorder::bag_qos;
 use crate::ros::settings::NodeSettings;
+
+pub use super::check::{check, CheckReport, Deviation};
 
 /// How fast to replay.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -57,6 +59,10 @@ pub struct ReplayOutputs {
     pub comfort: Vec<(u64, RideComfort)>,
     /// `/ride/rms`.
     pub rms: Vec<(u64, RideRms)>,
+    /// `/ride/advice`.
+    pub advice: Vec<(u64, RideAdvice)>,
+    /// `/ride/exposure`.
+    pub exposure: Vec<(u64, RideExposure)>,
     /// `/ride/modes` (at start and after each model load change).
     pub modes: Vec<(u64, RideModes)>,
     /// `/diagnostics`.
@@ -78,6 +84,12 @@ pub enum ReplayError {
     /// The model.
     #[error("model: {0}")]
     Evaluate(#[from] EvaluateError),
+    /// The exposure settings.
+    #[error("exposure: {0}")]
+    Exposure(#[from] ExposureError),
+    /// The speed advice (in a check).
+    #[error("speed advice: {0}")]
+    Advice(#[from] AdviceError),
     /// Nothing to replay or check.
     #[error("{0}")]
     Empty(String),
@@ -115,6 +127,8 @@ pub fn replay(
         settings,
         input: InputState::new(settings.timing, settings.thresholds, initial, at(first)),
         evaluator,
+        advisor: Advisor::new(settings.advice),
+        dosimeter: Dosimeter::new(&settings.exposure)?,
         last_report: None,
         eval_error: None,
         out: ReplayOutputs::default(),
@@ -155,6 +169,8 @@ struct Replayer<'a> {
     settings: &'a NodeSettings,
     input: InputState,
     evaluator: &'a mut Evaluator,
+    advisor: Advisor,
+    dosimeter: Dosimeter,
     last_report: Option<RideReport>,
     eval_error: Option<String>,
     out: ReplayOutputs,
@@ -201,6 +217,7 @@ impl Replayer<'_> {
                 self.out
                     .rms
                     .push((ns, convert::rms(&report, header.clone())));
+                self.advice_and_exposure(&report, &header, ns);
                 if new_model {
                     match self.evaluator.modes(op.load_fraction) {
                         Ok(m) => {
@@ -220,6 +237,19 @@ impl Replayer<'_> {
         self.diagnostics(now, ns);
         self.input.mark_evaluated(op, now);
         Ok(())
+    }
+
+    /// The node's `/ride/advice` and `/ride/exposure` of `report` (as the engine makes them).
+    fn advice_and_exposure(&mut self, report: &RideReport, header: &Header, ns: u64) {
+        let load = report.operating_point.load_fraction;
+        match self.advisor.message(self.evaluator, report, header.clone()) {
+            Ok(m) => self.out.advice.push((ns, m)),
+            Err(e) => self.eval_error = Some(format!("speed advice at load {load}: {e}")),
+        }
+        match self.dosimeter.update(report, header.clone()) {
+            Ok(u) => self.out.exposure.push((ns, u.message)),
+            Err(e) => self.eval_error = Some(format!("exposure: {e}")),
+        }
     }
 
     fn diagnostics(&mut self, now: Instant, ns: u64) {
@@ -282,248 +312,52 @@ pub fn write_outputs(
     }
     let comfort = w.add_topic::<RideComfort>(&t.comfort, bag_qos(&qos::output()))?;
     let rms = w.add_topic::<RideRms>(&t.rms, bag_qos(&qos::output()))?;
+    let advice = w.add_topic::<RideAdvice>(&t.advice, bag_qos(&qos::output()))?;
+    let exposure = w.add_topic::<RideExposure>(&t.exposure, bag_qos(&qos::output()))?;
     let modes = w.add_topic::<RideModes>(&t.modes, bag_qos(&qos::latched()))?;
     let diag = w.add_topic::<DiagnosticArray>(&t.diagnostics, bag_qos(&qos::output()))?;
-    // Interleave in time order as the node would publish: per stamp comfort, rms, modes, diag.
-    let (mut c, mut r, mut m, mut d) = (0, 0, 0, 0);
-    loop {
-        let next = [
-            out.comfort.get(c).map(|x| x.0),
-            out.rms.get(r).map(|x| x.0),
-            out.modes.get(m).map(|x| x.0),
-            out.diagnostics.get(d).map(|x| x.0),
-        ];
-        let Some(tmin) = next.iter().flatten().min().copied() else {
-            break;
-        };
-        if next[0] == Some(tmin) {
-            w.write(comfort, tmin, tmin, &out.comfort[c].1)?;
-            c += 1;
-        } else if next[1] == Some(tmin) {
-            w.write(rms, tmin, tmin, &out.rms[r].1)?;
-            r += 1;
-        } else if next[2] == Some(tmin) {
-            w.write(modes, tmin, tmin, &out.modes[m].1)?;
-            m += 1;
-        } else {
-            w.write(diag, tmin, tmin, &out.diagnostics[d].1)?;
-            d += 1;
+    for (tn, kind, i) in publishing_order(out) {
+        match kind {
+            Kind::Comfort => w.write(comfort, tn, tn, &out.comfort[i].1)?,
+            Kind::Rms => w.write(rms, tn, tn, &out.rms[i].1)?,
+            Kind::Advice => w.write(advice, tn, tn, &out.advice[i].1)?,
+            Kind::Exposure => w.write(exposure, tn, tn, &out.exposure[i].1)?,
+            Kind::Modes => w.write(modes, tn, tn, &out.modes[i].1)?,
+            Kind::Diagnostics => w.write(diag, tn, tn, &out.diagnostics[i].1)?,
         }
     }
     w.finish()
 }
 
+/// The output topics, in the order the node publishes them within one evaluation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Kind {
+    Comfort,
+    Rms,
+    Advice,
+    Exposure,
+    Modes,
+    Diagnostics,
+}
+
+/// (stamp, topic, index) of every output message: by stamp, and within one stamp in the
+/// node's publishing order (each list is already in stamp order, so this is a merge).
+fn publishing_order(out: &ReplayOutputs) -> Vec<(u64, Kind, usize)> {
+    fn times<T>(v: &[(u64, T)], kind: Kind) -> impl Iterator<Item = (u64, Kind, usize)> + '_ {
+        v.iter().enumerate().map(move |(i, m)| (m.0, kind, i))
+    }
+    let mut order: Vec<_> = times(&out.comfort, Kind::Comfort)
+        .chain(times(&out.rms, Kind::Rms))
+        .chain(times(&out.advice, Kind::Advice))
+        .chain(times(&out.exposure, Kind::Exposure))
+        .chain(times(&out.modes, Kind::Modes))
+        .chain(times(&out.diagnostics, Kind::Diagnostics))
+        .collect();
+    order.sort();
+    order
+}
+
 /// Reads the inputs of `bag` on `speed_topic` and `load_topic`.
 pub fn read_inputs(bag: &Path, speed_topic: &str, load_topic: &str) -> Result<InputLog, BagError> {
     read_float64_topics(bag, &[speed_topic, load_topic])
-}
-
-/// One compared field.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Deviation {
-    /// `topic[index].field`.
-    pub field: String,
-    /// Log time of the recorded message.
-    pub log_time_ns: u64,
-    /// The recorded value (as text for labels).
-    pub recorded: String,
-    /// The re-evaluated value.
-    pub replayed: String,
-    /// Relative deviation (infinite for a label or class mismatch).
-    pub relative: f64,
-}
-
-/// The result of [`check`].
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct CheckReport {
-    /// Recorded comfort messages checked.
-    pub comfort: usize,
-    /// Recorded rms messages checked.
-    pub rms: usize,
-    /// Fields compared.
-    pub fields: usize,
-    /// The worst deviations, worst first (at most `keep`).
-    pub worst: Vec<Deviation>,
-    /// Deviations above the tolerance.
-    pub failures: usize,
-    /// Where the bag was damaged, if it was (messages before it were checked).
-    pub damage: Option<String>,
-}
-
-impl CheckReport {
-    /// Whether every field is within the tolerance.
-    pub fn passed(&self) -> bool {
-        self.failures == 0
-    }
-}
-
-fn relative(a: f64, b: f64) -> f64 {
-    if a == b || (a.is_nan() && b.is_nan()) {
-        return 0.0;
-    }
-    let scale = a.abs().max(b.abs());
-    if scale == 0.0 {
-        0.0
-    } else {
-        (a - b).abs() / scale
-    }
-}
-
-struct Compare<'a> {
-    report: &'a mut CheckReport,
-    tolerance: f64,
-    keep: usize,
-    prefix: String,
-    log_time_ns: u64,
-}
-
-impl Compare<'_> {
-    fn push(&mut self, field: &str, recorded: String, replayed: String, rel: f64) {
-        self.report.fields += 1;
-        if !(rel <= self.tolerance) {
-            self.report.failures += 1;
-        }
-        let w = &mut self.report.worst;
-        if w.len() < self.keep || w.last().is_some_and(|d| rel > d.relative || rel.is_nan()) {
-            w.push(Deviation {
-                field: format!("{}.{field}", self.prefix),
-                log_time_ns: self.log_time_ns,
-                recorded,
-                replayed,
-                relative: rel,
-            });
-            w.sort_by(|a, b| b.relative.total_cmp(&a.relative));
-            w.truncate(self.keep);
-        }
-    }
-    fn num(&mut self, field: &str, a: f64, b: f64) {
-        self.push(field, format!("{a:e}"), format!("{b:e}"), relative(a, b));
-    }
-    fn text(&mut self, field: &str, a: String, b: String) {
-        let rel = if a == b { 0.0 } else { f64::INFINITY };
-        self.push(field, a, b, rel);
-    }
-}
-
-/// Checks every `/ride/comfort` and `/ride/rms` message of `bag` (topics `comfort_topic`,
-/// `rms_topic`) against a re-evaluation at the message's own operating point; see the module
-/// documentation. Keeps the `keep` worst deviations.
-pub fn check(
-    bag: &Path,
-    evaluator: &mut Evaluator,
-    comfort_topic: &str,
-    rms_topic: &str,
-    tolerance: f64,
-    keep: usize,
-) -> Result<CheckReport, ReplayError> {
-    let mut report = CheckReport::default();
-    let mut cache: HashMap<(u64, u64), RideReport> = HashMap::new();
-    let mut eval = |op: OperatingPoint| -> Result<RideReport, EvaluateError> {
-        let key = (op.speed_m_per_s.to_bits(), op.load_fraction.to_bits());
-        if let Some(r) = cache.get(&key) {
-            return Ok(r.clone());
-        }
-        let r = evaluator.evaluate(op)?;
-        cache.insert(key, r.clone());
-        Ok(r)
-    };
-    let payload = |topic: &str, t: u64, type_name: &str, e: String| BagError::Payload {
-        topic: topic.to_owned(),
-        log_time_ns: t,
-        type_name: type_name.to_owned(),
-        reason: e,
-    };
-    for item in read_messages(bag) {
-        let msg = match item {
-            Ok(m) => m,
-            Err(BagError::Damaged { damage, .. }) => {
-                report.damage = Some(damage.to_string());
-                break;
-            }
-            Err(e) => return Err(e.into()),
-        };
-        let t = msg.log_time_ns;
-        if msg.topic() == comfort_topic {
-            let rec: RideComfort = from_cdr(&msg.data)
-                .map_err(|e| payload(comfort_topic, t, RideComfort::TYPE_NAME, e.to_string()))?;
-            let op = OperatingPoint {
-                speed_m_per_s: rec.speed,
-                load_fraction: rec.load_fraction,
-            };
-            let rep = convert::comfort(&eval(op)?, rec.header.clone(), rec.stale_input);
-            let mut c = Compare {
-                prefix: format!("{comfort_topic}[{}]", report.comfort),
-                report: &mut report,
-                tolerance,
-                keep,
-                log_time_ns: t,
-            };
-            c.num(
-                "governing_weighted_rms",
-                rec.governing_weighted_rms,
-                rep.governing_weighted_rms,
-            );
-            c.num("wheel_frequency", rec.wheel_frequency, rep.wheel_frequency);
-            c.text(
-                "comfort_class",
-                rec.comfort_class.to_string(),
-                rep.comfort_class.to_string(),
-            );
-            c.text("comfort_label", rec.comfort_label, rep.comfort_label);
-            c.text(
-                "overlapping_labels",
-                rec.overlapping_labels.join(","),
-                rep.overlapping_labels.join(","),
-            );
-            report.comfort += 1;
-        } else if msg.topic() == rms_topic {
-            let rec: RideRms = from_cdr(&msg.data)
-                .map_err(|e| payload(rms_topic, t, RideRms::TYPE_NAME, e.to_string()))?;
-            let op = OperatingPoint {
-                speed_m_per_s: rec.speed,
-                load_fraction: rec.load_fraction,
-            };
-            let rep = convert::rms(&eval(op)?, rec.header.clone());
-            let mut c = Compare {
-                prefix: format!("{rms_topic}[{}]", report.rms),
-                report: &mut report,
-                tolerance,
-                keep,
-                log_time_ns: t,
-            };
-            for (name, a, b) in [
-                ("vertical", &rec.vertical, &rep.vertical),
-                ("roll", &rec.roll, &rep.roll),
-                ("pitch", &rec.pitch, &rep.pitch),
-            ] {
-                for (f, x, y) in [
-                    ("overall_track", a.overall_track, b.overall_track),
-                    ("overall_wheel", a.overall_wheel, b.overall_wheel),
-                    ("overall_total", a.overall_total, b.overall_total),
-                    ("weighted_track", a.weighted_track, b.weighted_track),
-                    ("weighted_wheel", a.weighted_wheel, b.weighted_wheel),
-                    ("weighted_total", a.weighted_total, b.weighted_total),
-                    ("band_track", a.band_track, b.band_track),
-                    ("band_wheel", a.band_wheel, b.band_wheel),
-                    ("band_total", a.band_total, b.band_total),
-                ] {
-                    c.num(&format!("{name}.{f}"), x, y);
-                }
-            }
-            c.num(
-                "point_vibration_total_value",
-                rec.point_vibration_total_value,
-                rep.point_vibration_total_value,
-            );
-            c.num("wheel_frequency", rec.wheel_frequency, rep.wheel_frequency);
-            report.rms += 1;
-        }
-    }
-    if report.comfort + report.rms == 0 {
-        return Err(ReplayError::Empty(format!(
-            "{}: no {comfort_topic} or {rms_topic} message to check",
-            bag.display()
-        )));
-    }
-    Ok(report)
 }

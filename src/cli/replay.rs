@@ -80,7 +80,7 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
         b.finish_and_clear();
     }
     println!(
-        "replayed {} input messages ({} speed, {} load) in {:.3} s ({:.0} messages/s): {} evaluations ({} computed), {} comfort, {} rms, {} modes, {} diagnostics messages",
+        "replayed {} input messages ({} speed, {} load) in {:.3} s ({:.0} messages/s): {} evaluations ({} computed), {} comfort, {} rms, {} advice, {} exposure, {} modes, {} diagnostics messages",
         out.inputs,
         log.count(0),
         log.count(1),
@@ -90,6 +90,8 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
         out.computed,
         out.comfort.len(),
         out.rms.len(),
+        out.advice.len(),
+        out.exposure.len(),
         out.modes.len(),
         out.diagnostics.len()
     );
@@ -110,13 +112,13 @@ fn check_outputs(
 ) -> Result<(), CliError> {
     {
         let t = &settings.topics;
-        let r = check(&a.bag, evaluator, &t.comfort, &t.rms, a.tolerance, 5)?;
+        let r = check(&a.bag, evaluator, settings, a.tolerance, 5)?;
         if let Some(d) = &r.damage {
             eprintln!("replay: warning: bag damaged {d}; checked the messages before it");
         }
         println!(
-            "check: {} {} and {} {} messages re-evaluated at their operating points, {} fields, tolerance {:e} (relative)",
-            r.comfort, t.comfort, r.rms, t.rms, r.fields, a.tolerance
+            "check: {} {} and {} {} messages re-evaluated at their operating points, {} {} messages against the accumulation rule, {} {} messages against a new sweep; {} fields, tolerance {:e} (relative)",
+            r.comfort, t.comfort, r.rms, t.rms, r.exposure, t.exposure, r.advice, t.advice, r.fields, a.tolerance
         );
         println!("worst deviations (field, recorded, replayed, relative):");
         for d in &r.worst {

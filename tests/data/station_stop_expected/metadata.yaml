@@ -5,7 +5,7 @@ rosbag2_bagfile_information:
     nanoseconds: 59900000000
   starting_time:
     nanoseconds_since_epoch: 1700000000000000000
-  message_count: 1059
+  message_count: 1323
   topics_with_message_count:
   - topic_metadata:
       name: /train/speed
@@ -96,6 +96,50 @@ rosbag2_bagfile_information:
       type_description_hash: ''
     message_count: 132
   - topic_metadata:
+      name: /ride/advice
+      type: ride_msgs/msg/RideAdvice
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 10
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: ''
+    message_count: 132
+  - topic_metadata:
+      name: /ride/exposure
+      type: ride_msgs/msg/RideExposure
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 10
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: ''
+    message_count: 132
+  - topic_metadata:
       name: /ride/modes
       type: ride_msgs/msg/RideModes
       serialization_format: cdr
@@ -149,6 +193,6 @@ rosbag2_bagfile_information:
       nanoseconds_since_epoch: 1700000000000000000
     duration:
       nanoseconds: 59900000000
-    message_count: 1059
+    message_count: 1323
   custom_data: null
   ros_distro: jazzy
