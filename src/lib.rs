@@ -17,9 +17,12 @@
 //! - [`advice`] and [`exposure`]: the speed band with the lowest predicted rms (with resonance
 //!   warnings), and the operator's daily exposure A(8), both built on `evaluate`.
 //! - [`study`]: the parametric study of the thesis's chapter 5 and the optimal parameter sets.
-//! - [`ros`]: the ROS 2 interface (messages from `msg/`, `--ros-args`) and the node;
-//!   [`shutdown`] turns SIGINT/SIGTERM into a clean stop.
-//! - [`bag`]: rosbag2-compatible MCAP recording and reading.
+//! - [`ros`]: the ROS 2 interface (messages from `msg/`, `--ros-args`) and the node; its
+//!   `ros::advisor` and `ros::dosimeter` turn each evaluation into `/ride/advice` and
+//!   `/ride/exposure` for the live node and bag replay alike; [`shutdown`] turns SIGINT/SIGTERM
+//!   into a clean stop.
+//! - [`bag`]: rosbag2-compatible MCAP recording and reading, replay through the node's logic
+//!   (`bag::replay`) and the check of recorded outputs (`bag::check`).
 //! - [`cli`] and [`plot`]: the `metro_ride` command line and its SVG figures.
 pub mod advice;
 pub mod bag;

@@ -329,8 +329,7 @@ impl Checker<'_> {
         let Some(advice) = self.sweeps.get_mut(&key) else {
             return Ok(Err("no sweep".into()));
         };
-        advice.now = Some(advice.now_of(&report));
-        Ok(Ok(RideAdvice::from_advice(rec.header.clone(), advice)))
+        Ok(Ok(advisor::message_of(advice, &report, rec.header.clone())))
     }
 
     fn advice(&mut self, t: u64, rec: RideAdvice) -> Result<(), ReplayError> {

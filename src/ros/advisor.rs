@@ -10,8 +10,9 @@
 //! wheel frequency, in band, resonance) is taken from the report the caller already has
 //! ([`Advice::now_of`]), so an evaluation is never run twice.
 //!
-//! [`recompute`] is the other direction, for `metro_ride replay --check`: the message the node
-//! must have published for a recorded message's load and current speed, from a fresh sweep.
+//! `metro_ride replay --check` (`crate::bag::check`) goes the other way with the same pieces:
+//! [`settings_of`] a recorded message, a new sweep at its load, and [`message_of`] at its
+//! current speed give the message the node must have published.
 
 use std::time::{Duration, Instant};
 
@@ -69,9 +70,7 @@ impl Advisor {
             Some(a) => a,
             None => self.sweep(evaluator, load)?,
         };
-        let advice = self.advice.insert(advice);
-        advice.now = Some(advice.now_of(report));
-        Ok(RideAdvice::from_advice(header, advice))
+        Ok(message_of(self.advice.insert(advice), report, header))
     }
 
     fn sweep(&mut self, evaluator: &mut Evaluator, load: f64) -> Result<Advice, AdviceError> {
@@ -83,25 +82,16 @@ impl Advisor {
     }
 }
 
-/// The advice message the node publishes at `recorded`'s load and current speed, from a new
-/// sweep: the range, band tolerance and resonance margin are the recorded message's own (they
-/// are in it), the sweep step, harmonics and the lightly-damped criteria are `base`'s (they are
-/// not). The header is `recorded`'s.
-pub fn recompute(
-    evaluator: &mut Evaluator,
-    recorded: &RideAdvice,
-    base: &AdviceSettings,
-) -> Result<RideAdvice, AdviceError> {
-    let mut advice = advise(
-        evaluator,
-        recorded.load_fraction,
-        &settings_of(recorded, base),
-    )?;
-    advice.now = Some(advice.at_speed(evaluator, recorded.current_speed)?);
-    Ok(RideAdvice::from_advice(recorded.header.clone(), &advice))
+/// The `/ride/advice` message of `advice` at `report`'s operating point: the current-speed part
+/// from the report (kept in `advice.now`), the band from the sweep.
+pub fn message_of(advice: &mut Advice, report: &RideReport, header: Header) -> RideAdvice {
+    advice.now = Some(advice.now_of(report));
+    RideAdvice::from_advice(header, advice)
 }
 
-/// The settings a recorded message was made with, as far as it says: see [`recompute`].
+/// The settings a recorded message was made with, as far as it says: the range, band tolerance
+/// and resonance margin are in the message; the sweep step, the harmonics and the
+/// lightly-damped criteria are not, and are taken from `base`.
 pub fn settings_of(recorded: &RideAdvice, base: &AdviceSettings) -> AdviceSettings {
     AdviceSettings {
         from_m_per_s: recorded.range_min_speed,
@@ -147,10 +137,8 @@ mod tests {
             let mut fresh = Evaluator::new(Config::mr73()).expect("evaluator");
             let want = advise_at(&mut fresh, p, &settings).expect("advise_at");
             assert_eq!(msg, RideAdvice::from_advice(Header::default(), &want));
-            assert_eq!(
-                recompute(&mut fresh, &msg, &settings).expect("recompute"),
-                msg
-            );
+            // What `replay --check` rebuilds from the message alone.
+            assert_eq!(settings_of(&msg, &AdviceSettings::default()), settings);
             last = Some(msg);
         }
         let msg = last.expect("a message");
