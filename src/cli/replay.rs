@@ -43,6 +43,10 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     let config = load_config(a.config.as_deref())?;
     let settings = NodeSettings::from_parameters(&BTreeMap::new(), false, |t| t.to_string())
         .map_err(|e| CliError::Usage(e.to_string()))?;
+    // The node's default advice range must suit the model, as at the node's start-up.
+    settings
+        .check_against_model(config.operation.max_speed_m_per_s)
+        .map_err(|e| CliError::Usage(format!("--config: {e}")))?;
     let mut evaluator = Evaluator::new(config)?;
     let log = read_inputs(&a.bag, &a.speed_topic, &a.load_topic)?;
     if let Some(s) = log.skipped_summary() {
