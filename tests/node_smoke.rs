@@ -54,6 +54,7 @@ struct NodeProcess {
     child: Child,
     lines: Receiver<String>,
     stderr: Arc<Mutex<String>>,
+    stderr_reader: Option<thread::JoinHandle<()>>,
 }
 
 impl NodeProcess {
@@ -90,7 +91,7 @@ impl NodeProcess {
         let stderr = Arc::new(Mutex::new(String::new()));
         let sink = Arc::clone(&stderr);
         let mut err = child.stderr.take().expect("stderr");
-        thread::spawn(move || {
+        let stderr_reader = thread::spawn(move || {
             let mut buf = [0u8; 4096];
             while let Ok(n) = err.read(&mut buf) {
                 if n == 0 {
@@ -105,6 +106,7 @@ impl NodeProcess {
             child,
             lines,
             stderr,
+            stderr_reader: Some(stderr_reader),
         }
     }
 
@@ -155,6 +157,11 @@ impl NodeProcess {
         let t0 = Instant::now();
         loop {
             if let Ok(Some(status)) = self.child.try_wait() {
+                // The exit closed the pipe: read stderr to its end before anyone looks at it
+                // (the reader thread may not have run yet).
+                if let Some(reader) = self.stderr_reader.take() {
+                    let _ = reader.join();
+                }
                 return status;
             }
             assert!(
