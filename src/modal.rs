@@ -290,8 +290,10 @@ impl ModalModel {
                 self.input_stiffness[(r, j)] + self.eigenvalues[r] * self.input_damping[(r, j)];
             outputs[o].weights[r] * input
         });
+        // 1/(iω − λ) = conj(d)/|d|², d = iω − λ; |d| ≥ −Re λ > 0 (stable modes).
         let poles = Mat::<c64>::from_fn(grid_hz.len(), N_STATE, |i, r| {
-            (c64::new(0.0, 2.0 * PI * grid_hz[i]) - self.eigenvalues[r]).inv()
+            let d = c64::new(0.0, 2.0 * PI * grid_hz[i]) - self.eigenvalues[r];
+            d.conj() / d.norm_sqr()
         });
         poles * residues
     }

@@ -70,6 +70,9 @@ pub struct DelayClassSums {
     runs: Vec<Run>,
     /// Δ_c, m.
     spacings_m: Vec<f64>,
+    /// For a class whose spacing is the sum of two earlier ones (L = (L − 2d) + 2d, …), those
+    /// two: its phasors are their product, which saves the sin/cos.
+    sums_of_classes: Vec<Option<(usize, usize)>>,
     /// Σ_i u_m,i Q_0(f_i) per output and metric.
     constant: Vec<[f64; N_METRIC]>,
     /// u_m,i (trapezoid weight × |W|² × f^-w), laid out [point][output].
@@ -111,13 +114,14 @@ impl DelayClassSums {
                 }
                 weights[i * outputs.len() + o] = u;
                 let at = (i * outputs.len() + o) * classes.len();
-                q[at..at + classes.len()].copy_from_slice(&qc);
+                q[at..at + classes.len()].copy_from_slice(&qc[..classes.len()]);
             }
         }
         DelayClassSums {
             grid_hz: grid_hz.to_vec(),
             runs: uniform_runs(grid_hz),
             spacings_m: classes.iter().map(|c| c.spacing_m).collect(),
+            sums_of_classes: sums_of_earlier(&classes),
             constant,
             weights,
             q,
@@ -125,6 +129,7 @@ impl DelayClassSums {
     }
 
     /// The number of uniform runs of the grid (each costs one sin/cos pair per class and speed).
+    #[cfg(test)]
     pub fn run_count(&self) -> usize {
         self.runs.len()
     }
@@ -159,29 +164,39 @@ impl DelayClassSums {
     /// compile-time count keeps the phasors in registers). e^{iα_c f_i} follows by recurrence
     /// within each uniform run: one sin/cos pair per run and class.
     fn oscillating_sums<const C: usize>(&self, alphas: &[f64]) -> Vec<[f64; N_METRIC]> {
-        let n_out = self.constant.len();
-        let mut sums = vec![[0.0; N_METRIC]; n_out];
+        match self.constant.len() {
+            1 => self.sums_of::<1, C>(alphas).to_vec(),
+            2 => self.sums_of::<2, C>(alphas).to_vec(),
+            3 => self.sums_of::<3, C>(alphas).to_vec(),
+            4 => self.sums_of::<4, C>(alphas).to_vec(),
+            _ => vec![[0.0; N_METRIC]; self.constant.len()],
+        }
+    }
+
+    /// [`oscillating_sums`](Self::oscillating_sums) for `N` outputs: the accumulators and
+    /// phasors live in registers.
+    fn sums_of<const N: usize, const C: usize>(&self, alphas: &[f64]) -> [[f64; N_METRIC]; N] {
+        let mut sums = [[0.0; N_METRIC]; N];
         for run in &self.runs {
             let f0 = self.grid_hz[run.start];
-            let mut z: [Complex64; C] =
-                std::array::from_fn(|c| Complex64::from_polar(1.0, alphas[c] * f0));
+            let mut z: [Complex64; C] = self.unit_phasors(alphas, f0);
             // A single point (in the graded stretches near the modes) needs no rotation.
-            let rotation: [Complex64; C] = std::array::from_fn(|c| match run.len {
-                1 => Complex64::new(1.0, 0.0),
-                _ => Complex64::from_polar(1.0, alphas[c] * run.step_hz),
-            });
+            let rotation: [Complex64; C] = match run.len {
+                1 => [Complex64::new(1.0, 0.0); C],
+                _ => self.unit_phasors(alphas, run.step_hz),
+            };
             let points = run.start..run.start + run.len;
-            let q =
-                self.q[points.start * n_out * C..points.end * n_out * C].chunks_exact(n_out * C);
-            let u = self.weights[points.start * n_out..points.end * n_out].chunks_exact(n_out);
+            let q = self.q[points.start * N * C..points.end * N * C].chunks_exact(N * C);
+            let u = self.weights[points.start * N..points.end * N].chunks_exact(N);
             for (q, u) in q.zip(u) {
-                for ((q, u), s) in q.chunks_exact(C).zip(u).zip(sums.iter_mut()) {
+                for o in 0..N {
                     let mut p = 0.0;
                     for c in 0..C {
-                        p += q[c].re * z[c].re - q[c].im * z[c].im;
+                        let q = q[o * C + c];
+                        p += q.re * z[c].re - q.im * z[c].im;
                     }
                     for m in 0..N_METRIC {
-                        s[m] += u[m] * p;
+                        sums[o][m] += u[o][m] * p;
                     }
                 }
                 for c in 0..C {
@@ -193,14 +208,47 @@ impl DelayClassSums {
     }
 }
 
-/// Q_0 = Σ_r Σ_a |c_ra|² and Q_c = Σ_r Σ_{(a,b) in c} c_ra·c̄_rb at one grid point.
+impl DelayClassSums {
+    /// e^{iα_c x} for every class, as products where a class's spacing is a sum of two others.
+    fn unit_phasors<const C: usize>(&self, alphas: &[f64], x: f64) -> [Complex64; C] {
+        let mut z = [Complex64::new(1.0, 0.0); C];
+        for c in 0..C {
+            z[c] = match self.sums_of_classes[c] {
+                Some((a, b)) => z[a] * z[b],
+                None => Complex64::from_polar(1.0, alphas[c] * x),
+            };
+        }
+        z
+    }
+}
+
+/// For each class (in increasing spacing), two earlier classes whose spacings add up to its own.
+fn sums_of_earlier(classes: &[DelayClass]) -> Vec<Option<(usize, usize)>> {
+    (0..classes.len())
+        .map(|c| {
+            let target = classes[c].spacing_m;
+            (0..c)
+                .flat_map(|a| (a..c).map(move |b| (a, b)))
+                .find(|&(a, b)| {
+                    let sum = classes[a].spacing_m + classes[b].spacing_m;
+                    (sum - target).abs() <= 1e-12 * target
+                })
+        })
+        .collect()
+}
+
+/// At most 6 axle pairs, so at most 6 classes.
+const MAX_CLASSES: usize = 6;
+
+/// Q_0 = Σ_r Σ_a |c_ra|² and Q_c = Σ_r Σ_{(a,b) in c} c_ra·c̄_rb at one grid point (the first
+/// `classes.len()` entries).
 fn class_products(
     frf: &[Complex64; N_WHEEL],
     rail_factors: [[f64; 2]; 2],
     classes: &[DelayClass],
-) -> (f64, Vec<Complex64>) {
+) -> (f64, [Complex64; MAX_CLASSES]) {
     let mut q0 = 0.0;
-    let mut qc = vec![Complex64::new(0.0, 0.0); classes.len()];
+    let mut qc = [Complex64::new(0.0, 0.0); MAX_CLASSES];
     for c_r in rail_responses(frf, rail_factors) {
         q0 += c_r.iter().map(|c| c.norm_sqr()).sum::<f64>();
         for (q, class) in qc.iter_mut().zip(classes) {
@@ -239,6 +287,7 @@ fn delay_classes(axle_x_m: [f64; 4]) -> Vec<DelayClass> {
             }
         }
     }
+    classes.sort_by(|a, b| a.spacing_m.total_cmp(&b.spacing_m));
     classes
 }
 
@@ -293,5 +342,10 @@ mod tests {
             assert!((s - e).abs() < 1e-12, "{s} vs {e}");
         }
         assert_eq!(classes.iter().map(|c| c.pairs.len()).sum::<usize>(), 6);
+        // L = (L − 2d) + 2d and L + 2d = L + 2d: two of the four need no sin/cos.
+        assert_eq!(
+            sums_of_earlier(&classes),
+            [None, None, Some((0, 1)), Some((0, 2))]
+        );
     }
 }
