@@ -172,11 +172,11 @@ impl Evaluator {
     /// Acceleration PSDs and wheel lines of the outputs at `op`.
     pub fn spectra(&mut self, op: OperatingPoint) -> Result<Spectra, EvaluateError> {
         self.check(op)?;
-        let lines = self
-            .wheels
-            .lines(op.speed_m_per_s, self.config.analysis.band_high_hz);
         self.ensure_response(op.load_fraction)?;
         let response = self.cached_response()?;
+        let lines = self
+            .wheels
+            .lines(op.speed_m_per_s, response.bands.highest_hz());
         let track_speed = if self.config.track.enabled {
             op.speed_m_per_s
         } else {

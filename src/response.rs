@@ -96,6 +96,11 @@ pub struct Bands {
 }
 
 impl Bands {
+    /// The highest frequency any metric integrates, Hz (wheel lines above it do not count).
+    pub fn highest_hz(&self) -> f64 {
+        self.overall.hi_hz.max(self.comfort.hi_hz)
+    }
+
     pub fn from_config(a: &Analysis) -> Bands {
         Bands {
             overall: Band {
@@ -207,17 +212,13 @@ impl ResponseModel {
             .map(|o| outputs[o.index()].clone())
             .collect();
         let frf = accel_frf_on_grid::<3>(&modal, &evaluated, &grid_hz);
-        let inputs: Vec<OutputInput<'_>> = Output::EVALUATED
-            .iter()
-            .enumerate()
-            .map(|(k, o)| {
-                let w = &weights[o.index()];
-                OutputInput {
-                    accel_frf: &frf[k],
-                    weights: [&w.overall, &w.weighted, &w.band],
-                }
-            })
-            .collect();
+        let inputs: [OutputInput<'_>; 3] = std::array::from_fn(|k| {
+            let w = &weights[Output::EVALUATED[k].index()];
+            OutputInput {
+                accel_frf: &frf[k],
+                weights: [&w.overall, &w.weighted, &w.band],
+            }
+        });
         let track_sums = DelayClassSums::new(
             &grid_hz,
             config.axle_x_m(),
@@ -310,7 +311,7 @@ impl ResponseModel {
             &refs,
             wheels,
             speed_m_per_s,
-            self.bands.overall.hi_hz.max(self.bands.comfort.hi_hz),
+            self.bands.highest_hz(),
         );
         let mut out = [MeanSquares {
             track: [0.0; N_METRIC],
@@ -344,8 +345,7 @@ impl ResponseModel {
             if p.waviness == self.power_law.0 {
                 let v = speed_m_per_s;
                 let level = p.s0_m3 * (v * p.n0_cyc_per_m).powf(p.waviness) / v;
-                let ms = self.track_sums.mean_squares(level, v);
-                return std::array::from_fn(|k| ms[k]);
+                return self.track_sums.mean_squares(level, v);
             }
         }
         let psd = self.track_psd(track, speed_m_per_s);

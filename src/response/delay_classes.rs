@@ -24,11 +24,15 @@ use std::f64::consts::PI;
 /// The three metrics of an axis, in [`super::MetricWeights`] order: overall, weighted, band.
 pub const N_METRIC: usize = 3;
 
-/// Consecutive grid points with one step: f_{start+k} = f_start + k·step.
+/// The outputs summed: the report's three ([`super::Output::EVALUATED`]).
+pub const N_OUT: usize = 3;
+
+/// Consecutive grid points with one step: f_{start+k} = f0 + k·step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Run {
     start: usize,
     len: usize,
+    f0_hz: f64,
     step_hz: f64,
 }
 
@@ -56,6 +60,7 @@ fn uniform_runs(grid_hz: &[f64]) -> Vec<Run> {
         runs.push(Run {
             start: i,
             len,
+            f0_hz: grid_hz[i],
             step_hz,
         });
         i = end + 1;
@@ -63,10 +68,9 @@ fn uniform_runs(grid_hz: &[f64]) -> Vec<Run> {
     runs
 }
 
-/// The load-dependent parts of the track mean squares of several outputs.
+/// The load-dependent parts of the track mean squares of the report's outputs.
 #[derive(Debug, Clone)]
 pub struct DelayClassSums {
-    grid_hz: Vec<f64>,
     runs: Vec<Run>,
     /// Δ_c, m.
     spacings_m: Vec<f64>,
@@ -74,7 +78,7 @@ pub struct DelayClassSums {
     /// two: its phasors are their product, which saves the sin/cos.
     sums_of_classes: Vec<Option<(usize, usize)>>,
     /// Σ_i u_m,i Q_0(f_i) per output and metric.
-    constant: Vec<[f64; N_METRIC]>,
+    constant: [[f64; N_METRIC]; N_OUT],
     /// u_m,i (trapezoid weight × |W|² × f^-w), laid out [point][output].
     weights: Vec<[f64; N_METRIC]>,
     /// Q_c(f_i), laid out [point][output][class]: what one grid point needs is contiguous.
@@ -97,13 +101,13 @@ impl DelayClassSums {
         axle_x_m: [f64; 4],
         rail_factors: [[f64; 2]; 2],
         power_law: &[f64],
-        outputs: &[OutputInput<'_>],
+        outputs: &[OutputInput<'_>; N_OUT],
     ) -> DelayClassSums {
         let classes = delay_classes(axle_x_m);
         let n = grid_hz.len();
-        let mut q = vec![Complex64::new(0.0, 0.0); n * outputs.len() * classes.len()];
-        let mut weights = vec![[0.0; N_METRIC]; n * outputs.len()];
-        let mut constant = vec![[0.0; N_METRIC]; outputs.len()];
+        let mut q = vec![Complex64::new(0.0, 0.0); n * N_OUT * classes.len()];
+        let mut weights = vec![[0.0; N_METRIC]; n * N_OUT];
+        let mut constant = [[0.0; N_METRIC]; N_OUT];
         for (o, input) in outputs.iter().enumerate() {
             for (i, frf) in input.accel_frf.iter().enumerate().take(n) {
                 let u: [f64; N_METRIC] =
@@ -112,13 +116,12 @@ impl DelayClassSums {
                 for m in 0..N_METRIC {
                     constant[o][m] += u[m] * q0;
                 }
-                weights[i * outputs.len() + o] = u;
-                let at = (i * outputs.len() + o) * classes.len();
+                weights[i * N_OUT + o] = u;
+                let at = (i * N_OUT + o) * classes.len();
                 q[at..at + classes.len()].copy_from_slice(&qc[..classes.len()]);
             }
         }
         DelayClassSums {
-            grid_hz: grid_hz.to_vec(),
             runs: uniform_runs(grid_hz),
             spacings_m: classes.iter().map(|c| c.spacing_m).collect(),
             sums_of_classes: sums_of_earlier(&classes),
@@ -135,7 +138,7 @@ impl DelayClassSums {
     }
 
     /// Track mean squares [output][metric] at speed v > 0 for the level ℓ(v) = S0 (v n0)^w / v.
-    pub fn mean_squares(&self, level: f64, speed_m_per_s: f64) -> Vec<[f64; N_METRIC]> {
+    pub fn mean_squares(&self, level: f64, speed_m_per_s: f64) -> [[f64; N_METRIC]; N_OUT] {
         let alphas: Vec<f64> = self
             .spacings_m
             .iter()
@@ -148,38 +151,25 @@ impl DelayClassSums {
             4 => self.oscillating_sums::<4>(&alphas),
             5 => self.oscillating_sums::<5>(&alphas),
             6 => self.oscillating_sums::<6>(&alphas),
-            _ => vec![[0.0; N_METRIC]; self.constant.len()],
+            // No two axles apart (4 axles make at most 6 classes): nothing oscillates.
+            _ => [[0.0; N_METRIC]; N_OUT],
         };
-        self.constant
-            .iter()
-            .zip(oscillating)
-            .map(|(k, osc)| {
-                // Round-off can leave −1e-30 where the response is nil.
-                std::array::from_fn(|m| (level * (k[m] + 2.0 * osc[m])).max(0.0))
+        // Round-off can leave −1e-30 where the response is nil.
+        std::array::from_fn(|o| {
+            std::array::from_fn(|m| {
+                (level * (self.constant[o][m] + 2.0 * oscillating[o][m])).max(0.0)
             })
-            .collect()
+        })
     }
 
     /// Σ_i u_m,i·Re Σ_c Q_c(f_i)·e^{iα_c f_i} per output and metric, for `C` classes (a
-    /// compile-time count keeps the phasors in registers). e^{iα_c f_i} follows by recurrence
-    /// within each uniform run: one sin/cos pair per run and class.
-    fn oscillating_sums<const C: usize>(&self, alphas: &[f64]) -> Vec<[f64; N_METRIC]> {
-        match self.constant.len() {
-            1 => self.sums_of::<1, C>(alphas).to_vec(),
-            2 => self.sums_of::<2, C>(alphas).to_vec(),
-            3 => self.sums_of::<3, C>(alphas).to_vec(),
-            4 => self.sums_of::<4, C>(alphas).to_vec(),
-            _ => vec![[0.0; N_METRIC]; self.constant.len()],
-        }
-    }
-
-    /// [`oscillating_sums`](Self::oscillating_sums) for `N` outputs: the accumulators and
-    /// phasors live in registers.
-    fn sums_of<const N: usize, const C: usize>(&self, alphas: &[f64]) -> [[f64; N_METRIC]; N] {
+    /// compile-time count keeps the phasors and accumulators in registers). e^{iα_c f_i}
+    /// follows by recurrence within each uniform run: one sin/cos pair per run and base class.
+    fn oscillating_sums<const C: usize>(&self, alphas: &[f64]) -> [[f64; N_METRIC]; N_OUT] {
+        const N: usize = N_OUT;
         let mut sums = [[0.0; N_METRIC]; N];
         for run in &self.runs {
-            let f0 = self.grid_hz[run.start];
-            let mut z: [Complex64; C] = self.unit_phasors(alphas, f0);
+            let mut z: [Complex64; C] = self.unit_phasors(alphas, run.f0_hz);
             // A single point (in the graded stretches near the modes) needs no rotation.
             let rotation: [Complex64; C] = match run.len {
                 1 => [Complex64::new(1.0, 0.0); C],
@@ -206,9 +196,7 @@ impl DelayClassSums {
         }
         sums
     }
-}
 
-impl DelayClassSums {
     /// e^{iα_c x} for every class, as products where a class's spacing is a sum of two others.
     fn unit_phasors<const C: usize>(&self, alphas: &[f64], x: f64) -> [Complex64; C] {
         let mut z = [Complex64::new(1.0, 0.0); C];
@@ -322,7 +310,7 @@ mod tests {
         assert_eq!(runs.iter().map(|r| r.len).sum::<usize>(), grid.len());
         for r in &runs {
             for k in 0..r.len {
-                let f = grid[r.start] + k as f64 * r.step_hz;
+                let f = r.f0_hz + k as f64 * r.step_hz;
                 assert!((f - grid[r.start + k]).abs() < 1e-12, "{r:?}");
             }
         }

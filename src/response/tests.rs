@@ -150,7 +150,6 @@ fn grid_is_made_of_a_few_uniform_runs() {
     let response = nominal(&Config::mr73());
     let runs = response.track_sums.run_count();
     let n = response.grid_hz.len();
-    eprintln!("{runs} runs over {n} points");
     // The cap makes long uniform runs; only the graded stretches near the lightly damped
     // modes (single points) and the band edges break them.
     assert!(runs < n / 20, "{runs} runs over {n} points");
@@ -173,7 +172,7 @@ fn fast_metrics_equal_the_psd_and_line_route() {
             .evaluate_metrics(&track, v, &wheels, v)
             .expect("fast");
         let psd = response.track_psd(&track, v);
-        let lines = response.wheel_lines(&wheels.lines(v, b.overall.hi_hz));
+        let lines = response.wheel_lines(&wheels.lines(v, b.highest_hz()));
         for (k, o) in Output::EVALUATED.iter().enumerate() {
             let w = response.weights(*o);
             let dot = |u: &[f64]| {
