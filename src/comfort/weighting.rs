@@ -113,6 +113,14 @@ impl Weighting {
     /// Even in f (real-coefficient filter), 0 at f = 0 (high pass) and at
     /// f = ±∞ (low pass); NaN in gives NaN out.
     pub fn magnitude(self, f_hz: f64) -> f64 {
+        self.squared(f_hz).sqrt()
+    }
+
+    /// |H(j2πf)|², the factor applied to a PSD or a line mean square.
+    ///
+    /// Computed as a product of squared section gains, |num|²/|den|²: the metric weights need
+    /// it on thousands of grid points per load, and this needs no square root.
+    pub fn squared(self, f_hz: f64) -> f64 {
         let f = f_hz.abs();
         if f.is_infinite() {
             return 0.0;
@@ -120,26 +128,21 @@ impl Weighting {
         let omega = TAU * f;
         let p = self.params();
         p.gain
+            * p.gain
             * high_pass(omega, p.f1)
             * low_pass(omega, p.f2)
             * transition(omega, p.f3, p.f4, p.q4)
             * p.step.as_ref().map_or(1.0, |s| upward_step(omega, s))
     }
-
-    /// |H(j2πf)|², the factor applied to a PSD or a line mean square.
-    pub fn squared(self, f_hz: f64) -> f64 {
-        let m = self.magnitude(f_hz);
-        m * m
-    }
 }
 
-/// Hh = p²/(p² + pω1/Q1 + ω1²).
+/// |Hh|², Hh = p²/(p² + pω1/Q1 + ω1²).
 fn high_pass(omega: f64, f1: f64) -> f64 {
     let w1 = TAU * f1;
     section_gain(omega, [1.0, 0.0, 0.0], [1.0, w1 / Q_BAND_LIMIT, w1 * w1])
 }
 
-/// Hl = ω2²/(p² + pω2/Q2 + ω2²).
+/// |Hl|², Hl = ω2²/(p² + pω2/Q2 + ω2²).
 fn low_pass(omega: f64, f2: f64) -> f64 {
     let w2 = TAU * f2;
     section_gain(
@@ -149,7 +152,7 @@ fn low_pass(omega: f64, f2: f64) -> f64 {
     )
 }
 
-/// Ht = (1 + p/ω3)/(1 + p/(Q4ω4) + p²/ω4²), written as
+/// |Ht|², Ht = (1 + p/ω3)/(1 + p/(Q4ω4) + p²/ω4²), written as
 /// (ω4²/ω3)(p + ω3)/(p² + pω4/Q4 + ω4²).
 fn transition(omega: f64, f3: f64, f4: f64, q4: f64) -> f64 {
     let (w3, w4) = (TAU * f3, TAU * f4);
@@ -157,7 +160,7 @@ fn transition(omega: f64, f3: f64, f4: f64, q4: f64) -> f64 {
     section_gain(omega, [0.0, k, k * w3], [1.0, w4 / q4, w4 * w4])
 }
 
-/// Hs = (p² + pω5/Q5 + ω5²)/(p² + pω6/Q6 + ω6²): (ω5/ω6)² at DC, 1 at high f.
+/// |Hs|², Hs = (p² + pω5/Q5 + ω5²)/(p² + pω6/Q6 + ω6²): (ω5/ω6)² at DC, 1 at high f.
 fn upward_step(omega: f64, s: &Step) -> f64 {
     let (w5, w6) = (TAU * s.f5, TAU * s.f6);
     section_gain(omega, [1.0, w5 / s.q5, w5 * w5], [1.0, w6 / s.q6, w6 * w6])
@@ -171,8 +174,8 @@ struct Complex {
 }
 
 impl Complex {
-    fn abs(self) -> f64 {
-        self.re.hypot(self.im)
+    fn norm_sqr(self) -> f64 {
+        self.re * self.re + self.im * self.im
     }
 }
 
@@ -189,11 +192,12 @@ fn quadratic_at(omega: f64, [a2, a1, a0]: [f64; 3]) -> Complex {
     }
 }
 
-/// |num(jω)/den(jω)| for quadratic numerator and denominator.
+/// |num(jω)/den(jω)|² for quadratic numerator and denominator.
 ///
-/// The denominators here are damped (Q > 0, ω_i > 0), so never zero.
+/// The denominators here are damped (Q > 0, ω_i > 0), so never zero; after the 1/m² scaling
+/// of [`quadratic_at`] the squares stay far from overflow.
 fn section_gain(omega: f64, num: [f64; 3], den: [f64; 3]) -> f64 {
-    quadratic_at(omega, num).abs() / quadratic_at(omega, den).abs()
+    quadratic_at(omega, num).norm_sqr() / quadratic_at(omega, den).norm_sqr()
 }
 
 #[cfg(test)]
@@ -266,11 +270,26 @@ mod tests {
         assert!(Weighting::We.magnitude(f64::NAN).is_nan());
     }
 
+    /// The module doc's H(p) evaluated directly in complex arithmetic (Wk's parameters):
+    /// an independent check of the squared-section products.
     #[test]
-    fn squared_is_magnitude_squared() {
-        for w in Weighting::ALL {
-            let m = w.magnitude(5.0);
-            assert!((w.squared(5.0) - m * m).abs() <= 1e-15 * m * m);
+    fn squared_matches_the_complex_transfer_function() {
+        use num_complex::Complex64;
+        let q1 = FRAC_1_SQRT_2;
+        let [w1, w2, w3, w4, w5, w6] = [0.4, 100.0, 12.5, 12.5, 2.37, 3.35].map(|f| TAU * f);
+        for f in [0.3, 1.0, 2.7, 5.0, 11.0, 40.0] {
+            let p = Complex64::new(0.0, TAU * f);
+            let hh = p * p / (p * p + p * w1 / q1 + w1 * w1);
+            let hl = w2 * w2 / (p * p + p * w2 / q1 + w2 * w2);
+            let ht = (1.0 + p / w3) / (1.0 + p / (0.63 * w4) + p * p / (w4 * w4));
+            let hs = (p * p + p * w5 / 0.91 + w5 * w5) / (p * p + p * w6 / 0.91 + w6 * w6);
+            let expected = (hh * hl * ht * hs).norm_sqr();
+            let got = Weighting::Wk.squared(f);
+            assert!(
+                (got - expected).abs() <= 1e-13 * expected,
+                "{f} Hz: {got} vs {expected}"
+            );
+            assert!((Weighting::Wk.magnitude(f) - expected.sqrt()).abs() <= 1e-13);
         }
     }
 }
