@@ -1,11 +1,15 @@
 //! Modal analysis: the damped 46-state eigenproblem, labelled modes, and transfer functions by
 //! modal superposition (with the direct solve of eq. 4.4 as a reference).
 //!
-//! With x = [q; q̇], eq. 4.1 reads ẋ = A x + [0; M⁻¹(K_F u + C_F u̇)], A = [[0, I], [−M⁻¹K, −M⁻¹C]].
-//! faer decomposes A = V Λ V⁻¹ once per load; then any displacement output c·q responds to road
-//! input j at frequency ω as H_cj(ω) = Σ_r (c·V_r) (P_rj + iω Q_rj) / (iω − λ_r), where
-//! P = V⁻¹[0; M⁻¹K_F] and Q = V⁻¹[0; M⁻¹C_F] are cached (DESIGN §5). That costs 46 complex
-//! terms per output and input, against a 23×23 complex solve for [`direct_frf`].
+//! Eq. 4.1 is the quadratic eigenproblem D(λ)u = (λ²M + λC + K)u = 0 with 46 eigenvalues.
+//! faer computes them once per load from the (scaled) 46-state matrix; each eigenvector u_r is
+//! then the null vector of the 23×23 D(λ_r), by inverse iteration. M, C and K are symmetric, so
+//! left and right eigenvectors coincide and the receptance expands without inverting a 46×46
+//! eigenvector matrix: D(s)⁻¹ = Σ_r u_r u_rᵀ/(a_r (s − λ_r)), a_r = u_rᵀ(2λ_rM + C)u_r. Any
+//! displacement output c·q responds to road input j at frequency ω as
+//! H_cj(ω) = Σ_r (c·u_r) (P_rj + iω Q_rj) / (iω − λ_r), with P_rj = u_rᵀK_F,j/a_r and
+//! Q_rj = u_rᵀC_F,j/a_r cached (DESIGN §5). That costs 46 complex terms per output and input,
+//! against a 23×23 complex solve for [`direct_frf`].
 //!
 //! Modes are the eigenvalues with positive imaginary part, sorted by natural frequency, and
 //! labelled by the share of kinetic energy (M_ii |u_i|²) each body family holds.
@@ -13,8 +17,8 @@
 use crate::model::{
     dof::BogieId, Body, Dof, DofVector, ElementKind, Model, Motion, SystemMatrices, N_DOF, N_WHEEL,
 };
-use faer::linalg::solvers::{DenseSolveCore, Solve};
-use faer::{c64, Mat};
+use faer::linalg::solvers::Solve;
+use faer::{c64, Col, Mat, MatRef};
 use std::f64::consts::PI;
 use std::fmt;
 
@@ -173,13 +177,14 @@ pub struct ModalModel {
     pub modes: Vec<Mode>,
     pub matrices: SystemMatrices,
     eigenvalues: Vec<c64>,
-    /// Displacement rows (first 23) of V.
+    /// The eigenvectors u_r of (λ_r²M + λ_rC + K)u = 0 as columns (23×46): the displacement
+    /// rows of the state-space eigenvectors.
     displacement_shapes: Mat<c64>,
-    /// P = V⁻¹[0; M⁻¹K_F] (46×8).
+    /// P = V⁻¹[0; M⁻¹K_F] = u_rᵀK_F/a_r (46×8).
     input_stiffness: Mat<c64>,
-    /// Q = V⁻¹[0; M⁻¹C_F] (46×8).
+    /// Q = V⁻¹[0; M⁻¹C_F] = u_rᵀC_F/a_r (46×8).
     input_damping: Mat<c64>,
-    /// V⁻¹[0; M⁻¹D] with D the vertical tyre deformation vectors: unit tyre forces (46×8).
+    /// u_rᵀD/a_r with D the vertical tyre deformation vectors: unit tyre forces (46×8).
     tyre_force: Mat<c64>,
 }
 
@@ -201,28 +206,27 @@ pub struct ModalOutput {
 impl ModalModel {
     pub fn new(model: &Model) -> Result<ModalModel, ModalError> {
         let mx = &model.matrices;
-        let state = state_matrix(mx)?;
-        let eigen = state
-            .eigen()
+        let eigenvalues = state_matrix(mx)?
+            .eigenvalues()
             .map_err(|e| ModalError::Eigen(format!("{e:?}")))?;
-        let eigenvalues: Vec<c64> = eigen.S().column_vector().iter().copied().collect();
         if let Some(l) = eigenvalues.iter().find(|l| !(l.re < 0.0)) {
             return Err(ModalError::Unstable { re: l.re, im: l.im });
         }
-        let mut vectors = eigen.U().to_owned();
-        refine_eigenvectors(&state, &eigenvalues, &mut vectors);
-        let inverse = vectors.partial_piv_lu().inverse();
-        let tyre_deformations = tyre_deformation_columns(model);
-        let modal_input = |forces: &Mat<f64>| -> Mat<c64> {
-            let lifted = lift_forces(mx, forces);
-            &inverse * lifted
+        let (displacement_shapes, modal_masses) = quadratic_eigenvectors(mx, &eigenvalues)?;
+        // P, Q and the tyre forces: u_rᵀ F / a_r (left eigenvectors = right ones, M, C, K
+        // being symmetric).
+        let modal_input = |forces: &dyn Fn(usize, usize) -> f64| -> Mat<c64> {
+            Mat::<c64>::from_fn(N_STATE, N_WHEEL, |r, j| {
+                let projected: c64 = (0..N_DOF)
+                    .map(|i| displacement_shapes[(i, r)] * forces(i, j))
+                    .sum();
+                projected / modal_masses[r]
+            })
         };
-        let input_stiffness = modal_input(&to_faer(&mx.input_stiffness));
-        let input_damping = modal_input(&to_faer(&mx.input_damping));
-        let tyre_force = modal_input(&tyre_deformations);
-        let s = sqrt_mass(mx);
-        let displacement_shapes =
-            Mat::<c64>::from_fn(N_DOF, N_STATE, |i, r| vectors[(i, r)] / s[i]);
+        let input_stiffness = modal_input(&|i, j| mx.input_stiffness[(i, j)]);
+        let input_damping = modal_input(&|i, j| mx.input_damping[(i, j)]);
+        let tyre_deformations = tyre_deformation_columns(model);
+        let tyre_force = modal_input(&|i, j| tyre_deformations[(i, j)]);
         let modes = build_modes(mx, &eigenvalues, &displacement_shapes);
         Ok(ModalModel {
             load_fraction: model.load_fraction,
@@ -276,26 +280,83 @@ impl ModalModel {
     }
 
     /// [`road_frf`](Self::road_frf) of several outputs on a whole frequency grid at once, as one
-    /// complex matrix product: row i, column o·8 + j holds H_oj(grid_hz[i]).
+    /// real matrix product: row i, column o·8 + j holds H_oj(grid_hz[i]).
     ///
-    /// In partial fractions, (P_rj + iωQ_rj)/(iω − λ_r) = Q_rj + (P_rj + λ_rQ_rj)/(iω − λ_r), and
-    /// Σ_r o_r Q_rj = c·(V V⁻¹[0; M⁻¹C_F])_top = 0 exactly (the top half of the lifted input is
-    /// zero), so H = G·R with G_ir = 1/(iω_i − λ_r) and R_rj = o_r (P_rj + λ_r Q_rj): faer's GEMM
-    /// does the 46-term sums for all points together.
+    /// In partial fractions, (P_rj + iωQ_rj)/(iω − λ_r) = Q_rj + R_rj/(iω − λ_r) with
+    /// R_rj = P_rj + λ_r Q_rj, and Σ_r o_r Q_rj = c·(V V⁻¹[0; M⁻¹C_F])_top = 0 exactly (the top
+    /// half of the lifted input is zero). The system is real, so the modes come in conjugate
+    /// pairs with conjugate residues, and a pair sums to (α + iωβ)·g(ω) with real α = −2 Re(R λ̄),
+    /// β = 2 Re R and g = 1/((|λ|² − ω²) − 2iω Re λ). H is then 46 real basis terms times real
+    /// coefficients ([`ModalBasis`]): one real GEMM, half the flops of the complex one.
     pub fn road_frf_grid(&self, outputs: &[ModalOutput], grid_hz: &[f64]) -> Mat<c64> {
-        let n_out = outputs.len() * N_WHEEL;
-        let residues = Mat::<c64>::from_fn(N_STATE, n_out, |r, col| {
+        let h = self.stacked_road_frf(outputs, grid_hz, |_| 1.0);
+        let n = grid_hz.len();
+        Mat::<c64>::from_fn(n, h.ncols(), |i, col| {
+            c64::new(h[(i, col)], h[(n + i, col)])
+        })
+    }
+
+    /// Accelerations A_oj(f) = −ω² H_oj(f) by [`road_frf_grid`](Self::road_frf_grid)'s
+    /// product, laid out [output][grid point][wheel] for the per-point consumers.
+    pub fn road_accel_grid(
+        &self,
+        outputs: &[ModalOutput],
+        grid_hz: &[f64],
+    ) -> Vec<Vec<[c64; N_WHEEL]>> {
+        let h = self.stacked_road_frf(outputs, grid_hz, |w| -w * w);
+        let n = grid_hz.len();
+        (0..outputs.len())
+            .map(|o| {
+                let cols: [&[f64]; N_WHEEL] =
+                    std::array::from_fn(|j| h.col_as_slice(o * N_WHEEL + j));
+                (0..n)
+                    .map(|i| std::array::from_fn(|j| c64::new(cols[j][i], cols[j][n + i])))
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// s(ω)·H on the grid as a real (2n × outputs·8) matrix: rows 0..n the real parts, rows
+    /// n..2n the imaginary parts.
+    fn stacked_road_frf(
+        &self,
+        outputs: &[ModalOutput],
+        grid_hz: &[f64],
+        scale: impl Fn(f64) -> f64,
+    ) -> Mat<f64> {
+        let n_col = outputs.len() * N_WHEEL;
+        let basis = ModalBasis::new(&self.eigenvalues);
+        let residue = |r: usize, col: usize| {
             let (o, j) = (col / N_WHEEL, col % N_WHEEL);
             let input =
                 self.input_stiffness[(r, j)] + self.eigenvalues[r] * self.input_damping[(r, j)];
             outputs[o].weights[r] * input
-        });
-        // 1/(iω − λ) = conj(d)/|d|², d = iω − λ; |d| ≥ −Re λ > 0 (stable modes).
-        let poles = Mat::<c64>::from_fn(grid_hz.len(), N_STATE, |i, r| {
-            let d = c64::new(0.0, 2.0 * PI * grid_hz[i]) - self.eigenvalues[r];
-            d.conj() / d.norm_sqr()
-        });
-        poles * residues
+        };
+        let mut coefficients = Mat::<f64>::zeros(basis.len(), n_col);
+        for (g, group) in basis.groups.iter().enumerate() {
+            for col in 0..n_col {
+                let [c0, c1] = group.coefficients(residue(group.mode, col));
+                coefficients[(2 * g, col)] = c0;
+                coefficients[(2 * g + 1, col)] = c1;
+            }
+        }
+        // The basis functions, column-major: column k holds Re φ_k then Im φ_k.
+        let n = grid_hz.len();
+        let omega: Vec<f64> = grid_hz.iter().map(|&f| 2.0 * PI * f).collect();
+        let scales: Vec<f64> = omega.iter().map(|&w| scale(w)).collect();
+        let mut functions = vec![0.0; 2 * n * basis.len()];
+        for (g, group) in basis.groups.iter().enumerate() {
+            let (first, second) = functions[4 * n * g..4 * n * (g + 1)].split_at_mut(2 * n);
+            let (first_re, first_im) = first.split_at_mut(n);
+            let (second_re, second_im) = second.split_at_mut(n);
+            for i in 0..n {
+                let [a, b] = group.functions(omega[i]);
+                let s = scales[i];
+                (first_re[i], first_im[i]) = (s * a.re, s * a.im);
+                (second_re[i], second_im[i]) = (s * b.re, s * b.im);
+            }
+        }
+        MatRef::from_column_major_slice(&functions, 2 * n, basis.len()) * coefficients
     }
 
     /// Displacement of output `out` per unit vertical force (N) at each tyre contact, at `f_hz`.
@@ -320,10 +381,19 @@ impl ModalModel {
         displacement_m: &[c64; N_WHEEL],
         force_per_w2: &[c64; N_WHEEL],
     ) -> ModalLoad {
+        // Column by column (contiguous in faer); a pattern without forces (every tread
+        // harmonic above the first) projects to zero without the products.
         let project = |m: &Mat<c64>, x: &[c64; N_WHEEL]| -> Vec<c64> {
-            (0..N_STATE)
-                .map(|r| (0..N_WHEEL).map(|j| m[(r, j)] * x[j]).sum())
-                .collect()
+            let mut out = vec![c64::new(0.0, 0.0); N_STATE];
+            for (j, &xj) in x.iter().enumerate() {
+                if xj == c64::new(0.0, 0.0) {
+                    continue;
+                }
+                for (o, &m_rj) in out.iter_mut().zip(m.col_as_slice(j)) {
+                    *o += m_rj * xj;
+                }
+            }
+            out
         };
         ModalLoad {
             stiffness: project(&self.input_stiffness, displacement_m),
@@ -408,77 +478,214 @@ pub fn direct_frf(mx: &SystemMatrices, c: &DofVector, f_hz: f64) -> [c64; N_WHEE
     h
 }
 
-fn to_faer<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -> Mat<f64> {
-    Mat::from_fn(R, C, |i, j| m[(i, j)])
+/// The modal response written as real-coefficient basis functions: Σ_r R_r/(iω − λ_r) =
+/// Σ_k c_k φ_k(ω) with c_k real, two per conjugate pair or real eigenvalue (see
+/// [`ModalModel::road_frf_grid`]).
+struct ModalBasis {
+    groups: Vec<BasisGroup>,
 }
 
-/// Relative residual ‖A v − λ v‖/‖v‖ above which an eigenvector is refined.
-const EIGENVECTOR_TOLERANCE: f64 = 1e-11;
+#[derive(Debug, Clone, Copy)]
+struct BasisGroup {
+    /// The eigenvalue whose residue gives the coefficients (of a pair, the one with Im λ > 0).
+    mode: usize,
+    lambda: c64,
+}
 
-/// Repairs inaccurate eigenvectors by inverse iteration.
-///
-/// The car is symmetric front/rear in its lateral and axle subsystems, so some eigenvalues are
-/// exactly double (e.g. the anti-phase axle-lateral modes of the two bogies). For those the
-/// Schur-based eigenvectors come back with residuals up to 1e-2. Two steps of shifted inverse
-/// iteration, orthogonalised against the already good vectors of the same eigenvalue, restore
-/// them to round-off; conjugate partners are set to the conjugate.
-fn refine_eigenvectors(state: &Mat<f64>, eigenvalues: &[c64], vectors: &mut Mat<c64>) {
-    let a = Mat::<c64>::from_fn(N_STATE, N_STATE, |i, j| c64::new(state[(i, j)], 0.0));
-    let column = |v: &Mat<c64>, r: usize| Mat::<c64>::from_fn(N_STATE, 1, |i, _| v[(i, r)]);
-    let residual = |v: &Mat<c64>, r: usize| {
-        let x = column(v, r);
-        let ax = &a * &x;
-        let res: f64 = (0..N_STATE)
-            .map(|i| (ax[(i, 0)] - x[(i, 0)] * eigenvalues[r]).norm_sqr())
-            .sum();
-        let norm: f64 = (0..N_STATE).map(|i| x[(i, 0)].norm_sqr()).sum();
-        (res / norm).sqrt()
-    };
-    for r in 0..N_STATE {
-        let lambda = eigenvalues[r];
-        if lambda.im < 0.0 || residual(vectors, r) <= EIGENVECTOR_TOLERANCE {
-            continue;
-        }
-        let shift = lambda + c64::new(1e-9, 1e-9) * lambda.norm();
-        let lu = Mat::<c64>::from_fn(N_STATE, N_STATE, |i, j| {
-            a[(i, j)] - if i == j { shift } else { c64::new(0.0, 0.0) }
-        })
-        .partial_piv_lu();
-        let siblings: Vec<usize> = (0..N_STATE)
-            .filter(|&s| s != r && (eigenvalues[s] - lambda).norm() < 1e-6 * lambda.norm())
-            .filter(|&s| residual(vectors, s) <= EIGENVECTOR_TOLERANCE)
+impl ModalBasis {
+    /// One group per conjugate pair and one per real eigenvalue (only under absurd damping):
+    /// 46 functions in all.
+    fn new(eigenvalues: &[c64]) -> ModalBasis {
+        let groups = eigenvalues
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| l.im >= 0.0)
+            .map(|(mode, &lambda)| BasisGroup { mode, lambda })
             .collect();
-        let mut x = column(vectors, r);
-        for _ in 0..2 {
-            x = lu.solve(&x);
-            for &s in &siblings {
-                let v = column(vectors, s);
-                let dot: c64 = (0..N_STATE).map(|i| v[(i, 0)].conj() * x[(i, 0)]).sum();
-                let vv: f64 = (0..N_STATE).map(|i| v[(i, 0)].norm_sqr()).sum();
-                for i in 0..N_STATE {
-                    x[(i, 0)] -= v[(i, 0)] * (dot / vv);
-                }
-            }
-            let norm: f64 = (0..N_STATE)
-                .map(|i| x[(i, 0)].norm_sqr())
-                .sum::<f64>()
-                .sqrt();
-            for i in 0..N_STATE {
-                x[(i, 0)] /= norm;
-            }
-        }
-        for i in 0..N_STATE {
-            vectors[(i, r)] = x[(i, 0)];
-        }
-        // The conjugate eigenvalue takes the conjugate vector.
-        if let Some(c) =
-            (0..N_STATE).find(|&c| c != r && (eigenvalues[c] - lambda.conj()).norm() == 0.0)
-        {
-            for i in 0..N_STATE {
-                vectors[(i, c)] = x[(i, 0)].conj();
-            }
+        ModalBasis { groups }
+    }
+
+    fn len(&self) -> usize {
+        2 * self.groups.len()
+    }
+}
+
+impl BasisGroup {
+    fn is_pair(&self) -> bool {
+        self.lambda.im > 0.0
+    }
+
+    /// The two real coefficients of residue R: a pair's α = −2 Re(R λ̄) and β = 2 Re R; a real
+    /// eigenvalue's Re R and Im R.
+    fn coefficients(&self, residue: c64) -> [f64; 2] {
+        if self.is_pair() {
+            [-2.0 * (residue * self.lambda.conj()).re, 2.0 * residue.re]
+        } else {
+            [residue.re, residue.im]
         }
     }
+
+    /// The two basis functions at ω: a pair's g and iω·g with g = 1/((s − λ)(s − λ̄)),
+    /// s = iω; a real eigenvalue's 1/(s − λ) and i/(s − λ). The denominators are nonzero for
+    /// stable modes (Re λ < 0).
+    fn functions(&self, w: f64) -> [c64; 2] {
+        let l = self.lambda;
+        if self.is_pair() {
+            // (s − λ)(s − λ̄) = a − ib with a = |λ|² − ω², b = 2ω Re λ.
+            let (a, b) = (l.norm_sqr() - w * w, 2.0 * w * l.re);
+            let inv = 1.0 / (a * a + b * b);
+            let g = c64::new(a * inv, b * inv);
+            [g, c64::new(-w * g.im, w * g.re)]
+        } else {
+            let d = c64::new(-l.re, w);
+            let g = d.conj() / d.norm_sqr();
+            [g, c64::new(-g.im, g.re)]
+        }
+    }
+}
+
+/// Eigenvalues closer than this (relative) are treated as one cluster: their eigenvectors are
+/// made orthogonal in the modal bilinear form.
+const CLUSTER_TOLERANCE: f64 = 1e-6;
+
+/// Inverse-iteration steps per eigenvector: from a generic start the null vector of D(λ) is
+/// reached in one (λ is exact to round-off); the second cleans the vectors of clusters.
+const INVERSE_ITERATIONS: usize = 2;
+
+/// The eigenvectors u_r of the quadratic problem D(λ_r)u_r = 0, D(λ) = λ²M + λC + K (23×23)
+/// and their modal masses a_r = u_rᵀ(2λ_rM + C)u_r, by inverse iteration at each eigenvalue.
+///
+/// M, C and K are symmetric, so left and right eigenvectors coincide and the receptance
+/// expands as D(s)⁻¹ = Σ_r u_r u_rᵀ/(a_r (s − λ_r)): no 46×46 eigenvector matrix to invert.
+/// Eigenvalues that coincide (front/rear symmetric subsystems give exact doubles) share a null
+/// space; each vector is kept orthogonal to its cluster's earlier ones in the form
+/// u_sᵀ((λ_s + λ)M + C)u, which the exact eigenvectors satisfy, so the expansion holds.
+/// Conjugate eigenvalues take conjugate vectors.
+fn quadratic_eigenvectors(
+    mx: &SystemMatrices,
+    eigenvalues: &[c64],
+) -> Result<(Mat<c64>, Vec<c64>), ModalError> {
+    let mut shapes = Mat::<c64>::zeros(N_DOF, N_STATE);
+    let mut masses = vec![c64::new(0.0, 0.0); N_STATE];
+    let mut done: Vec<usize> = Vec::with_capacity(N_STATE);
+    for (r, &lambda) in eigenvalues.iter().enumerate() {
+        let partner = done
+            .iter()
+            .copied()
+            .find(|&c| eigenvalues[c] == lambda.conj() && lambda.im != 0.0);
+        let (u, a) = match partner {
+            Some(c) => (
+                Col::<c64>::from_fn(N_DOF, |i| shapes[(i, c)].conj()),
+                masses[c].conj(),
+            ),
+            None => {
+                let siblings: Vec<usize> = done
+                    .iter()
+                    .copied()
+                    .filter(|&s| {
+                        (eigenvalues[s] - lambda).norm() <= CLUSTER_TOLERANCE * lambda.norm()
+                    })
+                    .collect();
+                null_vector(mx, eigenvalues, &shapes, r, &siblings)?
+            }
+        };
+        for i in 0..N_DOF {
+            shapes[(i, r)] = u[i];
+        }
+        masses[r] = a;
+        done.push(r);
+    }
+    Ok((shapes, masses))
+}
+
+/// λ²M + λC + K (M diagonal), filled column by column from the column-major matrices.
+fn dynamic_matrix(mx: &SystemMatrices, lambda: c64) -> Mat<c64> {
+    let mut d = Mat::<c64>::zeros(N_DOF, N_DOF);
+    let (c, k) = (mx.damping.as_slice(), mx.stiffness.as_slice());
+    for j in 0..N_DOF {
+        let column = d.col_as_slice_mut(j);
+        for (i, v) in column.iter_mut().enumerate() {
+            let at = j * N_DOF + i;
+            *v = lambda * c[at] + k[at];
+        }
+        column[j] += lambda * lambda * mx.mass[(j, j)];
+    }
+    d
+}
+
+/// u_aᵀ((λ_a + λ_b)M + C)u_b (M diagonal).
+fn modal_form(mx: &SystemMatrices, u_a: &Col<c64>, lambda_sum: c64, u_b: &Col<c64>) -> c64 {
+    let mut sum = c64::new(0.0, 0.0);
+    for i in 0..N_DOF {
+        let mut row = lambda_sum * mx.mass[(i, i)] * u_b[i];
+        for j in 0..N_DOF {
+            row += mx.damping[(i, j)] * u_b[j];
+        }
+        sum += u_a[i] * row;
+    }
+    sum
+}
+
+/// The eigenvector of eigenvalue `r` (unit Euclidean norm) and its modal mass.
+fn null_vector(
+    mx: &SystemMatrices,
+    eigenvalues: &[c64],
+    shapes: &Mat<c64>,
+    r: usize,
+    siblings: &[usize],
+) -> Result<(Col<c64>, c64), ModalError> {
+    let lambda = eigenvalues[r];
+    let no_vector = || {
+        ModalError::Eigen(format!(
+            "no eigenvector found for eigenvalue {:.4} {:+.4}i",
+            lambda.re, lambda.im
+        ))
+    };
+    let finite = |y: &Col<c64>| y.iter().all(|v| v.re.is_finite() && v.im.is_finite());
+    // Each sibling u_s with λ_s + λ and u_sᵀ((λ_s + λ)M + C)u_s.
+    let sibling_vectors: Vec<(Col<c64>, c64, c64)> = siblings
+        .iter()
+        .map(|&s| {
+            let u = Col::<c64>::from_fn(N_DOF, |i| shapes[(i, s)]);
+            let sum = eigenvalues[s] + lambda;
+            let own = modal_form(mx, &u, sum, &u);
+            (u, sum, own)
+        })
+        .collect();
+    // A start that no eigenvector is orthogonal to, different for each eigenvalue so that the
+    // members of a cluster start apart.
+    let mut x = Col::<c64>::from_fn(N_DOF, |i| {
+        c64::new((0.61 * i as f64 + 0.37 * (r + 1) as f64).sin() + 0.5, 0.0)
+    });
+    let mut lu = dynamic_matrix(mx, lambda).partial_piv_lu();
+    for step in 0..INVERSE_ITERATIONS {
+        let mut y = lu.solve(&x);
+        if step == 0 && !finite(&y) {
+            // An exactly singular pivot: step off the eigenvalue by round-off's order.
+            lu = dynamic_matrix(mx, lambda + c64::new(1e-13, 1e-13) * lambda.norm())
+                .partial_piv_lu();
+            y = lu.solve(&x);
+        }
+        for (u_s, sum, own) in &sibling_vectors {
+            let gamma = modal_form(mx, u_s, *sum, &y) / own;
+            for i in 0..N_DOF {
+                y[i] -= gamma * u_s[i];
+            }
+        }
+        let norm = y.iter().map(|v| v.norm_sqr()).sum::<f64>().sqrt();
+        if !(norm.is_finite() && norm > 0.0) {
+            return Err(no_vector());
+        }
+        x = Col::<c64>::from_fn(N_DOF, |i| y[i] / norm);
+    }
+    let a = modal_form(mx, &x, lambda + lambda, &x);
+    if !(a.norm() > 0.0 && a.re.is_finite() && a.im.is_finite()) {
+        return Err(ModalError::Eigen(format!(
+            "eigenvalue {:.4} {:+.4}i is defective (zero modal mass)",
+            lambda.re, lambda.im
+        )));
+    }
+    Ok((x, a))
 }
 
 /// Velocity scale of the state (rad/s): keeps the two halves of the state vector of similar size.
@@ -522,19 +729,6 @@ fn state_matrix(mx: &SystemMatrices) -> Result<Mat<f64>, ModalError> {
     } else {
         Err(ModalError::NonFinite)
     }
-}
-
-/// [0; M^-½ F / ω_s]: generalised forces F (23×k) as inputs of the scaled state.
-fn lift_forces(mx: &SystemMatrices, forces: &Mat<f64>) -> Mat<c64> {
-    let s = sqrt_mass(mx);
-    Mat::<c64>::from_fn(N_STATE, forces.ncols(), |i, j| {
-        if i < N_DOF {
-            c64::new(0.0, 0.0)
-        } else {
-            let r = i - N_DOF;
-            c64::new(forces[(r, j)] / (s[r] * VELOCITY_SCALE), 0.0)
-        }
-    })
 }
 
 /// Columns d_w of the vertical tyre of each wheel: a unit contact force gives generalised force d_w.

@@ -125,6 +125,29 @@ fn modal_superposition_matches_direct_solve() {
     }
 }
 
+/// The grid route (conjugate pairs as real basis functions, one real GEMM) against the direct
+/// solve, at points that include every damped natural frequency, where a pair's two terms are
+/// least alike.
+#[test]
+fn grid_frf_by_pairs_matches_direct_solve() {
+    let (model, modal) = nominal();
+    let cs = [car_floor_point(5.38, 0.3), dof_output(Dof::CarPitch)];
+    let outputs: Vec<ModalOutput> = cs.iter().map(|c| modal.output(c)).collect();
+    let mut grid: Vec<f64> = modal.modes.iter().map(|m| m.damped_frequency_hz).collect();
+    grid.extend([0.5, 3.7, 19.9]);
+    let h = modal.road_frf_grid(&outputs, &grid);
+    for (o, c) in cs.iter().enumerate() {
+        for (i, &f) in grid.iter().enumerate() {
+            let b = direct_frf(&model.matrices, c, f);
+            let scale = b.iter().map(|v| v.norm()).fold(0.0, f64::max);
+            for j in 0..8 {
+                let a = h[(i, o * 8 + j)];
+                assert!((a - b[j]).norm() <= 1e-9 * scale, "f {f}: {a} vs {}", b[j]);
+            }
+        }
+    }
+}
+
 #[test]
 fn tyre_force_response_is_road_response_over_tyre_stiffness() {
     // A road input u at a tyre acts as a contact force k_t u (plus c_t u̇): with the damping
@@ -181,4 +204,55 @@ fn car_vertical_frf_peaks_like_fig_4_1() {
     let zb = identical_input_magnitude(&modal, Dof::BogieVertical(BogieId::Front), f_bogie);
     let za = identical_input_magnitude(&modal, Dof::AxleVertical(AxleId::A1), f_bogie);
     assert!((zb / za - 1.0).abs() < 0.1, "z_bF {zb} vs z_a1 {za}");
+}
+
+/// The eigenvectors solve (λ²M + λC + K)u = 0 to round-off, and with their modal masses they
+/// satisfy the expansion identities of a symmetric quadratic problem: Σ_r u_r u_rᵀ/a_r = 0 and
+/// Σ_r λ_r u_r u_rᵀ/a_r = M⁻¹ (D(s)⁻¹ → M⁻¹/s² at large s). The identities fail when a
+/// cluster's vectors are not made orthogonal in the modal form (the exact double eigenvalues
+/// of the front/rear symmetric axle subsystems).
+#[test]
+fn eigenvectors_solve_the_quadratic_problem_and_expand_the_receptance() {
+    let config = Config::mr73();
+    for load in [0.0, 0.5, 1.0] {
+        let model = Model::new(&config, load).expect("model");
+        let mx = &model.matrices;
+        let modal = ModalModel::new(&model).expect("modal");
+        let (u, a) = quadratic_eigenvectors(mx, modal.eigenvalues()).expect("vectors");
+        for (r, &lambda) in modal.eigenvalues().iter().enumerate() {
+            let d = dynamic_matrix(mx, lambda);
+            let col = Col::<c64>::from_fn(N_DOF, |i| u[(i, r)]);
+            let residual = (&d * &col).norm_l2() / (d.norm_l2() * col.norm_l2());
+            assert!(
+                residual < 1e-13,
+                "load {load}, λ {lambda}: residual {residual:e}"
+            );
+        }
+        let inverse_mass_scale = (0..N_DOF)
+            .map(|i| 1.0 / mx.mass[(i, i)])
+            .fold(0.0, f64::max);
+        for i in 0..N_DOF {
+            for j in 0..N_DOF {
+                let mut zero = c64::new(0.0, 0.0);
+                let mut m_inv = c64::new(0.0, 0.0);
+                for (r, &lambda) in modal.eigenvalues().iter().enumerate() {
+                    let term = u[(i, r)] * u[(j, r)] / a[r];
+                    zero += term;
+                    m_inv += lambda * term;
+                }
+                let expected = if i == j { 1.0 / mx.mass[(i, i)] } else { 0.0 };
+                assert!(
+                    (m_inv - expected).norm() <= 1e-9 * inverse_mass_scale,
+                    "load {load}: Σλuuᵀ/a [{i},{j}] = {m_inv}, M⁻¹ {expected}"
+                );
+                let terms: f64 = (0..N_STATE)
+                    .map(|r| (u[(i, r)] * u[(j, r)] / a[r]).norm())
+                    .sum();
+                assert!(
+                    zero.norm() <= 1e-9 * terms,
+                    "load {load}: Σuuᵀ/a [{i},{j}] = {zero}"
+                );
+            }
+        }
+    }
 }
