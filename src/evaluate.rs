@@ -90,6 +90,8 @@ pub struct RideReport {
 #[derive(Debug, Clone)]
 pub struct Evaluator {
     config: Config,
+    /// The assembled car (elements, K, C, K_F, C_F); a load change only swaps its M.
+    car: Model,
     track: TrackSpectrum,
     wheels: WheelExcitation,
     response: Option<ResponseModel>,
@@ -103,8 +105,10 @@ impl Evaluator {
         faer::set_global_parallelism(faer::Par::Seq);
         let track = track_spectrum(&config)?;
         let wheels = WheelExcitation::from_config(&config);
+        let car = Model::new(&config, 0.0)?;
         Ok(Evaluator {
             config,
+            car,
             track,
             wheels,
             response: None,
@@ -151,7 +155,7 @@ impl Evaluator {
         let response = match current {
             Some(r) => r,
             None => {
-                let model = Model::new(&self.config, load_fraction)?;
+                let model = self.car.at_load(&self.config, load_fraction)?;
                 let modal = ModalModel::new(&model)?;
                 self.decompositions += 1;
                 ResponseModel::new(&self.config, modal, &self.wheels)?

@@ -19,7 +19,7 @@ mod delay_classes;
 mod wheel_projection;
 
 use crate::comfort::{band_weights, line_mean_square, Band, ComfortError, Line, Weighting};
-use crate::excitation::track::{axle_phasors, rail_cholesky_factors, TrackSpectrum};
+use crate::excitation::track::{axle_phasors, rail_cholesky_factors, PowerLaw, TrackSpectrum};
 use crate::excitation::wheel::{WheelExcitation, WheelLine};
 use crate::modal::{ModalModel, ModalOutput, Mode};
 use crate::model::{car_floor_point, dof_output, AxleId, Dof, Side, Wheel, N_WHEEL};
@@ -206,12 +206,12 @@ impl ResponseModel {
         .collect();
         let weights = metric_weights(&grid_hz, bands)?;
         let w = config.track.waviness;
-        let power_law: Vec<f64> = grid_hz.iter().map(|f| f.powf(-w)).collect();
+        let power_law: Vec<f64> = grid_hz.iter().map(|&f| inverse_power(f, w)).collect();
         let evaluated: Vec<ModalOutput> = Output::EVALUATED
             .iter()
             .map(|o| outputs[o.index()].clone())
             .collect();
-        let frf = accel_frf_on_grid::<3>(&modal, &evaluated, &grid_hz);
+        let frf = modal.road_accel_grid(&evaluated, &grid_hz);
         let inputs: [OutputInput<'_>; 3] = std::array::from_fn(|k| {
             let w = &weights[Output::EVALUATED[k].index()];
             OutputInput {
@@ -261,14 +261,11 @@ impl ResponseModel {
         };
         let unit = rail_cholesky_factors(1.0, 1.0, self.coherence);
         let accel_frf = self.accel_frf();
+        let level = same_law.map(|p| power_law_level(p, speed_m_per_s));
         for (i, &f) in self.grid_hz.iter().enumerate() {
             let phasors = self.delays.phasors(f, speed_m_per_s);
-            let (scale, factors) = match same_law {
-                Some(p) => {
-                    let level =
-                        p.s0_m3 * (speed_m_per_s * p.n0_cyc_per_m).powf(p.waviness) / speed_m_per_s;
-                    (level * self.power_law.1[i], unit)
-                }
+            let (scale, factors) = match level {
+                Some(level) => (level * self.power_law.1[i], unit),
                 None => {
                     let (s_left, s_right) = track.rail_temporal_psds(f, speed_m_per_s);
                     (1.0, rail_cholesky_factors(s_left, s_right, self.coherence))
@@ -284,8 +281,7 @@ impl ResponseModel {
     /// A_oj on the grid for all four outputs, computed once on first use.
     fn accel_frf(&self) -> &[[[Complex64; N_WHEEL]; N_OUTPUT]] {
         self.accel_frf.get_or_init(|| {
-            let per_output =
-                accel_frf_on_grid::<N_OUTPUT>(&self.modal, &self.outputs, &self.grid_hz);
+            let per_output = self.modal.road_accel_grid(&self.outputs, &self.grid_hz);
             (0..self.grid_hz.len())
                 .map(|i| std::array::from_fn(|o| per_output[o][i]))
                 .collect()
@@ -343,9 +339,8 @@ impl ResponseModel {
         }
         if let TrackSpectrum::PowerLaw(p) = track {
             if p.waviness == self.power_law.0 {
-                let v = speed_m_per_s;
-                let level = p.s0_m3 * (v * p.n0_cyc_per_m).powf(p.waviness) / v;
-                return self.track_sums.mean_squares(level, v);
+                let level = power_law_level(p, speed_m_per_s);
+                return self.track_sums.mean_squares(level, speed_m_per_s);
             }
         }
         let psd = self.track_psd(track, speed_m_per_s);
@@ -388,23 +383,19 @@ impl ResponseModel {
     }
 }
 
-/// A_oj(f) = −ω² H_oj(f) of `N` outputs and every wheel: [output][grid point][wheel].
-fn accel_frf_on_grid<const N: usize>(
-    modal: &ModalModel,
-    outputs: &[ModalOutput],
-    grid_hz: &[f64],
-) -> [Vec<[Complex64; N_WHEEL]>; N] {
-    let h = modal.road_frf_grid(&outputs[..N], grid_hz);
-    std::array::from_fn(|o| {
-        grid_hz
-            .iter()
-            .enumerate()
-            .map(|(i, &f)| {
-                let w2 = (2.0 * PI * f).powi(2);
-                std::array::from_fn(|j| -w2 * h[(i, o * N_WHEEL + j)])
-            })
-            .collect()
-    })
+/// ℓ(v) = S0 (v n0)^w / v: the power law's temporal PSD is ℓ(v)·f^-w.
+fn power_law_level(p: &PowerLaw, speed_m_per_s: f64) -> f64 {
+    p.s0_m3 * (speed_m_per_s * p.n0_cyc_per_m).powf(p.waviness) / speed_m_per_s
+}
+
+/// f^-w, by repeated multiplication when the waviness is a whole number (w = 2 by default):
+/// the grid takes thousands of these per load, and `powf` costs a log and an exp each.
+fn inverse_power(f: f64, w: f64) -> f64 {
+    if w == w.round() && w.abs() <= 16.0 {
+        f.powi(-(w as i32))
+    } else {
+        f.powf(-w)
+    }
 }
 
 /// Wheel indices of the left and right tyre of each axle.
@@ -495,15 +486,24 @@ pub fn frequency_grid(analysis: &Analysis, modes: &[Mode]) -> Vec<f64> {
     ];
     edges.sort_by(f64::total_cmp);
     edges.dedup();
+    // (f_d, near-resonance step) by damped frequency. A mode whose linear growth already exceeds
+    // the cap at f cannot lower the step there, so each point looks only at the modes within
+    // max_step/(resolution·growth) of it (with a margin; the exact test is the min below).
+    let mut nearby: Vec<(f64, f64)> = modes
+        .iter()
+        .map(|m| {
+            let half_width = m.damping_ratio * m.natural_frequency_hz;
+            (m.damped_frequency_hz, analysis.resolution * half_width)
+        })
+        .collect();
+    nearby.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let window = 1.01 * analysis.max_step_hz / (analysis.resolution * GROWTH);
     let step_at = |f: f64| {
-        modes
+        let first = nearby.partition_point(|m| m.0 < f - window);
+        nearby[first..]
             .iter()
-            .map(|m| {
-                let half_width = m.damping_ratio * m.natural_frequency_hz;
-                let near = analysis.resolution * half_width;
-                let away = analysis.resolution * GROWTH * (f - m.damped_frequency_hz).abs();
-                near.max(away)
-            })
+            .take_while(|m| m.0 <= f + window)
+            .map(|&(f_d, near)| near.max(analysis.resolution * GROWTH * (f - f_d).abs()))
             .fold(analysis.max_step_hz, f64::min)
     };
     let mut grid = vec![edges[0]];

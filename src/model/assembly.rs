@@ -59,6 +59,17 @@ impl Model {
             matrices,
         })
     }
+
+    /// The same car at another load: only M depends on the load (the car body's mass and
+    /// inertias, and its lateral share on the bogies), so the elements, K, C, K_F and C_F are
+    /// kept and only the mass matrix is rebuilt.
+    pub fn at_load(&self, config: &Config, load_fraction: f64) -> Result<Model, ModelError> {
+        check_load(config, load_fraction)?;
+        let mut model = self.clone();
+        model.matrices.mass = mass_matrix(config, load_fraction);
+        model.load_fraction = load_fraction;
+        Ok(model)
+    }
 }
 
 /// The load range the model accepts: [0, load.max_fraction].

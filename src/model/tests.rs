@@ -165,3 +165,24 @@ fn load_outside_range_is_rejected() {
     }
     assert!(Model::new(&c, 0.0).is_ok());
 }
+
+#[test]
+fn a_load_change_only_rebuilds_the_mass_matrix() {
+    let c = Config::mr73();
+    let base = Model::new(&c, 0.0).expect("model");
+    for load in [0.3, 1.0, 1.5] {
+        let moved = base.at_load(&c, load).expect("at load");
+        let fresh = Model::new(&c, load).expect("model");
+        assert_eq!(moved.load_fraction, load);
+        assert_eq!(moved.matrices.mass, fresh.matrices.mass);
+        assert_eq!(moved.matrices.stiffness, fresh.matrices.stiffness);
+        assert_eq!(moved.matrices.damping, fresh.matrices.damping);
+        assert_eq!(
+            moved.matrices.input_stiffness,
+            fresh.matrices.input_stiffness
+        );
+        assert_eq!(moved.matrices.input_damping, fresh.matrices.input_damping);
+    }
+    assert!(base.at_load(&c, -0.1).is_err());
+    assert!(base.at_load(&c, f64::NAN).is_err());
+}

@@ -17,7 +17,8 @@
 //! recurrence with one sin/cos pair per run; the few graded points near the modes take one
 //! sin/cos each) and a few real products per point.
 
-use crate::model::{AxleId, Side, Wheel, N_WHEEL};
+use super::AXLE_WHEELS;
+use crate::model::N_WHEEL;
 use num_complex::Complex64;
 use std::f64::consts::PI;
 
@@ -104,6 +105,11 @@ impl DelayClassSums {
         outputs: &[OutputInput<'_>; N_OUT],
     ) -> DelayClassSums {
         let classes = delay_classes(axle_x_m);
+        let pairs: Vec<(usize, usize, usize)> = classes
+            .iter()
+            .enumerate()
+            .flat_map(|(c, class)| class.pairs.iter().map(move |&(a, b)| (a, b, c)))
+            .collect();
         let n = grid_hz.len();
         let mut q = vec![Complex64::new(0.0, 0.0); n * N_OUT * classes.len()];
         let mut weights = vec![[0.0; N_METRIC]; n * N_OUT];
@@ -112,7 +118,7 @@ impl DelayClassSums {
             for (i, frf) in input.accel_frf.iter().enumerate().take(n) {
                 let u: [f64; N_METRIC] =
                     std::array::from_fn(|m| input.weights[m][i] * power_law[i]);
-                let (q0, qc) = class_products(frf, rail_factors, &classes);
+                let (q0, qc) = class_products(frf, rail_factors, &pairs);
                 for m in 0..N_METRIC {
                     constant[o][m] += u[m] * q0;
                 }
@@ -229,22 +235,18 @@ fn sums_of_earlier(classes: &[DelayClass]) -> Vec<Option<(usize, usize)>> {
 const MAX_CLASSES: usize = 6;
 
 /// Q_0 = Σ_r Σ_a |c_ra|² and Q_c = Σ_r Σ_{(a,b) in c} c_ra·c̄_rb at one grid point (the first
-/// `classes.len()` entries).
+/// `classes.len()` entries), over the axle pairs (a, b, class) of all classes.
 fn class_products(
     frf: &[Complex64; N_WHEEL],
     rail_factors: [[f64; 2]; 2],
-    classes: &[DelayClass],
+    pairs: &[(usize, usize, usize)],
 ) -> (f64, [Complex64; MAX_CLASSES]) {
     let mut q0 = 0.0;
     let mut qc = [Complex64::new(0.0, 0.0); MAX_CLASSES];
     for c_r in rail_responses(frf, rail_factors) {
         q0 += c_r.iter().map(|c| c.norm_sqr()).sum::<f64>();
-        for (q, class) in qc.iter_mut().zip(classes) {
-            *q += class
-                .pairs
-                .iter()
-                .map(|&(a, b)| c_r[a] * c_r[b].conj())
-                .sum::<Complex64>();
+        for &(a, b, class) in pairs {
+            qc[class] += c_r[a] * c_r[b].conj();
         }
     }
     (q0, qc)
@@ -283,18 +285,8 @@ fn delay_classes(axle_x_m: [f64; 4]) -> Vec<DelayClass> {
 fn rail_responses(frf: &[Complex64; N_WHEEL], rail_factors: [[f64; 2]; 2]) -> [[Complex64; 4]; 2] {
     rail_factors.map(|[left, right]| {
         std::array::from_fn(|a| {
-            let axle = AxleId::ALL[a];
-            let l = frf[Wheel {
-                axle,
-                side: Side::Left,
-            }
-            .index()];
-            let r = frf[Wheel {
-                axle,
-                side: Side::Right,
-            }
-            .index()];
-            l * left + r * right
+            let (l, r) = AXLE_WHEELS[a];
+            frf[l] * left + frf[r] * right
         })
     })
 }
