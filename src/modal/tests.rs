@@ -256,3 +256,32 @@ fn eigenvectors_solve_the_quadratic_problem_and_expand_the_receptance() {
         }
     }
 }
+
+/// Under absurd damping some modes are overdamped (real eigenvalues, no conjugate partner):
+/// their eigenvectors, modal masses and real-eigenvalue basis functions must still reproduce the
+/// direct solve.
+#[test]
+fn overdamped_modes_still_match_the_direct_solve() {
+    let mut model = Model::new(&Config::mr73(), 1.0).expect("model");
+    model.matrices.damping *= 300.0;
+    model.matrices.input_damping *= 300.0;
+    let modal = ModalModel::new(&model).expect("modal");
+    let real = modal.eigenvalues().iter().filter(|l| l.im == 0.0).count();
+    assert!(
+        real >= 2,
+        "only {real} real eigenvalues: not overdamped enough for the test"
+    );
+    let c = car_floor_point(5.38, 0.3);
+    let outputs = [modal.output(&c)];
+    let grid = [0.5, 1.3, 4.0, 9.5, 19.0];
+    let h = modal.road_frf_grid(&outputs, &grid);
+    for (i, &f) in grid.iter().enumerate() {
+        let b = direct_frf(&model.matrices, &c, f);
+        let scale = b.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        let a = modal.road_frf(&outputs[0], f);
+        for j in 0..8 {
+            assert!((h[(i, j)] - b[j]).norm() <= 1e-9 * scale, "grid, f {f}");
+            assert!((a[j] - b[j]).norm() <= 1e-9 * scale, "point, f {f}");
+        }
+    }
+}
