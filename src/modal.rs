@@ -702,7 +702,8 @@ fn sqrt_mass(mx: &SystemMatrices) -> [f64; N_DOF] {
 
 /// The state matrix in mass-normalised coordinates p = M^½ q with state z = [p; ṗ/ω_s]:
 /// ż = [[0, ω_s I], [−K̃/ω_s, −C̃]] z, K̃ = M^-½ K M^-½, C̃ = M^-½ C M^-½. The eigenvalues are
-/// those of eq. 4.1; the scaling only makes V better conditioned, so V⁻¹ is accurate.
+/// those of eq. 4.1; the scaling balances the matrix (entries of similar size) so that the
+/// Schur iteration meets every eigenvalue with the same relative accuracy.
 fn state_matrix(mx: &SystemMatrices) -> Result<Mat<f64>, ModalError> {
     let s = sqrt_mass(mx);
     let a = Mat::<f64>::from_fn(N_STATE, N_STATE, |i, j| match (i < N_DOF, j < N_DOF) {
