@@ -283,8 +283,8 @@ impl ModalModel {
     /// real matrix product: row i, column o·8 + j holds H_oj(grid_hz[i]).
     ///
     /// In partial fractions, (P_rj + iωQ_rj)/(iω − λ_r) = Q_rj + R_rj/(iω − λ_r) with
-    /// R_rj = P_rj + λ_r Q_rj, and Σ_r o_r Q_rj = c·(V V⁻¹[0; M⁻¹C_F])_top = 0 exactly (the top
-    /// half of the lifted input is zero). The system is real, so the modes come in conjugate
+    /// R_rj = P_rj + λ_r Q_rj, and Σ_r o_r Q_rj = cᵀ(Σ_r u_r u_rᵀ/a_r)C_F,j = 0 (the expansion
+    /// identity that `eigenvectors_solve_the_quadratic_problem_and_expand_the_receptance` checks). The system is real, so the modes come in conjugate
     /// pairs with conjugate residues, and a pair sums to (α + iωβ)·g(ω) with real α = −2 Re(R λ̄),
     /// β = 2 Re R and g = 1/((|λ|² − ω²) − 2iω Re λ). H is then 46 real basis terms times real
     /// coefficients ([`ModalBasis`]): one real GEMM, half the flops of the complex one.
@@ -567,21 +567,16 @@ fn quadratic_eigenvectors(
 ) -> Result<(Mat<c64>, Vec<c64>), ModalError> {
     let mut shapes = Mat::<c64>::zeros(N_DOF, N_STATE);
     let mut masses = vec![c64::new(0.0, 0.0); N_STATE];
-    let mut done: Vec<usize> = Vec::with_capacity(N_STATE);
+    // Eigenvalues 0..r are done when r is reached.
     for (r, &lambda) in eigenvalues.iter().enumerate() {
-        let partner = done
-            .iter()
-            .copied()
-            .find(|&c| eigenvalues[c] == lambda.conj() && lambda.im != 0.0);
+        let partner = (0..r).find(|&c| eigenvalues[c] == lambda.conj() && lambda.im != 0.0);
         let (u, a) = match partner {
             Some(c) => (
                 Col::<c64>::from_fn(N_DOF, |i| shapes[(i, c)].conj()),
                 masses[c].conj(),
             ),
             None => {
-                let siblings: Vec<usize> = done
-                    .iter()
-                    .copied()
+                let siblings: Vec<usize> = (0..r)
                     .filter(|&s| {
                         (eigenvalues[s] - lambda).norm() <= CLUSTER_TOLERANCE * lambda.norm()
                     })
@@ -593,7 +588,6 @@ fn quadratic_eigenvectors(
             shapes[(i, r)] = u[i];
         }
         masses[r] = a;
-        done.push(r);
     }
     Ok((shapes, masses))
 }
