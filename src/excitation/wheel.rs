@@ -22,7 +22,8 @@ use std::f64::consts::PI;
 /// Samples per revolution used to expand the tread shape in harmonics.
 const SAMPLES_PER_REVOLUTION: usize = 4096;
 
-/// The 8 wheels' defects, with their tread harmonics precomputed.
+/// The 8 wheels' defects, with their tread harmonics and per-harmonic input patterns
+/// precomputed.
 #[derive(Debug, Clone)]
 pub struct WheelExcitation {
     enabled: bool,
@@ -31,8 +32,9 @@ pub struct WheelExcitation {
     unbalanced_mass_kg: f64,
     eccentricity_m: [f64; N_WHEEL],
     phase_rad: [f64; N_WHEEL],
-    /// harmonics[k-1][j]: complex amplitude D_k of wheel j's radius deviation at phase 0 (m).
-    harmonics: Vec<[f64; N_WHEEL]>,
+    /// patterns[k-1]: harmonic k's input (radius-deviation amplitudes D_k, phased per wheel,
+    /// and for k = 1 the unbalance force per ω²).
+    patterns: Vec<HarmonicPattern>,
 }
 
 /// One wheel line: the inputs of all 8 wheels at harmonic k.
@@ -59,17 +61,23 @@ impl WheelExcitation {
             .iter()
             .map(|&oor| tread_harmonics(radius, oor, w.harmonics))
             .collect();
-        let harmonics = (0..w.harmonics)
+        let harmonics: Vec<[f64; N_WHEEL]> = (0..w.harmonics)
             .map(|k| std::array::from_fn(|j| per_wheel[j][k]))
             .collect();
-        WheelExcitation {
+        let mut excitation = WheelExcitation {
             enabled: w.enabled,
             radius_m: radius,
             unbalanced_mass_kg: config.vehicle.axle.mass_kg / 2.0,
             eccentricity_m: eccentricity,
             phase_rad: w.phase_rad,
-            harmonics,
-        }
+            patterns: Vec::new(),
+        };
+        excitation.patterns = harmonics
+            .iter()
+            .enumerate()
+            .map(|(i, d)| excitation.pattern(i + 1, d))
+            .collect();
+        excitation
     }
 
     /// f_w = v/(2πr), Hz.
@@ -85,11 +93,9 @@ impl WheelExcitation {
     pub fn lines(&self, speed_m_per_s: f64, f_max_hz: f64) -> Vec<WheelLine> {
         let f_w = self.wheel_frequency_hz(speed_m_per_s);
         let omega = 2.0 * PI * f_w;
-        self.harmonics
+        self.patterns
             .iter()
             .take(self.line_count(speed_m_per_s, f_max_hz))
-            .enumerate()
-            .map(|(i, d)| self.pattern(i + 1, d))
             .map(|p| WheelLine {
                 harmonic: p.harmonic,
                 freq_hz: p.harmonic as f64 * f_w,
@@ -105,7 +111,7 @@ impl WheelExcitation {
         if !self.enabled || !(f_w > 0.0) {
             return 0;
         }
-        (1..=self.harmonics.len())
+        (1..=self.patterns.len())
             .take_while(|&k| k as f64 * f_w <= f_max_hz)
             .count()
     }
@@ -113,15 +119,12 @@ impl WheelExcitation {
     /// The speed-independent input of every harmonic (none when switched off): line k at speed
     /// v is this pattern at k·f_w with the force times ω² = (2πf_w)². The response stage
     /// projects these on the modes once per load.
-    pub fn patterns(&self) -> Vec<HarmonicPattern> {
-        if !self.enabled {
-            return Vec::new();
+    pub fn patterns(&self) -> &[HarmonicPattern] {
+        if self.enabled {
+            &self.patterns
+        } else {
+            &[]
         }
-        self.harmonics
-            .iter()
-            .enumerate()
-            .map(|(i, d)| self.pattern(i + 1, d))
-            .collect()
     }
 
     fn pattern(&self, k: usize, d: &[f64; N_WHEEL]) -> HarmonicPattern {
