@@ -297,20 +297,27 @@ impl ModalModel {
     }
 
     /// Accelerations A_oj(f) = −ω² H_oj(f) by [`road_frf_grid`](Self::road_frf_grid)'s
-    /// product, laid out [output][grid point][wheel] for the per-point consumers.
+    /// product, as real columns ([`GridFrf`]) for the consumers that sweep the grid.
+    pub fn road_accel_columns(&self, outputs: &[ModalOutput], grid_hz: &[f64]) -> GridFrf {
+        GridFrf {
+            stacked: self.stacked_road_frf(outputs, grid_hz, |w| -w * w),
+            points: grid_hz.len(),
+        }
+    }
+
+    /// The same accelerations laid out [output][grid point][wheel] for per-point consumers.
     pub fn road_accel_grid(
         &self,
         outputs: &[ModalOutput],
         grid_hz: &[f64],
     ) -> Vec<Vec<[c64; N_WHEEL]>> {
-        let h = self.stacked_road_frf(outputs, grid_hz, |w| -w * w);
-        let n = grid_hz.len();
+        let columns = self.road_accel_columns(outputs, grid_hz);
         (0..outputs.len())
             .map(|o| {
-                let cols: [&[f64]; N_WHEEL] =
-                    std::array::from_fn(|j| h.col_as_slice(o * N_WHEEL + j));
-                (0..n)
-                    .map(|i| std::array::from_fn(|j| c64::new(cols[j][i], cols[j][n + i])))
+                let re: [&[f64]; N_WHEEL] = std::array::from_fn(|j| columns.re(o, j));
+                let im: [&[f64]; N_WHEEL] = std::array::from_fn(|j| columns.im(o, j));
+                (0..columns.points)
+                    .map(|i| std::array::from_fn(|j| c64::new(re[j][i], im[j][i])))
                     .collect()
             })
             .collect()
@@ -344,17 +351,10 @@ impl ModalModel {
         let n = grid_hz.len();
         let omega: Vec<f64> = grid_hz.iter().map(|&f| 2.0 * PI * f).collect();
         let scales: Vec<f64> = omega.iter().map(|&w| scale(w)).collect();
-        let mut functions = vec![0.0; 2 * n * basis.len()];
-        for (g, group) in basis.groups.iter().enumerate() {
-            let (first, second) = functions[4 * n * g..4 * n * (g + 1)].split_at_mut(2 * n);
-            let (first_re, first_im) = first.split_at_mut(n);
-            let (second_re, second_im) = second.split_at_mut(n);
-            for i in 0..n {
-                let [a, b] = group.functions(omega[i]);
-                let s = scales[i];
-                (first_re[i], first_im[i]) = (s * a.re, s * a.im);
-                (second_re[i], second_im[i]) = (s * b.re, s * b.im);
-            }
+        let mut functions = Vec::with_capacity(2 * n * basis.len());
+        let mut scratch = Vec::with_capacity(n);
+        for group in &basis.groups {
+            group.fill(&omega, &scales, &mut scratch, &mut functions);
         }
         MatRef::from_column_major_slice(&functions, 2 * n, basis.len()) * coefficients
     }
@@ -478,6 +478,26 @@ pub fn direct_frf(mx: &SystemMatrices, c: &DofVector, f_hz: f64) -> [c64; N_WHEE
     h
 }
 
+/// Transfer functions of several outputs to the 8 wheels on a grid, stored as the real product
+/// gives them: column o·8 + j holds Re then Im of output o's response to wheel j.
+#[derive(Debug, Clone)]
+pub struct GridFrf {
+    stacked: Mat<f64>,
+    points: usize,
+}
+
+impl GridFrf {
+    /// Re of output `o`'s response to wheel `j` at every grid point.
+    pub fn re(&self, o: usize, j: usize) -> &[f64] {
+        &self.stacked.col_as_slice(o * N_WHEEL + j)[..self.points]
+    }
+
+    /// Im of output `o`'s response to wheel `j` at every grid point.
+    pub fn im(&self, o: usize, j: usize) -> &[f64] {
+        &self.stacked.col_as_slice(o * N_WHEEL + j)[self.points..]
+    }
+}
+
 /// The modal response written as real-coefficient basis functions: Σ_r R_r/(iω − λ_r) =
 /// Σ_k c_k φ_k(ω) with c_k real, two per conjugate pair or real eigenvalue (see
 /// [`ModalModel::road_frf_grid`]).
@@ -523,6 +543,38 @@ impl BasisGroup {
         } else {
             [residue.re, residue.im]
         }
+    }
+
+    /// Appends both basis functions on the grid ω_i, times scale_i, to `out` (4n values: Re
+    /// and Im of the first, then of the second). The pair case takes branch-free passes the
+    /// compiler vectorises, with s_i/|(iω − λ)(iω − λ̄)|² computed once per point in `scratch`.
+    fn fill(&self, omega: &[f64], scales: &[f64], scratch: &mut Vec<f64>, out: &mut Vec<f64>) {
+        if !self.is_pair() {
+            let values: Vec<[c64; 2]> = omega.iter().map(|&w| self.functions(w)).collect();
+            let scaled = |part: fn(&[c64; 2]) -> f64| {
+                values.iter().zip(scales).map(move |(v, s)| s * part(v))
+            };
+            out.extend(scaled(|v| v[0].re));
+            out.extend(scaled(|v| v[0].im));
+            out.extend(scaled(|v| v[1].re));
+            out.extend(scaled(|v| v[1].im));
+            return;
+        }
+        // The same arithmetic as `functions`, with the scale folded into 1/|.|²:
+        // (s − λ)(s − λ̄) = a − ib with a = |λ|² − ω², b = 2ω Re λ.
+        let (modulus_sq, twice_re) = (self.lambda.norm_sqr(), 2.0 * self.lambda.re);
+        let a = move |w: f64| modulus_sq - w * w;
+        let b = move |w: f64| twice_re * w;
+        scratch.clear();
+        scratch.extend(omega.iter().zip(scales).map(|(&w, &s)| {
+            let (a, b) = (a(w), b(w));
+            s / (a * a + b * b)
+        }));
+        let terms = || omega.iter().zip(scratch.iter());
+        out.extend(terms().map(|(&w, inv)| a(w) * inv));
+        out.extend(terms().map(|(&w, inv)| b(w) * inv));
+        out.extend(terms().map(|(&w, inv)| -w * (b(w) * inv)));
+        out.extend(terms().map(|(&w, inv)| w * (a(w) * inv)));
     }
 
     /// The two basis functions at ω: a pair's g and iω·g with g = 1/((s − λ)(s − λ̄)),

@@ -211,11 +211,12 @@ impl ResponseModel {
             .iter()
             .map(|o| outputs[o.index()].clone())
             .collect();
-        let frf = modal.road_accel_grid(&evaluated, &grid_hz);
+        let frf = modal.road_accel_columns(&evaluated, &grid_hz);
         let inputs: [OutputInput<'_>; 3] = std::array::from_fn(|k| {
             let w = &weights[Output::EVALUATED[k].index()];
             OutputInput {
-                accel_frf: &frf[k],
+                accel_re: std::array::from_fn(|j| frf.re(k, j)),
+                accel_im: std::array::from_fn(|j| frf.im(k, j)),
                 weights: [&w.overall, &w.weighted, &w.band],
             }
         });

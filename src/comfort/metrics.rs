@@ -257,6 +257,7 @@ pub fn band_weights(
     nodes.push((band.lo_hz, edge(band.lo_hz)));
     nodes.extend((start..end).map(|i| (freq_hz[i], [(i, 1.0), (i, 0.0)])));
     nodes.push((band.hi_hz, edge(band.hi_hz)));
+    let sections = weighting.map(Weighting::sections);
     let mut weights = vec![0.0; n];
     for k in 0..nodes.len() {
         let (f, parts) = nodes[k];
@@ -266,7 +267,7 @@ pub fn band_weights(
         } else {
             0.0
         };
-        let w = 0.5 * (left + right) * weight_squared(weighting, f);
+        let w = 0.5 * (left + right) * sections.as_ref().map_or(1.0, |s| s.squared(f));
         for (i, share) in parts {
             weights[i] += w * share;
         }

@@ -117,87 +117,87 @@ impl Weighting {
     }
 
     /// |H(j2πf)|², the factor applied to a PSD or a line mean square.
-    ///
-    /// Computed as a product of squared section gains, |num|²/|den|²: the metric weights need
-    /// it on thousands of grid points per load, and this needs no square root.
     pub fn squared(self, f_hz: f64) -> f64 {
+        self.sections().squared(f_hz)
+    }
+
+    /// The filter as quadratic sections, for evaluating it at many frequencies.
+    pub fn sections(self) -> Sections {
+        let p = self.params();
+        let (w1, w2) = (TAU * p.f1, TAU * p.f2);
+        let (w3, w4) = (TAU * p.f3, TAU * p.f4);
+        let k = w4 * w4 / w3;
+        let mut sections = vec![
+            // Hh = p²/(p² + pω1/Q1 + ω1²).
+            [[1.0, 0.0, 0.0], [1.0, w1 / Q_BAND_LIMIT, w1 * w1]],
+            // Hl = ω2²/(p² + pω2/Q2 + ω2²).
+            [[0.0, 0.0, w2 * w2], [1.0, w2 / Q_BAND_LIMIT, w2 * w2]],
+            // Ht = (1 + p/ω3)/(1 + p/(Q4ω4) + p²/ω4²) = (ω4²/ω3)(p + ω3)/(p² + pω4/Q4 + ω4²).
+            [[0.0, k, k * w3], [1.0, w4 / p.q4, w4 * w4]],
+        ];
+        if let Some(s) = &p.step {
+            // Hs = (p² + pω5/Q5 + ω5²)/(p² + pω6/Q6 + ω6²): (ω5/ω6)² at DC, 1 at high f.
+            let (w5, w6) = (TAU * s.f5, TAU * s.f6);
+            sections.push([[1.0, w5 / s.q5, w5 * w5], [1.0, w6 / s.q6, w6 * w6]]);
+        }
+        Sections {
+            gain_sq: p.gain * p.gain,
+            sections,
+        }
+    }
+}
+
+/// A weighting as quadratic sections num(p)/den(p) in p = jω, coefficients [a2, a1, a0].
+#[derive(Debug, Clone)]
+pub struct Sections {
+    gain_sq: f64,
+    sections: Vec<[[f64; 3]; 2]>,
+}
+
+impl Sections {
+    /// |H(j2πf)|² as one ratio Π|num|²/Π|den|²: the metric weights need it on thousands of
+    /// grid points per load, and this takes no square root and a single division.
+    pub fn squared(&self, f_hz: f64) -> f64 {
         let f = f_hz.abs();
         if f.is_infinite() {
             return 0.0;
         }
-        let omega = TAU * f;
-        let p = self.params();
-        p.gain
-            * p.gain
-            * high_pass(omega, p.f1)
-            * low_pass(omega, p.f2)
-            * transition(omega, p.f3, p.f4, p.q4)
-            * p.step.as_ref().map_or(1.0, |s| upward_step(omega, s))
+        let at = Scaled::new(TAU * f);
+        let (mut num, mut den) = (self.gain_sq, 1.0);
+        for &[n, d] in &self.sections {
+            num *= at.norm_sqr(n);
+            den *= at.norm_sqr(d);
+        }
+        num / den
     }
 }
 
-/// |Hh|², Hh = p²/(p² + pω1/Q1 + ω1²).
-fn high_pass(omega: f64, f1: f64) -> f64 {
-    let w1 = TAU * f1;
-    section_gain(omega, [1.0, 0.0, 0.0], [1.0, w1 / Q_BAND_LIMIT, w1 * w1])
+/// p = jω with the quadratics scaled by 1/m², m = max(1, ω): (a2·p² + a1·p + a0)/m² keeps ω²
+/// from overflowing at absurd frequencies, and the factor cancels between the numerators and
+/// denominators (one of each per section). The denominators are damped (Q > 0, ω_i > 0), so
+/// never zero.
+struct Scaled {
+    /// ω/m.
+    x: f64,
+    /// 1/m.
+    inv_m: f64,
 }
 
-/// |Hl|², Hl = ω2²/(p² + pω2/Q2 + ω2²).
-fn low_pass(omega: f64, f2: f64) -> f64 {
-    let w2 = TAU * f2;
-    section_gain(
-        omega,
-        [0.0, 0.0, w2 * w2],
-        [1.0, w2 / Q_BAND_LIMIT, w2 * w2],
-    )
-}
-
-/// |Ht|², Ht = (1 + p/ω3)/(1 + p/(Q4ω4) + p²/ω4²), written as
-/// (ω4²/ω3)(p + ω3)/(p² + pω4/Q4 + ω4²).
-fn transition(omega: f64, f3: f64, f4: f64, q4: f64) -> f64 {
-    let (w3, w4) = (TAU * f3, TAU * f4);
-    let k = w4 * w4 / w3;
-    section_gain(omega, [0.0, k, k * w3], [1.0, w4 / q4, w4 * w4])
-}
-
-/// |Hs|², Hs = (p² + pω5/Q5 + ω5²)/(p² + pω6/Q6 + ω6²): (ω5/ω6)² at DC, 1 at high f.
-fn upward_step(omega: f64, s: &Step) -> f64 {
-    let (w5, w6) = (TAU * s.f5, TAU * s.f6);
-    section_gain(omega, [1.0, w5 / s.q5, w5 * w5], [1.0, w6 / s.q6, w6 * w6])
-}
-
-/// A complex number; only what evaluating a real polynomial at p = jω needs.
-#[derive(Clone, Copy)]
-struct Complex {
-    re: f64,
-    im: f64,
-}
-
-impl Complex {
-    fn norm_sqr(self) -> f64 {
-        self.re * self.re + self.im * self.im
+impl Scaled {
+    fn new(omega: f64) -> Scaled {
+        let m = omega.max(1.0);
+        Scaled {
+            x: omega / m,
+            inv_m: 1.0 / m,
+        }
     }
-}
 
-/// (a2·p² + a1·p + a0)/m² at p = jω, with m = max(1, ω).
-///
-/// Dividing by m² keeps ω² from overflowing at absurd frequencies; the factor
-/// cancels in a numerator/denominator ratio.
-fn quadratic_at(omega: f64, [a2, a1, a0]: [f64; 3]) -> Complex {
-    let m = omega.max(1.0);
-    let x = omega / m;
-    Complex {
-        re: a0 / (m * m) - a2 * x * x,
-        im: a1 * x / m,
+    /// |a2·p² + a1·p + a0|²/m⁴.
+    fn norm_sqr(&self, [a2, a1, a0]: [f64; 3]) -> f64 {
+        let re = a0 * self.inv_m * self.inv_m - a2 * self.x * self.x;
+        let im = a1 * self.x * self.inv_m;
+        re * re + im * im
     }
-}
-
-/// |num(jω)/den(jω)|² for quadratic numerator and denominator.
-///
-/// The denominators here are damped (Q > 0, ω_i > 0), so never zero; after the 1/m² scaling
-/// of [`quadratic_at`] the squares stay far from overflow.
-fn section_gain(omega: f64, num: [f64; 3], den: [f64; 3]) -> f64 {
-    quadratic_at(omega, num).norm_sqr() / quadratic_at(omega, den).norm_sqr()
 }
 
 #[cfg(test)]

@@ -88,8 +88,9 @@ pub struct DelayClassSums {
 
 /// What [`DelayClassSums::new`] needs for one output.
 pub struct OutputInput<'a> {
-    /// A_j(f_i): acceleration per m of road elevation at wheel j, on the grid.
-    pub accel_frf: &'a [[Complex64; N_WHEEL]],
+    /// Re and Im of A_j(f_i), acceleration per m of road elevation at wheel j, on the grid.
+    pub accel_re: [&'a [f64]; N_WHEEL],
+    pub accel_im: [&'a [f64]; N_WHEEL],
     /// Metric weights on the grid (overall, weighted, band), without f^-w.
     pub weights: [&'a [f64]; N_METRIC],
 }
@@ -105,26 +106,24 @@ impl DelayClassSums {
         outputs: &[OutputInput<'_>; N_OUT],
     ) -> DelayClassSums {
         let classes = delay_classes(axle_x_m);
-        let pairs: Vec<(usize, usize, usize)> = classes
-            .iter()
-            .enumerate()
-            .flat_map(|(c, class)| class.pairs.iter().map(move |&(a, b)| (a, b, c)))
-            .collect();
+        let n_class = classes.len();
         let n = grid_hz.len();
-        let mut q = vec![Complex64::new(0.0, 0.0); n * N_OUT * classes.len()];
+        let mut q = vec![Complex64::new(0.0, 0.0); n * N_OUT * n_class];
         let mut weights = vec![[0.0; N_METRIC]; n * N_OUT];
         let mut constant = [[0.0; N_METRIC]; N_OUT];
         for (o, input) in outputs.iter().enumerate() {
-            for (i, frf) in input.accel_frf.iter().enumerate().take(n) {
+            let products = ClassProducts::new(input, rail_factors, &classes);
+            for i in 0..n {
                 let u: [f64; N_METRIC] =
                     std::array::from_fn(|m| input.weights[m][i] * power_law[i]);
-                let (q0, qc) = class_products(frf, rail_factors, &pairs);
                 for m in 0..N_METRIC {
-                    constant[o][m] += u[m] * q0;
+                    constant[o][m] += u[m] * products.q0[i];
                 }
                 weights[i * N_OUT + o] = u;
-                let at = (i * N_OUT + o) * classes.len();
-                q[at..at + classes.len()].copy_from_slice(&qc[..classes.len()]);
+                let at = (i * N_OUT + o) * n_class;
+                for (c, qc) in q[at..at + n_class].iter_mut().enumerate() {
+                    *qc = Complex64::new(products.re[c][i], products.im[c][i]);
+                }
             }
         }
         DelayClassSums {
@@ -231,25 +230,71 @@ fn sums_of_earlier(classes: &[DelayClass]) -> Vec<Option<(usize, usize)>> {
         .collect()
 }
 
-/// At most 6 axle pairs, so at most 6 classes.
-const MAX_CLASSES: usize = 6;
+/// Q_0 = Σ_r Σ_a |c_ra|² and Q_c = Σ_r Σ_{(a,b) in c} c_ra·c̄_rb of one output on the whole
+/// grid, as real columns: each product is one pass over contiguous arrays, which vectorises.
+struct ClassProducts {
+    q0: Vec<f64>,
+    /// re[c][i], im[c][i]: Q_c(f_i).
+    re: Vec<Vec<f64>>,
+    im: Vec<Vec<f64>>,
+}
 
-/// Q_0 = Σ_r Σ_a |c_ra|² and Q_c = Σ_r Σ_{(a,b) in c} c_ra·c̄_rb at one grid point (the first
-/// `classes.len()` entries), over the axle pairs (a, b, class) of all classes.
-fn class_products(
-    frf: &[Complex64; N_WHEEL],
-    rail_factors: [[f64; 2]; 2],
-    pairs: &[(usize, usize, usize)],
-) -> (f64, [Complex64; MAX_CLASSES]) {
-    let mut q0 = 0.0;
-    let mut qc = [Complex64::new(0.0, 0.0); MAX_CLASSES];
-    for c_r in rail_responses(frf, rail_factors) {
-        q0 += c_r.iter().map(|c| c.norm_sqr()).sum::<f64>();
-        for &(a, b, class) in pairs {
-            qc[class] += c_r[a] * c_r[b].conj();
+impl ClassProducts {
+    fn new(
+        input: &OutputInput<'_>,
+        rail_factors: [[f64; 2]; 2],
+        classes: &[DelayClass],
+    ) -> ClassProducts {
+        let n = input.accel_re[0].len();
+        let mut q0 = vec![0.0; n];
+        let mut re = vec![vec![0.0; n]; classes.len()];
+        let mut im = vec![vec![0.0; n]; classes.len()];
+        for factors in rail_factors {
+            let c = RailResponses::new(input, factors);
+            for a in 0..4 {
+                for ((q, x), y) in q0.iter_mut().zip(&c.re[a]).zip(&c.im[a]) {
+                    *q += x * x + y * y;
+                }
+            }
+            for (class, (re, im)) in classes.iter().zip(re.iter_mut().zip(im.iter_mut())) {
+                for &(a, b) in &class.pairs {
+                    let c_a = c.re[a].iter().zip(&c.im[a]);
+                    let c_b = c.re[b].iter().zip(&c.im[b]);
+                    let sums = re.iter_mut().zip(im.iter_mut());
+                    for ((re, im), ((ar, ai), (br, bi))) in sums.zip(c_a.zip(c_b)) {
+                        // c_a·c̄_b
+                        *re += ar * br + ai * bi;
+                        *im += ai * br - ar * bi;
+                    }
+                }
+            }
+        }
+        ClassProducts { q0, re, im }
+    }
+}
+
+/// c_ra = A_left(a)·b_r,left + A_right(a)·b_r,right for one rail factor r, every axle a, on the
+/// grid.
+struct RailResponses {
+    re: [Vec<f64>; 4],
+    im: [Vec<f64>; 4],
+}
+
+impl RailResponses {
+    fn new(input: &OutputInput<'_>, [left, right]: [f64; 2]) -> RailResponses {
+        let combine = |parts: &[&[f64]; N_WHEEL], a: usize| -> Vec<f64> {
+            let (l, r) = AXLE_WHEELS[a];
+            parts[l]
+                .iter()
+                .zip(parts[r])
+                .map(|(x, y)| x * left + y * right)
+                .collect()
+        };
+        RailResponses {
+            re: std::array::from_fn(|a| combine(&input.accel_re, a)),
+            im: std::array::from_fn(|a| combine(&input.accel_im, a)),
         }
     }
-    (q0, qc)
 }
 
 /// The pairs of axles (a, b) with x_a − x_b = Δ > 0, grouped by Δ.
@@ -279,16 +324,6 @@ fn delay_classes(axle_x_m: [f64; 4]) -> Vec<DelayClass> {
     }
     classes.sort_by(|a, b| a.spacing_m.total_cmp(&b.spacing_m));
     classes
-}
-
-/// c_ra = A_left(a)·b_r,left + A_right(a)·b_r,right for both rail factors r.
-fn rail_responses(frf: &[Complex64; N_WHEEL], rail_factors: [[f64; 2]; 2]) -> [[Complex64; 4]; 2] {
-    rail_factors.map(|[left, right]| {
-        std::array::from_fn(|a| {
-            let (l, r) = AXLE_WHEELS[a];
-            frf[l] * left + frf[r] * right
-        })
-    })
 }
 
 #[cfg(test)]
