@@ -12,7 +12,7 @@
 //! Weighting enters as |W|² (a PSD is a squared quantity); the thesis's
 //! eqs. 5.4-5.6, which multiply S by W, are wrong and not followed.
 
-use super::weighting::Weighting;
+use super::weighting::{Sections, Weighting};
 use super::ComfortError;
 use serde::{Deserialize, Serialize};
 
@@ -202,9 +202,9 @@ impl<'a> Spectrum<'a> {
     }
 }
 
-/// |W(f)|², or 1 for the unweighted (overall / band) rms.
-fn weight_squared(weighting: Option<Weighting>, f_hz: f64) -> f64 {
-    weighting.map_or(1.0, |w| w.squared(f_hz))
+/// |W(f)|² of a weighting's sections, or 1 for the unweighted (overall / band) rms.
+fn weight_squared(sections: Option<&Sections>, f_hz: f64) -> f64 {
+    sections.map_or(1.0, |s| s.squared(f_hz))
 }
 
 /// Mean square ∫ |W(f)|² S(f) df over `band` (unweighted when `weighting` is
@@ -223,9 +223,10 @@ pub fn mean_square(
     spectrum.validate()?;
     band.validate()?;
     spectrum.check_covers(band)?;
+    let sections = weighting.map(Weighting::sections);
     let integrand = spectrum
         .band_nodes(band)
-        .map(|(f, s)| (f, weight_squared(weighting, f) * s));
+        .map(|(f, s)| (f, weight_squared(sections.as_ref(), f) * s));
     Ok(trapezoid(integrand))
 }
 
@@ -267,7 +268,7 @@ pub fn band_weights(
         } else {
             0.0
         };
-        let w = 0.5 * (left + right) * sections.as_ref().map_or(1.0, |s| s.squared(f));
+        let w = 0.5 * (left + right) * weight_squared(sections.as_ref(), f);
         for (i, share) in parts {
             weights[i] += w * share;
         }
@@ -299,10 +300,13 @@ pub fn line_mean_square(
 ) -> Result<f64, ComfortError> {
     band.validate()?;
     validate_lines(lines)?;
+    let sections = weighting.map(Weighting::sections);
     let sum = lines
         .iter()
         .filter(|line| band.contains(line.freq_hz))
-        .map(|line| weight_squared(weighting, line.freq_hz) * 0.5 * line.amplitude * line.amplitude)
+        .map(|line| {
+            weight_squared(sections.as_ref(), line.freq_hz) * 0.5 * line.amplitude * line.amplitude
+        })
         .sum();
     Ok(sum)
 }

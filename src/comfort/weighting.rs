@@ -127,31 +127,36 @@ impl Weighting {
         let (w1, w2) = (TAU * p.f1, TAU * p.f2);
         let (w3, w4) = (TAU * p.f3, TAU * p.f4);
         let k = w4 * w4 / w3;
-        let mut sections = vec![
+        // Hs = (p² + pω5/Q5 + ω5²)/(p² + pω6/Q6 + ω6²): (ω5/ω6)² at DC, 1 at high f.
+        let step = p.step.as_ref().map(|s| {
+            let (w5, w6) = (TAU * s.f5, TAU * s.f6);
+            [[1.0, w5 / s.q5, w5 * w5], [1.0, w6 / s.q6, w6 * w6]]
+        });
+        let sections = [
             // Hh = p²/(p² + pω1/Q1 + ω1²).
             [[1.0, 0.0, 0.0], [1.0, w1 / Q_BAND_LIMIT, w1 * w1]],
             // Hl = ω2²/(p² + pω2/Q2 + ω2²).
             [[0.0, 0.0, w2 * w2], [1.0, w2 / Q_BAND_LIMIT, w2 * w2]],
             // Ht = (1 + p/ω3)/(1 + p/(Q4ω4) + p²/ω4²) = (ω4²/ω3)(p + ω3)/(p² + pω4/Q4 + ω4²).
             [[0.0, k, k * w3], [1.0, w4 / p.q4, w4 * w4]],
+            step.unwrap_or_default(),
         ];
-        if let Some(s) = &p.step {
-            // Hs = (p² + pω5/Q5 + ω5²)/(p² + pω6/Q6 + ω6²): (ω5/ω6)² at DC, 1 at high f.
-            let (w5, w6) = (TAU * s.f5, TAU * s.f6);
-            sections.push([[1.0, w5 / s.q5, w5 * w5], [1.0, w6 / s.q6, w6 * w6]]);
-        }
+        let count = if step.is_some() { 4 } else { 3 };
         Sections {
             gain_sq: p.gain * p.gain,
             sections,
+            count,
         }
     }
 }
 
 /// A weighting as quadratic sections num(p)/den(p) in p = jω, coefficients [a2, a1, a0].
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Copy)]
 pub struct Sections {
     gain_sq: f64,
-    sections: Vec<[[f64; 3]; 2]>,
+    /// The first `count` are used (3, or 4 with the upward step).
+    sections: [[[f64; 3]; 2]; 4],
+    count: usize,
 }
 
 impl Sections {
@@ -164,7 +169,7 @@ impl Sections {
         }
         let at = Scaled::new(TAU * f);
         let (mut num, mut den) = (self.gain_sq, 1.0);
-        for &[n, d] in &self.sections {
+        for &[n, d] in &self.sections[..self.count] {
             num *= at.norm_sqr(n);
             den *= at.norm_sqr(d);
         }
