@@ -24,7 +24,7 @@ use crate::excitation::wheel::{WheelExcitation, WheelLine};
 use crate::modal::{ModalModel, ModalOutput, Mode};
 use crate::model::{car_floor_point, dof_output, AxleId, Dof, Side, Wheel, N_WHEEL};
 use crate::params::{Analysis, Config};
-use delay_classes::{DelayClassSums, OutputInput, N_METRIC};
+use delay_classes::{DelayClassSums, OutputInput, SharedWeights, N_METRIC};
 use num_complex::Complex64;
 use std::f64::consts::PI;
 use std::sync::OnceLock;
@@ -204,7 +204,7 @@ impl ResponseModel {
         .iter()
         .map(|c| modal.output(c))
         .collect();
-        let weights = metric_weights(&grid_hz, bands)?;
+        let grid_weights = GridWeights::new(&grid_hz, bands)?;
         let w = config.track.waviness;
         let power_law: Vec<f64> = grid_hz.iter().map(|&f| inverse_power(f, w)).collect();
         let evaluated: Vec<ModalOutput> = Output::EVALUATED
@@ -212,21 +212,23 @@ impl ResponseModel {
             .map(|o| outputs[o.index()].clone())
             .collect();
         let frf = modal.road_accel_columns(&evaluated, &grid_hz);
-        let inputs: [OutputInput<'_>; 3] = std::array::from_fn(|k| {
-            let w = &weights[Output::EVALUATED[k].index()];
-            OutputInput {
-                accel_re: std::array::from_fn(|j| frf.re(k, j)),
-                accel_im: std::array::from_fn(|j| frf.im(k, j)),
-                weights: [&w.overall, &w.weighted, &w.band],
-            }
+        let inputs: [OutputInput<'_>; 3] = std::array::from_fn(|k| OutputInput {
+            accel_re: std::array::from_fn(|j| frf.re(k, j)),
+            accel_im: std::array::from_fn(|j| frf.im(k, j)),
+            weighted: grid_weights.weighted(Output::EVALUATED[k]),
         });
         let track_sums = DelayClassSums::new(
             &grid_hz,
             config.axle_x_m(),
             rail_cholesky_factors(1.0, 1.0, config.track.lr_coherence),
-            &power_law,
+            SharedWeights {
+                power_law: &power_law,
+                overall: &grid_weights.overall,
+                band: &grid_weights.band,
+            },
             &inputs,
         );
+        let weights = Output::ALL.iter().map(|&o| grid_weights.of(o)).collect();
         let wheel_projection = WheelProjection::new(&modal, wheels);
         Ok(ResponseModel {
             modal,
@@ -443,30 +445,45 @@ fn factored_power(
     first.norm_sqr() + b2_left * b2_left * second.norm_sqr()
 }
 
-/// The metric weights of every output, in [`Output::ALL`] order. Overall and band weights are
-/// the same for all outputs and each weighting is evaluated once (|W(f)| is the costly part).
-fn metric_weights(grid: &[f64], bands: Bands) -> Result<Vec<MetricWeights>, ComfortError> {
-    let overall = band_weights(grid, bands.overall, None)?;
-    let band = band_weights(grid, bands.comfort, None)?;
-    let mut weighted: Vec<(Weighting, Vec<f64>)> = Vec::new();
-    for o in Output::ALL {
-        if !weighted.iter().any(|(w, _)| *w == o.weighting()) {
-            let w = band_weights(grid, bands.overall, Some(o.weighting()))?;
-            weighted.push((o.weighting(), w));
+/// The metric weights on one grid: overall and band weights are the same for all outputs and
+/// each weighting is evaluated once (|W(f)| is the costly part).
+struct GridWeights {
+    overall: Vec<f64>,
+    band: Vec<f64>,
+    weighted: Vec<(Weighting, Vec<f64>)>,
+}
+
+impl GridWeights {
+    fn new(grid: &[f64], bands: Bands) -> Result<GridWeights, ComfortError> {
+        let mut weighted: Vec<(Weighting, Vec<f64>)> = Vec::new();
+        for o in Output::ALL {
+            if !weighted.iter().any(|(w, _)| *w == o.weighting()) {
+                let w = band_weights(grid, bands.overall, Some(o.weighting()))?;
+                weighted.push((o.weighting(), w));
+            }
+        }
+        Ok(GridWeights {
+            overall: band_weights(grid, bands.overall, None)?,
+            band: band_weights(grid, bands.comfort, None)?,
+            weighted,
+        })
+    }
+
+    /// The weights of `o`'s ISO weighting (every output's weighting is in the table).
+    fn weighted(&self, o: Output) -> &[f64] {
+        self.weighted
+            .iter()
+            .find(|(w, _)| *w == o.weighting())
+            .map_or(&[], |(_, w)| w)
+    }
+
+    fn of(&self, o: Output) -> MetricWeights {
+        MetricWeights {
+            overall: self.overall.clone(),
+            weighted: self.weighted(o).to_vec(),
+            band: self.band.clone(),
         }
     }
-    Ok(Output::ALL
-        .iter()
-        .map(|o| MetricWeights {
-            overall: overall.clone(),
-            weighted: weighted
-                .iter()
-                .find(|(w, _)| *w == o.weighting())
-                .map(|(_, w)| w.clone())
-                .unwrap_or_default(),
-            band: band.clone(),
-        })
-        .collect())
 }
 
 /// Grid growth away from a resonance, relative to the resolution: step ≈ res·|f − f_d|.

@@ -80,46 +80,69 @@ pub struct DelayClassSums {
     sums_of_classes: Vec<Option<(usize, usize)>>,
     /// Σ_i u_m,i Q_0(f_i) per output and metric.
     constant: [[f64; N_METRIC]; N_OUT],
-    /// u_m,i (trapezoid weight × |W|² × f^-w), laid out [point][output].
-    weights: Vec<[f64; N_METRIC]>,
+    /// u_m,i (trapezoid weight × |W|² × f^-w) per point: [overall, band, weighted of each
+    /// output] (overall and band are the same for every output; 5 loads per point, not 9).
+    weights: Vec<PointWeights>,
     /// Q_c(f_i), laid out [point][output][class]: what one grid point needs is contiguous.
     q: Vec<Complex64>,
 }
+
+/// Metric weights of one grid point, f^-w included: [overall, band, weighted of output 0..3].
+type PointWeights = [f64; 2 + N_OUT];
+
+/// Indices of the metrics in a [`DelayClassSums::mean_squares`] row (the order of
+/// [`super::MetricWeights`]).
+const OVERALL: usize = 0;
+const WEIGHTED: usize = 1;
+const BAND: usize = 2;
 
 /// What [`DelayClassSums::new`] needs for one output.
 pub struct OutputInput<'a> {
     /// Re and Im of A_j(f_i), acceleration per m of road elevation at wheel j, on the grid.
     pub accel_re: [&'a [f64]; N_WHEEL],
     pub accel_im: [&'a [f64]; N_WHEEL],
-    /// Metric weights on the grid (overall, weighted, band), without f^-w.
-    pub weights: [&'a [f64]; N_METRIC],
+    /// The weights of the output's ISO-weighted rms on the grid, without f^-w.
+    pub weighted: &'a [f64],
+}
+
+/// What the outputs share on the grid: f_i^-w and the overall and band metric weights.
+pub struct SharedWeights<'a> {
+    pub power_law: &'a [f64],
+    pub overall: &'a [f64],
+    pub band: &'a [f64],
 }
 
 impl DelayClassSums {
-    /// `rail_factors` are the unit rail factors of `rail_cholesky_factors(1, 1, ρ)`,
-    /// `power_law` is f_i^-w on the grid.
+    /// `rail_factors` are the unit rail factors of `rail_cholesky_factors(1, 1, ρ)`.
     pub fn new(
         grid_hz: &[f64],
         axle_x_m: [f64; 4],
         rail_factors: [[f64; 2]; 2],
-        power_law: &[f64],
+        shared: SharedWeights<'_>,
         outputs: &[OutputInput<'_>; N_OUT],
     ) -> DelayClassSums {
         let classes = delay_classes(axle_x_m);
         let n_class = classes.len();
         let n = grid_hz.len();
+        let weights: Vec<PointWeights> = (0..n)
+            .map(|i| {
+                let p = shared.power_law[i];
+                let mut u = [shared.overall[i] * p, shared.band[i] * p, 0.0, 0.0, 0.0];
+                for (o, input) in outputs.iter().enumerate() {
+                    u[2 + o] = input.weighted[i] * p;
+                }
+                u
+            })
+            .collect();
         let mut q = vec![Complex64::new(0.0, 0.0); n * N_OUT * n_class];
-        let mut weights = vec![[0.0; N_METRIC]; n * N_OUT];
         let mut constant = [[0.0; N_METRIC]; N_OUT];
         for (o, input) in outputs.iter().enumerate() {
             let products = ClassProducts::new(input, rail_factors, &classes);
-            for i in 0..n {
-                let u: [f64; N_METRIC] =
-                    std::array::from_fn(|m| input.weights[m][i] * power_law[i]);
-                for m in 0..N_METRIC {
-                    constant[o][m] += u[m] * products.q0[i];
-                }
-                weights[i * N_OUT + o] = u;
+            for (i, u) in weights.iter().enumerate() {
+                let q0 = products.q0[i];
+                constant[o][OVERALL] += u[0] * q0;
+                constant[o][WEIGHTED] += u[2 + o] * q0;
+                constant[o][BAND] += u[1] * q0;
                 let at = (i * N_OUT + o) * n_class;
                 for (c, qc) in q[at..at + n_class].iter_mut().enumerate() {
                     *qc = Complex64::new(products.re[c][i], products.im[c][i]);
@@ -182,7 +205,7 @@ impl DelayClassSums {
             };
             let points = run.start..run.start + run.len;
             let q = self.q[points.start * N * C..points.end * N * C].chunks_exact(N * C);
-            let u = self.weights[points.start * N..points.end * N].chunks_exact(N);
+            let u = &self.weights[points.clone()];
             for (q, u) in q.zip(u) {
                 for o in 0..N {
                     let mut p = 0.0;
@@ -190,9 +213,9 @@ impl DelayClassSums {
                         let q = q[o * C + c];
                         p += q.re * z[c].re - q.im * z[c].im;
                     }
-                    for m in 0..N_METRIC {
-                        sums[o][m] += u[o][m] * p;
-                    }
+                    sums[o][OVERALL] += u[0] * p;
+                    sums[o][WEIGHTED] += u[2 + o] * p;
+                    sums[o][BAND] += u[1] * p;
                 }
                 for c in 0..C {
                     z[c] *= rotation[c];
