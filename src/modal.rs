@@ -21,6 +21,7 @@ use faer::linalg::solvers::Solve;
 use faer::{c64, Col, Mat, MatRef};
 use std::f64::consts::PI;
 use std::fmt;
+use vector_state::cleaned;
 
 const N_STATE: usize = 2 * N_DOF;
 
@@ -206,8 +207,7 @@ pub struct ModalOutput {
 impl ModalModel {
     pub fn new(model: &Model) -> Result<ModalModel, ModalError> {
         let mx = &model.matrices;
-        let eigenvalues = state_matrix(mx)?
-            .eigenvalues()
+        let eigenvalues = cleaned(state_matrix(mx)?.eigenvalues())
             .map_err(|e| ModalError::Eigen(format!("{e:?}")))?;
         if let Some(l) = eigenvalues.iter().find(|l| !(l.re < 0.0)) {
             return Err(ModalError::Unstable { re: l.re, im: l.im });
@@ -356,7 +356,7 @@ impl ModalModel {
         for group in &basis.groups {
             group.fill(&omega, &scales, &mut scratch, &mut functions);
         }
-        MatRef::from_column_major_slice(&functions, 2 * n, basis.len()) * coefficients
+        cleaned(MatRef::from_column_major_slice(&functions, 2 * n, basis.len()) * coefficients)
     }
 
     /// Displacement of output `out` per unit vertical force (N) at each tyre contact, at `f_hz`.
@@ -470,7 +470,7 @@ pub fn direct_frf(mx: &SystemMatrices, c: &DofVector, f_hz: f64) -> [c64; N_WHEE
     let rhs = Mat::<c64>::from_fn(N_DOF, N_WHEEL, |i, j| {
         c64::new(mx.input_stiffness[(i, j)], w * mx.input_damping[(i, j)])
     });
-    let q = dynamic.partial_piv_lu().solve(&rhs);
+    let q = cleaned(dynamic.partial_piv_lu().solve(&rhs));
     let mut h = [c64::new(0.0, 0.0); N_WHEEL];
     for (j, hj) in h.iter_mut().enumerate() {
         *hj = (0..N_DOF).map(|i| q[(i, j)] * c[i]).sum();
@@ -703,14 +703,14 @@ fn null_vector(
     let mut x = Col::<c64>::from_fn(N_DOF, |i| {
         c64::new((0.61 * i as f64 + 0.37 * (r + 1) as f64).sin() + 0.5, 0.0)
     });
-    let mut lu = dynamic_matrix(mx, lambda).partial_piv_lu();
+    let mut lu = cleaned(dynamic_matrix(mx, lambda).partial_piv_lu());
     for step in 0..INVERSE_ITERATIONS {
-        let mut y = lu.solve(&x);
+        let mut y = cleaned(lu.solve(&x));
         if step == 0 && !finite(&y) {
             // An exactly singular pivot: step off the eigenvalue by round-off's order.
             lu = dynamic_matrix(mx, lambda + c64::new(1e-13, 1e-13) * lambda.norm())
                 .partial_piv_lu();
-            y = lu.solve(&x);
+            y = cleaned(lu.solve(&x));
         }
         for (u_s, sum, own) in &sibling_vectors {
             let gamma = modal_form(mx, u_s, *sum, &y) / own;
@@ -965,6 +965,8 @@ fn qualifier(f: Family, shape: &[c64; N_DOF], mx: &SystemMatrices) -> String {
         }
     }
 }
+
+mod vector_state;
 
 #[cfg(test)]
 mod tests;
