@@ -297,30 +297,12 @@ impl ModalModel {
     }
 
     /// Accelerations A_oj(f) = −ω² H_oj(f) by [`road_frf_grid`](Self::road_frf_grid)'s
-    /// product, as real columns ([`GridFrf`]) for the consumers that sweep the grid.
+    /// product, as real columns ([`GridFrf`]).
     pub fn road_accel_columns(&self, outputs: &[ModalOutput], grid_hz: &[f64]) -> GridFrf {
         GridFrf {
             stacked: self.stacked_road_frf(outputs, grid_hz, |w| -w * w),
             points: grid_hz.len(),
         }
-    }
-
-    /// The same accelerations laid out [output][grid point][wheel] for per-point consumers.
-    pub fn road_accel_grid(
-        &self,
-        outputs: &[ModalOutput],
-        grid_hz: &[f64],
-    ) -> Vec<Vec<[c64; N_WHEEL]>> {
-        let columns = self.road_accel_columns(outputs, grid_hz);
-        (0..outputs.len())
-            .map(|o| {
-                let re: [&[f64]; N_WHEEL] = std::array::from_fn(|j| columns.re(o, j));
-                let im: [&[f64]; N_WHEEL] = std::array::from_fn(|j| columns.im(o, j));
-                (0..columns.points)
-                    .map(|i| std::array::from_fn(|j| c64::new(re[j][i], im[j][i])))
-                    .collect()
-            })
-            .collect()
     }
 
     /// s(ω)·H on the grid as a real (2n × outputs·8) matrix: rows 0..n the real parts, rows

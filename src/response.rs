@@ -81,11 +81,11 @@ impl Output {
 }
 
 /// Quadrature weights of one output on the grid for the three metrics.
-#[derive(Debug, Clone)]
-pub struct MetricWeights {
-    pub overall: Vec<f64>,
-    pub weighted: Vec<f64>,
-    pub band: Vec<f64>,
+#[derive(Debug, Clone, Copy)]
+pub struct MetricWeights<'a> {
+    pub overall: &'a [f64],
+    pub weighted: &'a [f64],
+    pub band: &'a [f64],
 }
 
 /// The bands of the metrics, from `analysis`.
@@ -133,7 +133,7 @@ pub struct ResponseModel {
     /// on first use (the fast path does not need it).
     accel_frf: OnceLock<Vec<[[Complex64; N_WHEEL]; N_OUTPUT]>>,
     outputs: Vec<ModalOutput>,
-    weights: Vec<MetricWeights>,
+    weights: GridWeights,
     track_sums: DelayClassSums,
     wheel_projection: WheelProjection,
     delays: AxleDelays,
@@ -228,7 +228,6 @@ impl ResponseModel {
             },
             &inputs,
         );
-        let weights = Output::ALL.iter().map(|&o| grid_weights.of(o)).collect();
         let wheel_projection = WheelProjection::new(&modal, wheels);
         Ok(ResponseModel {
             modal,
@@ -236,7 +235,7 @@ impl ResponseModel {
             bands,
             accel_frf: OnceLock::new(),
             outputs,
-            weights,
+            weights: grid_weights,
             track_sums,
             wheel_projection,
             delays: AxleDelays::new(config.axle_x_m()),
@@ -245,8 +244,12 @@ impl ResponseModel {
         })
     }
 
-    pub fn weights(&self, output: Output) -> &MetricWeights {
-        &self.weights[output.index()]
+    pub fn weights(&self, output: Output) -> MetricWeights<'_> {
+        MetricWeights {
+            overall: &self.weights.overall,
+            weighted: self.weights.weighted(output),
+            band: &self.weights.band,
+        }
     }
 
     /// Acceleration PSDs of all outputs due to the track at speed v (zero when standing).
@@ -284,9 +287,15 @@ impl ResponseModel {
     /// A_oj on the grid for all four outputs, computed once on first use.
     fn accel_frf(&self) -> &[[[Complex64; N_WHEEL]; N_OUTPUT]] {
         self.accel_frf.get_or_init(|| {
-            let per_output = self.modal.road_accel_grid(&self.outputs, &self.grid_hz);
+            let columns = self.modal.road_accel_columns(&self.outputs, &self.grid_hz);
             (0..self.grid_hz.len())
-                .map(|i| std::array::from_fn(|o| per_output[o][i]))
+                .map(|i| {
+                    std::array::from_fn(|o| {
+                        std::array::from_fn(|j| {
+                            Complex64::new(columns.re(o, j)[i], columns.im(o, j)[i])
+                        })
+                    })
+                })
                 .collect()
         })
     }
@@ -447,6 +456,7 @@ fn factored_power(
 
 /// The metric weights on one grid: overall and band weights are the same for all outputs and
 /// each weighting is evaluated once (|W(f)| is the costly part).
+#[derive(Debug, Clone)]
 struct GridWeights {
     overall: Vec<f64>,
     band: Vec<f64>,
@@ -475,14 +485,6 @@ impl GridWeights {
             .iter()
             .find(|(w, _)| *w == o.weighting())
             .map_or(&[], |(_, w)| w)
-    }
-
-    fn of(&self, o: Output) -> MetricWeights {
-        MetricWeights {
-            overall: self.overall.clone(),
-            weighted: self.weighted(o).to_vec(),
-            band: self.band.clone(),
-        }
     }
 }
 
