@@ -72,8 +72,18 @@ fn two_replays_are_identical() {
     write_outputs(&b, &log, &db, &s).expect("write b");
     let (ma, mb) = (dump(&da), dump(&db));
     assert_eq!(ma, mb);
-    // The committed expected bag holds the same messages.
-    assert_eq!(ma, dump(&data("station_stop_expected")));
+    // The committed expected bag holds the same messages: the same schedule (topics, times,
+    // sizes) and values that pass the check. Not the same bytes: faer picks its kernels for the
+    // CPU at run time, so another machine may differ in the last bits.
+    let schedule = |bag: &[(String, u64, u64, Vec<u8>)]| -> Vec<(String, u64, u64, usize)> {
+        bag.iter()
+            .map(|(topic, log, publish, bytes)| (topic.clone(), *log, *publish, bytes.len()))
+            .collect()
+    };
+    let expected = data("station_stop_expected");
+    assert_eq!(schedule(&ma), schedule(&dump(&expected)));
+    let r = check(&expected, &mut evaluator(), &s, 1e-9, 5).expect("check expected");
+    assert!(r.passed() && r.comfort == a.comfort.len(), "{r:?}");
     let r = check(&da, &mut evaluator(), &s, 1e-9, 5).expect("check");
     assert!(r.passed() && r.comfort == a.comfort.len(), "{r:?}");
     let _ = std::fs::remove_dir_all(da);
