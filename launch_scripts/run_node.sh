@@ -43,6 +43,7 @@ esac
 # 1. Build (before entering the namespace: cargo may need the package registry).
 if [ -z "${METRO_RIDE_IN_NETNS:-}" ] && [ -z "${METRO_RIDE_NO_BUILD:-}" ]; then
     if command -v cargo >/dev/null 2>&1; then
+        . "$here/build_env.sh"
         (cd "$repo" && cargo build --release --bin metro_ride_node) || die "build failed"
     elif [ ! -x "$node" ]; then
         die "$node does not exist and cargo is not installed"

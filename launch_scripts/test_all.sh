@@ -17,6 +17,8 @@ set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 netns="$root/tests/peers/netns.sh"
+# shellcheck source=launch_scripts/build_env.sh
+. "$root/launch_scripts/build_env.sh"
 python="$root/.venv/bin/python"
 logs="$(mktemp -d)"
 trap 'rm -rf "$logs"' EXIT
