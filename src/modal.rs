@@ -690,8 +690,10 @@ fn null_vector(
         let mut y = cleaned(lu.solve(&x));
         if step == 0 && !finite(&y) {
             // An exactly singular pivot: step off the eigenvalue by round-off's order.
-            lu = dynamic_matrix(mx, lambda + c64::new(1e-13, 1e-13) * lambda.norm())
-                .partial_piv_lu();
+            lu = cleaned(
+                dynamic_matrix(mx, lambda + c64::new(1e-13, 1e-13) * lambda.norm())
+                    .partial_piv_lu(),
+            );
             y = cleaned(lu.solve(&x));
         }
         for (u_s, sum, own) in &sibling_vectors {
