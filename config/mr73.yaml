@@ -92,5 +92,5 @@ analysis:
   band_high_hz: 20.0
   comfort_band_low_hz: 4.0           # band rms (sec. 5.2.3)
   comfort_band_high_hz: 8.0
-  max_step_hz: 0.01                  # coarsest frequency step of the integration grid
-  resolution: 0.25                   # grid step near a mode, as a fraction of its half-power half-width ζ·f_n
+  max_step_hz: 0.02                  # uniform step of the integration grid away from the lightly damped modes (Gregory rule on a mapped grid)
+  resolution: 0.25                   # grid step at a lightly damped mode, as a fraction of its half-power half-width ζ·f_n

@@ -1,8 +1,9 @@
 //! Response: acceleration PSDs (track) and line amplitudes (wheels) of the car body at the
 //! operator's floor point, from the cached modal model.
 //!
-//! Per load, [`ResponseModel::new`] fixes a frequency grid adapted to the modes (fine near each
-//! lightly damped resonance, coarse between them; band edges are nodes) and stores on it the
+//! Per load, [`ResponseModel::new`] fixes a frequency grid and its quadrature weights from the
+//! modes ([`grid`]: uniform, with mapped windows at the lightly damped resonances; band edges
+//! are nodes) and stores on it the
 //! acceleration transfer functions A_oj(f) = −ω² H_oj(f) of every output o to every wheel j, by
 //! modal superposition. A speed change then only recombines them with the track's low-rank
 //! cross-spectrum: S_o(f) = Σ_r |Σ_j A_oj a_rj|² with a_rj = b_r[side j]·e^{iωx_j/v}
@@ -16,15 +17,17 @@
 //! transfer functions computed on first use) serve the PSD plots, measured tracks and the tests.
 
 mod delay_classes;
+pub mod grid;
 mod wheel_projection;
 
-use crate::comfort::{band_weights, line_mean_square, Band, ComfortError, Line, Weighting};
+use crate::comfort::{line_mean_square, Band, ComfortError, Line, Weighting};
 use crate::excitation::track::{axle_phasors, rail_cholesky_factors, PowerLaw, TrackSpectrum};
 use crate::excitation::wheel::{WheelExcitation, WheelLine};
-use crate::modal::{ModalModel, ModalOutput, Mode};
+use crate::modal::{ModalModel, ModalOutput};
 use crate::model::{car_floor_point, dof_output, AxleId, Dof, Side, Wheel, N_WHEEL};
 use crate::params::{Analysis, Config};
 use delay_classes::{DelayClassSums, OutputInput, SharedWeights, N_METRIC};
+use grid::FrequencyGrid;
 use num_complex::Complex64;
 use std::f64::consts::PI;
 use std::sync::OnceLock;
@@ -193,7 +196,7 @@ impl ResponseModel {
         wheels: &WheelExcitation,
     ) -> Result<ResponseModel, ComfortError> {
         let bands = Bands::from_config(&config.analysis);
-        let grid_hz = frequency_grid(&config.analysis, &modal.modes);
+        let grid = FrequencyGrid::new(&config.analysis, &modal.modes);
         let op = &config.operator_point;
         let outputs: Vec<ModalOutput> = [
             car_floor_point(op.x_m, op.y_m),
@@ -204,7 +207,8 @@ impl ResponseModel {
         .iter()
         .map(|c| modal.output(c))
         .collect();
-        let grid_weights = GridWeights::new(&grid_hz, bands)?;
+        let grid_weights = GridWeights::new(&grid, bands)?;
+        let grid_hz = grid.nodes_hz;
         let w = config.track.waviness;
         let power_law: Vec<f64> = grid_hz.iter().map(|&f| inverse_power(f, w)).collect();
         let evaluated: Vec<ModalOutput> = Output::EVALUATED
@@ -464,17 +468,17 @@ struct GridWeights {
 }
 
 impl GridWeights {
-    fn new(grid: &[f64], bands: Bands) -> Result<GridWeights, ComfortError> {
+    fn new(grid: &FrequencyGrid, bands: Bands) -> Result<GridWeights, ComfortError> {
         let mut weighted: Vec<(Weighting, Vec<f64>)> = Vec::new();
         for o in Output::ALL {
             if !weighted.iter().any(|(w, _)| *w == o.weighting()) {
-                let w = band_weights(grid, bands.overall, Some(o.weighting()))?;
+                let w = grid.band_weights(bands.overall, Some(o.weighting()))?;
                 weighted.push((o.weighting(), w));
             }
         }
         Ok(GridWeights {
-            overall: band_weights(grid, bands.overall, None)?,
-            band: band_weights(grid, bands.comfort, None)?,
+            overall: grid.band_weights(bands.overall, None)?,
+            band: grid.band_weights(bands.comfort, None)?,
             weighted,
         })
     }
@@ -485,68 +489,6 @@ impl GridWeights {
             .iter()
             .find(|(w, _)| *w == o.weighting())
             .map_or(&[], |(_, w)| w)
-    }
-}
-
-/// Grid growth away from a resonance, relative to the resolution: step ≈ res·|f − f_d|.
-const GROWTH: f64 = 1.0;
-
-/// The integration grid: nodes at every band edge, steps of `resolution`·ζf_n at each damped
-/// frequency growing linearly away from it, never more than `max_step_hz`. The grading is
-/// smooth on purpose: the trapezoid rule keeps its Euler–Maclaurin cancellation on a smoothly
-/// graded grid, while abrupt step changes (e.g. steps rounded to max_step/2^k) cost ~3e-4 at
-/// the resonances. Away from the modes the cap makes long uniform runs, which is what the
-/// delay-class sums need.
-pub fn frequency_grid(analysis: &Analysis, modes: &[Mode]) -> Vec<f64> {
-    let mut edges = vec![
-        analysis.band_low_hz,
-        analysis.comfort_band_low_hz,
-        analysis.comfort_band_high_hz,
-        analysis.band_high_hz,
-    ];
-    edges.sort_by(f64::total_cmp);
-    edges.dedup();
-    // (f_d, near-resonance step) by damped frequency. A mode whose linear growth already exceeds
-    // the cap at f cannot lower the step there, so each point looks only at the modes within
-    // max_step/(resolution·growth) of it (with a margin; the exact test is the min below).
-    let mut nearby: Vec<(f64, f64)> = modes
-        .iter()
-        .map(|m| {
-            let half_width = m.damping_ratio * m.natural_frequency_hz;
-            (m.damped_frequency_hz, analysis.resolution * half_width)
-        })
-        .collect();
-    nearby.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let window = 1.01 * analysis.max_step_hz / (analysis.resolution * GROWTH);
-    let step_at = |f: f64| {
-        let first = nearby.partition_point(|m| m.0 < f - window);
-        nearby[first..]
-            .iter()
-            .take_while(|m| m.0 <= f + window)
-            .map(|&(f_d, near)| near.max(analysis.resolution * GROWTH * (f - f_d).abs()))
-            .fold(analysis.max_step_hz, f64::min)
-    };
-    let mut grid = vec![edges[0]];
-    for pair in edges.windows(2) {
-        march(&mut grid, pair[1], step_at);
-    }
-    grid
-}
-
-/// Appends points from the grid's last point up to `end` (included).
-fn march(grid: &mut Vec<f64>, end: f64, step_at: impl Fn(f64) -> f64) {
-    let mut f = *grid.last().unwrap_or(&end);
-    while f < end {
-        let step = step_at(f).max(1e-6);
-        if f + 1.5 * step >= end {
-            if f + step < end {
-                grid.push(0.5 * (f + end));
-            }
-            grid.push(end);
-            return;
-        }
-        f += step;
-        grid.push(f);
     }
 }
 

@@ -81,7 +81,7 @@ impl Band {
         self.lo_hz <= f_hz && f_hz <= self.hi_hz
     }
 
-    fn validate(&self) -> Result<(), ComfortError> {
+    pub(crate) fn validate(&self) -> Result<(), ComfortError> {
         let ok = self.lo_hz.is_finite()
             && self.hi_hz.is_finite()
             && self.lo_hz >= 0.0
@@ -228,52 +228,6 @@ pub fn mean_square(
         .band_nodes(band)
         .map(|(f, s)| (f, weight_squared(sections.as_ref(), f) * s));
     Ok(trapezoid(integrand))
-}
-
-/// Quadrature weights w_i with Σ w_i S_i = [`mean_square`] of any PSD S on this grid.
-///
-/// The same rule as `mean_square` (trapezoid on the band edges and the inner points, S
-/// interpolated at an edge between grid points), precomputed once per grid so that repeated
-/// evaluations on one grid cost a dot product.
-pub fn band_weights(
-    freq_hz: &[f64],
-    band: Band,
-    weighting: Option<Weighting>,
-) -> Result<Vec<f64>, ComfortError> {
-    let zeros = vec![0.0; freq_hz.len()];
-    let spectrum = Spectrum::new(freq_hz, &zeros)?;
-    band.validate()?;
-    spectrum.check_covers(band)?;
-    let n = freq_hz.len();
-    // Each integration node is a combination of at most two grid points.
-    let edge = |f: f64| -> [(usize, f64); 2] {
-        let i = freq_hz.partition_point(|&x| x < f).clamp(1, n - 1);
-        let (f0, f1) = (freq_hz[i - 1], freq_hz[i]);
-        let t = (f - f0) / (f1 - f0);
-        [(i - 1, 1.0 - t), (i, t)]
-    };
-    let start = freq_hz.partition_point(|&x| x <= band.lo_hz);
-    let end = freq_hz.partition_point(|&x| x < band.hi_hz).max(start);
-    let mut nodes: Vec<(f64, [(usize, f64); 2])> = Vec::with_capacity(end - start + 2);
-    nodes.push((band.lo_hz, edge(band.lo_hz)));
-    nodes.extend((start..end).map(|i| (freq_hz[i], [(i, 1.0), (i, 0.0)])));
-    nodes.push((band.hi_hz, edge(band.hi_hz)));
-    let sections = weighting.map(Weighting::sections);
-    let mut weights = vec![0.0; n];
-    for k in 0..nodes.len() {
-        let (f, parts) = nodes[k];
-        let left = if k > 0 { f - nodes[k - 1].0 } else { 0.0 };
-        let right = if k + 1 < nodes.len() {
-            nodes[k + 1].0 - f
-        } else {
-            0.0
-        };
-        let w = 0.5 * (left + right) * weight_squared(sections.as_ref(), f);
-        for (i, share) in parts {
-            weights[i] += w * share;
-        }
-    }
-    Ok(weights)
 }
 
 /// Trapezoid rule over (x, y) nodes in increasing x.
@@ -590,27 +544,5 @@ mod tests {
         assert_rel(point_vibration_total_value(0.0, 0.0, 1.0), 0.40, 1e-15);
         let expected = (0.5f64.powi(2) + (0.63f64 * 0.2).powi(2) + (0.4f64 * 0.1).powi(2)).sqrt();
         assert_rel(point_vibration_total_value(0.5, 0.2, 0.1), expected, 1e-15);
-    }
-
-    #[test]
-    fn band_weights_reproduce_mean_square() {
-        let freq: Vec<f64> = (0..400)
-            .map(|i| 0.3 + 0.0537 * i as f64 + 1e-4 * (i * i) as f64)
-            .collect();
-        let psd: Vec<f64> = freq
-            .iter()
-            .map(|f| 1.0 / (1.0 + (f - 6.0) * (f - 6.0)))
-            .collect();
-        for band in [Band::OVERALL, Band::BAND_4_8] {
-            for w in [None, Some(Weighting::Wk), Some(Weighting::We)] {
-                let weights = band_weights(&freq, band, w).unwrap();
-                let dot: f64 = weights.iter().zip(&psd).map(|(a, b)| a * b).sum();
-                let reference = mean_square(Spectrum::new(&freq, &psd).unwrap(), band, w).unwrap();
-                assert!(
-                    (dot - reference).abs() <= 1e-13 * reference,
-                    "{dot} vs {reference}"
-                );
-            }
-        }
     }
 }

@@ -19,8 +19,7 @@ pub mod weighting;
 
 pub use class::{assess, ComfortAssessment, ComfortClass};
 pub use metrics::{
-    band_weights, line_mean_square, mean_square, point_vibration_total_value, Band, Line, Parts,
-    Spectrum,
+    line_mean_square, mean_square, point_vibration_total_value, Band, Line, Parts, Spectrum,
 };
 pub use weighting::Weighting;
 

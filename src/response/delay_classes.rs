@@ -6,16 +6,16 @@
 //! e_a = e^{iωx_a/v} and c_ra the output's acceleration response to rail factor r at axle a.
 //! Expanding the square, Σ_r |Σ_a e_a c_ra|² = Q_0(f) + 2·Re Σ_c Q_c(f)·e^{iωΔ_c/v}, where the
 //! Δ_c are the distinct axle spacings x_a − x_b > 0 and Q_c = Σ_r Σ_{(a,b) in c} c_ra·c̄_rb
-//! depend on the load only. Every metric is a fixed-weight sum over the grid (trapezoid weights
-//! times |W(f)|² times f^-w, `u_i`), so
+//! depend on the load only. Every metric is a fixed-weight sum over the grid (the grid's
+//! quadrature weights times |W(f)|² times f^-w, `u_i`), so
 //!
 //!   ms(v) = ℓ(v)·[Σ_i u_i Q_0(f_i) + 2·Σ_c Σ_i u_i Re(Q_c(f_i)·e^{iω_iΔ_c/v})].
 //!
-//! This is the same trapezoid sum as integrating [`super::ResponseModel::track_psd`], regrouped,
+//! This is the same quadrature sum as integrating [`super::ResponseModel::track_psd`], regrouped,
 //! not a new quadrature: the numbers agree to round-off. Per speed it costs one complex rotation
 //! per class and grid point (away from the modes the grid is uniform, so e^{iω_iΔ/v} follows by
-//! recurrence with one sin/cos pair per run; the few graded points near the modes take one
-//! sin/cos each) and a few real products per point.
+//! recurrence with one sin/cos pair per run; the points of the mapped windows at the lightly
+//! damped modes take one sin/cos each) and a few real products per point.
 
 use super::AXLE_WHEELS;
 use crate::model::N_WHEEL;
@@ -80,7 +80,7 @@ pub struct DelayClassSums {
     sums_of_classes: Vec<Option<(usize, usize)>>,
     /// Σ_i u_m,i Q_0(f_i) per output and metric.
     constant: [[f64; N_METRIC]; N_OUT],
-    /// u_m,i (trapezoid weight × |W|² × f^-w) per point: [overall, band, weighted of each
+    /// u_m,i (quadrature weight × |W|² × f^-w) per point: [overall, band, weighted of each
     /// output] (overall and band are the same for every output; 5 loads per point, not 9).
     weights: Vec<PointWeights>,
     /// Q_c(f_i), laid out [point][output][class]: what one grid point needs is contiguous.
@@ -159,12 +159,6 @@ impl DelayClassSums {
         }
     }
 
-    /// The number of uniform runs of the grid (each costs one sin/cos pair per class and speed).
-    #[cfg(test)]
-    pub fn run_count(&self) -> usize {
-        self.runs.len()
-    }
-
     /// Track mean squares [output][metric] at speed v > 0 for the level ℓ(v) = S0 (v n0)^w / v.
     pub fn mean_squares(&self, level: f64, speed_m_per_s: f64) -> [[f64; N_METRIC]; N_OUT] {
         let alphas: Vec<f64> = self
@@ -198,7 +192,7 @@ impl DelayClassSums {
         let mut sums = [[0.0; N_METRIC]; N];
         for run in &self.runs {
             let mut z: [Complex64; C] = self.unit_phasors(alphas, run.f0_hz);
-            // A single point (in the graded stretches near the modes) needs no rotation.
+            // A single point (in a mapped window near a mode) needs no rotation.
             let rotation: [Complex64; C] = match run.len {
                 1 => [Complex64::new(1.0, 0.0); C],
                 _ => self.unit_phasors(alphas, run.step_hz),
