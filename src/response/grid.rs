@@ -152,7 +152,7 @@ impl Density {
                 lo = f;
             }
             let next = f - r / self.dt_df(f);
-            if (next - f).abs() <= 1e-15 * f.abs().max(1.0) {
+            if (next - f).abs() <= 1e-14 * f.abs().max(1.0) {
                 return next.clamp(lo, hi);
             }
             f = next;

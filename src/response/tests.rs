@@ -105,9 +105,9 @@ fn all_rms(e: &mut Evaluator, kmh: f64) -> Vec<f64> {
         .collect()
 }
 
-#[test]
-fn halving_the_frequency_step_changes_no_rms_by_more_than_1e_4() {
-    let coarse_config = Config::mr73();
+/// Halving the grid's step (and the step at the resonances) changes no track rms at 100 % load
+/// by more than 1e-4 relative, at 20-90 km/h (DESIGN §3).
+fn assert_halving_holds(coarse_config: Config) {
     let mut fine_config = coarse_config.clone();
     fine_config.analysis.resolution /= 2.0;
     fine_config.analysis.max_step_hz /= 2.0;
@@ -119,6 +119,39 @@ fn halving_the_frequency_step_changes_no_rms_by_more_than_1e_4() {
             assert!((x - y).abs() <= 1e-4 * y, "{kmh} km/h: {x} vs {y} (finer)");
         }
     }
+}
+
+#[test]
+fn halving_the_frequency_step_changes_no_rms_by_more_than_1e_4() {
+    assert_halving_holds(Config::mr73());
+}
+
+/// With a tenth of every damper's coefficient the lightest mode has ζ < 1e-3 (a half-width
+/// far below the uniform step): the refined windows must still resolve it.
+#[test]
+fn halving_holds_with_a_tenth_of_the_damping() {
+    let mut config = Config::mr73();
+    let v = &mut config.vehicle;
+    for c in [
+        &mut v.elastomeric_spring.damping_n_s_per_m,
+        &mut v.rubber_mount.damping_n_s_per_m,
+        &mut v.rubber_mount.radial_damping_n_s_per_m,
+        &mut v.motor_mount.damping_n_s_per_m,
+        &mut v.tyre.damping_n_s_per_m,
+        &mut v.tyre.lateral_damping_n_s_per_m,
+        &mut v.torsion_bar.damping_n_m_s_per_rad,
+    ] {
+        *c *= 0.1;
+    }
+    let lightest = Evaluator::new(config.clone())
+        .expect("evaluator")
+        .modes(1.0)
+        .expect("modes")
+        .iter()
+        .map(|m| m.damping_ratio)
+        .fold(1.0, f64::min);
+    assert!(lightest < 1e-3, "lightest ζ {lightest}");
+    assert_halving_holds(config);
 }
 
 #[test]
