@@ -364,7 +364,7 @@ impl ResponseModel {
         Output::EVALUATED.map(|o| {
             let w = self.weights(o);
             let s = &psd[o.index()];
-            [dot(&w.overall, s), dot(&w.weighted, s), dot(&w.band, s)]
+            [dot(w.overall, s), dot(w.weighted, s), dot(w.band, s)]
         })
     }
 

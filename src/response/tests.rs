@@ -211,7 +211,7 @@ fn fast_metrics_equal_the_psd_and_line_route() {
             let l = &lines[o.index()];
             let ms = |band, weighting| line_mean_square(l, band, weighting).expect("lines");
             let reference = MeanSquares {
-                track: [dot(&w.overall), dot(&w.weighted), dot(&w.band)],
+                track: [dot(w.overall), dot(w.weighted), dot(w.band)],
                 wheel: [
                     ms(b.overall, None),
                     ms(b.overall, Some(o.weighting())),
