@@ -5,8 +5,9 @@ fn analysis() -> Analysis {
     Config::mr73().analysis
 }
 
-/// MR-73-like peaks: the car-and-bogie lateral pair (ζ ≈ 0.01 at 1.55 Hz), car roll and a
-/// well damped car-vertical mode that needs no refinement.
+/// Peaks of Table 4.3's car modes with the thesis's damping: the car-and-bogie lateral pair
+/// (ζ = 0.01 at 1.55 Hz), car roll, and car vertical (ζ = 0.05), which at h = 0.02 Hz needs no
+/// refinement.
 const PEAKS: [Resonance; 4] = [
     Resonance {
         frequency_hz: 1.5516,
