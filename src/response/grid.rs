@@ -28,7 +28,7 @@ pub const REFINED_BELOW: f64 = 4.0;
 
 /// A refined mode's mapped window reaches this many uniform steps h to either side, so that
 /// the uniform intervals next to it see the resonance's poles at least this far away.
-const WINDOW_STEPS: f64 = 12.0;
+pub const WINDOW_STEPS: f64 = 12.0;
 
 /// Fewest steps per interval, so that Gregory's end corrections do not overlap.
 const MIN_STEPS: usize = 6;
