@@ -258,17 +258,28 @@ fn pieces(analysis: &Analysis, density: &Density) -> Vec<(f64, f64, bool)> {
     edges.sort_by(f64::total_cmp);
     edges.dedup();
     let (lo, hi) = (edges[0], edges[edges.len() - 1]);
-    let reach = WINDOW_STEPS * density.uniform_step_hz;
+    let h = density.uniform_step_hz;
+    let reach = WINDOW_STEPS * h;
+    // A window end within a step of a band edge moves onto it: no sliver interval whose
+    // MIN_STEPS nodes would crowd below the spacing f64 can hold.
+    let snap = |x: f64| {
+        edges
+            .iter()
+            .copied()
+            .find(|e| (x - e).abs() < h)
+            .unwrap_or(x)
+    };
     let mut windows: Vec<(f64, f64)> = Vec::new();
     let mut centres: Vec<f64> = density.refined.iter().map(|m| m.0).collect();
     centres.sort_by(f64::total_cmp);
     for c in centres {
-        let (a, b) = ((c - reach).max(lo), (c + reach).min(hi));
-        if a >= b {
+        let (a, b) = (snap((c - reach).max(lo)), snap((c + reach).min(hi)));
+        // A window that only grazes the range (its mode a dozen steps outside) is left out.
+        if b - a < h {
             continue;
         }
         match windows.last_mut() {
-            Some(w) if a - w.1 < MIN_STEPS as f64 * density.uniform_step_hz => w.1 = w.1.max(b),
+            Some(w) if a - w.1 < MIN_STEPS as f64 * h => w.1 = w.1.max(b),
             _ => windows.push((a, b)),
         }
     }

@@ -147,3 +147,32 @@ fn a_band_between_nodes_that_are_not_edges_is_refused() {
         Err(ComfortError::BandNotCovered { .. })
     ));
 }
+
+/// A window end a hair from a band edge, and a window that only grazes the range, leave no
+/// sliver interval: the nodes stay strictly increasing with steps of a sensible size.
+#[test]
+fn window_ends_near_band_edges_leave_no_slivers() {
+    let a = analysis();
+    let reach = WINDOW_STEPS * a.max_step_hz;
+    let narrow = |frequency_hz: f64| Resonance {
+        frequency_hz,
+        half_width_hz: 0.01,
+    };
+    let peaks = [
+        narrow(4.0 - reach - 1e-13),
+        narrow(8.0 + reach + 1e-13),
+        narrow(a.band_low_hz - reach + 1e-12),
+        narrow(a.band_high_hz + reach - 1e-12),
+    ];
+    let grid = FrequencyGrid::from_resonances(&a, &peaks);
+    let smallest = grid
+        .nodes_hz
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(f64::INFINITY, f64::min);
+    // The finest legitimate step is res·γ at a peak (0.0025 Hz here).
+    assert!(smallest > 1e-4, "smallest step {smallest} Hz");
+    for edge in [0.5, 4.0, 8.0, 20.0] {
+        assert!(grid.nodes_hz.contains(&edge), "{edge} Hz is not a node");
+    }
+}
