@@ -20,7 +20,8 @@ from pathlib import Path
 import pytest
 
 import ros_types as rt
-from cyclone_peer import Peer, WaitTimeout, best_effort, publish, transient_local, wait_for, wait_matched
+from cyclone_peer import (Peer, WaitTimeout, best_effort, feed_until, transient_local, wait_for,
+                          wait_matched)
 from procs import Proc
 
 REPO = Path(__file__).resolve().parent.parent
@@ -49,8 +50,8 @@ def close(a: float, b: float, rel: float = 1e-9) -> bool:
     return abs(a - b) <= rel * max(abs(a), abs(b), 1e-300)
 
 
-def feed(writer, value: float, n: int = 5, rate_hz: float = 20.0) -> None:
-    publish(writer, [rt.Float64(data=value)] * n, rate_hz=rate_hz)
+def f64(value: float) -> rt.Float64:
+    return rt.Float64(data=value)
 
 
 def at_point(speed: float, load: float):
@@ -78,9 +79,7 @@ def test_values_equal_the_library_and_follow_speed_and_load(peer, bin_dir):
     with Proc(node_argv(bin_dir, "evaluation_rate_hz:=4.0"), lifetime=90) as node:
         wait_matched(speed_w, timeout=20)
         wait_matched(load_w, timeout=20)
-        feed(load_w, 0.8)
-        feed(speed_w, 15.0)
-        got = wait_for(comfort, at_point(15.0, 0.8), timeout=20)
+        got = feed_until(comfort, at_point(15.0, 0.8), (load_w, f64(0.8)), (speed_w, f64(15.0)))
         c = last_at(got, 15.0, 0.8)
         r = last_at(wait_for(rms, at_point(15.0, 0.8), timeout=20), 15.0, 0.8)
         lib = expected(bin_dir, 15.0, 0.8)
@@ -95,15 +94,14 @@ def test_values_equal_the_library_and_follow_speed_and_load(peer, bin_dir):
         assert close(r.point_vibration_total_value, lib["point_vibration_total_value_m_per_s2"])
 
         # A speed step changes the published values.
-        feed(speed_w, 20.0)
-        c2 = last_at(wait_for(comfort, at_point(20.0, 0.8), timeout=20), 20.0, 0.8)
+        c2 = last_at(feed_until(comfort, at_point(20.0, 0.8), (speed_w, f64(20.0))), 20.0, 0.8)
         assert not close(c2.governing_weighted_rms, c.governing_weighted_rms, 1e-6)
         assert close(c2.governing_weighted_rms,
                      expected(bin_dir, 20.0, 0.8)["point_vibration_total_value_m_per_s2"])
 
         # A load change republishes the modes for the new load.
-        feed(load_w, 0.3)
-        got_modes = wait_for(modes, lambda s: any(m.load_fraction == 0.3 for m in s), timeout=20)
+        got_modes = feed_until(modes, lambda s: any(m.load_fraction == 0.3 for m in s),
+                               (load_w, f64(0.3)))
         m = [m for m in got_modes if m.load_fraction == 0.3][-1]
         assert len(m.modes) == 23
         assert all(a.natural_frequency <= b.natural_frequency for a, b in zip(m.modes, m.modes[1:]))
@@ -119,10 +117,13 @@ def test_late_subscriber_still_receives_modes(peer, bin_dir):
         assert got[-1].load_fraction == 1.0
 
 
+def any_status(predicate):
+    """A predicate on DiagnosticArray samples: some status satisfies ``predicate``."""
+    return lambda samples: any(predicate(st) for s in samples for st in s.status)
+
+
 def diagnostics_matching(reader, predicate, timeout):
-    def any_status(samples):
-        return any(predicate(st) for s in samples for st in s.status)
-    return wait_for(reader, any_status, timeout=timeout)
+    return wait_for(reader, any_status(predicate), timeout=timeout)
 
 
 def test_bad_speeds_warn_and_leave_the_operating_point(peer, bin_dir):
@@ -131,12 +132,10 @@ def test_bad_speeds_warn_and_leave_the_operating_point(peer, bin_dir):
     diags = peer.reader("/diagnostics", rt.DiagnosticArray)
     with Proc(node_argv(bin_dir, "evaluation_rate_hz:=4.0"), lifetime=60) as node:
         wait_matched(speed_w, timeout=20)
-        feed(speed_w, 12.0)
-        wait_for(comfort, at_point(12.0, 1.0), timeout=20)
+        feed_until(comfort, at_point(12.0, 1.0), (speed_w, f64(12.0)))
         for bad, text in ((float("nan"), "nan"), (-5.0, "-5")):
-            feed(speed_w, bad, n=3)
-            warn = diagnostics_matching(
-                diags, lambda st: st.level == WARN and text in st.message.lower(), timeout=10)
+            warn = feed_until(diags, any_status(
+                lambda st: st.level == WARN and text in st.message.lower()), (speed_w, f64(bad)))
             assert warn
             # Published operating point is unchanged.
             after = wait_for(comfort, lambda s: len(s) >= 3, timeout=10)
@@ -150,8 +149,7 @@ def test_stopping_the_speed_feed_gives_stale(peer, bin_dir):
     diags = peer.reader("/diagnostics", rt.DiagnosticArray)
     with Proc(node_argv(bin_dir, "stale_timeout_s:=1.5", "evaluation_rate_hz:=4.0"), lifetime=60):
         wait_matched(speed_w, timeout=20)
-        feed(speed_w, 10.0)
-        wait_for(comfort, at_point(10.0, 1.0), timeout=20)
+        feed_until(comfort, at_point(10.0, 1.0), (speed_w, f64(10.0)))
         diagnostics_matching(diags, lambda st: st.level == STALE, timeout=10)
         got = wait_for(comfort, lambda s: any(x.stale_input for x in s), timeout=10)
         assert any(x.stale_input for x in got)
@@ -162,8 +160,7 @@ def test_best_effort_publisher_is_heard(peer, bin_dir):
     comfort = peer.reader("/ride/comfort", rt.RideComfort)
     with Proc(node_argv(bin_dir), lifetime=60):
         wait_matched(speed_w, timeout=20)
-        feed(speed_w, 9.0, n=10)
-        wait_for(comfort, at_point(9.0, 1.0), timeout=20)
+        feed_until(comfort, at_point(9.0, 1.0), (speed_w, f64(9.0)))
 
 
 def test_remapped_topics_and_parameters_are_used(peer, bin_dir):
@@ -173,8 +170,7 @@ def test_remapped_topics_and_parameters_are_used(peer, bin_dir):
         "-r", "/train/speed:=/telemetry/v", "-r", "__ns:=/x", "-r", "__node:=ride_probe"]
     with Proc(argv, lifetime=60):
         wait_matched(speed_w, timeout=20)
-        feed(speed_w, 11.0)
-        wait_for(comfort, at_point(11.0, 1.0), timeout=20)
+        feed_until(comfort, at_point(11.0, 1.0), (speed_w, f64(11.0)))
 
 
 def test_fast_dds_peer_receives_comfort_and_feeds_speed(domain_id, bin_dir, fdds_peer):

@@ -15,8 +15,8 @@ import sys
 import netns
 import pytest
 import ros_types as rt
-from cyclone_peer import (Peer, publish, reliable_volatile, transient_local, wait_for,
-                          wait_matched)
+from cyclone_peer import (Peer, WaitTimeout, publish, reliable_volatile, transient_local,
+                          wait_for, wait_matched)
 from procs import Proc
 
 MATCH_TIMEOUT = 15.0
@@ -175,14 +175,21 @@ def test_non_finite_and_long_values_reach_fastdds(fdds_peer, domain_id):
 # --- Fast DDS -> Cyclone --------------------------------------------------------------------
 
 def test_fastdds_float64_to_cyclone(fdds_peer, domain_id):
+    """Every sample, in order. Both ends are transient-local: discovery is not symmetric (the
+    writer may match the reader seconds before the reader has the writer's SEDP announcement,
+    one builtin heartbeat period under load), and a volatile reader drops what was written in
+    that gap; a transient-local one asks for it when it matches (a CI run lost all 8 so)."""
     values = [1.5, -2.25, 3.125, 16.666666666666668]
     n = 8
     with Peer() as cyc:
-        r = cyc.reader("/train/speed", rt.Float64)
+        r = cyc.reader("/train/speed", rt.Float64, qos=transient_local(depth=n))
         argv = [fdds_peer, "pub", "20", "20", *map(repr, values), "--wait-match",
-                "--count", str(n)]
+                "--count", str(n), "--durability", "transient_local", "--depth", str(n)]
         with Proc(argv, lifetime=40) as pub:
-            samples = wait_for(r, lambda s: len(s) >= n, timeout=25)
+            try:
+                samples = wait_for(r, lambda s: len(s) >= n, timeout=25)
+            except WaitTimeout as e:
+                pytest.fail(f"{e}; fdds_peer said:\n{pub.stderr_text()}")
             assert pub.wait(timeout=25) == 0, pub.stderr_text()
             written = pub.json_lines()
     expected = [values[i % len(values)] for i in range(n)]

@@ -210,6 +210,39 @@ def wait_for(
         time.sleep(poll)
 
 
+def feed_until(
+    reader: DataReader,
+    predicate: Callable[[list], bool],
+    *feeds: tuple[DataWriter, Any],
+    timeout: float = 20.0,
+    rate_hz: float = 20.0,
+) -> list:
+    """Write every ``(writer, msg)`` of ``feeds`` once per period at ``rate_hz``, as a live
+    telemetry stream does, until ``predicate`` holds for the samples taken from ``reader``;
+    return those samples. Raises :class:`WaitTimeout`.
+
+    A finite burst written once ``wait_matched`` saw the writer match is not enough: discovery
+    is not symmetric, and the remote reader may match this writer later (up to a builtin
+    heartbeat period), dropping what a volatile writer sent in between."""
+    samples: list = []
+    period = 1.0 / rate_hz
+    deadline = time.monotonic() + timeout
+    next_t = time.monotonic()
+    while True:
+        for writer, msg in feeds:
+            writer.write(msg)
+        samples.extend(take_all(reader))
+        if predicate(samples):
+            return samples
+        if time.monotonic() >= deadline:
+            raise WaitTimeout(
+                f"predicate still false after {timeout} s of feeding ({len(samples)} samples taken)",
+                samples,
+            )
+        next_t += period
+        time.sleep(max(0.0, next_t - time.monotonic()))
+
+
 def wait_matched(entity: DataReader | DataWriter, count: int = 1, timeout: float = 10.0,
                  ever: bool = False) -> int:
     """Wait until a writer has ``count`` matched readers (or a reader ``count`` matched

@@ -361,8 +361,14 @@ int run_pub(double secs, double rate, const std::vector<double>& values, const O
       std::this_thread::sleep_for(std::min<Clock::duration>(next - Clock::now(),
                                                             std::chrono::milliseconds(50)));
   }
-  // Let reliable readers acknowledge the last samples before the writer goes away.
-  s.writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  // Let reliable readers acknowledge the last samples before the writer goes away. A reader
+  // whose half of discovery lags (it has not yet seen this writer's SEDP announcement, up to a
+  // builtin heartbeat period later) acknowledges only once it has, so allow the rest of the
+  // run, at least 2 s; a reader that has everything ends the wait at once.
+  auto grace = std::max<Clock::duration>(deadline - Clock::now(), std::chrono::seconds(2));
+  auto grace_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(grace).count();
+  s.writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(
+      static_cast<int32_t>(grace_ns / 1000000000), static_cast<uint32_t>(grace_ns % 1000000000)));
   s.writer->get_publication_matched_status(st);
   std::cerr << "fdds_peer: wrote " << written << " samples, matched readers "
             << st.current_count << std::endl;
