@@ -213,20 +213,16 @@ impl ModalModel {
             return Err(ModalError::Unstable { re: l.re, im: l.im });
         }
         let (displacement_shapes, modal_masses) = quadratic_eigenvectors(mx, &eigenvalues)?;
-        // P, Q and the tyre forces: u_rᵀ F / a_r (left eigenvectors = right ones, M, C, K
-        // being symmetric).
-        let modal_input = |forces: &dyn Fn(usize, usize) -> f64| -> Mat<c64> {
-            Mat::<c64>::from_fn(N_STATE, N_WHEEL, |r, j| {
-                let projected: c64 = (0..N_DOF)
-                    .map(|i| displacement_shapes[(i, r)] * forces(i, j))
-                    .sum();
-                projected / modal_masses[r]
-            })
-        };
-        let input_stiffness = modal_input(&|i, j| mx.input_stiffness[(i, j)]);
-        let input_damping = modal_input(&|i, j| mx.input_damping[(i, j)]);
         let tyre_deformations = tyre_deformation_columns(model);
-        let tyre_force = modal_input(&|i, j| tyre_deformations[(i, j)]);
+        let [input_stiffness, input_damping, tyre_force] = modal_inputs(
+            &displacement_shapes,
+            &modal_masses,
+            [
+                &|i, j| mx.input_stiffness[(i, j)],
+                &|i, j| mx.input_damping[(i, j)],
+                &|i, j| tyre_deformations[(i, j)],
+            ],
+        );
         let modes = build_modes(mx, &eigenvalues, &displacement_shapes);
         Ok(ModalModel {
             load_fraction: model.load_fraction,
@@ -576,6 +572,31 @@ impl BasisGroup {
             [g, c64::new(-g.im, g.re)]
         }
     }
+}
+
+/// P, Q and the tyre forces: u_rᵀF/a_r for each 23×8 force pattern F (the left eigenvectors
+/// are the right ones, M, C and K being symmetric). Each pattern column is copied out once,
+/// so the 46·24 dot products run over contiguous slices (instead of indexing through closures,
+/// which took 5 % of a load change; a faer complex product of these sizes measured slower).
+fn modal_inputs(
+    shapes: &Mat<c64>,
+    modal_masses: &[c64],
+    patterns: [&dyn Fn(usize, usize) -> f64; 3],
+) -> [Mat<c64>; 3] {
+    patterns.map(|pattern| {
+        let columns: Vec<[f64; N_DOF]> = (0..N_WHEEL)
+            .map(|j| std::array::from_fn(|i| pattern(i, j)))
+            .collect();
+        let mut out = Mat::<c64>::zeros(N_STATE, N_WHEEL);
+        for r in 0..N_STATE {
+            let u = shapes.col_as_slice(r);
+            for (j, column) in columns.iter().enumerate() {
+                let projected: c64 = u.iter().zip(column).map(|(&ui, &fi)| ui * fi).sum();
+                out[(r, j)] = projected / modal_masses[r];
+            }
+        }
+        out
+    })
 }
 
 /// Eigenvalues closer than this (relative) are treated as one cluster: their eigenvectors are
