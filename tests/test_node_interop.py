@@ -22,7 +22,7 @@ import pytest
 import ros_types as rt
 from cyclone_peer import (Peer, WaitTimeout, best_effort, feed_until, transient_local, wait_for,
                           wait_matched)
-from procs import Proc
+from procs import NothingArrived, Proc, discovery_attempts, explained
 
 REPO = Path(__file__).resolve().parent.parent
 PARAMS = REPO / "config" / "node.yaml"
@@ -174,9 +174,12 @@ def test_remapped_topics_and_parameters_are_used(peer, bin_dir):
 
 
 def test_fast_dds_peer_receives_comfort_and_feeds_speed(domain_id, bin_dir, fdds_peer):
-    with Proc(node_argv(bin_dir, "evaluation_rate_hz:=4.0"), lifetime=60):
-        with Proc([fdds_peer, "pub", "12", "10", "13.5", "--wait-match"], lifetime=30):
-            with Proc([fdds_peer, "sub", "RideComfort", "20"], lifetime=30) as sub:
+    with Proc(node_argv(bin_dir, "evaluation_rate_hz:=4.0"), lifetime=60) as node:
+        for attempt in discovery_attempts("node <-> fdds_peer pub and sub"):
+            with attempt, \
+                    Proc([fdds_peer, "pub", "12", "10", "13.5", "--wait-match"], lifetime=30) as pub, \
+                    Proc([fdds_peer, "sub", "RideComfort", "20"], lifetime=30) as sub, \
+                    explained(node=node, fdds_pub=pub, fdds_sub=sub):
                 deadline = time.monotonic() + 25
                 seen = []
                 while time.monotonic() < deadline:
@@ -184,6 +187,8 @@ def test_fast_dds_peer_receives_comfort_and_feeds_speed(domain_id, bin_dir, fdds
                     if any(s["speed"] == 13.5 for s in seen):
                         break
                     time.sleep(0.2)
+                if not seen:
+                    raise NothingArrived("Fast DDS saw no comfort message in 25 s")
                 hits = [s for s in seen if s["speed"] == 13.5]
                 assert hits, f"Fast DDS saw {len(seen)} comfort messages, none at 13.5 m/s"
                 lib = expected(bin_dir, 13.5, 1.0)

@@ -15,9 +15,9 @@ import sys
 import netns
 import pytest
 import ros_types as rt
-from cyclone_peer import (Peer, WaitTimeout, publish, reliable_volatile, transient_local,
-                          wait_for, wait_matched)
-from procs import Proc
+from cyclone_peer import (Peer, publish, reliable_volatile, transient_local, wait_for,
+                          wait_matched)
+from procs import Proc, discovery_attempts, explained
 
 MATCH_TIMEOUT = 15.0
 
@@ -30,6 +30,38 @@ def assert_only_lo_carried_traffic():
     dev = netns.proc_net_dev()
     assert sorted(dev) == ["lo"], dev
     assert dev["lo"]["tx_packets"] > 0  # the exchange did go over loopback
+
+
+# --- the retry helper ------------------------------------------------------------------------
+
+def test_discovery_attempts_retry_nothing_but_an_empty_exchange():
+    """discovery_attempts runs an exchange again only when nothing at all arrived, warns when it
+    does, and lets wrong data and a second empty exchange fail."""
+    from cyclone_peer import WaitTimeout
+
+    runs = []
+    with pytest.warns(UserWarning, match="nothing discovered on attempt 1 of 2"):
+        for attempt in discovery_attempts("empty then fine"):
+            with attempt, explained():  # the report wrapper keeps the cause visible
+                runs.append(1)
+                if len(runs) == 1:
+                    raise WaitTimeout("no sample", [])
+    assert len(runs) == 2
+    for failure in (WaitTimeout("some samples", [1]), AssertionError("wrong value")):
+        runs.clear()
+        with pytest.raises(AssertionError):
+            for attempt in discovery_attempts("wrong data"):
+                with attempt:
+                    runs.append(1)
+                    raise failure
+        assert len(runs) == 1
+    runs.clear()
+    with pytest.warns(UserWarning), pytest.raises(WaitTimeout):
+        for attempt in discovery_attempts("empty twice"):
+            with attempt:
+                runs.append(1)
+                raise WaitTimeout("no sample", [])
+    assert len(runs) == 2
 
 
 # --- network safety -------------------------------------------------------------------------
@@ -107,20 +139,21 @@ def cyclone_to_fdds(fdds_peer, type_name, msgs, *, topic=None, qos_args=(), late
     }[cls.__name__]
     argv = [fdds_peer, "sub", cls.__rosname__, "20", "--count", str(len(msgs)),
             "--topic", topic, *qos_args]
-    with Peer() as cyc:
-        w = cyc.writer(topic, cls, qos=writer_qos or reliable_volatile())
-        if late_join:
-            publish(w, msgs, rate_hz=50)
-        with Proc(argv, lifetime=40) as sub:
-            sub.wait_stderr("reader ready", timeout=MATCH_TIMEOUT)
-            # A late joiner may get the history and exit at once: count past matches too.
-            wait_matched(w, 1, timeout=MATCH_TIMEOUT, ever=late_join)
-            if not late_join:
-                sub.wait_stderr("matched writers 1", timeout=MATCH_TIMEOUT)
-                publish(w, msgs, rate_hz=20)
-            rc = sub.wait(timeout=25)
-            got = sub.json_lines()
-            assert rc == 0, sub.stderr_text()
+    for attempt in discovery_attempts(f"Cyclone -> fdds_peer {type_name}"):
+        with attempt, Peer() as cyc:
+            w = cyc.writer(topic, cls, qos=writer_qos or reliable_volatile())
+            if late_join:
+                publish(w, msgs, rate_hz=50)
+            with Proc(argv, lifetime=40) as sub, explained(fdds_sub=sub):
+                sub.wait_stderr("reader ready", timeout=MATCH_TIMEOUT)
+                # A late joiner may get the history and exit at once: count past matches too.
+                wait_matched(w, 1, timeout=MATCH_TIMEOUT, ever=late_join)
+                if not late_join:
+                    sub.wait_stderr("matched writers 1", timeout=MATCH_TIMEOUT)
+                    publish(w, msgs, rate_hz=20)
+                rc = sub.wait(timeout=25)
+                got = sub.json_lines()
+                assert rc == 0, "fdds_peer sub failed"
     assert got == plain(msgs)
     assert_only_lo_carried_traffic()
     return got
@@ -159,15 +192,17 @@ def test_non_finite_and_long_values_reach_fastdds(fdds_peer, domain_id):
     nan = rt.RideComfort(wheel_frequency=math.nan, header=rt.Header(frame_id="tab\t\"nl\n"))
     got = cyclone_to_fdds(fdds_peer, "RideComfort", [big], topic="/ride/comfort_big")
     assert len(got[0]["comfort_label"]) == 1000
-    with Peer() as cyc:
-        w = cyc.writer("/ride/comfort", rt.RideComfort)
-        with Proc([fdds_peer, "sub", "RideComfort", "20", "--count", "1"], lifetime=40) as sub:
-            sub.wait_stderr("reader ready", timeout=MATCH_TIMEOUT)
-            wait_matched(w, 1, timeout=MATCH_TIMEOUT)
-            sub.wait_stderr("matched writers 1", timeout=MATCH_TIMEOUT)
-            w.write(nan)
-            assert sub.wait(timeout=25) == 0, sub.stderr_text()
-            (g,) = sub.json_lines()
+    sub_argv = [fdds_peer, "sub", "RideComfort", "20", "--count", "1"]
+    for attempt in discovery_attempts("Cyclone -> fdds_peer RideComfort with NaN"):
+        with attempt, Peer() as cyc:
+            w = cyc.writer("/ride/comfort", rt.RideComfort)
+            with Proc(sub_argv, lifetime=40) as sub, explained(fdds_sub=sub):
+                sub.wait_stderr("reader ready", timeout=MATCH_TIMEOUT)
+                wait_matched(w, 1, timeout=MATCH_TIMEOUT)
+                sub.wait_stderr("matched writers 1", timeout=MATCH_TIMEOUT)
+                w.write(nan)
+                assert sub.wait(timeout=25) == 0, "fdds_peer sub failed"
+                (g,) = sub.json_lines()
     assert math.isnan(g["wheel_frequency"])
     assert g["header"]["frame_id"] == "tab\t\"nl\n"
 
@@ -181,17 +216,15 @@ def test_fastdds_float64_to_cyclone(fdds_peer, domain_id):
     that gap; a transient-local one asks for it when it matches (a CI run lost all 8 so)."""
     values = [1.5, -2.25, 3.125, 16.666666666666668]
     n = 8
-    with Peer() as cyc:
-        r = cyc.reader("/train/speed", rt.Float64, qos=transient_local(depth=n))
-        argv = [fdds_peer, "pub", "20", "20", *map(repr, values), "--wait-match",
-                "--count", str(n), "--durability", "transient_local", "--depth", str(n)]
-        with Proc(argv, lifetime=40) as pub:
-            try:
+    argv = [fdds_peer, "pub", "20", "20", *map(repr, values), "--wait-match",
+            "--count", str(n), "--durability", "transient_local", "--depth", str(n)]
+    for attempt in discovery_attempts("fdds_peer -> Cyclone Float64"):
+        with attempt, Peer() as cyc:
+            r = cyc.reader("/train/speed", rt.Float64, qos=transient_local(depth=n))
+            with Proc(argv, lifetime=40) as pub, explained(fdds_pub=pub):
                 samples = wait_for(r, lambda s: len(s) >= n, timeout=25)
-            except WaitTimeout as e:
-                pytest.fail(f"{e}; fdds_peer said:\n{pub.stderr_text()}")
-            assert pub.wait(timeout=25) == 0, pub.stderr_text()
-            written = pub.json_lines()
+                assert pub.wait(timeout=25) == 0, "fdds_peer pub failed"
+                written = pub.json_lines()
     expected = [values[i % len(values)] for i in range(n)]
     assert [s.data for s in samples] == expected
     assert [w["data"] for w in written] == expected
@@ -203,11 +236,12 @@ def test_fastdds_float64_on_other_topic_best_effort(fdds_peer, domain_id):
     best-effort reader; a best-effort writer is not seen by a reliable reader."""
     from cyclone_peer import best_effort
 
-    with Peer() as cyc:
-        r_be = cyc.reader("/train/load", rt.Float64, qos=best_effort())
-        argv = [fdds_peer, "pub", "20", "20", "0.75", "--topic", "/train/load",
-                "--reliability", "best_effort", "--wait-match", "--count", "20"]
-        with Proc(argv, lifetime=40) as pub:
-            samples = wait_for(r_be, lambda s: len(s) >= 5, timeout=25)
-            assert pub.wait(timeout=25) == 0, pub.stderr_text()
+    argv = [fdds_peer, "pub", "20", "20", "0.75", "--topic", "/train/load",
+            "--reliability", "best_effort", "--wait-match", "--count", "20"]
+    for attempt in discovery_attempts("fdds_peer -> Cyclone Float64, best effort"):
+        with attempt, Peer() as cyc:
+            r_be = cyc.reader("/train/load", rt.Float64, qos=best_effort())
+            with Proc(argv, lifetime=40) as pub, explained(fdds_pub=pub):
+                samples = wait_for(r_be, lambda s: len(s) >= 5, timeout=25)
+                assert pub.wait(timeout=25) == 0, "fdds_peer pub failed"
     assert {s.data for s in samples} == {0.75}

@@ -16,10 +16,14 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import threading
 import time
+import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import netns
@@ -163,3 +167,77 @@ class Proc:
     def stderr_text(self) -> str:
         with self._cond:
             return "\n".join(self.stderr)
+
+
+def udp_sockets() -> str:
+    """The namespace's UDP sockets and their processes (``ss -uanp``): which participant holds
+    which RTPS port (7400 + 250·domain + 10 + 2·participant for discovery)."""
+    if shutil.which("ss") is None:
+        return "(ss not found)"
+    out = subprocess.run(["ss", "-uanp"], capture_output=True, text=True, timeout=10)
+    return out.stdout or out.stderr
+
+
+@contextmanager
+def explained(**procs: "Proc") -> Iterator[None]:
+    """Re-raise a failure inside the block with what each named process wrote to stderr and the
+    UDP sockets of the namespace appended: a discovery failure then says which participant
+    matched what, and on which port."""
+    try:
+        yield
+    except Exception as e:
+        parts = [f"--- {name} stderr:\n{p.stderr_text()[-4000:]}" for name, p in procs.items()]
+        parts.append(f"--- UDP sockets:\n{udp_sockets()}")
+        raise AssertionError(f"{e}\n" + "\n".join(parts)) from e
+
+
+class NothingArrived(AssertionError):
+    """A peer exchange in which not one sample or match arrived before the deadline: the
+    participants never discovered each other (as opposed to data that arrived wrong)."""
+
+
+def _is_discovery_failure(e: BaseException | None) -> bool:
+    while e is not None:
+        if isinstance(e, NothingArrived):
+            return True
+        if type(e).__name__ == "WaitTimeout" and not getattr(e, "samples", None):
+            return True
+        if isinstance(e, AssertionError) and str(e).startswith("no line with 'matched"):
+            return True
+        e = e.__cause__
+    return False
+
+
+class _Attempt:
+    def __init__(self, last: bool):
+        self.last = last
+        self.failure: BaseException | None = None
+
+    def __enter__(self) -> "_Attempt":
+        return self
+
+    def __exit__(self, typ, e, tb) -> bool:
+        if e is None or self.last or not _is_discovery_failure(e):
+            return False
+        self.failure = e
+        return True
+
+
+def discovery_attempts(what: str, tries: int = 2) -> Iterator[_Attempt]:
+    """``for attempt in discovery_attempts(...): with attempt: <exchange>``: runs the exchange
+    again, with fresh peer processes, only when it failed because nothing was discovered at
+    all (:class:`NothingArrived`, an empty :class:`WaitTimeout`, no "matched" line), and says
+    so with a warning that carries the first failure's report. Wrong data fails at once, and
+    so does the last attempt.
+
+    Why: twice in about seven fresh-clone CI runs (never in some 400 local runs of the same
+    tests) a Fast DDS peer discovered nobody for 20-25 s, once with no metro_ride process
+    involved at all (Fast DDS to Cyclone); the cause is not known yet, and the warning keeps
+    the evidence (stderr of every process, the UDP sockets) when it happens again."""
+    for i in range(tries):
+        attempt = _Attempt(last=i == tries - 1)
+        yield attempt
+        if attempt.failure is None:
+            return
+        warnings.warn(f"{what}: nothing discovered on attempt {i + 1} of {tries}, "
+                      f"trying again with fresh peers:\n{attempt.failure}", stacklevel=2)
