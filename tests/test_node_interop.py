@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import socket
 import subprocess
 import time
 from pathlib import Path
@@ -195,6 +196,25 @@ def test_fast_dds_peer_receives_comfort_and_feeds_speed(domain_id, bin_dir, fdds
                 assert close(hits[-1]["governing_weighted_rms"],
                              lib["point_vibration_total_value_m_per_s2"])
                 assert hits[-1]["comfort_label"] == lib["comfort"]["class"].replace("_", " ")
+
+
+def test_node_is_reachable_when_another_process_holds_its_first_user_port(
+        domain_id, bin_dir, fdds_peer):
+    """RustDDS announces the well-known user-traffic port of its participant id even when
+    another process holds it and RustDDS fell back to an ephemeral one; peers then send to the
+    wrong port and a reader matches but receives nothing (a CI run hit this when the peers
+    started together with the node). The node keeps RustDDS off such ids
+    (src/ros/port_guard.rs): with id 0's user port taken, a Fast DDS reader still gets the
+    comfort messages."""
+    user_port_of_id_0 = 7400 + 250 * domain_id + 11
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as other_process:
+        other_process.bind(("0.0.0.0", user_port_of_id_0))
+        with Proc(node_argv(bin_dir, "evaluation_rate_hz:=4.0"), lifetime=60) as node:
+            node.wait_stderr("started as", timeout=30)
+            sub_argv = [fdds_peer, "sub", "RideComfort", "20", "--count", "3"]
+            with Proc(sub_argv, lifetime=30) as sub, explained(node=node, fdds_sub=sub):
+                assert sub.wait(timeout=25) == 0, "fdds_peer sub did not get 3 comfort messages"
+            assert len(sub.json_lines()) == 3
 
 
 def rss_kib(pid: int) -> int:

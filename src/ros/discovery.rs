@@ -23,6 +23,8 @@ use std::net::Ipv4Addr;
 
 use ros2_client::dds::rustdds::{dds::CreateError, DomainParticipant, DomainParticipantBuilder};
 
+use super::port_guard::PortGuard;
+
 /// Highest domain id whose RTPS ports fit in 16 bits.
 pub const MAX_DOMAIN_ID: u16 = 232;
 
@@ -78,13 +80,18 @@ impl Discovery {
         self.range == Range::Localhost
     }
 
-    /// The RustDDS participant for these settings.
+    /// The RustDDS participant for these settings, on a participant id whose SPDP and
+    /// user-traffic ports are both its own ([`PortGuard`]: RustDDS announces the id's
+    /// well-known user port even when another process holds it).
     pub fn participant(&self) -> Result<DomainParticipant, CreateError> {
+        let guard = PortGuard::reserve(self.domain_id);
         let builder = DomainParticipantBuilder::new(self.domain_id);
-        match self.range {
+        let participant = match self.range {
             Range::Localhost => builder.with_only_networks([Ipv4Addr::LOCALHOST]).build(),
             Range::Subnet => builder.build(),
-        }
+        };
+        drop(guard);
+        participant
     }
 
     /// One line for the start-up log.
