@@ -230,10 +230,14 @@ def discovery_attempts(what: str, tries: int = 2) -> Iterator[_Attempt]:
     so with a warning that carries the first failure's report. Wrong data fails at once, and
     so does the last attempt.
 
-    Why: twice in about seven fresh-clone CI runs (never in some 400 local runs of the same
-    tests) a Fast DDS peer discovered nobody for 20-25 s, once with no metro_ride process
-    involved at all (Fast DDS to Cyclone); the cause is not known yet, and the warning keeps
-    the evidence (stderr of every process, the UDP sockets) when it happens again."""
+    Why: twice in about seven fresh-clone CI runs (never in some 400 local runs) a Fast DDS
+    exchange delivered nothing for 20-25 s. One was the node's: RustDDS announced a port it did
+    not own (fixed, src/ros/port_guard.rs; its warning and the failure of the second attempt,
+    which keeps the same node, are what found it). The other, Fast DDS to Cyclone with no node
+    involved, was most likely the volatile reader that matched late. Both are fixed; the retry
+    stays as a guard whose warning carries the evidence (stderr of every process, the UDP
+    sockets) if a stall of another kind shows up.
+    """
     for i in range(tries):
         attempt = _Attempt(last=i == tries - 1)
         yield attempt
