@@ -17,7 +17,7 @@ import pytest
 import ros_types as rt
 from cyclone_peer import (Peer, publish, reliable_volatile, transient_local, wait_for,
                           wait_matched)
-from procs import Proc, discovery_attempts, explained
+from procs import LineTimeout, Proc, discovery_attempts, explained
 
 MATCH_TIMEOUT = 15.0
 
@@ -47,7 +47,16 @@ def test_discovery_attempts_retry_nothing_but_an_empty_exchange():
                 if len(runs) == 1:
                     raise WaitTimeout("no sample", [])
     assert len(runs) == 2
-    for failure in (WaitTimeout("some samples", [1]), AssertionError("wrong value")):
+    runs.clear()
+    with pytest.warns(UserWarning):
+        for attempt in discovery_attempts("no match line, then fine"):
+            with attempt:
+                runs.append(1)
+                if len(runs) == 1:
+                    raise LineTimeout("matched writers 1", "no line with 'matched writers 1'")
+    assert len(runs) == 2
+    for failure in (WaitTimeout("some samples", [1]), AssertionError("wrong value"),
+                    LineTimeout("reader ready", "the peer did not start")):
         runs.clear()
         with pytest.raises(AssertionError):
             for attempt in discovery_attempts("wrong data"):

@@ -32,7 +32,6 @@ pub fn well_known_ports(domain_id: u16, participant_id: u16) -> Option<(u16, u16
 #[derive(Debug)]
 pub struct PortGuard {
     held: Vec<UdpSocket>,
-    expected_id: Option<u16>,
 }
 
 impl PortGuard {
@@ -50,27 +49,11 @@ impl PortGuard {
             };
             if bind(user_port).is_ok() {
                 // Both free (the probes close at once): RustDDS will take this id.
-                return PortGuard {
-                    held,
-                    expected_id: Some(id),
-                };
+                break;
             }
             held.push(spdp);
         }
-        PortGuard {
-            held,
-            expected_id: None,
-        }
-    }
-
-    /// The id RustDDS should take, if any id had both ports free.
-    pub fn expected_id(&self) -> Option<u16> {
-        self.expected_id
-    }
-
-    /// How many ids are held back.
-    pub fn held(&self) -> usize {
-        self.held.len()
+        PortGuard { held }
     }
 }
 
@@ -99,9 +82,14 @@ mod tests {
         let (spdp0, user0) = well_known_ports(domain, 0).unwrap();
         let _other_process = bind(user0).unwrap();
         let guard = PortGuard::reserve(domain);
-        assert_eq!(guard.expected_id(), Some(1));
-        assert_eq!(guard.held(), 1);
+        assert_eq!(guard.held.len(), 1);
         assert!(bind(spdp0).is_err(), "id 0's SPDP port is held");
+        // RustDDS's scan then stops at id 1, whose two ports are free.
+        let (spdp1, user1) = well_known_ports(domain, 1).unwrap();
+        assert!(
+            bind(spdp1).is_ok() && bind(user1).is_ok(),
+            "id 1 is left free"
+        );
         drop(guard);
         assert!(bind(spdp0).is_ok(), "and released with the guard");
     }

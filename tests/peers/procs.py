@@ -153,7 +153,8 @@ class Proc:
                 left = deadline - time.monotonic()
                 if left <= 0 or (self.p.poll() is not None and not any(
                         t.is_alive() for t in self._threads)):
-                    raise AssertionError(
+                    raise LineTimeout(
+                        text,
                         f"no line with {text!r} from {self.argv[0]} within {timeout} s "
                         f"(exit code {self.p.poll()}); stderr:\n{self.stderr_text()}"
                     )
@@ -167,6 +168,14 @@ class Proc:
     def stderr_text(self) -> str:
         with self._cond:
             return "\n".join(self.stderr)
+
+
+class LineTimeout(AssertionError):
+    """No output line containing ``text`` came within the wait."""
+
+    def __init__(self, text: str, msg: str):
+        super().__init__(msg)
+        self.text = text
 
 
 def udp_sockets() -> str:
@@ -202,7 +211,7 @@ def _is_discovery_failure(e: BaseException | None) -> bool:
             return True
         if type(e).__name__ == "WaitTimeout" and not getattr(e, "samples", None):
             return True
-        if isinstance(e, AssertionError) and str(e).startswith("no line with 'matched"):
+        if isinstance(e, LineTimeout) and e.text.startswith("matched"):
             return True
         e = e.__cause__
     return False
