@@ -31,7 +31,8 @@ pub fn well_known_ports(domain_id: u16, participant_id: u16) -> Option<(u16, u16
 /// The SPDP ports held back from RustDDS while it builds a participant.
 #[derive(Debug)]
 pub struct PortGuard {
-    held: Vec<UdpSocket>,
+    /// Never read: the sockets only hold their ports, and dropping the guard closes them.
+    _held: Vec<UdpSocket>,
 }
 
 impl PortGuard {
@@ -53,7 +54,7 @@ impl PortGuard {
             }
             held.push(spdp);
         }
-        PortGuard { held }
+        PortGuard { _held: held }
     }
 }
 
@@ -82,7 +83,7 @@ mod tests {
         let (spdp0, user0) = well_known_ports(domain, 0).unwrap();
         let _other_process = bind(user0).unwrap();
         let guard = PortGuard::reserve(domain);
-        assert_eq!(guard.held.len(), 1);
+        assert_eq!(guard._held.len(), 1);
         assert!(bind(spdp0).is_err(), "id 0's SPDP port is held");
         // RustDDS's scan then stops at id 1, whose two ports are free.
         let (spdp1, user1) = well_known_ports(domain, 1).unwrap();
