@@ -189,13 +189,24 @@ pub struct ModalModel {
     tyre_force: Mat<c64>,
 }
 
-/// A load pattern projected on the modes ([`ModalModel::modal_load`]): at ω the modal input
-/// is stiffness + iω·damping + ω²·force.
+/// Load patterns projected on the modes ([`ModalModel::modal_loads`]): at ω the modal input
+/// of pattern k is s_k + iω·d_k + ω²·t_k, with s_k = `motion[0..46, k]`, d_k =
+/// `motion[46..92, k]` and t_k = `force[.., k]`.
 #[derive(Debug, Clone)]
-pub struct ModalLoad {
-    stiffness: Vec<c64>,
-    damping: Vec<c64>,
-    force: Vec<c64>,
+pub struct ModalLoads {
+    motion: Mat<c64>,
+    force: Mat<c64>,
+}
+
+impl ModalLoads {
+    /// How many patterns.
+    pub fn len(&self) -> usize {
+        self.motion.ncols()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
 }
 
 /// A displacement output projected on the modes: o_r = c·V_r.
@@ -350,55 +361,63 @@ impl ModalModel {
         h
     }
 
-    /// Projects a fixed load pattern on the modes: road displacements `displacement_m` at the
-    /// tyres (acting through K_F + iωC_F like the track) and tyre contact forces that scale with
-    /// ω², `force_per_w2` (N·s², e.g. a mass unbalance m·e). [`respond`](Self::respond) then
-    /// needs no 8-wheel sums per frequency.
-    pub fn modal_load(
+    /// Projects fixed load patterns on the modes: column k of `displacement_m` (8×K) holds road
+    /// displacements at the tyres (acting through K_F + iωC_F like the track) and column k of
+    /// `force_per_w2` (8×K) tyre contact forces that scale with ω² (N·s², e.g. a mass unbalance
+    /// m·e). One complex product [P; Q]·X (92×8 by 8×K) for every pattern's motion, and one
+    /// product per pattern that has forces; [`respond`](Self::respond) then needs no 8-wheel
+    /// sums per frequency.
+    pub fn modal_loads(
         &self,
-        displacement_m: &[c64; N_WHEEL],
-        force_per_w2: &[c64; N_WHEEL],
-    ) -> ModalLoad {
-        // Column by column (contiguous in faer); a pattern without forces (every tread
-        // harmonic above the first) projects to zero without the products.
-        let project = |m: &Mat<c64>, x: &[c64; N_WHEEL]| -> Vec<c64> {
-            let mut out = vec![c64::new(0.0, 0.0); N_STATE];
-            for (j, &xj) in x.iter().enumerate() {
-                if xj == c64::new(0.0, 0.0) {
-                    continue;
-                }
-                for (o, &m_rj) in out.iter_mut().zip(m.col_as_slice(j)) {
-                    *o += m_rj * xj;
-                }
+        displacement_m: MatRef<'_, c64>,
+        force_per_w2: MatRef<'_, c64>,
+    ) -> ModalLoads {
+        let inputs = Mat::<c64>::from_fn(2 * N_STATE, N_WHEEL, |r, j| {
+            if r < N_STATE {
+                self.input_stiffness[(r, j)]
+            } else {
+                self.input_damping[(r - N_STATE, j)]
             }
-            out
-        };
-        ModalLoad {
-            stiffness: project(&self.input_stiffness, displacement_m),
-            damping: project(&self.input_damping, displacement_m),
-            force: project(&self.tyre_force, force_per_w2),
+        });
+        let mut force = Mat::<c64>::zeros(N_STATE, force_per_w2.ncols());
+        for k in 0..force_per_w2.ncols() {
+            if force_per_w2.col(k).iter().any(|f| *f != c64::new(0.0, 0.0)) {
+                let t = cleaned(&self.tyre_force * force_per_w2.col(k));
+                force.col_mut(k).copy_from(&t);
+            }
+        }
+        ModalLoads {
+            motion: cleaned(&inputs * displacement_m),
+            force,
         }
     }
 
-    /// Displacement of each output under `load` at `f_hz`:
-    /// Σ_r o_r (s_r + iω·d_r + ω²·t_r) / (iω − λ_r), the denominators shared by the outputs.
+    /// Displacement of each output under pattern `k` of `loads` at `f_hz` (None when there is
+    /// no pattern k): Σ_r o_r (s_r + iω·d_r + ω²·t_r) / (iω − λ_r), the denominators shared by
+    /// the outputs.
     pub fn respond<const N: usize>(
         &self,
         outputs: &[&ModalOutput; N],
-        load: &ModalLoad,
+        loads: &ModalLoads,
+        k: usize,
         f_hz: f64,
-    ) -> [c64; N] {
+    ) -> Option<[c64; N]> {
+        if k >= loads.len() {
+            return None;
+        }
         let w = 2.0 * PI * f_hz;
         let iw = c64::new(0.0, w);
         let mut out = [c64::new(0.0, 0.0); N];
+        let (motion, force) = (loads.motion.col_as_slice(k), loads.force.col_as_slice(k));
+        let (stiffness, damping) = motion.split_at(N_STATE);
         for r in 0..N_STATE {
-            let u = (load.stiffness[r] + iw * load.damping[r] + load.force[r] * (w * w))
-                / (iw - self.eigenvalues[r]);
+            let u =
+                (stiffness[r] + iw * damping[r] + force[r] * (w * w)) / (iw - self.eigenvalues[r]);
             for (o, x) in outputs.iter().zip(out.iter_mut()) {
                 *x += o.weights[r] * u;
             }
         }
-        out
+        Some(out)
     }
 
     /// The mode nearest to `f_hz` in natural frequency.
