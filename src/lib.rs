@@ -24,6 +24,11 @@
 //! - [`bag`]: rosbag2-compatible MCAP recording and reading, replay through the node's logic
 //!   (`bag::replay`) and the check of recorded outputs (`bag::check`).
 //! - [`cli`] and [`plot`]: the `metro_ride` command line and its SVG figures.
+#![allow(
+    clippy::neg_cmp_op_on_partial_ord,
+    reason = "`!(x > 0.0)` is how this crate rejects NaN together with the out-of-range values"
+)]
+
 pub mod advice;
 pub mod bag;
 pub mod cli;

@@ -670,6 +670,9 @@ fn mode_crossings(
     Ok(out)
 }
 
+/// A column of the sweep table: its name and the value it takes from a report.
+type SweepColumn = (&'static str, fn(&RideReport) -> f64);
+
 fn sweep(
     common: &Common,
     range: &str,
@@ -687,7 +690,7 @@ fn sweep(
             })
         })
         .collect::<Result<_, _>>()?;
-    let columns: [(&str, fn(&RideReport) -> f64); 10] = [
+    let columns: [SweepColumn; 10] = [
         ("wheel_frequency_hz", |r| r.wheel_frequency_hz),
         ("vertical_weighted_total", |r| r.vertical.weighted.total),
         ("vertical_weighted_track", |r| r.vertical.weighted.track),

@@ -149,6 +149,13 @@ fn choices(nominal: &Config, factors: &[f64; N_PARAMETER]) -> Vec<FactorChoice> 
         .collect()
 }
 
+/// What a pattern search adds to its optimum (see [`Optimum`]'s fields of the same names).
+struct SearchTrace {
+    iterations: usize,
+    final_step: f64,
+    history: Vec<(usize, f64)>,
+}
+
 #[allow(clippy::too_many_arguments)]
 fn optimum(
     method: &'static str,
@@ -158,12 +165,12 @@ fn optimum(
     factors: &[f64; N_PARAMETER],
     evaluation: Evaluation,
     evaluations: usize,
-    search: Option<(usize, f64, Vec<(usize, f64)>)>,
+    search: Option<SearchTrace>,
 ) -> Optimum {
     let objective = settings.objective.value(&evaluation.metrics);
     let nominal_objective = settings.objective.value(&nominal_eval.metrics);
     let (iterations, final_step, history) = match search {
-        Some((i, h, hist)) => (i, Some(h), hist),
+        Some(s) => (s.iterations, Some(s.final_step), s.history),
         None => (0, None, Vec::new()),
     };
     Optimum {
@@ -352,6 +359,10 @@ pub fn pattern_search(
         &x,
         best_eval,
         evaluations,
-        Some((iterations, h, history)),
+        Some(SearchTrace {
+            iterations,
+            final_step: h,
+            history,
+        }),
     ))
 }
