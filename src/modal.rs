@@ -287,14 +287,14 @@ impl ModalModel {
     }
 
     /// [`road_frf`](Self::road_frf) of several outputs on a whole frequency grid at once, as one
-    /// real matrix product: row i, column o·8 + j holds H_oj(grid_hz[i]).
+    /// real matrix product: row i, column o·8 + j holds H_oj(`grid_hz[i]`).
     ///
     /// In partial fractions, (P_rj + iωQ_rj)/(iω − λ_r) = Q_rj + R_rj/(iω − λ_r) with
     /// R_rj = P_rj + λ_r Q_rj, and Σ_r o_r Q_rj = cᵀ(Σ_r u_r u_rᵀ/a_r)C_F,j = 0 (the expansion
     /// identity that `eigenvectors_solve_the_quadratic_problem_and_expand_the_receptance` checks). The system is real, so the modes come in conjugate
     /// pairs with conjugate residues, and a pair sums to (α + iωβ)·g(ω) with real α = −2 Re(R λ̄),
     /// β = 2 Re R and g = 1/((|λ|² − ω²) − 2iω Re λ). H is then 46 real basis terms times real
-    /// coefficients ([`ModalBasis`]): one real GEMM, half the flops of the complex one.
+    /// coefficients (`ModalBasis`): one real GEMM, half the flops of the complex one.
     pub fn road_frf_grid(&self, outputs: &[ModalOutput], grid_hz: &[f64]) -> Mat<c64> {
         let h = self.stacked_road_frf(outputs, grid_hz, |_| 1.0);
         let n = grid_hz.len();

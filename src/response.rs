@@ -11,8 +11,8 @@
 //! evaluated exactly at k·f_w, the 8 wheels' complex responses summed before squaring.
 //!
 //! [`ResponseModel::evaluate_metrics`] is the fast path [`crate::evaluate`] uses for the three
-//! outputs of the report: the track part regrouped by axle-delay class ([`delay_classes`]) and
-//! the wheel lines from patterns projected on the modes ([`wheel_projection`]), both prepared per
+//! outputs of the report: the track part regrouped by axle-delay class (`delay_classes`) and
+//! the wheel lines from patterns projected on the modes (`wheel_projection`), both prepared per
 //! load. [`ResponseModel::track_psd`] and [`ResponseModel::wheel_lines`] (all four outputs,
 //! transfer functions computed on first use) serve the PSD plots, measured tracks and the tests.
 

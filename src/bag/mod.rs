@@ -19,7 +19,7 @@
 //! Crash safety (see `docs/bags.md`): the writer ends a chunk and syncs the file at least once a
 //! second, so after `kill -9` or a power cut the file holds every message up to the last flush,
 //! followed by nothing or by a torn record. [`read`] reads such a file by a linear scan and
-//! reports where it stopped as a [`Damage`]; [`recover`] writes a finished copy for other tools
+//! reports where it stopped as a [`Damage`]; [`recover()`] writes a finished copy for other tools
 //! (as `mcap recover`, the Go CLI, would, had we one).
 
 pub mod check;
