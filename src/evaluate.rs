@@ -95,6 +95,11 @@ pub struct Evaluator {
     track: TrackSpectrum,
     wheels: WheelExcitation,
     response: Option<ResponseModel>,
+    /// The decomposition of the fully loaded car (the thesis's and the study's design point)
+    /// that every other load's eigenvalues are updated from (`ModalModel::at_load`): built on
+    /// first use, and the same whatever loads come before, so a load's result does not depend
+    /// on the order loads arrive in.
+    reference: Option<ModalModel>,
     decompositions: u64,
 }
 
@@ -112,6 +117,7 @@ impl Evaluator {
             track,
             wheels,
             response: None,
+            reference: None,
             decompositions: 0,
         })
     }
@@ -156,12 +162,21 @@ impl Evaluator {
             Some(r) => r,
             None => {
                 let model = self.car.at_load(&self.config, load_fraction)?;
-                let modal = ModalModel::new(&model)?;
+                let modal = self.reference()?.at_load(&model)?;
                 self.decompositions += 1;
                 ResponseModel::new(&self.config, modal, &self.wheels)?
             }
         };
         Ok(self.response.insert(response))
+    }
+
+    fn reference(&mut self) -> Result<&ModalModel, EvaluateError> {
+        if self.reference.is_none() {
+            let load = self.config.load.max_fraction.min(1.0);
+            let model = self.car.at_load(&self.config, load)?;
+            self.reference = Some(ModalModel::new(&model)?);
+        }
+        self.reference.as_ref().ok_or(EvaluateError::NotBuilt)
     }
 
     fn cached_response(&self) -> Result<&ResponseModel, EvaluateError> {

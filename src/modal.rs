@@ -19,8 +19,10 @@ use crate::model::{
 };
 use faer::linalg::solvers::Solve;
 use faer::{c64, Col, Mat, MatRef};
+use load_update::LoadReference;
 use std::f64::consts::PI;
 use std::fmt;
+use std::sync::Arc;
 use vector_state::cleaned;
 
 const N_STATE: usize = 2 * N_DOF;
@@ -187,6 +189,9 @@ pub struct ModalModel {
     input_damping: Mat<c64>,
     /// u_rᵀD/a_r with D the vertical tyre deformation vectors: unit tyre forces (46×8).
     tyre_force: Mat<c64>,
+    /// The decomposition later loads are updated from ([`ModalModel::at_load`]).
+    reference: Arc<LoadReference>,
+    updated: bool,
 }
 
 /// Load patterns projected on the modes ([`ModalModel::modal_loads`]): at ω the modal input
@@ -216,14 +221,62 @@ pub struct ModalOutput {
 }
 
 impl ModalModel {
+    /// The full decomposition: faer's eigenvalues of the 46-state matrix, then the
+    /// eigenvectors. The result is its own reference for [`at_load`](Self::at_load).
     pub fn new(model: &Model) -> Result<ModalModel, ModalError> {
-        let mx = &model.matrices;
-        let eigenvalues = cleaned(state_matrix(mx)?.eigenvalues())
+        let eigenvalues = cleaned(state_matrix(&model.matrices)?.eigenvalues())
             .map_err(|e| ModalError::Eigen(format!("{e:?}")))?;
+        ModalModel::with_eigenvalues(model, eigenvalues, None)
+    }
+
+    /// The modal model of the same car at another load (only the diagonal masses of `model`
+    /// may differ from this one's). The eigenvalues come from this model's reference
+    /// decomposition by the low-rank update of `load_update`, so the result does not depend
+    /// on the loads evaluated in between; if the update does not apply or fails its checks,
+    /// this is [`new`](Self::new).
+    pub fn at_load(&self, model: &Model) -> Result<ModalModel, ModalError> {
+        let (a, b) = (&self.matrices, &model.matrices);
+        let same_car = a.stiffness == b.stiffness
+            && a.damping == b.damping
+            && a.input_stiffness == b.input_stiffness
+            && a.input_damping == b.input_damping;
+        if same_car {
+            if let Some(eigenvalues) = self.reference.eigenvalues_at(b) {
+                return ModalModel::with_eigenvalues(
+                    model,
+                    eigenvalues,
+                    Some(self.reference.clone()),
+                );
+            }
+        }
+        ModalModel::new(model)
+    }
+
+    /// True when the eigenvalues came from [`at_load`](Self::at_load)'s update rather than
+    /// from a decomposition of this load's state matrix.
+    pub fn eigenvalues_updated(&self) -> bool {
+        self.updated
+    }
+
+    fn with_eigenvalues(
+        model: &Model,
+        eigenvalues: Vec<c64>,
+        reference: Option<Arc<LoadReference>>,
+    ) -> Result<ModalModel, ModalError> {
+        let mx = &model.matrices;
         if let Some(l) = eigenvalues.iter().find(|l| !(l.re < 0.0)) {
             return Err(ModalError::Unstable { re: l.re, im: l.im });
         }
         let (displacement_shapes, modal_masses) = quadratic_eigenvectors(mx, &eigenvalues)?;
+        let updated = reference.is_some();
+        let reference = reference.unwrap_or_else(|| {
+            Arc::new(LoadReference::new(
+                mx,
+                &eigenvalues,
+                &displacement_shapes,
+                &modal_masses,
+            ))
+        });
         let tyre_deformations = tyre_deformation_columns(model);
         let [input_stiffness, input_damping, tyre_force] = modal_inputs(
             &displacement_shapes,
@@ -244,6 +297,8 @@ impl ModalModel {
             input_stiffness,
             input_damping,
             tyre_force,
+            reference,
+            updated,
         })
     }
 
@@ -990,6 +1045,7 @@ fn qualifier(f: Family, shape: &[c64; N_DOF], mx: &SystemMatrices) -> String {
     }
 }
 
+mod load_update;
 mod vector_state;
 
 #[cfg(test)]

@@ -136,6 +136,22 @@ fn evaluation_is_deterministic() {
     assert_eq!(a, b);
 }
 
+/// A load's modes are updated from one fixed reference decomposition, so the report at a
+/// load is the same, bit for bit, whichever loads were evaluated before it.
+#[test]
+fn a_report_does_not_depend_on_the_loads_before_it() {
+    let point = |load_fraction| OperatingPoint {
+        speed_m_per_s: 47.0 / 3.6,
+        load_fraction,
+    };
+    let fresh = at(Config::mr73(), 47.0, 0.8);
+    let mut e = Evaluator::new(Config::mr73()).expect("evaluator");
+    for load in [0.0, 1.2, 0.3] {
+        e.evaluate(point(load)).expect("eval");
+    }
+    assert_eq!(e.evaluate(point(0.8)).expect("eval"), fresh);
+}
+
 #[test]
 fn eq_2_23_eccentricities_are_3_5_to_4_8_times_smaller_than_table_4_4() {
     // DESIGN §3: both sources are supported; this pins the factor between them.

@@ -285,3 +285,92 @@ fn overdamped_modes_still_match_the_direct_solve() {
         }
     }
 }
+
+/// The car at load `to`, updated from the decomposition at `from`, and the full decomposition.
+fn updated_and_full(from: f64, to: f64) -> (Model, ModalModel, ModalModel) {
+    let config = Config::mr73();
+    let car = Model::new(&config, from).expect("model");
+    let reference = ModalModel::new(&car).expect("modal");
+    let model = car.at_load(&config, to).expect("load");
+    let updated = reference.at_load(&model).expect("update");
+    let full = ModalModel::new(&model).expect("full");
+    (model, updated, full)
+}
+
+/// Eigenvalues by the low-rank update agree with faer's QR of the new state matrix over the
+/// whole load range, from the reference the evaluator uses (full load) and from the empty car.
+/// faer's own values are backward stable, so agreement to 1e-12 relative (measured: up to
+/// 5e-14) says the update found every root, the weakly coupled doubles included.
+#[test]
+fn load_update_matches_the_full_decomposition() {
+    for (from, to) in [
+        (1.0, 0.0),
+        (1.0, 0.05),
+        (1.0, 0.45),
+        (1.0, 0.9),
+        (1.0, 1.2),
+        (1.0, 1.5),
+        (0.0, 1.2),
+    ] {
+        let (_, updated, full) = updated_and_full(from, to);
+        assert!(updated.eigenvalues_updated(), "{from} -> {to} fell back");
+        assert!(!full.eigenvalues_updated());
+        assert_eq!(updated.modes.len(), full.modes.len());
+        for (a, b) in updated.modes.iter().zip(&full.modes) {
+            let err = (a.eigenvalue - b.eigenvalue).norm() / b.eigenvalue.norm();
+            assert!(
+                err <= 1e-12,
+                "{from} -> {to}: {} vs {}",
+                a.eigenvalue,
+                b.eigenvalue
+            );
+            assert_eq!(a.family, b.family);
+        }
+    }
+}
+
+/// The updated model's modal superposition against the direct solve at the new load, at
+/// every damped natural frequency (where an eigenvalue error shows most).
+#[test]
+fn load_update_superposition_matches_direct_solve() {
+    let (model, updated, _) = updated_and_full(1.0, 0.0);
+    for c in [
+        car_floor_point(5.38, 0.0),
+        dof_output(Dof::CarRoll),
+        dof_output(Dof::CarPitch),
+    ] {
+        let out = updated.output(&c);
+        for f in updated
+            .modes
+            .iter()
+            .map(|m| m.damped_frequency_hz)
+            .chain([0.7, 5.9])
+        {
+            let a = updated.road_frf(&out, f);
+            let b = direct_frf(&model.matrices, &c, f);
+            let scale = b.iter().map(|v| v.norm()).fold(0.0, f64::max);
+            for j in 0..8 {
+                assert!(
+                    (a[j] - b[j]).norm() <= 1e-9 * scale,
+                    "f {f}: {} vs {}",
+                    a[j],
+                    b[j]
+                );
+            }
+        }
+    }
+}
+
+/// A different car (here a stiffer tyre) is not a load change: `at_load` decomposes it in full.
+#[test]
+fn load_update_falls_back_for_another_car() {
+    let config = Config::mr73();
+    let reference = ModalModel::new(&Model::new(&config, 1.0).expect("model")).expect("modal");
+    let mut stiffer = config.clone();
+    stiffer.vehicle.tyre.stiffness_n_per_m *= 1.1;
+    let other = Model::new(&stiffer, 1.0).expect("model");
+    let modal = reference.at_load(&other).expect("modal");
+    assert!(!modal.eigenvalues_updated());
+    let full = ModalModel::new(&other).expect("full");
+    assert_eq!(modal.eigenvalues(), full.eigenvalues());
+}

@@ -1,0 +1,448 @@
+//! Eigenvalues at a new load from a reference decomposition, without a 46-state QR.
+//!
+//! A load changes only a few diagonal masses (car body and the bogie-lateral shares), so
+//! D(λ) = D₀(λ) + λ²ΔM with ΔM diagonal on a small set L of DOFs. The reference's modal
+//! expansion gives D₀(λ)⁻¹ = Σ_r u_r u_rᵀ/(a_r(λ − λ_r)) exactly, hence
+//! det D(λ) ∝ Π_r (λ − λ_r) · det S(λ), S(λ) = I + λ²ΔM_L G_LL(λ), G_LL = Σ_r R_r/(λ − λ_r),
+//! R_r = u_r,L u_r,Lᵀ/a_r (|L|×|L|). Its log-derivative Σ_r 1/(λ − λ_r) + tr(S⁻¹S') costs one
+//! pass over the 46 poles and a |L|×|L| solve, and Aberth's simultaneous iteration on it finds
+//! all 23 upper roots from first-order predictions λ_r − λ_r²u_r,LᵀΔM u_r,L/a_r.
+//!
+//! Roots whose predicted shift is below round-off (modes that do not move the loaded DOFs,
+//! such as the axle lateral pair) stay at their reference values. The result is accepted only
+//! if every root converged, no two coincide, and the first two power sums of the 46 roots
+//! match the new state matrix's traces (Σλ = −tr(M⁻¹C), Σλ² = tr((M⁻¹C)²) − 2 tr(M⁻¹K));
+//! otherwise the caller falls back to the full decomposition.
+
+use super::N_STATE;
+use crate::model::{SystemMatrices, N_DOF};
+use faer::c64;
+
+/// At most this many changed masses: beyond it the update costs as much as the QR.
+const MAX_CHANGED: usize = 5;
+type Square = nalgebra::SMatrix<c64, MAX_CHANGED, MAX_CHANGED>;
+/// A root has converged when its Aberth step is below this, relative.
+const STEP_TOLERANCE: f64 = 4.0 * f64::EPSILON;
+/// Sweeps before giving up (the caller then takes the full decomposition).
+const MAX_SWEEPS: usize = 40;
+/// Reference eigenvalues closer than this (relative) move as a pair.
+const PAIR_TOLERANCE: f64 = 1e-3;
+/// ... and further apart than this (relative); closer ones are exact doubles in all but
+/// round-off, whose roots single steps find.
+const PAIR_RESOLUTION: f64 = 1e-9;
+/// Two accepted roots must be further apart than this, relative.
+const DISTINCT_TOLERANCE: f64 = 1e-12;
+/// The power-sum checks' tolerance, relative to Σ|λ| and Σ|λ|².
+const TRACE_TOLERANCE: f64 = 1e-11;
+
+/// What the reference decomposition contributes.
+#[derive(Debug, Clone)]
+pub(super) struct LoadReference {
+    eigenvalues: Vec<c64>,
+    /// Diagonal masses of the reference load (kg, kg·m²).
+    mass: [f64; N_DOF],
+    /// Eigenvector rows u_r,i of every DOF (column r of the reference's shapes).
+    shapes: Vec<[c64; N_DOF]>,
+    modal_masses: Vec<c64>,
+}
+
+impl LoadReference {
+    pub(super) fn new(
+        mx: &SystemMatrices,
+        eigenvalues: &[c64],
+        shapes: &faer::Mat<c64>,
+        modal_masses: &[c64],
+    ) -> LoadReference {
+        LoadReference {
+            eigenvalues: eigenvalues.to_vec(),
+            mass: std::array::from_fn(|i| mx.mass[(i, i)]),
+            shapes: (0..eigenvalues.len())
+                .map(|r| std::array::from_fn(|i| shapes[(i, r)]))
+                .collect(),
+            modal_masses: modal_masses.to_vec(),
+        }
+    }
+
+    /// The 46 eigenvalues at the masses of `mx` (same K and C), or None when the update does
+    /// not apply or does not pass its checks.
+    pub(super) fn eigenvalues_at(&self, mx: &SystemMatrices) -> Option<Vec<c64>> {
+        let changed: Vec<(usize, f64)> = (0..N_DOF)
+            .filter_map(|i| {
+                let dm = mx.mass[(i, i)] - self.mass[i];
+                (dm != 0.0).then_some((i, dm))
+            })
+            .collect();
+        if changed.is_empty() {
+            return Some(self.eigenvalues.clone());
+        }
+        if changed.len() > MAX_CHANGED
+            || self.eigenvalues.len() != N_STATE
+            || self.eigenvalues.iter().any(|l| l.im == 0.0)
+        {
+            return None;
+        }
+        let secular = Secular::new(self, &changed);
+        let roots = secular.aberth(self)?;
+        let all: Vec<c64> = roots.iter().flat_map(|&z| [z, z.conj()]).collect();
+        (all.len() == N_STATE && power_sums_match(mx, &all)).then_some(all)
+    }
+}
+
+/// log det S and its derivative's ingredients for one set of changed masses.
+struct Secular {
+    poles: Vec<c64>,
+    /// Re and Im of the poles, for the vectorised pass.
+    poles_split: Split,
+    /// R_r entries for the pairs (a, b), a ≤ b, of the changed DOFs: residue[e] over r, in
+    /// real and imaginary parts so that the sums over the 46 poles vectorise.
+    residue: Vec<Split>,
+    pairs: Vec<(usize, usize)>,
+    delta_mass: Vec<f64>,
+}
+
+impl Secular {
+    fn new(reference: &LoadReference, changed: &[(usize, f64)]) -> Secular {
+        let n = changed.len();
+        let pairs: Vec<(usize, usize)> = (0..n).flat_map(|a| (a..n).map(move |b| (a, b))).collect();
+        let residue = pairs
+            .iter()
+            .map(|&(a, b)| {
+                let (ia, ib) = (changed[a].0, changed[b].0);
+                Split::from_fn(|r| {
+                    let u = &reference.shapes[r];
+                    u[ia] * u[ib] / reference.modal_masses[r]
+                })
+            })
+            .collect();
+        Secular {
+            poles: reference.eigenvalues.clone(),
+            poles_split: Split::from_fn(|r| reference.eigenvalues[r]),
+            residue,
+            pairs,
+            delta_mass: changed.iter().map(|c| c.1).collect(),
+        }
+    }
+
+    /// First-order shift of pole r: −λ_r² Σ_i Δm_i R_r,ii.
+    fn first_order_shift(&self, r: usize) -> c64 {
+        let l = self.poles[r];
+        let mut s = c64::new(0.0, 0.0);
+        for (e, &(a, b)) in self.pairs.iter().enumerate() {
+            if a == b {
+                s += self.residue[e].at(r) * self.delta_mass[a];
+            }
+        }
+        -(l * l) * s
+    }
+
+    /// d/dλ log det D(λ) up to the constant: Σ_r 1/(λ − λ_r) + tr(S⁻¹S'), or None where S is
+    /// singular to working precision. Fewer than [`MAX_CHANGED`] masses pad S with identity
+    /// and S' with zeros, which changes neither.
+    fn log_derivative(&self, lambda: c64) -> Option<c64> {
+        // g_r = 1/(λ − λ_r) and g_r².
+        let (mut g, mut g2) = (Split::zero(), Split::zero());
+        for r in 0..N_STATE {
+            let (dr, di) = (
+                lambda.re - self.poles_split.re[r],
+                lambda.im - self.poles_split.im[r],
+            );
+            let inv = 1.0 / (dr * dr + di * di);
+            let (gr, gi) = (dr * inv, -di * inv);
+            g.re[r] = gr;
+            g.im[r] = gi;
+            g2.re[r] = gr * gr - gi * gi;
+            g2.im[r] = 2.0 * gr * gi;
+        }
+        let pole_sum = c64::new(g.re.iter().sum(), g.im.iter().sum());
+        let mut s = Square::identity();
+        let mut ds = Square::zeros();
+        let l2 = lambda * lambda;
+        for (res, &(a, b)) in self.residue.iter().zip(&self.pairs) {
+            let h = res.dot(&g);
+            let dh = -res.dot(&g2);
+            let (ds_a, ds_b) = (2.0 * lambda * h + l2 * dh, 2.0 * lambda * h + l2 * dh);
+            s[(a, b)] += l2 * self.delta_mass[a] * h;
+            ds[(a, b)] += ds_a * self.delta_mass[a];
+            if a != b {
+                s[(b, a)] += l2 * self.delta_mass[b] * h;
+                ds[(b, a)] += ds_b * self.delta_mass[b];
+            }
+        }
+        let x = s.lu().solve(&ds)?;
+        let value = pole_sum + x.trace();
+        (value.re.is_finite() && value.im.is_finite()).then_some(value)
+    }
+
+    /// Aberth's iteration on the upper-half-plane roots (their conjugates enter the
+    /// repulsion sums), from the first-order predictions. Roots whose reference values form a
+    /// close pair move as a pair ([`pair_step`]) until each is nearer its own root than the
+    /// other: seen from afar a close pair acts as a double root, where single-root steps
+    /// converge only linearly (the axle-lateral pair at 37-41 Hz took 16 sweeps).
+    fn aberth(&self, reference: &LoadReference) -> Option<Vec<c64>> {
+        let upper: Vec<usize> = (0..self.poles.len())
+            .filter(|&r| self.poles[r].im > 0.0)
+            .collect();
+        let mut z: Vec<c64> = Vec::with_capacity(upper.len());
+        let mut kept: Vec<bool> = Vec::with_capacity(upper.len());
+        for &r in &upper {
+            let l = reference.eigenvalues[r];
+            let shift = self.first_order_shift(r);
+            // λ/√(1 + ε), ε = −2δλ/λ: first order in δλ, and exact for a mode that moves
+            // only the changed masses (its frequency scales as 1/√(mass)).
+            z.push(l / (c64::new(1.0, 0.0) - 2.0 * shift / l).sqrt());
+            kept.push(shift.norm() <= STEP_TOLERANCE * l.norm());
+        }
+        let mut done = kept.clone();
+        let mut partner: Vec<Option<usize>> = vec![None; z.len()];
+        for i in 0..z.len() {
+            for k in i + 1..z.len() {
+                let (a, b) = (self.poles[upper[i]], self.poles[upper[k]]);
+                let gap = (a - b).norm();
+                // A pair only if it is to move further than it is wide, and is wide enough
+                // for the two approximations to tell the roots apart.
+                let moves = (z[i] - a).norm() + (z[k] - b).norm() > gap;
+                let close = (PAIR_RESOLUTION * a.norm()..PAIR_TOLERANCE * a.norm()).contains(&gap);
+                if !kept[i]
+                    && !kept[k]
+                    && partner[i].is_none()
+                    && partner[k].is_none()
+                    && moves
+                    && close
+                {
+                    partner[i] = Some(k);
+                    partner[k] = Some(i);
+                }
+            }
+        }
+        for _ in 0..MAX_SWEEPS {
+            if done.iter().all(|&d| d) {
+                return distinct(&z, &kept).then_some(z);
+            }
+            for i in 0..z.len() {
+                if done[i] {
+                    continue;
+                }
+                if let Some(k) = partner[i] {
+                    if k < i {
+                        continue;
+                    }
+                    let [li, lk] = [z[i], z[k]].map(|x| self.log_derivative(x));
+                    let (li, lk) = (li?, lk?);
+                    let rest = |x: c64| {
+                        let mut e = c64::new(0.0, 0.0);
+                        for (j, &zj) in z.iter().enumerate() {
+                            e += (x - zj.conj()).inv();
+                            if j != i && j != k {
+                                e += (x - zj).inv();
+                            }
+                        }
+                        e
+                    };
+                    let (ri, rk) = (rest(z[i]), rest(z[k]));
+                    let [ni, nk] = pair_step([z[i], z[k]], [li - ri, lk - rk])?;
+                    let (si, sk) = ((ni - z[i]).norm(), (nk - z[k]).norm());
+                    if si.max(sk) < 0.1 * (ni - nk).norm() {
+                        // Apart: single steps from here.
+                        partner[i] = None;
+                        partner[k] = None;
+                    }
+                    z[i] = ni;
+                    z[k] = nk;
+                    continue;
+                }
+                let newton = self.log_derivative(z[i])?.inv();
+                let mut repulsion = (z[i] - z[i].conj()).inv();
+                let mut nearest = 2.0 * z[i].im;
+                for (j, &zj) in z.iter().enumerate() {
+                    if j != i {
+                        repulsion += (z[i] - zj).inv() + (z[i] - zj.conj()).inv();
+                        nearest = nearest.min((z[i] - zj).norm());
+                    }
+                }
+                let step = newton / (c64::new(1.0, 0.0) - newton * repulsion);
+                if !(step.re.is_finite() && step.im.is_finite()) {
+                    return None;
+                }
+                z[i] -= step;
+                // Converged when even a Newton step's error, |step|²/(distance to the
+                // nearest other root), is below round-off: this step was the last needed
+                // (Aberth's steps converge faster still, cubically).
+                done[i] = step.norm_sqr() <= STEP_TOLERANCE * z[i].norm() * nearest;
+            }
+        }
+        None
+    }
+}
+
+/// Both roots of a close pair from the log-derivative at the pair's two approximations,
+/// less the other roots' terms: 1/(z − r₁) + 1/(z − r₂) = (2z − σ)/(z² − σz + π) at two points
+/// is linear in σ = r₁ + r₂ and π = r₁r₂. Exact when the other roots are.
+fn pair_step(z: [c64; 2], reduced: [c64; 2]) -> Option<[c64; 2]> {
+    let one = c64::new(1.0, 0.0);
+    // In coordinates about the midpoint, where σ² − 4π loses fewer digits.
+    let mid = (z[0] + z[1]) / 2.0;
+    // σ(1 − L z) + π L = 2z − L z² at each point.
+    let row = |x: c64, l: c64| (one - l * x, l, 2.0 * x - l * x * x);
+    let (a0, b0, c0) = row(z[0] - mid, reduced[0]);
+    let (a1, b1, c1) = row(z[1] - mid, reduced[1]);
+    let det = a0 * b1 - a1 * b0;
+    let sigma = (c0 * b1 - c1 * b0) / det;
+    let pi = (a0 * c1 - a1 * c0) / det;
+    let root = (sigma * sigma - 4.0 * pi).sqrt();
+    let (r1, r2) = (mid + (sigma + root) / 2.0, mid + (sigma - root) / 2.0);
+    let finite = [r1, r2]
+        .iter()
+        .all(|r| r.re.is_finite() && r.im.is_finite());
+    // Each approximation takes the nearer root.
+    let pair = if (r1 - z[0]).norm() + (r2 - z[1]).norm() <= (r2 - z[0]).norm() + (r1 - z[1]).norm()
+    {
+        [r1, r2]
+    } else {
+        [r2, r1]
+    };
+    finite.then_some(pair)
+}
+
+/// 46 complex numbers as separate real and imaginary arrays.
+#[derive(Debug, Clone)]
+struct Split {
+    re: [f64; N_STATE],
+    im: [f64; N_STATE],
+}
+
+impl Split {
+    fn zero() -> Split {
+        Split {
+            re: [0.0; N_STATE],
+            im: [0.0; N_STATE],
+        }
+    }
+
+    fn from_fn(f: impl Fn(usize) -> c64) -> Split {
+        let mut s = Split::zero();
+        for r in 0..N_STATE {
+            let v = f(r);
+            s.re[r] = v.re;
+            s.im[r] = v.im;
+        }
+        s
+    }
+
+    fn at(&self, r: usize) -> c64 {
+        c64::new(self.re[r], self.im[r])
+    }
+
+    /// Σ_r self_r·other_r, as four real dot products.
+    fn dot(&self, other: &Split) -> c64 {
+        let (mut rr, mut ii, mut ri, mut ir) = (0.0, 0.0, 0.0, 0.0);
+        for r in 0..N_STATE {
+            rr += self.re[r] * other.re[r];
+            ii += self.im[r] * other.im[r];
+            ri += self.re[r] * other.im[r];
+            ir += self.im[r] * other.re[r];
+        }
+        c64::new(rr - ii, ri + ir)
+    }
+}
+
+/// All roots in the upper half-plane, and no iterated root within [`DISTINCT_TOLERANCE`] of
+/// another root: two approximations that converged to one root. Roots kept at their
+/// reference values may coincide (exact doubles of decoupled front/rear subsystems).
+fn distinct(z: &[c64], kept: &[bool]) -> bool {
+    z.iter().enumerate().all(|(i, a)| {
+        a.im > 0.0
+            && z.iter().enumerate().skip(i + 1).all(|(j, b)| {
+                (kept[i] && kept[j]) || (a - b).norm() > DISTINCT_TOLERANCE * a.norm()
+            })
+    })
+}
+
+/// Σλ = −tr(M⁻¹C) and Σλ² = tr((M⁻¹C)²) − 2 tr(M⁻¹K), the first two power sums of the state
+/// matrix [[0, I], [−M⁻¹K, −M⁻¹C]], to round-off.
+fn power_sums_match(mx: &SystemMatrices, all: &[c64]) -> bool {
+    let m = |i: usize| mx.mass[(i, i)];
+    let tr_c: f64 = (0..N_DOF).map(|i| mx.damping[(i, i)] / m(i)).sum();
+    let tr_k: f64 = (0..N_DOF).map(|i| mx.stiffness[(i, i)] / m(i)).sum();
+    let tr_c2: f64 = (0..N_DOF)
+        .flat_map(|i| (0..N_DOF).map(move |j| (i, j)))
+        .map(|(i, j)| mx.damping[(i, j)] * mx.damping[(j, i)] / (m(i) * m(j)))
+        .sum();
+    let s1: c64 = all.iter().sum();
+    let s2: c64 = all.iter().map(|l| l * l).sum();
+    let scale1: f64 = all.iter().map(|l| l.norm()).sum();
+    let scale2: f64 = all.iter().map(|l| l.norm_sqr()).sum();
+    (s1.re + tr_c).abs() <= TRACE_TOLERANCE * scale1
+        && s1.im.abs() <= TRACE_TOLERANCE * scale1
+        && (s2.re - (tr_c2 - 2.0 * tr_k)).abs() <= TRACE_TOLERANCE * scale2
+        && s2.im.abs() <= TRACE_TOLERANCE * scale2
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::modal::ModalModel;
+    use crate::model::Model;
+    use crate::params::Config;
+
+    fn nominal() -> (Model, Vec<c64>) {
+        let model = Model::new(&Config::mr73(), 1.0).expect("model");
+        let modal = ModalModel::new(&model).expect("modal");
+        let eigenvalues = modal.eigenvalues().to_vec();
+        (model, eigenvalues)
+    }
+
+    /// faer's eigenvalues satisfy the trace identities to round-off; replacing one root by a
+    /// copy of another (what a root finder that missed one would return) breaks them.
+    #[test]
+    fn power_sums_catch_a_missed_root() {
+        let (model, eigenvalues) = nominal();
+        assert!(power_sums_match(&model.matrices, &eigenvalues));
+        let upper: Vec<usize> = (0..N_STATE).filter(|&r| eigenvalues[r].im > 0.0).collect();
+        // The two car-vertical-and-pitch modes near 6.3 and 6.7 Hz: the closest distinct pair.
+        let near = |f: f64| {
+            upper
+                .iter()
+                .copied()
+                .min_by(|&a, &b| {
+                    let d =
+                        |r: usize| (eigenvalues[r].norm() / (2.0 * std::f64::consts::PI) - f).abs();
+                    d(a).total_cmp(&d(b))
+                })
+                .expect("modes")
+        };
+        let (keep, lose) = (near(6.27), near(6.72));
+        let mut wrong = eigenvalues.clone();
+        wrong[lose] = eigenvalues[keep];
+        let conj = (0..N_STATE)
+            .find(|&r| eigenvalues[r] == eigenvalues[lose].conj())
+            .expect("conjugate");
+        wrong[conj] = eigenvalues[keep].conj();
+        assert!(!power_sums_match(&model.matrices, &wrong));
+    }
+
+    #[test]
+    fn coinciding_iterated_roots_are_refused() {
+        let a = c64::new(-1.0, 30.0);
+        let b = c64::new(-1.0, 30.0 * (1.0 + 1e-14));
+        assert!(!distinct(&[a, b], &[false, false]));
+        assert!(!distinct(&[a, b], &[true, false]));
+        // Two roots both kept at reference values may be an exact double.
+        assert!(distinct(&[a, b], &[true, true]));
+        assert!(distinct(&[a, c64::new(-1.0, 31.0)], &[false, false]));
+        assert!(!distinct(&[a.conj()], &[false]));
+    }
+
+    /// The pair step is exact when the rest of the log-derivative is: two roots, probed from
+    /// two points well outside the pair.
+    #[test]
+    fn pair_step_recovers_a_close_pair() {
+        let (r1, r2) = (c64::new(-1.2, 204.8), c64::new(-1.2, 204.8 + 1e-3));
+        let ld = |z: c64| (z - r1).inv() + (z - r2).inv();
+        let z = [c64::new(-1.0, 200.0), c64::new(-1.1, 199.0)];
+        let [a, b] = pair_step(z, [ld(z[0]), ld(z[1])]).expect("step");
+        let mut found = [a, b];
+        found.sort_by(|x, y| x.im.total_cmp(&y.im));
+        assert!((found[0] - r1).norm() <= 1e-9 * r1.norm(), "{}", found[0]);
+        assert!((found[1] - r2).norm() <= 1e-9 * r2.norm(), "{}", found[1]);
+    }
+}
