@@ -240,12 +240,18 @@ impl ModalModel {
             && a.damping == b.damping
             && a.input_stiffness == b.input_stiffness
             && a.input_damping == b.input_damping;
+        if same_car && a.mass == b.mass {
+            return Ok(ModalModel {
+                load_fraction: model.load_fraction,
+                ..self.clone()
+            });
+        }
         if same_car {
-            if let Some(eigenvalues) = self.reference.eigenvalues_at(b) {
+            if let Some(update) = self.reference.at(b) {
                 return ModalModel::with_eigenvalues(
                     model,
-                    eigenvalues,
-                    Some(self.reference.clone()),
+                    update.eigenvalues,
+                    Some((self.reference.clone(), &update.shapes)),
                 );
             }
         }
@@ -258,17 +264,22 @@ impl ModalModel {
         self.updated
     }
 
+    /// The model from its eigenvalues; `update` carries the reference decomposition and
+    /// candidate eigenvectors when the eigenvalues came from it.
     fn with_eigenvalues(
         model: &Model,
         eigenvalues: Vec<c64>,
-        reference: Option<Arc<LoadReference>>,
+        update: Option<(Arc<LoadReference>, &[Option<[c64; N_DOF]>])>,
     ) -> Result<ModalModel, ModalError> {
         let mx = &model.matrices;
         if let Some(l) = eigenvalues.iter().find(|l| !(l.re < 0.0)) {
             return Err(ModalError::Unstable { re: l.re, im: l.im });
         }
-        let (displacement_shapes, modal_masses) = quadratic_eigenvectors(mx, &eigenvalues)?;
-        let updated = reference.is_some();
+        let candidates = update.as_ref().map(|u| u.1).unwrap_or(&[]);
+        let (displacement_shapes, modal_masses) =
+            quadratic_eigenvectors(mx, &eigenvalues, candidates)?;
+        let updated = update.is_some();
+        let reference = update.map(|u| u.0);
         let reference = reference.unwrap_or_else(|| {
             Arc::new(LoadReference::new(
                 mx,
@@ -681,6 +692,9 @@ const CLUSTER_TOLERANCE: f64 = 1e-6;
 /// reached in one (λ is exact to round-off); the second cleans the vectors of clusters.
 const INVERSE_ITERATIONS: usize = 2;
 
+/// The relative residual below which a candidate eigenvector is taken as is.
+const CANDIDATE_RESIDUAL: f64 = 1e-13;
+
 /// The eigenvectors u_r of the quadratic problem D(λ_r)u_r = 0, D(λ) = λ²M + λC + K (23×23)
 /// and their modal masses a_r = u_rᵀ(2λ_rM + C)u_r, by inverse iteration at each eigenvalue.
 ///
@@ -693,6 +707,7 @@ const INVERSE_ITERATIONS: usize = 2;
 fn quadratic_eigenvectors(
     mx: &SystemMatrices,
     eigenvalues: &[c64],
+    candidates: &[Option<[c64; N_DOF]>],
 ) -> Result<(Mat<c64>, Vec<c64>), ModalError> {
     let mut shapes = Mat::<c64>::zeros(N_DOF, N_STATE);
     let mut masses = vec![c64::new(0.0, 0.0); N_STATE];
@@ -710,7 +725,12 @@ fn quadratic_eigenvectors(
                         (eigenvalues[s] - lambda).norm() <= CLUSTER_TOLERANCE * lambda.norm()
                     })
                     .collect();
-                null_vector(mx, eigenvalues, &shapes, r, &siblings)?
+                let candidate = candidates.get(r).copied().flatten();
+                match candidate.filter(|_| siblings.is_empty()) {
+                    Some(u) => accepted_candidate(mx, lambda, &u),
+                    None => None,
+                }
+                .map_or_else(|| null_vector(mx, eigenvalues, &shapes, r, &siblings), Ok)?
             }
         };
         for i in 0..N_DOF {
@@ -747,6 +767,37 @@ fn modal_form(mx: &SystemMatrices, u_a: &Col<c64>, lambda_sum: c64, u_b: &Col<c6
         sum += u_a[i] * row;
     }
     sum
+}
+
+/// A candidate eigenvector (from the load update) as unit vector and modal mass, if its
+/// relative residual ‖D(λ)u‖∞/(‖D(λ)‖∞‖u‖∞) is at round-off's level; None sends the
+/// eigenvalue to inverse iteration.
+fn accepted_candidate(
+    mx: &SystemMatrices,
+    lambda: c64,
+    u: &[c64; N_DOF],
+) -> Option<(Col<c64>, c64)> {
+    let (mut residual, mut scale) = (0.0f64, 0.0f64);
+    let l2 = lambda * lambda;
+    for i in 0..N_DOF {
+        let mut row = l2 * mx.mass[(i, i)] * u[i];
+        let mut size = (l2 * mx.mass[(i, i)]).norm();
+        for j in 0..N_DOF {
+            let d = lambda * mx.damping[(i, j)] + mx.stiffness[(i, j)];
+            row += d * u[j];
+            size += d.norm();
+        }
+        residual = residual.max(row.norm());
+        scale = scale.max(size);
+    }
+    let largest = u.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    if !(residual <= CANDIDATE_RESIDUAL * scale * largest && largest > 0.0) {
+        return None;
+    }
+    let norm = u.iter().map(|v| v.norm_sqr()).sum::<f64>().sqrt();
+    let x = Col::<c64>::from_fn(N_DOF, |i| u[i] / norm);
+    let a = modal_form(mx, &x, lambda + lambda, &x);
+    (a.norm() > 0.0 && a.re.is_finite() && a.im.is_finite()).then_some((x, a))
 }
 
 /// The eigenvector of eigenvalue `r` (unit Euclidean norm) and its modal mass.

@@ -21,6 +21,7 @@ use faer::c64;
 /// At most this many changed masses: beyond it the update costs as much as the QR.
 const MAX_CHANGED: usize = 5;
 type Square = nalgebra::SMatrix<c64, MAX_CHANGED, MAX_CHANGED>;
+type Column = nalgebra::SVector<c64, MAX_CHANGED>;
 /// A root has converged when its Aberth step is below this, relative.
 const STEP_TOLERANCE: f64 = 4.0 * f64::EPSILON;
 /// Sweeps before giving up (the caller then takes the full decomposition).
@@ -63,19 +64,17 @@ impl LoadReference {
         }
     }
 
-    /// The 46 eigenvalues at the masses of `mx` (same K and C), or None when the update does
-    /// not apply or does not pass its checks.
-    pub(super) fn eigenvalues_at(&self, mx: &SystemMatrices) -> Option<Vec<c64>> {
+    /// The 46 eigenvalues at the masses of `mx` (same K and C) with candidate eigenvectors,
+    /// or None when the update does not apply or does not pass its checks.
+    pub(super) fn at(&self, mx: &SystemMatrices) -> Option<Update> {
         let changed: Vec<(usize, f64)> = (0..N_DOF)
             .filter_map(|i| {
                 let dm = mx.mass[(i, i)] - self.mass[i];
                 (dm != 0.0).then_some((i, dm))
             })
             .collect();
-        if changed.is_empty() {
-            return Some(self.eigenvalues.clone());
-        }
-        if changed.len() > MAX_CHANGED
+        if changed.is_empty()
+            || changed.len() > MAX_CHANGED
             || self.eigenvalues.len() != N_STATE
             || self.eigenvalues.iter().any(|l| l.im == 0.0)
         {
@@ -83,9 +82,45 @@ impl LoadReference {
         }
         let secular = Secular::new(self, &changed);
         let roots = secular.aberth(self)?;
-        let all: Vec<c64> = roots.iter().flat_map(|&z| [z, z.conj()]).collect();
-        (all.len() == N_STATE && power_sums_match(mx, &all)).then_some(all)
+        let eigenvalues: Vec<c64> = roots
+            .iter()
+            .flat_map(|r| [r.value, r.value.conj()])
+            .collect();
+        if !(eigenvalues.len() == N_STATE && power_sums_match(mx, &eigenvalues)) {
+            return None;
+        }
+        let shapes = roots
+            .iter()
+            .flat_map(|root| {
+                let shape = if root.kept {
+                    Some(self.shapes[root.pole])
+                } else {
+                    secular.shape(self, root.value)
+                };
+                [shape, None]
+            })
+            .collect();
+        Some(Update {
+            eigenvalues,
+            shapes,
+        })
     }
+}
+
+/// The eigenvalues at the new load, conjugate pairs adjacent, and for each upper one a
+/// candidate eigenvector (the conjugates' are the conjugate vectors).
+#[derive(Debug, Clone)]
+pub(super) struct Update {
+    pub(super) eigenvalues: Vec<c64>,
+    pub(super) shapes: Vec<Option<[c64; N_DOF]>>,
+}
+
+/// One root found by [`Secular::aberth`]: its value, the reference eigenvalue it started
+/// from, and whether it stayed there.
+struct Root {
+    value: c64,
+    pole: usize,
+    kept: bool,
 }
 
 /// log det S and its derivative's ingredients for one set of changed masses.
@@ -97,6 +132,8 @@ struct Secular {
     /// real and imaginary parts so that the sums over the 46 poles vectorise.
     residue: Vec<Split>,
     pairs: Vec<(usize, usize)>,
+    /// The changed DOFs and their mass changes (kg, kg·m²).
+    dofs: Vec<usize>,
     delta_mass: Vec<f64>,
 }
 
@@ -119,6 +156,7 @@ impl Secular {
             poles_split: Split::from_fn(|r| reference.eigenvalues[r]),
             residue,
             pairs,
+            dofs: changed.iter().map(|c| c.0).collect(),
             delta_mass: changed.iter().map(|c| c.1).collect(),
         }
     }
@@ -139,7 +177,29 @@ impl Secular {
     /// singular to working precision. Fewer than [`MAX_CHANGED`] masses pad S with identity
     /// and S' with zeros, which changes neither.
     fn log_derivative(&self, lambda: c64) -> Option<c64> {
-        // g_r = 1/(λ − λ_r) and g_r².
+        let (g, g2) = self.pole_terms(lambda);
+        let pole_sum = c64::new(g.re.iter().sum(), g.im.iter().sum());
+        let mut s = Square::identity();
+        let mut ds = Square::zeros();
+        let l2 = lambda * lambda;
+        for (res, &(a, b)) in self.residue.iter().zip(&self.pairs) {
+            let h = res.dot(&g);
+            let dh = 2.0 * lambda * h - l2 * res.dot(&g2);
+            for (i, j) in [(a, b), (b, a)]
+                .into_iter()
+                .take(if a == b { 1 } else { 2 })
+            {
+                s[(i, j)] += l2 * self.delta_mass[i] * h;
+                ds[(i, j)] += dh * self.delta_mass[i];
+            }
+        }
+        let x = s.lu().solve(&ds)?;
+        let value = pole_sum + x.trace();
+        (value.re.is_finite() && value.im.is_finite()).then_some(value)
+    }
+
+    /// g_r = 1/(λ − λ_r) and g_r² for every pole.
+    fn pole_terms(&self, lambda: c64) -> (Split, Split) {
         let (mut g, mut g2) = (Split::zero(), Split::zero());
         for r in 0..N_STATE {
             let (dr, di) = (
@@ -153,24 +213,50 @@ impl Secular {
             g2.re[r] = gr * gr - gi * gi;
             g2.im[r] = 2.0 * gr * gi;
         }
-        let pole_sum = c64::new(g.re.iter().sum(), g.im.iter().sum());
+        (g, g2)
+    }
+
+    /// The eigenvector at root λ from the reference's expansion: D(λ)u = 0 means
+    /// u = −λ²D₀(λ)⁻¹ΔM u, so with y = ΔM_L u_L the null vector of S(λ),
+    /// u ∝ Σ_r u_r (u_r,Lᵀy)/(a_r(λ − λ_r)). Two inverse-iteration steps on the |L|×|L| S
+    /// give y; the caller checks the residual of u.
+    fn shape(&self, reference: &LoadReference, lambda: c64) -> Option<[c64; N_DOF]> {
+        let (g, _) = self.pole_terms(lambda);
         let mut s = Square::identity();
-        let mut ds = Square::zeros();
         let l2 = lambda * lambda;
         for (res, &(a, b)) in self.residue.iter().zip(&self.pairs) {
             let h = res.dot(&g);
-            let dh = -res.dot(&g2);
-            let (ds_a, ds_b) = (2.0 * lambda * h + l2 * dh, 2.0 * lambda * h + l2 * dh);
-            s[(a, b)] += l2 * self.delta_mass[a] * h;
-            ds[(a, b)] += ds_a * self.delta_mass[a];
-            if a != b {
-                s[(b, a)] += l2 * self.delta_mass[b] * h;
-                ds[(b, a)] += ds_b * self.delta_mass[b];
+            for (i, j) in [(a, b), (b, a)]
+                .into_iter()
+                .take(if a == b { 1 } else { 2 })
+            {
+                s[(i, j)] += l2 * self.delta_mass[i] * h;
             }
         }
-        let x = s.lu().solve(&ds)?;
-        let value = pole_sum + x.trace();
-        (value.re.is_finite() && value.im.is_finite()).then_some(value)
+        let lu = s.lu();
+        let mut y = Column::from_element(c64::new(1.0, 0.0));
+        for _ in 0..2 {
+            y = lu.solve(&y)?;
+            let norm = y.norm();
+            if !(norm.is_finite() && norm > 0.0) {
+                return None;
+            }
+            y /= c64::new(norm, 0.0);
+        }
+        let mut u = [c64::new(0.0, 0.0); N_DOF];
+        for (r, shape) in reference.shapes.iter().enumerate() {
+            let projected: c64 = self
+                .dofs
+                .iter()
+                .zip(y.iter())
+                .map(|(&i, y)| shape[i] * y)
+                .sum();
+            let c = projected * g.at(r) / reference.modal_masses[r];
+            for (ui, si) in u.iter_mut().zip(shape) {
+                *ui += c * si;
+            }
+        }
+        Some(u)
     }
 
     /// Aberth's iteration on the upper-half-plane roots (their conjugates enter the
@@ -178,7 +264,7 @@ impl Secular {
     /// close pair move as a pair ([`pair_step`]) until each is nearer its own root than the
     /// other: seen from afar a close pair acts as a double root, where single-root steps
     /// converge only linearly (the axle-lateral pair at 37-41 Hz took 16 sweeps).
-    fn aberth(&self, reference: &LoadReference) -> Option<Vec<c64>> {
+    fn aberth(&self, reference: &LoadReference) -> Option<Vec<Root>> {
         let upper: Vec<usize> = (0..self.poles.len())
             .filter(|&r| self.poles[r].im > 0.0)
             .collect();
@@ -216,7 +302,12 @@ impl Secular {
         }
         for _ in 0..MAX_SWEEPS {
             if done.iter().all(|&d| d) {
-                return distinct(&z, &kept).then_some(z);
+                let roots = (0..z.len()).map(|i| Root {
+                    value: z[i],
+                    pole: upper[i],
+                    kept: kept[i],
+                });
+                return distinct(&z, &kept).then(|| roots.collect());
             }
             for i in 0..z.len() {
                 if done[i] {

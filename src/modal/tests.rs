@@ -218,7 +218,7 @@ fn eigenvectors_solve_the_quadratic_problem_and_expand_the_receptance() {
         let model = Model::new(&config, load).expect("model");
         let mx = &model.matrices;
         let modal = ModalModel::new(&model).expect("modal");
-        let (u, a) = quadratic_eigenvectors(mx, modal.eigenvalues()).expect("vectors");
+        let (u, a) = quadratic_eigenvectors(mx, modal.eigenvalues(), &[]).expect("vectors");
         for (r, &lambda) in modal.eigenvalues().iter().enumerate() {
             let d = dynamic_matrix(mx, lambda);
             let col = Col::<c64>::from_fn(N_DOF, |i| u[(i, r)]);
