@@ -771,26 +771,28 @@ fn modal_form(mx: &SystemMatrices, u_a: &Col<c64>, lambda_sum: c64, u_b: &Col<c6
 
 /// A candidate eigenvector (from the load update) as unit vector and modal mass, if its
 /// relative residual ‖D(λ)u‖∞/(‖D(λ)‖∞‖u‖∞) is at round-off's level; None sends the
-/// eigenvalue to inverse iteration.
+/// eigenvalue to inverse iteration. The norms take |re| + |im| per entry (within √2 of the
+/// modulus, and without libm's slow `hypot` in a 23×23 loop).
 fn accepted_candidate(
     mx: &SystemMatrices,
     lambda: c64,
     u: &[c64; N_DOF],
 ) -> Option<(Col<c64>, c64)> {
+    let size = |z: c64| z.re.abs() + z.im.abs();
     let (mut residual, mut scale) = (0.0f64, 0.0f64);
     let l2 = lambda * lambda;
     for i in 0..N_DOF {
         let mut row = l2 * mx.mass[(i, i)] * u[i];
-        let mut size = (l2 * mx.mass[(i, i)]).norm();
+        let mut row_size = size(l2 * mx.mass[(i, i)]);
         for j in 0..N_DOF {
             let d = lambda * mx.damping[(i, j)] + mx.stiffness[(i, j)];
             row += d * u[j];
-            size += d.norm();
+            row_size += size(d);
         }
-        residual = residual.max(row.norm());
-        scale = scale.max(size);
+        residual = residual.max(size(row));
+        scale = scale.max(row_size);
     }
-    let largest = u.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    let largest = u.iter().map(|&v| size(v)).fold(0.0, f64::max);
     if !(residual <= CANDIDATE_RESIDUAL * scale * largest && largest > 0.0) {
         return None;
     }
