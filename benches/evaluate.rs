@@ -1,5 +1,6 @@
 //! Benchmarks of the evaluation pipeline: a speed-only change (cached modal model) and a load
-//! change (model, eigen-decomposition and stored transfer functions rebuilt).
+//! change (model, modal update from the full-load decomposition and stored transfer functions
+//! rebuilt).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use metro_ride::evaluate::{Evaluator, OperatingPoint};

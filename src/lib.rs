@@ -7,7 +7,8 @@
 //! - [`model`]: the 23 DOFs (`Dof`), the elements (stiffness, damping, deformation vector) and
 //!   their assembly into M, C, K, K_F, C_F.
 //! - [`modal`]: the 46-state eigen-decomposition with faer, labelled modes, transfer functions by
-//!   modal superposition (and the direct solve as reference).
+//!   modal superposition (and the direct solve as reference); other loads of the same car by a
+//!   rank-5 update of one reference decomposition (`modal::load_update`).
 //! - [`excitation`]: track roughness (power law or Welch on a measured profile, wheel
 //!   cross-spectra with axle delays) and wheel defects (out-of-roundness, unbalance) as lines.
 //! - [`response`]: the per-load cache of transfer functions on a mode-adapted grid; PSDs and line

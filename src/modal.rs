@@ -13,6 +13,10 @@
 //!
 //! Modes are the eigenvalues with positive imaginary part, sorted by natural frequency, and
 //! labelled by the share of kinetic energy (M_ii |u_i|²) each body family holds.
+//!
+//! A load changes only five masses: [`ModalModel::at_load`] finds the new eigenvalues and most
+//! eigenvectors from a reference decomposition by a rank-5 update (`load_update`), checked
+//! and with [`ModalModel::new`] as its fallback.
 
 use crate::model::{
     dof::BogieId, Body, Dof, DofVector, ElementKind, Model, Motion, SystemMatrices, N_DOF, N_WHEEL,
@@ -226,7 +230,7 @@ impl ModalModel {
     pub fn new(model: &Model) -> Result<ModalModel, ModalError> {
         let eigenvalues = cleaned(state_matrix(&model.matrices)?.eigenvalues())
             .map_err(|e| ModalError::Eigen(format!("{e:?}")))?;
-        ModalModel::with_eigenvalues(model, eigenvalues, None)
+        ModalModel::with_eigenvalues(model, eigenvalues, None, &[])
     }
 
     /// The modal model of the same car at another load (only the diagonal masses of `model`
@@ -251,7 +255,8 @@ impl ModalModel {
                 return ModalModel::with_eigenvalues(
                     model,
                     update.eigenvalues,
-                    Some((self.reference.clone(), &update.shapes)),
+                    Some(self.reference.clone()),
+                    &update.shapes,
                 );
             }
         }
@@ -264,22 +269,22 @@ impl ModalModel {
         self.updated
     }
 
-    /// The model from its eigenvalues; `update` carries the reference decomposition and
-    /// candidate eigenvectors when the eigenvalues came from it.
+    /// The model from its eigenvalues: `reference` is the decomposition they were updated
+    /// from (None: they are this load's own), `candidates` eigenvectors to try before
+    /// inverse iteration (indexed like the eigenvalues).
     fn with_eigenvalues(
         model: &Model,
         eigenvalues: Vec<c64>,
-        update: Option<(Arc<LoadReference>, &[Option<[c64; N_DOF]>])>,
+        reference: Option<Arc<LoadReference>>,
+        candidates: &[Option<[c64; N_DOF]>],
     ) -> Result<ModalModel, ModalError> {
         let mx = &model.matrices;
         if let Some(l) = eigenvalues.iter().find(|l| !(l.re < 0.0)) {
             return Err(ModalError::Unstable { re: l.re, im: l.im });
         }
-        let candidates = update.as_ref().map(|u| u.1).unwrap_or(&[]);
         let (displacement_shapes, modal_masses) =
             quadratic_eigenvectors(mx, &eigenvalues, candidates)?;
-        let updated = update.is_some();
-        let reference = update.map(|u| u.0);
+        let updated = reference.is_some();
         let reference = reference.unwrap_or_else(|| {
             Arc::new(LoadReference::new(
                 mx,
@@ -784,9 +789,9 @@ fn accepted_candidate(
     for i in 0..N_DOF {
         let mut row = l2 * mx.mass[(i, i)] * u[i];
         let mut row_size = size(l2 * mx.mass[(i, i)]);
-        for j in 0..N_DOF {
+        for (j, &uj) in u.iter().enumerate() {
             let d = lambda * mx.damping[(i, j)] + mx.stiffness[(i, j)];
-            row += d * u[j];
+            row += d * uj;
             row_size += size(d);
         }
         residual = residual.max(size(row));

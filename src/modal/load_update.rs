@@ -14,14 +14,17 @@
 //! match the new state matrix's traces (Σλ = −tr(M⁻¹C), Σλ² = tr((M⁻¹C)²) − 2 tr(M⁻¹K));
 //! otherwise the caller falls back to the full decomposition.
 
+use super::vector_state::cleaned;
 use super::N_STATE;
 use crate::model::{SystemMatrices, N_DOF};
-use faer::c64;
+use faer::{c64, Accum, Mat, MatMut, MatRef, Par};
 
 /// At most this many changed masses: beyond it the update costs as much as the QR.
 const MAX_CHANGED: usize = 5;
 type Square = nalgebra::SMatrix<c64, MAX_CHANGED, MAX_CHANGED>;
 type Column = nalgebra::SVector<c64, MAX_CHANGED>;
+/// Pairs (a, b), a ≤ b, of up to [`MAX_CHANGED`] DOFs.
+const MAX_PAIRS: usize = MAX_CHANGED * (MAX_CHANGED + 1) / 2;
 /// A root has converged when its Aberth step is below this, relative.
 const STEP_TOLERANCE: f64 = 4.0 * f64::EPSILON;
 /// Sweeps before giving up (the caller then takes the full decomposition).
@@ -128,9 +131,8 @@ struct Secular {
     poles: Vec<c64>,
     /// Re and Im of the poles, for the vectorised pass.
     poles_split: Split,
-    /// R_r entries for the pairs (a, b), a ≤ b, of the changed DOFs: residue[e] over r, in
-    /// real and imaginary parts so that the sums over the 46 poles vectorise.
-    residue: Vec<Split>,
+    /// R_r entries for the pairs (a, b), a ≤ b, of the changed DOFs: row e, column r.
+    residue: Mat<c64>,
     pairs: Vec<(usize, usize)>,
     /// The changed DOFs and their mass changes (kg, kg·m²).
     dofs: Vec<usize>,
@@ -141,16 +143,11 @@ impl Secular {
     fn new(reference: &LoadReference, changed: &[(usize, f64)]) -> Secular {
         let n = changed.len();
         let pairs: Vec<(usize, usize)> = (0..n).flat_map(|a| (a..n).map(move |b| (a, b))).collect();
-        let residue = pairs
-            .iter()
-            .map(|&(a, b)| {
-                let (ia, ib) = (changed[a].0, changed[b].0);
-                Split::from_fn(|r| {
-                    let u = &reference.shapes[r];
-                    u[ia] * u[ib] / reference.modal_masses[r]
-                })
-            })
-            .collect();
+        let residue = Mat::<c64>::from_fn(pairs.len(), N_STATE, |e, r| {
+            let (ia, ib) = (changed[pairs[e].0].0, changed[pairs[e].1].0);
+            let u = &reference.shapes[r];
+            u[ia] * u[ib] / reference.modal_masses[r]
+        });
         Secular {
             poles: reference.eigenvalues.clone(),
             poles_split: Split::from_fn(|r| reference.eigenvalues[r]),
@@ -167,7 +164,7 @@ impl Secular {
         let mut s = c64::new(0.0, 0.0);
         for (e, &(a, b)) in self.pairs.iter().enumerate() {
             if a == b {
-                s += self.residue[e].at(r) * self.delta_mass[a];
+                s += self.residue[(e, r)] * self.delta_mass[a];
             }
         }
         -(l * l) * s
@@ -179,12 +176,14 @@ impl Secular {
     fn log_derivative(&self, lambda: c64) -> Option<c64> {
         let (g, g2) = self.pole_terms(lambda);
         let pole_sum = c64::new(g.re.iter().sum(), g.im.iter().sum());
+        let n_pairs = self.pairs.len();
+        let sums = self.residue_sums([&g, &g2]);
         let mut s = Square::identity();
         let mut ds = Square::zeros();
         let l2 = lambda * lambda;
-        for (res, &(a, b)) in self.residue.iter().zip(&self.pairs) {
-            let h = res.dot(&g);
-            let dh = 2.0 * lambda * h - l2 * res.dot(&g2);
+        for (e, &(a, b)) in self.pairs.iter().enumerate() {
+            let h = sums[e];
+            let dh = 2.0 * lambda * h - l2 * sums[n_pairs + e];
             for (i, j) in [(a, b), (b, a)]
                 .into_iter()
                 .take(if a == b { 1 } else { 2 })
@@ -196,6 +195,30 @@ impl Secular {
         let x = s.lu().solve(&ds)?;
         let value = pole_sum + x.trace();
         (value.re.is_finite() && value.im.is_finite()).then_some(value)
+    }
+
+    /// Σ_r R_e,r x_r for every pair e and each of the K ≤ 2 columns x: one small complex
+    /// product (faer's kernels; as scalar dot products these took half of each evaluation).
+    /// Entry k·pairs + e holds column k's sum for pair e.
+    fn residue_sums<const K: usize>(&self, columns: [&Split; K]) -> [c64; 2 * MAX_PAIRS] {
+        const { assert!(K <= 2) };
+        let mut terms = [c64::new(0.0, 0.0); 2 * N_STATE];
+        for (k, x) in columns.iter().enumerate() {
+            for r in 0..N_STATE {
+                terms[k * N_STATE + r] = x.at(r);
+            }
+        }
+        let n_pairs = self.pairs.len();
+        let mut sums = [c64::new(0.0, 0.0); 2 * MAX_PAIRS];
+        faer::linalg::matmul::matmul(
+            MatMut::from_column_major_slice_mut(&mut sums[..K * n_pairs], n_pairs, K),
+            Accum::Replace,
+            self.residue.as_ref(),
+            MatRef::from_column_major_slice(&terms[..K * N_STATE], N_STATE, K),
+            c64::new(1.0, 0.0),
+            Par::Seq,
+        );
+        cleaned(sums)
     }
 
     /// g_r = 1/(λ − λ_r) and g_r² for every pole.
@@ -222,10 +245,10 @@ impl Secular {
     /// give y; the caller checks the residual of u.
     fn shape(&self, reference: &LoadReference, lambda: c64) -> Option<[c64; N_DOF]> {
         let (g, _) = self.pole_terms(lambda);
+        let sums = self.residue_sums([&g]);
         let mut s = Square::identity();
         let l2 = lambda * lambda;
-        for (res, &(a, b)) in self.residue.iter().zip(&self.pairs) {
-            let h = res.dot(&g);
+        for (&h, &(a, b)) in sums.iter().zip(&self.pairs) {
             for (i, j) in [(a, b), (b, a)]
                 .into_iter()
                 .take(if a == b { 1 } else { 2 })
@@ -421,18 +444,6 @@ impl Split {
 
     fn at(&self, r: usize) -> c64 {
         c64::new(self.re[r], self.im[r])
-    }
-
-    /// Σ_r self_r·other_r, as four real dot products.
-    fn dot(&self, other: &Split) -> c64 {
-        let (mut rr, mut ii, mut ri, mut ir) = (0.0, 0.0, 0.0, 0.0);
-        for r in 0..N_STATE {
-            rr += self.re[r] * other.re[r];
-            ii += self.im[r] * other.im[r];
-            ri += self.re[r] * other.im[r];
-            ir += self.im[r] * other.re[r];
-        }
-        c64::new(rr - ii, ri + ir)
     }
 }
 
