@@ -1,4 +1,5 @@
-//! Eigenvalues at a new load from a reference decomposition, without a 46-state QR.
+//! Eigenvalues and eigenvectors at a new load from a reference decomposition, without a
+//! 46-state QR.
 //!
 //! A load changes only a few diagonal masses (car body and the bogie-lateral shares), so
 //! D(λ) = D₀(λ) + λ²ΔM with ΔM diagonal on a small set L of DOFs. The reference's modal
@@ -6,20 +7,24 @@
 //! det D(λ) ∝ Π_r (λ − λ_r) · det S(λ), S(λ) = I + λ²ΔM_L G_LL(λ), G_LL = Σ_r R_r/(λ − λ_r),
 //! R_r = u_r,L u_r,Lᵀ/a_r (|L|×|L|). Its log-derivative Σ_r 1/(λ − λ_r) + tr(S⁻¹S') costs one
 //! pass over the 46 poles and a |L|×|L| solve, and Aberth's simultaneous iteration on it finds
-//! all 23 upper roots from first-order predictions λ_r − λ_r²u_r,LᵀΔM u_r,L/a_r.
+//! all 23 upper roots from the predictions λ_r/√(1 + ε_r), ε_r = 2λ_r u_r,LᵀΔM u_r,L/a_r
+//! (first order in ΔM, exact for a mode that moves only the changed masses).
 //!
 //! Roots whose predicted shift is below round-off (modes that do not move the loaded DOFs,
 //! such as the axle lateral pair) stay at their reference values. The result is accepted only
 //! if every root converged, no two coincide, and the first two power sums of the 46 roots
 //! match the new state matrix's traces (Σλ = −tr(M⁻¹C), Σλ² = tr((M⁻¹C)²) − 2 tr(M⁻¹K));
-//! otherwise the caller falls back to the full decomposition.
+//! otherwise the caller falls back to the full decomposition. Each root also gets a
+//! candidate eigenvector from the same expansion ([`Secular::shape`]), which the caller
+//! takes only if its residual is at round-off's level.
 
 use super::vector_state::cleaned;
 use super::N_STATE;
 use crate::model::{SystemMatrices, N_DOF};
 use faer::{c64, Accum, Mat, MatMut, MatRef, Par};
 
-/// At most this many changed masses: beyond it the update costs as much as the QR.
+/// At most this many changed masses (the MR-73 model changes five; the |L|×|L| matrices are
+/// fixed-size): more go to the full decomposition.
 const MAX_CHANGED: usize = 5;
 type Square = nalgebra::SMatrix<c64, MAX_CHANGED, MAX_CHANGED>;
 type Column = nalgebra::SVector<c64, MAX_CHANGED>;
@@ -283,46 +288,18 @@ impl Secular {
     }
 
     /// Aberth's iteration on the upper-half-plane roots (their conjugates enter the
-    /// repulsion sums), from the first-order predictions. Roots whose reference values form a
-    /// close pair move as a pair ([`pair_step`]) until each is nearer its own root than the
-    /// other: seen from afar a close pair acts as a double root, where single-root steps
-    /// converge only linearly (the axle-lateral pair at 37-41 Hz took 16 sweeps).
+    /// repulsion sums), from the predictions of [`Secular::predictions`]. Roots whose reference
+    /// values form a close pair move as a pair ([`Secular::joint_step`]) until each is nearer
+    /// its own root than the other: seen from afar a close pair acts as a double root, where
+    /// single-root steps converge only linearly (the axle-lateral pair at 37-41 Hz took 16
+    /// sweeps).
     fn aberth(&self, reference: &LoadReference) -> Option<Vec<Root>> {
         let upper: Vec<usize> = (0..self.poles.len())
             .filter(|&r| self.poles[r].im > 0.0)
             .collect();
-        let mut z: Vec<c64> = Vec::with_capacity(upper.len());
-        let mut kept: Vec<bool> = Vec::with_capacity(upper.len());
-        for &r in &upper {
-            let l = reference.eigenvalues[r];
-            let shift = self.first_order_shift(r);
-            // λ/√(1 + ε), ε = −2δλ/λ: first order in δλ, and exact for a mode that moves
-            // only the changed masses (its frequency scales as 1/√(mass)).
-            z.push(l / (c64::new(1.0, 0.0) - 2.0 * shift / l).sqrt());
-            kept.push(shift.norm() <= STEP_TOLERANCE * l.norm());
-        }
+        let (mut z, kept) = self.predictions(reference, &upper);
+        let mut partner = self.partners(&upper, &z, &kept);
         let mut done = kept.clone();
-        let mut partner: Vec<Option<usize>> = vec![None; z.len()];
-        for i in 0..z.len() {
-            for k in i + 1..z.len() {
-                let (a, b) = (self.poles[upper[i]], self.poles[upper[k]]);
-                let gap = (a - b).norm();
-                // A pair only if it is to move further than it is wide, and is wide enough
-                // for the two approximations to tell the roots apart.
-                let moves = (z[i] - a).norm() + (z[k] - b).norm() > gap;
-                let close = (PAIR_RESOLUTION * a.norm()..PAIR_TOLERANCE * a.norm()).contains(&gap);
-                if !kept[i]
-                    && !kept[k]
-                    && partner[i].is_none()
-                    && partner[k].is_none()
-                    && moves
-                    && close
-                {
-                    partner[i] = Some(k);
-                    partner[k] = Some(i);
-                }
-            }
-        }
         for _ in 0..MAX_SWEEPS {
             if done.iter().all(|&d| d) {
                 let roots = (0..z.len()).map(|i| Root {
@@ -333,58 +310,100 @@ impl Secular {
                 return distinct(&z, &kept).then(|| roots.collect());
             }
             for i in 0..z.len() {
-                if done[i] {
-                    continue;
-                }
-                if let Some(k) = partner[i] {
-                    if k < i {
-                        continue;
-                    }
-                    let [li, lk] = [z[i], z[k]].map(|x| self.log_derivative(x));
-                    let (li, lk) = (li?, lk?);
-                    let rest = |x: c64| {
-                        let mut e = c64::new(0.0, 0.0);
-                        for (j, &zj) in z.iter().enumerate() {
-                            e += (x - zj.conj()).inv();
-                            if j != i && j != k {
-                                e += (x - zj).inv();
-                            }
+                match partner[i] {
+                    _ if done[i] => {}
+                    Some(k) if k < i => {}
+                    Some(k) => {
+                        let [ni, nk] = self.joint_step(&z, i, k)?;
+                        if (ni - z[i]).norm().max((nk - z[k]).norm()) < 0.1 * (ni - nk).norm() {
+                            // Apart: single steps from here.
+                            partner[i] = None;
+                            partner[k] = None;
                         }
-                        e
-                    };
-                    let (ri, rk) = (rest(z[i]), rest(z[k]));
-                    let [ni, nk] = pair_step([z[i], z[k]], [li - ri, lk - rk])?;
-                    let (si, sk) = ((ni - z[i]).norm(), (nk - z[k]).norm());
-                    if si.max(sk) < 0.1 * (ni - nk).norm() {
-                        // Apart: single steps from here.
-                        partner[i] = None;
-                        partner[k] = None;
+                        z[i] = ni;
+                        z[k] = nk;
                     }
-                    z[i] = ni;
-                    z[k] = nk;
-                    continue;
-                }
-                let newton = self.log_derivative(z[i])?.inv();
-                let mut repulsion = (z[i] - z[i].conj()).inv();
-                let mut nearest = 2.0 * z[i].im;
-                for (j, &zj) in z.iter().enumerate() {
-                    if j != i {
-                        repulsion += (z[i] - zj).inv() + (z[i] - zj.conj()).inv();
-                        nearest = nearest.min((z[i] - zj).norm());
+                    None => {
+                        let (step, nearest) = self.single_step(&z, i)?;
+                        z[i] -= step;
+                        // Converged when even a Newton step's error, |step|²/(distance to
+                        // the nearest other root), is below round-off: this step was the
+                        // last needed (Aberth's steps converge faster still, cubically).
+                        done[i] = step.norm_sqr() <= STEP_TOLERANCE * z[i].norm() * nearest;
                     }
                 }
-                let step = newton / (c64::new(1.0, 0.0) - newton * repulsion);
-                if !(step.re.is_finite() && step.im.is_finite()) {
-                    return None;
-                }
-                z[i] -= step;
-                // Converged when even a Newton step's error, |step|²/(distance to the
-                // nearest other root), is below round-off: this step was the last needed
-                // (Aberth's steps converge faster still, cubically).
-                done[i] = step.norm_sqr() <= STEP_TOLERANCE * z[i].norm() * nearest;
             }
         }
         None
+    }
+
+    /// The starting values λ_r/√(1 + ε_r), ε_r = −2δλ_r/λ_r with δλ_r the first-order shift
+    /// (exact for a mode that moves only the changed masses: its frequency scales as
+    /// 1/√mass), and whether each root stays at its reference value (shift below round-off).
+    fn predictions(&self, reference: &LoadReference, upper: &[usize]) -> (Vec<c64>, Vec<bool>) {
+        upper
+            .iter()
+            .map(|&r| {
+                let l = reference.eigenvalues[r];
+                let shift = self.first_order_shift(r);
+                let start = l / (c64::new(1.0, 0.0) - 2.0 * shift / l).sqrt();
+                (start, shift.norm() <= STEP_TOLERANCE * l.norm())
+            })
+            .unzip()
+    }
+
+    /// The close pairs: reference values within [`PAIR_TOLERANCE`] of each other but wider
+    /// than [`PAIR_RESOLUTION`] (for the two approximations to tell the roots apart), due to
+    /// move further than they are wide, neither kept.
+    fn partners(&self, upper: &[usize], z: &[c64], kept: &[bool]) -> Vec<Option<usize>> {
+        let mut partner: Vec<Option<usize>> = vec![None; z.len()];
+        for i in 0..z.len() {
+            for k in i + 1..z.len() {
+                let (a, b) = (self.poles[upper[i]], self.poles[upper[k]]);
+                let gap = (a - b).norm();
+                let moves = (z[i] - a).norm() + (z[k] - b).norm() > gap;
+                let close = (PAIR_RESOLUTION * a.norm()..PAIR_TOLERANCE * a.norm()).contains(&gap);
+                let free = !kept[i] && !kept[k] && partner[i].is_none() && partner[k].is_none();
+                if free && moves && close {
+                    partner[i] = Some(k);
+                    partner[k] = Some(i);
+                }
+            }
+        }
+        partner
+    }
+
+    /// Aberth's step for root i, and its distance to the nearest other root.
+    fn single_step(&self, z: &[c64], i: usize) -> Option<(c64, f64)> {
+        let newton = self.log_derivative(z[i])?.inv();
+        let mut repulsion = (z[i] - z[i].conj()).inv();
+        let mut nearest = 2.0 * z[i].im;
+        for (j, &zj) in z.iter().enumerate() {
+            if j != i {
+                repulsion += (z[i] - zj).inv() + (z[i] - zj.conj()).inv();
+                nearest = nearest.min((z[i] - zj).norm());
+            }
+        }
+        let step = newton / (c64::new(1.0, 0.0) - newton * repulsion);
+        (step.re.is_finite() && step.im.is_finite()).then_some((step, nearest))
+    }
+
+    /// The new approximations of the pair (i, k): [`pair_step`] on the log-derivative at both,
+    /// less the terms of every other root (and of all the conjugates).
+    fn joint_step(&self, z: &[c64], i: usize, k: usize) -> Option<[c64; 2]> {
+        let others = |x: c64| {
+            let mut e = c64::new(0.0, 0.0);
+            for (j, &zj) in z.iter().enumerate() {
+                e += (x - zj.conj()).inv();
+                if j != i && j != k {
+                    e += (x - zj).inv();
+                }
+            }
+            e
+        };
+        let li = self.log_derivative(z[i])? - others(z[i]);
+        let lk = self.log_derivative(z[k])? - others(z[k]);
+        pair_step([z[i], z[k]], [li, lk])
     }
 }
 
