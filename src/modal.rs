@@ -708,7 +708,9 @@ const CANDIDATE_RESIDUAL: f64 = 1e-13;
 /// Eigenvalues that coincide (front/rear symmetric subsystems give exact doubles) share a null
 /// space; each vector is kept orthogonal to its cluster's earlier ones in the form
 /// u_sᵀ((λ_s + λ)M + C)u, which the exact eigenvectors satisfy, so the expansion holds.
-/// Conjugate eigenvalues take conjugate vectors.
+/// Conjugate eigenvalues take conjugate vectors. `candidates[r]` (from the load update), when
+/// present for an eigenvalue without cluster siblings, is taken instead of inverse iteration
+/// if its residual passes [`accepted_candidate`]'s check.
 fn quadratic_eigenvectors(
     mx: &SystemMatrices,
     eigenvalues: &[c64],
