@@ -41,7 +41,9 @@ const PAIR_TOLERANCE: f64 = 1e-3;
 const PAIR_RESOLUTION: f64 = 1e-9;
 /// Two accepted roots must be further apart than this, relative.
 const DISTINCT_TOLERANCE: f64 = 1e-12;
-/// The power-sum checks' tolerance, relative to Σ|λ| and Σ|λ|².
+/// The power-sum checks' tolerance, relative to Σ|λ| and Σ|λ|² (measured: 1e-16-2e-15). A
+/// root found twice in place of a missed one shifts Σλ by their distance: for the closest
+/// iterated pair (22.19 Hz, 3.7e-6 apart) about 1e-7 of Σ|λ|.
 const TRACE_TOLERANCE: f64 = 1e-11;
 
 /// What the reference decomposition contributes.
@@ -133,9 +135,8 @@ struct Root {
 
 /// log det S and its derivative's ingredients for one set of changed masses.
 struct Secular {
-    poles: Vec<c64>,
-    /// Re and Im of the poles, for the vectorised pass.
-    poles_split: Split,
+    /// The reference eigenvalues λ_r, as real and imaginary parts for the vectorised pass.
+    poles: Split,
     /// R_r entries for the pairs (a, b), a ≤ b, of the changed DOFs: row e, column r.
     residue: Mat<c64>,
     pairs: Vec<(usize, usize)>,
@@ -154,8 +155,7 @@ impl Secular {
             u[ia] * u[ib] / reference.modal_masses[r]
         });
         Secular {
-            poles: reference.eigenvalues.clone(),
-            poles_split: Split::from_fn(|r| reference.eigenvalues[r]),
+            poles: Split::from_fn(|r| reference.eigenvalues[r]),
             residue,
             pairs,
             dofs: changed.iter().map(|c| c.0).collect(),
@@ -165,7 +165,7 @@ impl Secular {
 
     /// First-order shift of pole r: −λ_r² Σ_i Δm_i R_r,ii.
     fn first_order_shift(&self, r: usize) -> c64 {
-        let l = self.poles[r];
+        let l = self.poles.at(r);
         let mut s = c64::new(0.0, 0.0);
         for (e, &(a, b)) in self.pairs.iter().enumerate() {
             if a == b {
@@ -230,10 +230,7 @@ impl Secular {
     fn pole_terms(&self, lambda: c64) -> (Split, Split) {
         let (mut g, mut g2) = (Split::zero(), Split::zero());
         for r in 0..N_STATE {
-            let (dr, di) = (
-                lambda.re - self.poles_split.re[r],
-                lambda.im - self.poles_split.im[r],
-            );
+            let (dr, di) = (lambda.re - self.poles.re[r], lambda.im - self.poles.im[r]);
             let inv = 1.0 / (dr * dr + di * di);
             let (gr, gi) = (dr * inv, -di * inv);
             g.re[r] = gr;
@@ -294,9 +291,7 @@ impl Secular {
     /// single-root steps converge only linearly (the axle-lateral pair at 37-41 Hz took 16
     /// sweeps).
     fn aberth(&self, reference: &LoadReference) -> Option<Vec<Root>> {
-        let upper: Vec<usize> = (0..self.poles.len())
-            .filter(|&r| self.poles[r].im > 0.0)
-            .collect();
+        let upper: Vec<usize> = (0..N_STATE).filter(|&r| self.poles.im[r] > 0.0).collect();
         let (mut z, kept) = self.predictions(reference, &upper);
         let mut partner = self.partners(&upper, &z, &kept);
         let mut done = kept.clone();
@@ -359,7 +354,7 @@ impl Secular {
         let mut partner: Vec<Option<usize>> = vec![None; z.len()];
         for i in 0..z.len() {
             for k in i + 1..z.len() {
-                let (a, b) = (self.poles[upper[i]], self.poles[upper[k]]);
+                let (a, b) = (self.poles.at(upper[i]), self.poles.at(upper[k]));
                 let gap = (a - b).norm();
                 let moves = (z[i] - a).norm() + (z[k] - b).norm() > gap;
                 let close = (PAIR_RESOLUTION * a.norm()..PAIR_TOLERANCE * a.norm()).contains(&gap);
