@@ -21,8 +21,9 @@
 use crate::model::{
     dof::BogieId, Body, Dof, DofVector, ElementKind, Model, Motion, SystemMatrices, N_DOF, N_WHEEL,
 };
+use crate::vector_width::at_avx2_width;
 use faer::linalg::solvers::Solve;
-use faer::{c64, Col, Mat, MatRef};
+use faer::{c64, Accum, Col, Mat, MatMut, MatRef, Par};
 use load_update::LoadReference;
 use std::f64::consts::PI;
 use std::fmt;
@@ -367,44 +368,63 @@ impl ModalModel {
     /// β = 2 Re R and g = 1/((|λ|² − ω²) − 2iω Re λ). H is then 46 real basis terms times real
     /// coefficients (`ModalBasis`): one real GEMM, half the flops of the complex one.
     pub fn road_frf_grid(&self, outputs: &[ModalOutput], grid_hz: &[f64]) -> Mat<c64> {
-        let h = self.stacked_road_frf(outputs, grid_hz, |_| 1.0);
+        let h = self.stacked_road_frf(outputs, grid_hz, |_| 1.0, &EACH_WHEEL);
         let n = grid_hz.len();
-        Mat::<c64>::from_fn(n, h.ncols(), |i, col| {
-            c64::new(h[(i, col)], h[(n + i, col)])
+        Mat::<c64>::from_fn(n, h.columns, |i, col| {
+            let column = h.column(col);
+            c64::new(column[i], column[n + i])
         })
     }
 
-    /// Accelerations A_oj(f) = −ω² H_oj(f) by [`road_frf_grid`](Self::road_frf_grid)'s
-    /// product, as real columns ([`GridFrf`]).
-    pub fn road_accel_columns(&self, outputs: &[ModalOutput], grid_hz: &[f64]) -> GridFrf {
-        GridFrf {
-            stacked: self.stacked_road_frf(outputs, grid_hz, |w| -w * w),
-            points: grid_hz.len(),
-        }
+    /// Accelerations A_ok(f) = −ω² Σ_j w_kj H_oj(f) of every output o to every wheel
+    /// combination w_k (road elevation w_kj at wheel j; [`EACH_WHEEL`] for the wheels
+    /// themselves), by [`road_frf_grid`](Self::road_frf_grid)'s product, as real columns
+    /// ([`GridFrf`]). The combinations act on the 46×8 coefficients, so they cost nothing per
+    /// grid point.
+    pub fn road_accel_columns(
+        &self,
+        outputs: &[ModalOutput],
+        grid_hz: &[f64],
+        combinations: &[[f64; N_WHEEL]],
+    ) -> GridFrf {
+        self.stacked_road_frf(outputs, grid_hz, |w| -w * w, combinations)
     }
 
-    /// s(ω)·H on the grid as a real (2n × outputs·8) matrix: rows 0..n the real parts, rows
-    /// n..2n the imaginary parts.
+    /// s(ω)·H·W on the grid as a real 2n × (outputs·combinations) column-major array: rows
+    /// 0..n the real parts, rows n..2n the imaginary parts.
     fn stacked_road_frf(
         &self,
         outputs: &[ModalOutput],
         grid_hz: &[f64],
         scale: impl Fn(f64) -> f64,
-    ) -> Mat<f64> {
-        let n_col = outputs.len() * N_WHEEL;
+        combinations: &[[f64; N_WHEEL]],
+    ) -> GridFrf {
+        let n_comb = combinations.len();
+        let n_col = outputs.len() * n_comb;
         let basis = ModalBasis::new(&self.eigenvalues);
-        let residue = |r: usize, col: usize| {
-            let (o, j) = (col / N_WHEEL, col % N_WHEEL);
-            let input =
-                self.input_stiffness[(r, j)] + self.eigenvalues[r] * self.input_damping[(r, j)];
-            outputs[o].weights[r] * input
-        };
         let mut coefficients = Mat::<f64>::zeros(basis.len(), n_col);
         for (g, group) in basis.groups.iter().enumerate() {
-            for col in 0..n_col {
-                let [c0, c1] = group.coefficients(residue(group.mode, col));
-                coefficients[(2 * g, col)] = c0;
-                coefficients[(2 * g + 1, col)] = c1;
+            let r = group.mode;
+            // R_rk/o_r = Σ_j w_kj (P_rj + λ_r Q_rj): the residue per unit output weight.
+            let inputs: Vec<c64> = combinations
+                .iter()
+                .map(|w| {
+                    (0..N_WHEEL)
+                        .filter(|&j| w[j] != 0.0)
+                        .map(|j| {
+                            let input = self.input_stiffness[(r, j)]
+                                + self.eigenvalues[r] * self.input_damping[(r, j)];
+                            input * w[j]
+                        })
+                        .sum()
+                })
+                .collect();
+            for (o, out) in outputs.iter().enumerate() {
+                for (k, input) in inputs.iter().enumerate() {
+                    let [c0, c1] = group.coefficients(out.weights[r] * input);
+                    coefficients[(2 * g, o * n_comb + k)] = c0;
+                    coefficients[(2 * g + 1, o * n_comb + k)] = c1;
+                }
             }
         }
         // The basis functions, column-major: column k holds Re φ_k then Im φ_k.
@@ -413,10 +433,31 @@ impl ModalModel {
         let scales: Vec<f64> = omega.iter().map(|&w| scale(w)).collect();
         let mut functions = Vec::with_capacity(2 * n * basis.len());
         let mut scratch = Vec::with_capacity(n);
-        for group in &basis.groups {
-            group.fill(&omega, &scales, &mut scratch, &mut functions);
-        }
-        cleaned(MatRef::from_column_major_slice(&functions, 2 * n, basis.len()) * coefficients)
+        at_avx2_width(
+            #[inline(always)]
+            || {
+                for group in &basis.groups {
+                    group.fill(&omega, &scales, &mut scratch, &mut functions);
+                }
+            },
+        );
+        // Written into a plain zeroed buffer: faer's own product output is filled element by
+        // element first, which cost a fifth of the product itself.
+        let mut stacked = vec![0.0; 2 * n * n_col];
+        faer::linalg::matmul::matmul(
+            MatMut::from_column_major_slice_mut(&mut stacked, 2 * n, n_col),
+            Accum::Replace,
+            MatRef::from_column_major_slice(&functions, 2 * n, basis.len()),
+            coefficients.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        cleaned(GridFrf {
+            stacked,
+            points: n,
+            columns: n_col,
+            combinations: n_comb,
+        })
     }
 
     /// Displacement of output `out` per unit vertical force (N) at each tyre contact, at `f_hz`.
@@ -546,24 +587,45 @@ pub fn direct_frf(mx: &SystemMatrices, c: &DofVector, f_hz: f64) -> [c64; N_WHEE
     h
 }
 
-/// Transfer functions of several outputs to the 8 wheels on a grid, stored as the real product
-/// gives them: column o·8 + j holds Re then Im of output o's response to wheel j.
+/// Transfer functions of several outputs to wheel combinations on a grid, stored as the real
+/// product gives them: column o·m + k holds Re then Im of output o's response to combination k.
 #[derive(Debug, Clone)]
 pub struct GridFrf {
-    stacked: Mat<f64>,
+    /// Column-major, 2·points rows.
+    stacked: Vec<f64>,
     points: usize,
+    columns: usize,
+    combinations: usize,
 }
 
 impl GridFrf {
-    /// Re of output `o`'s response to wheel `j` at every grid point.
-    pub fn re(&self, o: usize, j: usize) -> &[f64] {
-        &self.stacked.col_as_slice(o * N_WHEEL + j)[..self.points]
+    fn column(&self, col: usize) -> &[f64] {
+        &self.stacked[2 * self.points * col..2 * self.points * (col + 1)]
     }
 
-    /// Im of output `o`'s response to wheel `j` at every grid point.
-    pub fn im(&self, o: usize, j: usize) -> &[f64] {
-        &self.stacked.col_as_slice(o * N_WHEEL + j)[self.points..]
+    /// Re of output `o`'s response to wheel combination `k` at every grid point.
+    pub fn re(&self, o: usize, k: usize) -> &[f64] {
+        &self.column(o * self.combinations + k)[..self.points]
     }
+
+    /// Im of output `o`'s response to wheel combination `k` at every grid point.
+    pub fn im(&self, o: usize, k: usize) -> &[f64] {
+        &self.column(o * self.combinations + k)[self.points..]
+    }
+}
+
+/// The unit road inputs at each wheel: [`ModalModel::road_accel_columns`] with these gives
+/// the response to every wheel j as combination j.
+pub const EACH_WHEEL: [[f64; N_WHEEL]; N_WHEEL] = unit_wheels();
+
+const fn unit_wheels() -> [[f64; N_WHEEL]; N_WHEEL] {
+    let mut out = [[0.0; N_WHEEL]; N_WHEEL];
+    let mut j = 0;
+    while j < N_WHEEL {
+        out[j][j] = 1.0;
+        j += 1;
+    }
+    out
 }
 
 /// The modal response written as real-coefficient basis functions: Σ_r R_r/(iω − λ_r) =
@@ -616,6 +678,7 @@ impl BasisGroup {
     /// Appends both basis functions on the grid ω_i, times scale_i, to `out` (4n values: Re
     /// and Im of the first, then of the second). The pair case takes branch-free passes the
     /// compiler vectorises, with s_i/|(iω − λ)(iω − λ̄)|² computed once per point in `scratch`.
+    #[inline(always)]
     fn fill(&self, omega: &[f64], scales: &[f64], scratch: &mut Vec<f64>, out: &mut Vec<f64>) {
         if !self.is_pair() {
             let values: Vec<[c64; 2]> = omega.iter().map(|&w| self.functions(w)).collect();

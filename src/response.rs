@@ -23,7 +23,7 @@ mod wheel_projection;
 use crate::comfort::{line_mean_square, Band, ComfortError, Line, Weighting};
 use crate::excitation::track::{axle_phasors, rail_cholesky_factors, PowerLaw, TrackSpectrum};
 use crate::excitation::wheel::{WheelExcitation, WheelLine};
-use crate::modal::{ModalModel, ModalOutput};
+use crate::modal::{ModalModel, ModalOutput, EACH_WHEEL};
 use crate::model::{car_floor_point, dof_output, AxleId, Dof, Side, Wheel, N_WHEEL};
 use crate::params::{Analysis, Config};
 use delay_classes::{DelayClassSums, OutputInput, SharedWeights, N_METRIC};
@@ -215,16 +215,18 @@ impl ResponseModel {
             .iter()
             .map(|o| outputs[o.index()].clone())
             .collect();
-        let frf = modal.road_accel_columns(&evaluated, &grid_hz);
+        // The columns are the responses c_ra to the unit rail factors r at each axle a, so the
+        // delay-class products need no per-point combination of wheels.
+        let rail_factors = rail_cholesky_factors(1.0, 1.0, config.track.lr_coherence);
+        let frf = modal.road_accel_columns(&evaluated, &grid_hz, &rail_axle_inputs(rail_factors));
         let inputs: [OutputInput<'_>; 3] = std::array::from_fn(|k| OutputInput {
-            accel_re: std::array::from_fn(|j| frf.re(k, j)),
-            accel_im: std::array::from_fn(|j| frf.im(k, j)),
+            rail_re: std::array::from_fn(|r| std::array::from_fn(|a| frf.re(k, 4 * r + a))),
+            rail_im: std::array::from_fn(|r| std::array::from_fn(|a| frf.im(k, 4 * r + a))),
             weighted: grid_weights.weighted(Output::EVALUATED[k]),
         });
         let track_sums = DelayClassSums::new(
             &grid_hz,
             config.axle_x_m(),
-            rail_cholesky_factors(1.0, 1.0, config.track.lr_coherence),
             SharedWeights {
                 power_law: &power_law,
                 overall: &grid_weights.overall,
@@ -291,7 +293,9 @@ impl ResponseModel {
     /// A_oj on the grid for all four outputs, computed once on first use.
     fn accel_frf(&self) -> &[[[Complex64; N_WHEEL]; N_OUTPUT]] {
         self.accel_frf.get_or_init(|| {
-            let columns = self.modal.road_accel_columns(&self.outputs, &self.grid_hz);
+            let columns = self
+                .modal
+                .road_accel_columns(&self.outputs, &self.grid_hz, &EACH_WHEEL);
             (0..self.grid_hz.len())
                 .map(|i| {
                     std::array::from_fn(|o| {
@@ -437,6 +441,18 @@ const fn axle_wheel_indices() -> [(usize, usize); 4] {
         a += 1;
     }
     out
+}
+
+/// The road inputs of the unit rail factors at each axle, combination 4r + a: rail factor
+/// b_r (`rail_cholesky_factors`) under axle a's two wheels, nothing elsewhere.
+fn rail_axle_inputs(rail_factors: [[f64; 2]; 2]) -> [[f64; N_WHEEL]; 8] {
+    std::array::from_fn(|k| {
+        let ([left, right], (l, r)) = (rail_factors[k / 4], AXLE_WHEELS[k % 4]);
+        let mut w = [0.0; N_WHEEL];
+        w[l] = left;
+        w[r] = right;
+        w
+    })
 }
 
 /// Σ_r |Σ_j A_j a_rj|² with a_rj = b_r[side of j]·e_(axle of j): the two rail factors of

@@ -374,3 +374,36 @@ fn load_update_falls_back_for_another_car() {
     let full = ModalModel::new(&other).expect("full");
     assert_eq!(modal.eigenvalues(), full.eigenvalues());
 }
+
+/// The basis functions filled by the AVX2 build are the baseline build's bits (lane-wise IEEE
+/// operations, divisions included; no FMA). On a CPU without AVX2 both are the baseline.
+#[test]
+fn basis_fill_is_the_same_bits_at_any_vector_width() {
+    let group = BasisGroup {
+        mode: 0,
+        lambda: c64::new(-0.9, 2.0 * PI * 1.3),
+    };
+    let omega: Vec<f64> = (0..37)
+        .map(|i| 2.0 * PI * (0.5 + 0.13 * i as f64))
+        .collect();
+    let scales: Vec<f64> = omega.iter().map(|w| -w * w).collect();
+    #[inline(always)]
+    fn fill(group: &BasisGroup, omega: &[f64], scales: &[f64]) -> Vec<f64> {
+        let (mut scratch, mut out) = (Vec::new(), Vec::new());
+        group.fill(omega, scales, &mut scratch, &mut out);
+        out
+    }
+    let baseline = fill(&group, &omega, &scales);
+    let wide = at_avx2_width(
+        #[inline(always)]
+        || fill(&group, &omega, &scales),
+    );
+    assert_eq!(baseline.len(), 4 * omega.len());
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&baseline), bits(&wide));
+    // Against the one-point formula.
+    let [g, iwg] = group.functions(omega[5]);
+    let n = omega.len();
+    assert!((baseline[5] - scales[5] * g.re).abs() <= 1e-15 * (scales[5] * g.re).abs());
+    assert!((baseline[3 * n + 5] - scales[5] * iwg.im).abs() <= 1e-15 * (scales[5] * iwg.im).abs());
+}

@@ -17,8 +17,7 @@
 //! recurrence with one sin/cos pair per run; the points of the mapped windows at the lightly
 //! damped modes take one sin/cos each) and a few real products per point.
 
-use super::AXLE_WHEELS;
-use crate::model::N_WHEEL;
+use crate::vector_width::at_avx2_width;
 use num_complex::Complex64;
 use std::f64::consts::PI;
 
@@ -98,9 +97,10 @@ const BAND: usize = 2;
 
 /// What [`DelayClassSums::new`] needs for one output.
 pub struct OutputInput<'a> {
-    /// Re and Im of A_j(f_i), acceleration per m of road elevation at wheel j, on the grid.
-    pub accel_re: [&'a [f64]; N_WHEEL],
-    pub accel_im: [&'a [f64]; N_WHEEL],
+    /// Re and Im of c_ra(f_i) on the grid, [r][a]: the acceleration per unit rail factor r
+    /// (`rail_cholesky_factors(1, 1, ρ)`) under axle a.
+    pub rail_re: [[&'a [f64]; 4]; 2],
+    pub rail_im: [[&'a [f64]; 4]; 2],
     /// The weights of the output's ISO-weighted rms on the grid, without f^-w.
     pub weighted: &'a [f64],
 }
@@ -113,16 +113,19 @@ pub struct SharedWeights<'a> {
 }
 
 impl DelayClassSums {
-    /// `rail_factors` are the unit rail factors of `rail_cholesky_factors(1, 1, ρ)`.
     pub fn new(
         grid_hz: &[f64],
         axle_x_m: [f64; 4],
-        rail_factors: [[f64; 2]; 2],
         shared: SharedWeights<'_>,
         outputs: &[OutputInput<'_>; N_OUT],
     ) -> DelayClassSums {
         let classes = delay_classes(axle_x_m);
         let n_class = classes.len();
+        let pairs: Vec<(usize, usize, usize)> = classes
+            .iter()
+            .enumerate()
+            .flat_map(|(c, class)| class.pairs.iter().map(move |&(a, b)| (c, a, b)))
+            .collect();
         let n = grid_hz.len();
         let weights: Vec<PointWeights> = (0..n)
             .map(|i| {
@@ -137,15 +140,21 @@ impl DelayClassSums {
         let mut q = vec![Complex64::new(0.0, 0.0); n * N_OUT * n_class];
         let mut constant = [[0.0; N_METRIC]; N_OUT];
         for (o, input) in outputs.iter().enumerate() {
-            let products = ClassProducts::new(input, rail_factors, &classes);
+            let products = at_avx2_width(
+                #[inline(always)]
+                || ClassProducts::new(input, &pairs, n_class, n),
+            );
             for (i, u) in weights.iter().enumerate() {
                 let q0 = products.q0[i];
                 constant[o][OVERALL] += u[0] * q0;
                 constant[o][WEIGHTED] += u[2 + o] * q0;
                 constant[o][BAND] += u[1] * q0;
-                let at = (i * N_OUT + o) * n_class;
-                for (c, qc) in q[at..at + n_class].iter_mut().enumerate() {
-                    *qc = Complex64::new(products.re[c][i], products.im[c][i]);
+            }
+            // Into the layout the speed-only path reads: [point][output][class].
+            for (c, (re, im)) in products.re.iter().zip(&products.im).enumerate() {
+                let targets = q[o * n_class + c..].iter_mut().step_by(N_OUT * n_class);
+                for (target, (&re, &im)) in targets.zip(re.iter().zip(im)) {
+                    *target = Complex64::new(re, im);
                 }
             }
         }
@@ -257,60 +266,37 @@ struct ClassProducts {
 }
 
 impl ClassProducts {
+    /// `pairs`: (class, a, b) for every axle pair.
+    #[inline(always)]
     fn new(
         input: &OutputInput<'_>,
-        rail_factors: [[f64; 2]; 2],
-        classes: &[DelayClass],
+        pairs: &[(usize, usize, usize)],
+        n_class: usize,
+        n: usize,
     ) -> ClassProducts {
-        let n = input.accel_re[0].len();
         let mut q0 = vec![0.0; n];
-        let mut re = vec![vec![0.0; n]; classes.len()];
-        let mut im = vec![vec![0.0; n]; classes.len()];
-        for factors in rail_factors {
-            let c = RailResponses::new(input, factors);
+        let mut re = vec![vec![0.0; n]; n_class];
+        let mut im = vec![vec![0.0; n]; n_class];
+        for r in 0..2 {
+            let (c_re, c_im) = (&input.rail_re[r], &input.rail_im[r]);
             for a in 0..4 {
-                for ((q, x), y) in q0.iter_mut().zip(&c.re[a]).zip(&c.im[a]) {
-                    *q += x * x + y * y;
+                let (x, y) = (&c_re[a][..n], &c_im[a][..n]);
+                for i in 0..n {
+                    q0[i] += x[i] * x[i] + y[i] * y[i];
                 }
             }
-            for (class, (re, im)) in classes.iter().zip(re.iter_mut().zip(im.iter_mut())) {
-                for &(a, b) in &class.pairs {
-                    let c_a = c.re[a].iter().zip(&c.im[a]);
-                    let c_b = c.re[b].iter().zip(&c.im[b]);
-                    let sums = re.iter_mut().zip(im.iter_mut());
-                    for ((re, im), ((ar, ai), (br, bi))) in sums.zip(c_a.zip(c_b)) {
-                        // c_a·c̄_b
-                        *re += ar * br + ai * bi;
-                        *im += ai * br - ar * bi;
-                    }
+            for &(class, a, b) in pairs {
+                let (ar, ai) = (&c_re[a][..n], &c_im[a][..n]);
+                let (br, bi) = (&c_re[b][..n], &c_im[b][..n]);
+                let (re, im) = (&mut re[class][..n], &mut im[class][..n]);
+                for i in 0..n {
+                    // c_a·c̄_b
+                    re[i] += ar[i] * br[i] + ai[i] * bi[i];
+                    im[i] += ai[i] * br[i] - ar[i] * bi[i];
                 }
             }
         }
         ClassProducts { q0, re, im }
-    }
-}
-
-/// c_ra = A_left(a)·b_r,left + A_right(a)·b_r,right for one rail factor r, every axle a, on the
-/// grid.
-struct RailResponses {
-    re: [Vec<f64>; 4],
-    im: [Vec<f64>; 4],
-}
-
-impl RailResponses {
-    fn new(input: &OutputInput<'_>, [left, right]: [f64; 2]) -> RailResponses {
-        let combine = |parts: &[&[f64]; N_WHEEL], a: usize| -> Vec<f64> {
-            let (l, r) = AXLE_WHEELS[a];
-            parts[l]
-                .iter()
-                .zip(parts[r])
-                .map(|(x, y)| x * left + y * right)
-                .collect()
-        };
-        RailResponses {
-            re: std::array::from_fn(|a| combine(&input.accel_re, a)),
-            im: std::array::from_fn(|a| combine(&input.accel_im, a)),
-        }
     }
 }
 
@@ -346,6 +332,42 @@ fn delay_classes(axle_x_m: [f64; 4]) -> Vec<DelayClass> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The AVX2 build of the products gives the baseline build's bits (lane-wise IEEE
+    /// operations, no FMA), so a report does not depend on the CPU. Odd length: the tail
+    /// lanes too. On a CPU without AVX2 both sides are the baseline build.
+    #[test]
+    fn class_products_are_the_same_bits_at_any_vector_width() {
+        use crate::excitation::track::synthetic::SplitMix64;
+        let n = 37;
+        let mut rng = SplitMix64::new(7);
+        let mut column = || -> Vec<f64> { (0..n).map(|_| rng.next_f64() - 0.5).collect() };
+        let re: Vec<Vec<f64>> = (0..8).map(|_| column()).collect();
+        let im: Vec<Vec<f64>> = (0..8).map(|_| column()).collect();
+        let weighted = vec![1.0; n];
+        let input = OutputInput {
+            rail_re: std::array::from_fn(|r| std::array::from_fn(|a| &re[4 * r + a][..])),
+            rail_im: std::array::from_fn(|r| std::array::from_fn(|a| &im[4 * r + a][..])),
+            weighted: &weighted,
+        };
+        let classes = delay_classes([6.199, 4.561, -4.561, -6.199]);
+        let pairs: Vec<(usize, usize, usize)> = classes
+            .iter()
+            .enumerate()
+            .flat_map(|(c, class)| class.pairs.iter().map(move |&(a, b)| (c, a, b)))
+            .collect();
+        let baseline = ClassProducts::new(&input, &pairs, classes.len(), n);
+        let wide = at_avx2_width(
+            #[inline(always)]
+            || ClassProducts::new(&input, &pairs, classes.len(), n),
+        );
+        let bits = |p: &ClassProducts| -> Vec<u64> {
+            let columns = std::iter::once(&p.q0).chain(&p.re).chain(&p.im);
+            columns.flatten().map(|x| x.to_bits()).collect()
+        };
+        assert_eq!(bits(&baseline), bits(&wide));
+        assert!(baseline.q0.iter().all(|&q| q > 0.0));
+    }
 
     #[test]
     fn runs_cover_the_grid_once_with_their_steps() {
