@@ -154,20 +154,20 @@ impl Evaluator {
     /// Rebuilds model, modes and stored transfer functions if the load changed.
     fn ensure_response(&mut self, load_fraction: f64) -> Result<&ResponseModel, EvaluateError> {
         check_load(&self.config, load_fraction)?;
-        let current = self
+        // Checked in place: the model holds its matrices inline (tens of kB), and moving it out
+        // of the Option and back cost two copies per speed-only evaluation.
+        let stale = self
             .response
-            .take()
-            .filter(|r| r.modal.load_fraction == load_fraction);
-        let response = match current {
-            Some(r) => r,
-            None => {
-                let model = self.car.at_load(&self.config, load_fraction)?;
-                let modal = self.reference()?.at_load(&model)?;
-                self.decompositions += 1;
-                ResponseModel::new(&self.config, modal, &self.wheels)?
-            }
-        };
-        Ok(self.response.insert(response))
+            .as_ref()
+            .is_none_or(|r| r.modal.load_fraction != load_fraction);
+        if stale {
+            self.response = None;
+            let model = self.car.at_load(&self.config, load_fraction)?;
+            let modal = self.reference()?.at_load(&model)?;
+            self.decompositions += 1;
+            self.response = Some(ResponseModel::new(&self.config, modal, &self.wheels)?);
+        }
+        self.cached_response()
     }
 
     fn reference(&mut self) -> Result<&ModalModel, EvaluateError> {

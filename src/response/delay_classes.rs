@@ -175,16 +175,19 @@ impl DelayClassSums {
             .iter()
             .map(|d| 2.0 * PI * d / speed_m_per_s)
             .collect();
-        let oscillating = match alphas.len() {
-            1 => self.oscillating_sums::<1>(&alphas),
-            2 => self.oscillating_sums::<2>(&alphas),
-            3 => self.oscillating_sums::<3>(&alphas),
-            4 => self.oscillating_sums::<4>(&alphas),
-            5 => self.oscillating_sums::<5>(&alphas),
-            6 => self.oscillating_sums::<6>(&alphas),
-            // No two axles apart (4 axles make at most 6 classes): nothing oscillates.
-            _ => [[0.0; N_METRIC]; N_OUT],
-        };
+        let oscillating = at_avx2_width(
+            #[inline(always)]
+            || match alphas.len() {
+                1 => self.oscillating_sums::<1>(&alphas),
+                2 => self.oscillating_sums::<2>(&alphas),
+                3 => self.oscillating_sums::<3>(&alphas),
+                4 => self.oscillating_sums::<4>(&alphas),
+                5 => self.oscillating_sums::<5>(&alphas),
+                6 => self.oscillating_sums::<6>(&alphas),
+                // No two axles apart (4 axles make at most 6 classes): nothing oscillates.
+                _ => [[0.0; N_METRIC]; N_OUT],
+            },
+        );
         // Round-off can leave −1e-30 where the response is nil.
         std::array::from_fn(|o| {
             std::array::from_fn(|m| {
@@ -196,6 +199,7 @@ impl DelayClassSums {
     /// Σ_i u_m,i·Re Σ_c Q_c(f_i)·e^{iα_c f_i} per output and metric, for `C` classes (a
     /// compile-time count keeps the phasors and accumulators in registers). e^{iα_c f_i}
     /// follows by recurrence within each uniform run: one sin/cos pair per run and base class.
+    #[inline(always)]
     fn oscillating_sums<const C: usize>(&self, alphas: &[f64]) -> [[f64; N_METRIC]; N_OUT] {
         const N: usize = N_OUT;
         let mut sums = [[0.0; N_METRIC]; N];
