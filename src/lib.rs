@@ -25,8 +25,8 @@
 //! - [`bag`]: rosbag2-compatible MCAP recording and reading, replay through the node's logic
 //!   (`bag::replay`) and the check of recorded outputs (`bag::check`).
 //! - [`cli`] and [`plot`]: the `metro_ride` command line and its SVG figures.
-//! - `vector_width` (internal): runs the per-load grid loops of `modal` and `response` at
-//!   AVX2 width when the CPU has it.
+//! - `vector_width` (internal): runs the grid loops of `modal` and `response` (per load and
+//!   per speed) at AVX2 width when the CPU has it.
 #![allow(
     clippy::neg_cmp_op_on_partial_ord,
     reason = "`!(x > 0.0)` is how this crate rejects NaN together with the out-of-range values"

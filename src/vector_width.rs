@@ -1,9 +1,9 @@
 //! Hot loops at the CPU's full vector width.
 //!
 //! The crate builds for the x86-64 baseline, whose vectors hold two f64. The per-load loops
-//! over the frequency grid (the basis functions, the delay-class products) are independent
-//! lanes of plain adds, multiplies and divides, so on a CPU with AVX2 they run twice as wide
-//! when compiled for it: [`at_avx2_width`] runs a body so compiled, if the CPU has AVX2. The
+//! over the frequency grid (the basis functions, the delay-class products) and the speed-only
+//! class sums (the phasor rotations) are independent lanes of plain adds, multiplies and
+//! divides, so on a CPU with AVX2 they run twice as wide when compiled for it: [`at_avx2_width`] runs a body so compiled, if the CPU has AVX2. The
 //! results are the same bits either way (IEEE operations lane by lane, no fused multiply-add:
 //! the FMA feature is not enabled), so a report does not depend on the machine.
 
