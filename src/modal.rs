@@ -790,10 +790,10 @@ fn quadratic_eigenvectors(
                 masses[c].conj(),
             ),
             None => {
+                // Squared moduli: libm's `hypot` in this 46² loop was 3 % of a load change.
+                let radius_sq = CLUSTER_TOLERANCE * CLUSTER_TOLERANCE * lambda.norm_sqr();
                 let siblings: Vec<usize> = (0..r)
-                    .filter(|&s| {
-                        (eigenvalues[s] - lambda).norm() <= CLUSTER_TOLERANCE * lambda.norm()
-                    })
+                    .filter(|&s| (eigenvalues[s] - lambda).norm_sqr() <= radius_sq)
                     .collect();
                 let candidate = candidates.get(r).copied().flatten();
                 match candidate.filter(|_| siblings.is_empty()) {
@@ -1040,9 +1040,9 @@ fn normalise(shape: &mut [c64; N_DOF]) {
     let largest = shape
         .iter()
         .copied()
-        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+        .max_by(|a, b| a.norm_sqr().total_cmp(&b.norm_sqr()))
         .unwrap_or(c64::new(1.0, 0.0));
-    if largest.norm() > 0.0 {
+    if largest.norm_sqr() > 0.0 {
         for s in shape.iter_mut() {
             *s /= largest;
         }
@@ -1160,7 +1160,7 @@ fn qualifier(f: Family, shape: &[c64; N_DOF], mx: &SystemMatrices) -> String {
             let lead = |dofs: &[Dof]| {
                 dofs.iter()
                     .map(|&d| shape[d.index()])
-                    .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+                    .max_by(|a, b| a.norm_sqr().total_cmp(&b.norm_sqr()))
                     .unwrap_or(c64::new(0.0, 0.0))
             };
             format!("front/rear {}", phase_word(lead(&front), lead(&rear)))

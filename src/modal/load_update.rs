@@ -372,15 +372,16 @@ impl Secular {
     fn single_step(&self, z: &[c64], i: usize) -> Option<(c64, f64)> {
         let newton = self.log_derivative(z[i])?.inv();
         let mut repulsion = (z[i] - z[i].conj()).inv();
-        let mut nearest = 2.0 * z[i].im;
+        // Squared distances (libm's `hypot` per pair is slow), one square root at the end.
+        let mut nearest_sq = 4.0 * z[i].im * z[i].im;
         for (j, &zj) in z.iter().enumerate() {
             if j != i {
                 repulsion += (z[i] - zj).inv() + (z[i] - zj.conj()).inv();
-                nearest = nearest.min((z[i] - zj).norm());
+                nearest_sq = nearest_sq.min((z[i] - zj).norm_sqr());
             }
         }
         let step = newton / (c64::new(1.0, 0.0) - newton * repulsion);
-        (step.re.is_finite() && step.im.is_finite()).then_some((step, nearest))
+        (step.re.is_finite() && step.im.is_finite()).then_some((step, nearest_sq.sqrt()))
     }
 
     /// The new approximations of the pair (i, k): [`pair_step`] on the log-derivative at both,
