@@ -354,12 +354,14 @@ impl Secular {
         let mut partner: Vec<Option<usize>> = vec![None; z.len()];
         for i in 0..z.len() {
             for k in i + 1..z.len() {
-                let (a, b) = (self.poles.at(upper[i]), self.poles.at(upper[k]));
-                let gap = (a - b).norm();
-                let moves = (z[i] - a).norm() + (z[k] - b).norm() > gap;
-                let close = (PAIR_RESOLUTION * a.norm()..PAIR_TOLERANCE * a.norm()).contains(&gap);
                 let free = !kept[i] && !kept[k] && partner[i].is_none() && partner[k].is_none();
-                if free && moves && close {
+                let (a, b) = (self.poles.at(upper[i]), self.poles.at(upper[k]));
+                // Squared moduli first: of the 253 pairs only a few are close.
+                let (gap_sq, size_sq) = ((a - b).norm_sqr(), a.norm_sqr());
+                let close = (PAIR_RESOLUTION * PAIR_RESOLUTION * size_sq
+                    ..PAIR_TOLERANCE * PAIR_TOLERANCE * size_sq)
+                    .contains(&gap_sq);
+                if free && close && (z[i] - a).norm() + (z[k] - b).norm() > gap_sq.sqrt() {
                     partner[i] = Some(k);
                     partner[k] = Some(i);
                 }
@@ -469,7 +471,8 @@ fn distinct(z: &[c64], kept: &[bool]) -> bool {
     z.iter().enumerate().all(|(i, a)| {
         a.im > 0.0
             && z.iter().enumerate().skip(i + 1).all(|(j, b)| {
-                (kept[i] && kept[j]) || (a - b).norm() > DISTINCT_TOLERANCE * a.norm()
+                (kept[i] && kept[j])
+                    || (a - b).norm_sqr() > DISTINCT_TOLERANCE * DISTINCT_TOLERANCE * a.norm_sqr()
             })
     })
 }
