@@ -134,6 +134,36 @@ fn check_catches_an_altered_comfort_value() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
+/// The replay drives the node's engine: its diagnostics carry the node's counters (one modal
+/// decomposition and one advice sweep per model load, as many as `/ride/modes` messages) and
+/// the last rejected inputs, but none of the wall-clock durations that would make two replays
+/// differ.
+#[test]
+fn replayed_diagnostics_are_the_node_s_without_wall_clock_durations() {
+    let s = settings();
+    let log = read_inputs(&data("bad_inputs"), "/train/speed", "/train/load").expect("read");
+    let out = replay(&log, &mut evaluator(), &s, Pace::AsFastAsPossible, |_| {}).expect("replay");
+    let value = |d: &DiagnosticArray, key: &str| {
+        d.status[0]
+            .values
+            .iter()
+            .find(|kv| kv.key == key)
+            .map(|kv| kv.value.clone())
+    };
+    for (_, d) in &out.diagnostics {
+        for key in ["last_evaluation_ms", "last_advice_sweep_ms"] {
+            assert_eq!(value(d, key), None, "{key} in {d:?}");
+        }
+    }
+    let last = &out.diagnostics.last().expect("diagnostics").1;
+    let models = out.modes.len().to_string();
+    assert_eq!(value(last, "modal_decompositions"), Some(models.clone()));
+    assert_eq!(value(last, "advice_sweeps"), Some(models));
+    for key in ["last_rejected_speed", "last_rejected_load"] {
+        assert!(value(last, key).is_some(), "{key} missing in {last:?}");
+    }
+}
+
 #[test]
 fn replayed_exposure_is_the_log_time_integral_of_the_previous_rms() {
     let s = settings();

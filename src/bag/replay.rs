@@ -1,24 +1,26 @@
 //! Replaying a bag through the node's decision logic: [`replay`], [`write_outputs`] and
 //! [`check`] (`metro_ride replay`).
 //!
-//! How it fits: the inputs come from [`read_float64_topics`] (speed and load, log-time order).
-//! Each sample is offered at a synthetic [`Instant`] = origin + (log time − first log time) to
-//! the node's own [`InputState`] with the node's timing and thresholds ([`NodeSettings`]), and
-//! whatever [`InputState::due`] asks for is evaluated with the same [`Evaluator`] and converted
-//! with [`crate::ros::convert`], exactly as the live engine does; `/ride/advice` and
-//! `/ride/exposure` come from the node's own [`Advisor`] and [`Dosimeter`] (the exposure
-//! accumulates on the bag's log times, the stamps of the replayed messages). Between two
-//! samples the replay also fires the timer wake-ups the node would ([`InputState::next_wake`]), so periodic
-//! evaluations and staleness follow the bag's clock. Every decision depends only on log times:
-//! two replays of one bag give identical messages. Output stamps (header and log time) are the
-//! log time at which the decision was taken.
+//! How it fits: the inputs come from [`read_float64_topics`] (speed and load, log-time order)
+//! and drive the node's own [`Engine`], the DDS-free core of `metro_ride_node`: each sample is
+//! handed to [`Engine::on_sample`] at a synthetic [`Instant`] = origin + (log time − first log
+//! time), and between two samples the replay fires the timer wake-ups the node would
+//! ([`Engine::next_wake_after`]), so evaluations, advice, exposure, staleness and diagnostics
+//! are the engine's decisions on the bag's clock. The engine runs on simulated time set to the
+//! log time of each wake-up, so the stamps (header and log time) of the replayed messages are
+//! the log times at which the decisions were taken, and the exposure accumulates on them. A
+//! collecting sink keeps what the engine publishes. Every decision depends only on log times:
+//! two replays of one bag give identical messages.
 //!
 //! `--check` ([`check`], in [`super::check`]) checks a bag's recorded outputs against the
 //! model and the node's rules, message by message, for live recordings and replays alike.
 //!
-//! Diagnostics are as the node's, without the wall-clock `last_evaluation_ms` value.
+//! Diagnostics are the node's, without its wall-clock durations (`last_evaluation_ms`,
+//! `last_advice_sweep_ms`); the node's log lines are not written.
 
+use std::cell::RefCell;
 use std::path::Path;
+use std::rc::Rc;
 use std::time::{Duration, Instant};
 
 use ros2_client::builtin_interfaces::Time;
@@ -27,16 +29,16 @@ use super::read::{read_float64_topics, InputLog};
 use super::record::{BagWriter, RecordSummary};
 use super::BagError;
 use crate::advice::AdviceError;
-use crate::evaluate::{EvaluateError, Evaluator, OperatingPoint, RideReport};
+use crate::evaluate::{EvaluateError, Evaluator, OperatingPoint};
 use crate::exposure::ExposureError;
-use crate::ros::advisor::Advisor;
-use crate::ros::convert::{self, Health, Stale};
-use crate::ros::dosimeter::Dosimeter;
-use crate::ros::input::{Due, InputState, Reason};
+use crate::ros::engine::Engine;
+use crate::ros::input::InputKind;
+use crate::ros::logging::NodeLog;
 use crate::ros::msgs::{
-    DiagnosticArray, DiagnosticStatus, Float64, Header, RideAdvice, RideComfort, RideExposure,
-    RideModes, RideRms,
+    Clock, DiagnosticArray, Float64, Header, RideAdvice, RideComfort, RideExposure, RideModes,
+    RideRms,
 };
+use crate::ros::outputs::{Fanout, Message, OutputError, Outputs, Record};
 use crate::ros::qos;
 use crate::ros::recorder::bag_qos;
 use crate::ros::settings::NodeSettings;
@@ -101,7 +103,7 @@ fn stamp(ns: u64) -> Time {
 
 /// Replays `log` (topic 0 = speed, topic 1 = load) with `settings`' timing, thresholds,
 /// initial point, frame and hardware ids. `progress` is called after each input sample with
-/// the number done so far.
+/// the number done so far. `evaluator` comes back with the caches of the last load replayed.
 pub fn replay(
     log: &InputLog,
     evaluator: &mut Evaluator,
@@ -123,24 +125,38 @@ pub fn replay(
     let wall_start = Instant::now();
     let at = |ns: u64| origin + Duration::from_nanos(ns.saturating_sub(first));
     let ns_of = |i: Instant| first + i.saturating_duration_since(origin).as_nanos() as u64;
-    let mut r = Replayer {
+    // The stamps follow the bag: simulated time, set to each decision's log time.
+    let settings = NodeSettings {
+        use_sim_time: true,
+        ..settings.clone()
+    };
+    let collected = Rc::new(RefCell::new(ReplayOutputs::default()));
+    let mut outputs = Fanout::new();
+    outputs.push(Box::new(Collector(Rc::clone(&collected))));
+    let log_name = settings.node_name.clone();
+    let mut engine = Engine::starting_at(
         settings,
-        input: InputState::new(settings.timing, settings.thresholds, initial, at(first)),
-        evaluator,
-        advisor: Advisor::new(settings.advice),
-        dosimeter: Dosimeter::new(&settings.exposure)?,
-        last_report: None,
-        eval_error: None,
-        out: ReplayOutputs::default(),
+        evaluator.clone(),
+        initial,
+        NodeLog::quiet(&log_name),
+        outputs,
+        at(first),
+    )?
+    .without_wall_clock_values();
+    let step = |engine: &mut Engine, now: Instant| {
+        engine.on_clock(Ok(Clock {
+            clock: stamp(ns_of(now)),
+        }));
+        engine.step(now)
     };
     let mut now = at(first);
-    r.step(now, first)?;
+    step(&mut engine, now);
     for (i, s) in log.samples.iter().enumerate() {
         let t = at(s.log_time_ns.max(first));
         // The timer wake-ups the node would have before this sample arrives.
         loop {
-            let wake = r.input.next_wake(now);
-            if wake > t || !r.step_if_due(wake, ns_of(wake))? {
+            let wake = engine.next_wake_after(now);
+            if wake > t || !step(&mut engine, wake) {
                 break;
             }
             now = wake;
@@ -154,134 +170,44 @@ pub fn replay(
                 std::thread::sleep(wait);
             }
         }
-        let _ = match s.topic_index {
-            0 => r.input.offer_speed(s.value, now, r.evaluator).map(|_| ()),
-            _ => r.input.offer_load(s.value, now, r.evaluator).map(|_| ()),
+        let kind = match s.topic_index {
+            0 => InputKind::Speed,
+            _ => InputKind::Load,
         };
-        r.out.inputs += 1;
-        r.step(now, ns_of(now))?;
+        engine.on_sample(kind, Ok(Float64 { data: s.value }), now);
+        step(&mut engine, now);
         progress(i + 1);
     }
-    Ok(r.out)
+    let computed = engine.computed_evaluations();
+    *evaluator = engine.into_evaluator();
+    let mut out = collected.take();
+    out.inputs = log.samples.len();
+    out.evaluations = out.comfort.len() as u64;
+    out.computed = computed;
+    Ok(out)
 }
 
-struct Replayer<'a> {
-    settings: &'a NodeSettings,
-    input: InputState,
-    evaluator: &'a mut Evaluator,
-    advisor: Advisor,
-    dosimeter: Dosimeter,
-    last_report: Option<RideReport>,
-    eval_error: Option<String>,
-    out: ReplayOutputs,
-}
+/// The replay's one output sink: keeps every message the engine publishes, with its stamp.
+struct Collector(Rc<RefCell<ReplayOutputs>>);
 
-impl Replayer<'_> {
-    fn step(&mut self, now: Instant, ns: u64) -> Result<(), ReplayError> {
-        self.step_if_due(now, ns).map(|_| ())
+impl Outputs for Collector {
+    fn name(&self) -> &str {
+        "replay"
     }
 
-    /// Does what is due at `now`; returns whether anything was.
-    fn step_if_due(&mut self, now: Instant, ns: u64) -> Result<bool, ReplayError> {
-        match self.input.due(now) {
-            Due::Evaluate(reason) => self.evaluate(reason, now, ns)?,
-            Due::Diagnostics => self.diagnostics(now, ns),
-            Due::Nothing => return Ok(false),
+    fn published(&mut self, record: &Record<'_>) -> Result<(), OutputError> {
+        let ns = |h: &Header| h.stamp.to_nanos().max(0) as u64;
+        let mut out = self.0.borrow_mut();
+        match record.message {
+            Message::Comfort(m) => out.comfort.push((ns(&m.header), m.clone())),
+            Message::Rms(m) => out.rms.push((ns(&m.header), m.clone())),
+            Message::Advice(m) => out.advice.push((ns(&m.header), m.clone())),
+            Message::Exposure(m) => out.exposure.push((ns(&m.header), m.clone())),
+            Message::Modes(m) => out.modes.push((ns(&m.header), m.clone())),
+            Message::Diagnostics(m) => out.diagnostics.push((ns(&m.header), m.clone())),
+            Message::Speed(_) | Message::Load(_) | Message::Clock(_) => {}
         }
-        Ok(true)
-    }
-
-    fn evaluate(&mut self, reason: Reason, now: Instant, ns: u64) -> Result<(), ReplayError> {
-        let op = self.input.operating_point();
-        let new_model = reason == Reason::Start || self.input.load_changed();
-        let stale = self.input.is_stale(now);
-        let header = convert::header(stamp(ns), &self.settings.frame_id);
-        let reused = self
-            .last_report
-            .as_ref()
-            .filter(|r| r.operating_point == op)
-            .cloned();
-        let report = match reused {
-            Some(r) => Ok(r),
-            None => {
-                self.out.computed += 1;
-                self.evaluator.evaluate(op)
-            }
-        };
-        match report {
-            Ok(report) => {
-                self.eval_error = None;
-                self.out.evaluations += 1;
-                let comfort = convert::comfort(&report, header.clone(), stale);
-                self.out.comfort.push((ns, comfort));
-                self.out
-                    .rms
-                    .push((ns, convert::rms(&report, header.clone())));
-                self.advice_and_exposure(&report, &header, ns);
-                if new_model {
-                    match self.evaluator.modes(op.load_fraction) {
-                        Ok(m) => {
-                            let msg = convert::modes(op.load_fraction, m, header);
-                            self.out.modes.push((ns, msg));
-                        }
-                        Err(e) => {
-                            self.eval_error =
-                                Some(format!("modes at load {}: {e}", op.load_fraction))
-                        }
-                    }
-                }
-                self.last_report = Some(report);
-            }
-            Err(e) => self.eval_error = Some(format!("evaluation at {op:?} failed: {e}")),
-        }
-        self.diagnostics(now, ns);
-        self.input.mark_evaluated(op, now);
         Ok(())
-    }
-
-    /// The node's `/ride/advice` and `/ride/exposure` of `report` (as the engine makes them).
-    fn advice_and_exposure(&mut self, report: &RideReport, header: &Header, ns: u64) {
-        let load = report.operating_point.load_fraction;
-        match self.advisor.message(self.evaluator, report, header.clone()) {
-            Ok(m) => self.out.advice.push((ns, m)),
-            Err(e) => self.eval_error = Some(format!("speed advice at load {load}: {e}")),
-        }
-        match self.dosimeter.update(report, header.clone()) {
-            Ok(u) => self.out.exposure.push((ns, u.message)),
-            Err(e) => self.eval_error = Some(format!("exposure: {e}")),
-        }
-    }
-
-    fn diagnostics(&mut self, now: Instant, ns: u64) {
-        let s = self.settings;
-        let stale = self.input.is_stale(now).then(|| Stale {
-            topic: &s.topics.speed,
-            age: self.input.speed_age(now),
-            timeout: s.timing.stale_timeout,
-        });
-        let health = Health {
-            error: self.eval_error.as_deref(),
-            stale,
-            rejections: self.input.current_rejections(),
-        };
-        let (level, message) = convert::level_and_message(&health);
-        let values = convert::input_values(
-            &self.input,
-            now,
-            s.timing.stale_timeout,
-            self.out.computed,
-            self.last_report.as_ref(),
-        );
-        let status = DiagnosticStatus {
-            level,
-            name: format!("{}: ride comfort", s.node_name),
-            message,
-            hardware_id: s.hardware_id.clone(),
-            values,
-        };
-        let msg = convert::diagnostics(convert::header(stamp(ns), ""), status);
-        self.out.diagnostics.push((ns, msg));
-        self.input.mark_diagnostics(now);
     }
 }
 

@@ -9,9 +9,10 @@
 //! `RideAdvice` ([`Advisor`]: the sweep is re-run only when the model load changed) and
 //! `RideExposure` ([`Dosimeter`]: the interval since the previous evaluation at the previous
 //! a_w), all four with one stamp, plus `RideModes` at start and after a load change, and then
-//! the diagnostics, whose level comes from [`convert::level_and_message`]. Bag replay calls
-//! the same advisor and dosimeter, so its messages are the node's. Failures never stop the
-//! engine: they become ERROR diagnostics and one log line per distinct error.
+//! the diagnostics, whose level comes from [`convert::level_and_message`]. Bag replay
+//! (`crate::bag::replay`) drives this engine on the bag's log times, so its messages are the
+//! node's. Failures never stop the engine: they become ERROR diagnostics and one log line per
+//! distinct error.
 //!
 //! Time: the stamp of an evaluation's messages is [`TimeSource::now`] (wall clock, or the
 //! latest `/clock` with `use_sim_time`, fed through [`Engine::on_clock`]); scheduling uses the
@@ -59,6 +60,10 @@ pub struct Engine {
     last_eval_ms: f64,
     reject_log: [Throttle; 2],
     read_error_log: Throttle,
+    /// Whether the diagnostics carry the wall-clock durations (`last_evaluation_ms`,
+    /// `last_advice_sweep_ms`); bag replay leaves them out so that its output depends only on
+    /// the bag.
+    wall_clock_values: bool,
 }
 
 /// At most one log line per second for rejected inputs and unreadable samples.
@@ -74,7 +79,19 @@ impl Engine {
         log: NodeLog,
         outputs: Fanout,
     ) -> Result<Engine, ExposureError> {
-        let now = Instant::now();
+        Engine::starting_at(settings, evaluator, initial, log, outputs, Instant::now())
+    }
+
+    /// [`new`](Self::new) with the schedule starting at `now` (bag replay runs on instants
+    /// derived from log times).
+    pub fn starting_at(
+        settings: NodeSettings,
+        evaluator: Evaluator,
+        initial: OperatingPoint,
+        log: NodeLog,
+        outputs: Fanout,
+        now: Instant,
+    ) -> Result<Engine, ExposureError> {
         let input = InputState::new(settings.timing, settings.thresholds, initial, now);
         Ok(Engine {
             advisor: Advisor::new(settings.advice),
@@ -95,7 +112,24 @@ impl Engine {
             last_eval_ms: 0.0,
             reject_log: [Throttle::new(LOG_THROTTLE), Throttle::new(LOG_THROTTLE)],
             read_error_log: Throttle::new(LOG_THROTTLE),
+            wall_clock_values: true,
         })
+    }
+
+    /// Leaves the wall-clock durations out of the diagnostics.
+    pub fn without_wall_clock_values(mut self) -> Engine {
+        self.wall_clock_values = false;
+        self
+    }
+
+    /// Model evaluations computed so far (reused reports not counted).
+    pub fn computed_evaluations(&self) -> u64 {
+        self.evaluations
+    }
+
+    /// The evaluator back, with its caches.
+    pub fn into_evaluator(self) -> Evaluator {
+        self.evaluator
     }
 
     /// Logs the node's name, discovery, endpoints, timing and (if any) the demo feed.
@@ -169,7 +203,12 @@ impl Engine {
 
     /// When the loop must wake up at the latest.
     pub fn next_wake(&self) -> Instant {
-        self.input.next_wake(Instant::now())
+        self.next_wake_after(Instant::now())
+    }
+
+    /// When the loop must wake up at the latest, seen at `now`.
+    pub fn next_wake_after(&self, now: Instant) -> Instant {
+        self.input.next_wake(now)
     }
 
     // -------------------------------------------------------------- inputs
@@ -249,13 +288,14 @@ impl Engine {
 
     // -------------------------------------------------------------- evaluation
 
-    /// Evaluates, or publishes diagnostics, if due at `now`.
-    pub fn step(&mut self, now: Instant) {
+    /// Evaluates, or publishes diagnostics, if due at `now`; returns whether anything was.
+    pub fn step(&mut self, now: Instant) -> bool {
         match self.input.due(now) {
             Due::Evaluate(reason) => self.evaluate(reason, now),
             Due::Diagnostics => self.publish_diagnostics(now),
-            Due::Nothing => {}
+            Due::Nothing => return false,
         }
+        true
     }
 
     fn evaluate(&mut self, reason: Reason, now: Instant) {
@@ -433,12 +473,14 @@ impl Engine {
             self.last_report.as_ref(),
         );
         v.push(kv("modal_decompositions", self.evaluator.decompositions()));
-        v.push(kv(
-            "last_evaluation_ms",
-            format!("{:.3}", self.last_eval_ms),
-        ));
+        if self.wall_clock_values {
+            v.push(kv(
+                "last_evaluation_ms",
+                format!("{:.3}", self.last_eval_ms),
+            ));
+        }
         v.push(kv("advice_sweeps", self.advisor.runs()));
-        if let Some(d) = self.advisor.last_sweep() {
+        if let Some(d) = self.advisor.last_sweep().filter(|_| self.wall_clock_values) {
             let ms = d.as_secs_f64() * 1e3;
             v.push(kv("last_advice_sweep_ms", format!("{ms:.3}")));
         }

@@ -50,6 +50,7 @@ impl Level {
 pub struct NodeLog {
     name: String,
     rosout: Option<NodeLoggingHandle>,
+    stderr: bool,
 }
 
 impl NodeLog {
@@ -58,6 +59,15 @@ impl NodeLog {
         NodeLog {
             name: name.to_string(),
             rosout: None,
+            stderr: true,
+        }
+    }
+
+    /// A log that writes nothing (bag replay: the node's decisions without its log lines).
+    pub fn quiet(name: &str) -> NodeLog {
+        NodeLog {
+            stderr: false,
+            ..NodeLog::new(name)
         }
     }
 
@@ -68,9 +78,14 @@ impl NodeLog {
 
     /// Logs `msg` at `level`, stamped `stamp`.
     pub fn log(&self, level: Level, stamp: Time, msg: &str) {
+        if !self.stderr && self.rosout.is_none() {
+            return;
+        }
         let secs = stamp.to_nanos() as f64 * 1e-9;
         let line = format!("[{}] [{secs:.9}] [{}]: {msg}\n", level.tag(), self.name);
-        let _ = std::io::stderr().write_all(line.as_bytes());
+        if self.stderr {
+            let _ = std::io::stderr().write_all(line.as_bytes());
+        }
         if let Some(h) = &self.rosout {
             h.rosout_raw(
                 stamp,
