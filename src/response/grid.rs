@@ -8,7 +8,8 @@
 //! its phasors along those runs. Inside a window the nodes are the image of a uniform t under
 //! t(f) = f/h + Σ_m atan((f − f_m)/γ_m)/res (res = `analysis.resolution`), whose density
 //! t'(f) = 1/h + Σ_m γ_m/(res·((f − f_m)² + γ_m²)) is h⁻¹ plus a Lorentzian per refined mode,
-//! the shape of the resonance itself: the step is about res·γ_m at the peak.
+//! the shape of the resonance itself: the step is about res·γ_m at the peak. The sum runs over
+//! the refined modes within 2·[`WINDOW_STEPS`]·h of the mapped interval (`Density::near`).
 //!
 //! The metrics integrate G(t) = g(f(t))·f'(t) with Gregory's rule in t (the trapezoid with
 //! end corrections 3/8, 7/6, 23/24, exact for cubics). G is analytic, so the trapezoid part is
@@ -80,6 +81,23 @@ impl Density {
             uniform_step_hz: h,
             resolution: analysis.resolution,
             refined,
+        }
+    }
+
+    /// The density of the refined modes within `margin` of [a, b] only, for the nodes of a
+    /// mapped interval there. A mode further away only tilts the density a little, and its pole
+    /// stays as far from the interval as from a uniform one (over 2·[`WINDOW_STEPS`] steps for
+    /// the margin used: a trapezoid error of about e^{−2π·24}), so leaving it out costs no
+    /// accuracy and most of the atans (each t(f) summed all refined modes).
+    fn near(&self, a: f64, b: f64, margin: f64) -> Density {
+        Density {
+            refined: self
+                .refined
+                .iter()
+                .copied()
+                .filter(|&(fm, _)| fm >= a - margin && fm <= b + margin)
+                .collect(),
+            ..*self
         }
     }
 
@@ -184,7 +202,8 @@ impl FrequencyGrid {
         for &(a, b, mapped) in &pieces {
             let first = nodes_hz.len() - 1;
             let spacing_hz = if mapped {
-                density.mapped_nodes(a, b, &mut nodes_hz)
+                let margin = 2.0 * WINDOW_STEPS * density.uniform_step_hz;
+                density.near(a, b, margin).mapped_nodes(a, b, &mut nodes_hz)
             } else {
                 uniform_nodes(a, b, density.uniform_step_hz, &mut nodes_hz)
             };
