@@ -137,24 +137,28 @@ impl DelayClassSums {
                 u
             })
             .collect();
-        let mut q = vec![Complex64::new(0.0, 0.0); n * N_OUT * n_class];
-        let mut constant = [[0.0; N_METRIC]; N_OUT];
-        for (o, input) in outputs.iter().enumerate() {
-            let products = at_avx2_width(
+        let products: [ClassProducts; N_OUT] = std::array::from_fn(|o| {
+            at_avx2_width(
                 #[inline(always)]
-                || ClassProducts::new(input, &pairs, n_class, n),
-            );
+                || ClassProducts::new(&outputs[o], &pairs, n_class, n),
+            )
+        });
+        let mut constant = [[0.0; N_METRIC]; N_OUT];
+        for (o, products) in products.iter().enumerate() {
             for (i, u) in weights.iter().enumerate() {
                 let q0 = products.q0[i];
                 constant[o][OVERALL] += u[0] * q0;
                 constant[o][WEIGHTED] += u[2 + o] * q0;
                 constant[o][BAND] += u[1] * q0;
             }
-            // Into the layout the speed-only path reads: [point][output][class].
-            for (c, (re, im)) in products.re.iter().zip(&products.im).enumerate() {
-                let targets = q[o * n_class + c..].iter_mut().step_by(N_OUT * n_class);
-                for (target, (&re, &im)) in targets.zip(re.iter().zip(im)) {
-                    *target = Complex64::new(re, im);
+        }
+        // Into the layout the speed-only path reads, [point][output][class], written in order
+        // (no zero fill, no strided stores).
+        let mut q = Vec::with_capacity(n * N_OUT * n_class);
+        for i in 0..n {
+            for products in &products {
+                for (re, im) in products.re.iter().zip(&products.im) {
+                    q.push(Complex64::new(re[i], im[i]));
                 }
             }
         }
