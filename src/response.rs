@@ -312,7 +312,10 @@ impl ResponseModel {
     /// `track_speed_m_per_s` is 0, i.e. standing or the track switched off).
     ///
     /// Equal rails under the power law take the delay-class sums; any other spectrum (a
-    /// measured profile) integrates [`track_psd`](Self::track_psd) with the same weights.
+    /// measured profile) integrates [`track_psd`](Self::track_psd) with the same weights (the
+    /// same numbers to round-off, except at creep speeds, below about 3 km/h, where the
+    /// delay-class sums drop the axle-delay terms the grid cannot sample and this route keeps
+    /// their aliasing).
     pub fn evaluate_metrics(
         &self,
         track: &TrackSpectrum,

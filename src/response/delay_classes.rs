@@ -16,6 +16,11 @@
 //! per class and grid point (away from the modes the grid is uniform, so e^{iω_iΔ/v} follows by
 //! recurrence with one sin/cos pair per run; the points of the mapped windows at the lightly
 //! damped modes take one sin/cos each) and a few real products per point.
+//!
+//! At creep speeds the longest spacings' phasors turn by more than the grid can sample (two
+//! points per period or fewer): those classes' sums would be aliasing, not the integral, which
+//! is nearly zero there. Each class is kept by [`resolved_share`] of its phase step per grid
+//! step: whole (and the same bits) when resolved, not at all when aliased.
 
 use crate::vector_width::at_avx2_width;
 use num_complex::Complex64;
@@ -72,6 +77,8 @@ fn uniform_runs(grid_hz: &[f64]) -> Vec<Run> {
 #[derive(Debug, Clone)]
 pub struct DelayClassSums {
     runs: Vec<Run>,
+    /// The largest step of the uniform runs, Hz: it decides which classes alias at a speed.
+    uniform_step_hz: f64,
     /// Δ_c, m.
     spacings_m: Vec<f64>,
     /// For a class whose spacing is the sum of two earlier ones (L = (L − 2d) + 2d, …), those
@@ -162,8 +169,10 @@ impl DelayClassSums {
                 }
             }
         }
+        let runs = uniform_runs(grid_hz);
         DelayClassSums {
-            runs: uniform_runs(grid_hz),
+            uniform_step_hz: runs.iter().map(|r| r.step_hz).fold(0.0, f64::max),
+            runs,
             spacings_m: classes.iter().map(|c| c.spacing_m).collect(),
             sums_of_classes: sums_of_earlier(&classes),
             constant,
@@ -179,15 +188,19 @@ impl DelayClassSums {
             .iter()
             .map(|d| 2.0 * PI * d / speed_m_per_s)
             .collect();
+        let kept: Vec<f64> = alphas
+            .iter()
+            .map(|a| resolved_share(a * self.uniform_step_hz))
+            .collect();
         let oscillating = at_avx2_width(
             #[inline(always)]
             || match alphas.len() {
-                1 => self.oscillating_sums::<1>(&alphas),
-                2 => self.oscillating_sums::<2>(&alphas),
-                3 => self.oscillating_sums::<3>(&alphas),
-                4 => self.oscillating_sums::<4>(&alphas),
-                5 => self.oscillating_sums::<5>(&alphas),
-                6 => self.oscillating_sums::<6>(&alphas),
+                1 => self.oscillating_sums::<1>(&alphas, &kept),
+                2 => self.oscillating_sums::<2>(&alphas, &kept),
+                3 => self.oscillating_sums::<3>(&alphas, &kept),
+                4 => self.oscillating_sums::<4>(&alphas, &kept),
+                5 => self.oscillating_sums::<5>(&alphas, &kept),
+                6 => self.oscillating_sums::<6>(&alphas, &kept),
                 // No two axles apart (4 axles make at most 6 classes): nothing oscillates.
                 _ => [[0.0; N_METRIC]; N_OUT],
             },
@@ -204,11 +217,19 @@ impl DelayClassSums {
     /// compile-time count keeps the phasors and accumulators in registers). e^{iα_c f_i}
     /// follows by recurrence within each uniform run: one sin/cos pair per run and base class.
     #[inline(always)]
-    fn oscillating_sums<const C: usize>(&self, alphas: &[f64]) -> [[f64; N_METRIC]; N_OUT] {
+    fn oscillating_sums<const C: usize>(
+        &self,
+        alphas: &[f64],
+        kept: &[f64],
+    ) -> [[f64; N_METRIC]; N_OUT] {
         const N: usize = N_OUT;
         let mut sums = [[0.0; N_METRIC]; N];
         for run in &self.runs {
             let mut z: [Complex64; C] = self.unit_phasors(alphas, run.f0_hz);
+            // An aliased class enters with its phasors scaled down (×1 exactly when resolved).
+            for c in 0..C {
+                z[c] *= kept[c];
+            }
             // A single point (in a mapped window near a mode) needs no rotation.
             let rotation: [Complex64; C] = match run.len {
                 1 => [Complex64::new(1.0, 0.0); C],
@@ -248,6 +269,30 @@ impl DelayClassSums {
         z
     }
 }
+
+/// The share of a class's oscillating sum that is kept, from its phase step θ = α·h per
+/// uniform grid step. Resolved (θ ≤ [`RESOLVED_BELOW`], three or more points per period): all
+/// of it, exactly. Aliased (θ ≥ [`ALIASED_ABOVE`], about two points per period or fewer):
+/// none. The grid then samples g(f)·e^{iαf} below its period and the trapezoid sum is that of
+/// a false, slow oscillation (percent-level errors at creep speeds), while the integral itself
+/// is of order |g|/α at the band edges plus e^{−αγ} at each resonance of half-width γ: a few
+/// 1e-4 of the non-oscillating part there (docs/model-notes.md, "Creep speeds"). In between,
+/// a cosine taper; the thresholds were chosen against a grid that resolves every class.
+fn resolved_share(theta: f64) -> f64 {
+    if theta <= RESOLVED_BELOW {
+        1.0
+    } else if theta >= ALIASED_ABOVE {
+        0.0
+    } else {
+        let x = (theta - RESOLVED_BELOW) / (ALIASED_ABOVE - RESOLVED_BELOW);
+        0.5 * (1.0 + (PI * x).cos())
+    }
+}
+
+/// Phase step per grid step (rad) up to which a class's oscillating sum is kept whole.
+const RESOLVED_BELOW: f64 = 2.0;
+/// Phase step per grid step (rad) from which it is dropped.
+const ALIASED_ABOVE: f64 = 3.0;
 
 /// For each class (in increasing spacing), two earlier classes whose spacings add up to its own.
 fn sums_of_earlier(classes: &[DelayClass]) -> Vec<Option<(usize, usize)>> {

@@ -105,6 +105,29 @@ fn all_rms(e: &mut Evaluator, kmh: f64) -> Vec<f64> {
         .collect()
 }
 
+/// At creep speeds (a station stop: 0.1-0.3 m/s) the longest axle spacings' phasors turn by
+/// 4-8 rad per 0.02 Hz step. Against a grid 40 times finer, which resolves them (16 or more
+/// points per period), the default grid's track rms agree within 1.5e-3 (measured: ≤ 5.3e-4)
+/// because the aliased classes are dropped; summed as they were, they gave 3e-3 to 9e-2.
+#[test]
+fn creep_speed_track_rms_match_a_grid_that_resolves_the_axle_delays() {
+    let mut fine_config = Config::mr73();
+    fine_config.analysis.max_step_hz = 0.0005;
+    fine_config.analysis.resolution = 1.0 / 64.0;
+    let mut default = Evaluator::new(Config::mr73()).expect("evaluator");
+    let mut fine = Evaluator::new(fine_config).expect("evaluator");
+    for v in [0.1, 0.2, 0.3] {
+        let kmh = v * 3.6;
+        let (a, b) = (all_rms(&mut default, kmh), all_rms(&mut fine, kmh));
+        for (x, y) in a.iter().zip(&b) {
+            assert!(
+                (x - y).abs() <= 1.5e-3 * y,
+                "{v} m/s: {x} vs {y} (resolved)"
+            );
+        }
+    }
+}
+
 /// Halving the grid's step (and the step at the resonances) changes no track rms at 100 % load
 /// by more than 1e-4 relative, at 20-90 km/h (DESIGN §3).
 fn assert_halving_holds(coarse_config: Config) {
