@@ -224,11 +224,15 @@ impl DelayClassSums {
     ) -> [[f64; N_METRIC]; N_OUT] {
         const N: usize = N_OUT;
         let mut sums = [[0.0; N_METRIC]; N];
+        let shares: [f64; C] = std::array::from_fn(|c| kept[c]);
+        let aliasing = shares.iter().any(|&s| s != 1.0);
         for run in &self.runs {
             let mut z: [Complex64; C] = self.unit_phasors(alphas, run.f0_hz);
-            // An aliased class enters with its phasors scaled down (×1 exactly when resolved).
-            for c in 0..C {
-                z[c] *= kept[c];
+            // An aliased class enters with its phasors scaled down (creep speeds only).
+            if aliasing {
+                for c in 0..C {
+                    z[c] *= shares[c];
+                }
             }
             // A single point (in a mapped window near a mode) needs no rotation.
             let rotation: [Complex64; C] = match run.len {
