@@ -188,19 +188,19 @@ impl DelayClassSums {
             .iter()
             .map(|d| 2.0 * PI * d / speed_m_per_s)
             .collect();
-        let kept: Vec<f64> = alphas
+        let shares: Vec<f64> = alphas
             .iter()
             .map(|a| resolved_share(a * self.uniform_step_hz))
             .collect();
         let oscillating = at_avx2_width(
             #[inline(always)]
             || match alphas.len() {
-                1 => self.oscillating_sums::<1>(&alphas, &kept),
-                2 => self.oscillating_sums::<2>(&alphas, &kept),
-                3 => self.oscillating_sums::<3>(&alphas, &kept),
-                4 => self.oscillating_sums::<4>(&alphas, &kept),
-                5 => self.oscillating_sums::<5>(&alphas, &kept),
-                6 => self.oscillating_sums::<6>(&alphas, &kept),
+                1 => self.oscillating_sums::<1>(&alphas, &shares),
+                2 => self.oscillating_sums::<2>(&alphas, &shares),
+                3 => self.oscillating_sums::<3>(&alphas, &shares),
+                4 => self.oscillating_sums::<4>(&alphas, &shares),
+                5 => self.oscillating_sums::<5>(&alphas, &shares),
+                6 => self.oscillating_sums::<6>(&alphas, &shares),
                 // No two axles apart (4 axles make at most 6 classes): nothing oscillates.
                 _ => [[0.0; N_METRIC]; N_OUT],
             },
@@ -213,25 +213,26 @@ impl DelayClassSums {
         })
     }
 
-    /// Σ_i u_m,i·Re Σ_c Q_c(f_i)·e^{iα_c f_i} per output and metric, for `C` classes (a
-    /// compile-time count keeps the phasors and accumulators in registers). e^{iα_c f_i}
-    /// follows by recurrence within each uniform run: one sin/cos pair per run and base class.
+    /// Σ_i u_m,i·Re Σ_c s_c·Q_c(f_i)·e^{iα_c f_i} per output and metric, for `C` classes (a
+    /// compile-time count keeps the phasors and accumulators in registers), s_c the class's
+    /// [`resolved_share`]. e^{iα_c f_i} follows by recurrence within each uniform run: one
+    /// sin/cos pair per run and base class.
     #[inline(always)]
     fn oscillating_sums<const C: usize>(
         &self,
         alphas: &[f64],
-        kept: &[f64],
+        shares: &[f64],
     ) -> [[f64; N_METRIC]; N_OUT] {
         const N: usize = N_OUT;
         let mut sums = [[0.0; N_METRIC]; N];
-        let shares: [f64; C] = std::array::from_fn(|c| kept[c]);
-        let aliasing = shares.iter().any(|&s| s != 1.0);
+        let share: [f64; C] = std::array::from_fn(|c| shares[c]);
+        let aliasing = share.iter().any(|&s| s != 1.0);
         for run in &self.runs {
             let mut z: [Complex64; C] = self.unit_phasors(alphas, run.f0_hz);
             // An aliased class enters with its phasors scaled down (creep speeds only).
             if aliasing {
                 for c in 0..C {
-                    z[c] *= shares[c];
+                    z[c] *= share[c];
                 }
             }
             // A single point (in a mapped window near a mode) needs no rotation.

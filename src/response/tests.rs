@@ -105,8 +105,8 @@ fn all_rms(e: &mut Evaluator, kmh: f64) -> Vec<f64> {
         .collect()
 }
 
-/// At creep speeds (a station stop: 0.1-0.3 m/s) the longest axle spacings' phasors turn by
-/// 4-8 rad per 0.02 Hz step. Against a grid 40 times finer, which resolves them (16 or more
+/// At creep speeds (a station stop: 0.1-0.3 m/s) the longest axle spacing's phasor turns by
+/// 5-16 rad per 0.02 Hz step. Against a grid 40 times finer, which resolves them (16 or more
 /// points per period), the default grid's track rms agree within 1.5e-3 (measured: ≤ 5.3e-4)
 /// because the aliased classes are dropped; summed as they were, they gave 3e-3 to 9e-2.
 #[test]
