@@ -260,6 +260,17 @@ impl ResponseModel {
 
     /// Acceleration PSDs of all outputs due to the track at speed v (zero when standing).
     pub fn track_psd(&self, track: &TrackSpectrum, speed_m_per_s: f64) -> [Vec<f64>; N_OUTPUT] {
+        self.track_power(track, speed_m_per_s, None)
+    }
+
+    /// [`track_psd`](Self::track_psd), or with `shares` the metrics' integrand: the cross term
+    /// of axles a and b weighted by shares[a][b] (see [`Self::axle_pair_shares`]).
+    fn track_power(
+        &self,
+        track: &TrackSpectrum,
+        speed_m_per_s: f64,
+        shares: Option<&[[f64; 4]; 4]>,
+    ) -> [Vec<f64>; N_OUTPUT] {
         let n = self.grid_hz.len();
         let mut psd: [Vec<f64>; N_OUTPUT] = std::array::from_fn(|_| vec![0.0; n]);
         if !(speed_m_per_s > 0.0) {
@@ -284,7 +295,12 @@ impl ResponseModel {
                 }
             };
             for (o, out) in psd.iter_mut().enumerate() {
-                out[i] = scale * factored_power(&accel_frf[i][o], &factors, &phasors);
+                let frf = &accel_frf[i][o];
+                out[i] = scale
+                    * match shares {
+                        None => factored_power(frf, &factors, &phasors),
+                        Some(shares) => shared_power(frf, &factors, &phasors, shares),
+                    };
             }
         }
         psd
@@ -312,10 +328,9 @@ impl ResponseModel {
     /// `track_speed_m_per_s` is 0, i.e. standing or the track switched off).
     ///
     /// Equal rails under the power law take the delay-class sums; any other spectrum (a
-    /// measured profile) integrates [`track_psd`](Self::track_psd) with the same weights (the
-    /// same numbers to round-off, except at creep speeds, below about 3 km/h, where the
-    /// delay-class sums drop the axle-delay terms the grid cannot sample and this route keeps
-    /// their aliasing).
+    /// measured profile) integrates [`track_psd`](Self::track_psd) with the same weights, its
+    /// axle-pair cross terms weighted as the delay classes weight them at creep speeds
+    /// (`axle_pair_shares`): the two routes give the same numbers to round-off.
     pub fn evaluate_metrics(
         &self,
         track: &TrackSpectrum,
@@ -366,13 +381,29 @@ impl ResponseModel {
                 return self.track_sums.mean_squares(level, speed_m_per_s);
             }
         }
-        let psd = self.track_psd(track, speed_m_per_s);
+        let shares = self.axle_pair_shares(speed_m_per_s);
+        let psd = self.track_power(track, speed_m_per_s, shares.as_ref());
         let dot = |w: &[f64], s: &[f64]| w.iter().zip(s).map(|(a, b)| a * b).sum::<f64>();
         Output::EVALUATED.map(|o| {
             let w = self.weights(o);
             let s = &psd[o.index()];
             [dot(w.overall, s), dot(w.weighted, s), dot(w.band, s)]
         })
+    }
+
+    /// The share of each axle pair's cross term that the metrics keep at speed v: the
+    /// delay-class sums' share of the pair's spacing (`delay_classes`), so that a measured track
+    /// drops at creep speeds the same aliased terms as the power law. None when every pair is
+    /// kept whole (every speed from about 3 km/h up).
+    fn axle_pair_shares(&self, speed_m_per_s: f64) -> Option<[[f64; 4]; 4]> {
+        let x = self.delays.axle_x_m;
+        let shares: [[f64; 4]; 4] = std::array::from_fn(|a| {
+            std::array::from_fn(|b| {
+                self.track_sums
+                    .share_of_spacing((x[a] - x[b]).abs(), speed_m_per_s)
+            })
+        });
+        shares.iter().flatten().any(|&s| s != 1.0).then_some(shares)
     }
 
     /// Acceleration line amplitudes of all outputs due to the wheel lines.
@@ -475,6 +506,35 @@ fn factored_power(
         second += l;
     }
     first.norm_sqr() + b2_left * b2_left * second.norm_sqr()
+}
+
+/// [`factored_power`] with the cross term of axles a and b weighted by shares[a][b] (1 on the
+/// diagonal): Σ_r Σ_a Σ_b s_ab·Re(x_ra·x̄_rb), x_ra the delayed response to rail factor r
+/// under axle a. With every share 1 it is |Σ_a x_ra|² summed over r.
+fn shared_power(
+    frf: &[Complex64; N_WHEEL],
+    factors: &[[f64; 2]; 2],
+    phasors: &[Complex64; 4],
+    shares: &[[f64; 4]; 4],
+) -> f64 {
+    let [[b1_left, b1_right], [b2_left, b2_right]] = *factors;
+    debug_assert_eq!(b2_right, 0.0);
+    let zero = Complex64::new(0.0, 0.0);
+    let (mut first, mut second) = ([zero; 4], [zero; 4]);
+    for (a, &(left, right)) in AXLE_WHEELS.iter().enumerate() {
+        let (l, r) = (frf[left] * phasors[a], frf[right] * phasors[a]);
+        first[a] = l * b1_left + r * b1_right;
+        second[a] = l * b2_left;
+    }
+    let mut power = 0.0;
+    for x in [first, second] {
+        for a in 0..4 {
+            for b in 0..4 {
+                power += shares[a][b] * (x[a] * x[b].conj()).re;
+            }
+        }
+    }
+    power
 }
 
 /// The metric weights on one grid: overall and band weights are the same for all outputs and

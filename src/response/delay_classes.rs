@@ -12,7 +12,8 @@
 //!   ms(v) = ℓ(v)·[Σ_i u_i Q_0(f_i) + 2·Σ_c Σ_i u_i Re(Q_c(f_i)·e^{iω_iΔ_c/v})].
 //!
 //! This is the same quadrature sum as integrating [`super::ResponseModel::track_psd`], regrouped,
-//! not a new quadrature: the numbers agree to round-off. Per speed it costs one complex rotation
+//! not a new quadrature: the numbers agree to round-off (at creep speeds with the PSD route's
+//! axle pairs weighted by the same shares, below). Per speed it costs one complex rotation
 //! per class and grid point (away from the modes the grid is uniform, so e^{iω_iΔ/v} follows by
 //! recurrence with one sin/cos pair per run; the points of the mapped windows at the lightly
 //! damped modes take one sin/cos each) and a few real products per point.
@@ -190,7 +191,7 @@ impl DelayClassSums {
             .collect();
         let shares: Vec<f64> = alphas
             .iter()
-            .map(|a| resolved_share(a * self.uniform_step_hz))
+            .map(|&a| resolved_share(a * self.uniform_step_hz))
             .collect();
         let oscillating = at_avx2_width(
             #[inline(always)]
@@ -211,6 +212,11 @@ impl DelayClassSums {
                 (level * (self.constant[o][m] + 2.0 * oscillating[o][m])).max(0.0)
             })
         })
+    }
+
+    /// The [`resolved_share`] of a class of axle spacing `spacing_m` at speed v > 0.
+    pub fn share_of_spacing(&self, spacing_m: f64, speed_m_per_s: f64) -> f64 {
+        resolved_share(2.0 * PI * spacing_m / speed_m_per_s * self.uniform_step_hz)
     }
 
     /// Σ_i u_m,i·Re Σ_c s_c·Q_c(f_i)·e^{iα_c f_i} per output and metric, for `C` classes (a

@@ -206,7 +206,9 @@ fn grid_has_the_band_edges_as_nodes_and_resolves_every_mode() {
 }
 
 /// The fast path (delay classes, projected wheel patterns) regroups the same sums as the PSD
-/// route (4-output transfer functions, 8-wheel line responses): they agree to round-off.
+/// route (4-output transfer functions, 8-wheel line responses): they agree to round-off, also
+/// at creep speeds (0.72 and 1.08 km/h: below 1.4 km/h on this test's 0.01 Hz grid), where
+/// both drop the same aliased axle-pair terms.
 #[test]
 fn fast_metrics_equal_the_psd_and_line_route() {
     let mut config = Config::mr73();
@@ -216,12 +218,14 @@ fn fast_metrics_equal_the_psd_and_line_route() {
     let track = track_spectrum(&config).expect("track");
     let wheels = WheelExcitation::from_config(&config);
     let b = response.bands;
-    for kmh in [3.0, 20.0, 45.0, 60.0, 75.0, 90.0] {
+    for kmh in [0.72, 1.08, 3.0, 20.0, 45.0, 60.0, 75.0, 90.0] {
         let v = kmh / 3.6;
         let fast = response
             .evaluate_metrics(&track, v, &wheels, v)
             .expect("fast");
-        let psd = response.track_psd(&track, v);
+        let shares = response.axle_pair_shares(v);
+        assert_eq!(shares.is_some(), kmh < 2.0, "{kmh} km/h: {shares:?}");
+        let psd = response.track_power(&track, v, shares.as_ref());
         let lines = response.wheel_lines(&wheels.lines(v, b.highest_hz()));
         for (k, o) in Output::EVALUATED.iter().enumerate() {
             let w = response.weights(*o);
