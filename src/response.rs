@@ -496,16 +496,9 @@ fn factored_power(
     factors: &[[f64; 2]; 2],
     phasors: &[Complex64; 4],
 ) -> f64 {
-    let [[b1_left, b1_right], [b2_left, b2_right]] = *factors;
-    debug_assert_eq!(b2_right, 0.0);
-    let mut first = Complex64::new(0.0, 0.0);
-    let mut second = Complex64::new(0.0, 0.0);
-    for (a, &(left, right)) in AXLE_WHEELS.iter().enumerate() {
-        let (l, r) = (frf[left] * phasors[a], frf[right] * phasors[a]);
-        first += l * b1_left + r * b1_right;
-        second += l;
-    }
-    first.norm_sqr() + b2_left * b2_left * second.norm_sqr()
+    let (first, left, b2_left) = axle_terms(frf, factors, phasors);
+    let sum = |x: [Complex64; 4]| x.iter().sum::<Complex64>();
+    sum(first).norm_sqr() + b2_left * b2_left * sum(left).norm_sqr()
 }
 
 /// [`factored_power`] with the cross term of axles a and b weighted by shares[a][b] (1 on the
@@ -517,17 +510,9 @@ fn shared_power(
     phasors: &[Complex64; 4],
     shares: &[[f64; 4]; 4],
 ) -> f64 {
-    let [[b1_left, b1_right], [b2_left, b2_right]] = *factors;
-    debug_assert_eq!(b2_right, 0.0);
-    let zero = Complex64::new(0.0, 0.0);
-    let (mut first, mut second) = ([zero; 4], [zero; 4]);
-    for (a, &(left, right)) in AXLE_WHEELS.iter().enumerate() {
-        let (l, r) = (frf[left] * phasors[a], frf[right] * phasors[a]);
-        first[a] = l * b1_left + r * b1_right;
-        second[a] = l * b2_left;
-    }
+    let (first, left, b2_left) = axle_terms(frf, factors, phasors);
     let mut power = 0.0;
-    for x in [first, second] {
+    for x in [first, left.map(|l| l * b2_left)] {
         for a in 0..4 {
             for b in 0..4 {
                 power += shares[a][b] * (x[a] * x[b].conj()).re;
@@ -535,6 +520,25 @@ fn shared_power(
         }
     }
     power
+}
+
+/// Per axle a: x_1a = (A_left·b1_left + A_right·b1_right)·e_a, the delayed left-wheel response
+/// A_left·e_a (rail factor 2 is b2_left times it), and b2_left.
+fn axle_terms(
+    frf: &[Complex64; N_WHEEL],
+    factors: &[[f64; 2]; 2],
+    phasors: &[Complex64; 4],
+) -> ([Complex64; 4], [Complex64; 4], f64) {
+    let [[b1_left, b1_right], [b2_left, b2_right]] = *factors;
+    debug_assert_eq!(b2_right, 0.0);
+    let zero = Complex64::new(0.0, 0.0);
+    let (mut first, mut left) = ([zero; 4], [zero; 4]);
+    for (a, &(l, r)) in AXLE_WHEELS.iter().enumerate() {
+        let (dl, dr) = (frf[l] * phasors[a], frf[r] * phasors[a]);
+        first[a] = dl * b1_left + dr * b1_right;
+        left[a] = dl;
+    }
+    (first, left, b2_left)
 }
 
 /// The metric weights on one grid: overall and band weights are the same for all outputs and

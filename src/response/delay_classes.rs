@@ -129,11 +129,7 @@ impl DelayClassSums {
     ) -> DelayClassSums {
         let classes = delay_classes(axle_x_m);
         let n_class = classes.len();
-        let pairs: Vec<(usize, usize, usize)> = classes
-            .iter()
-            .enumerate()
-            .flat_map(|(c, class)| class.pairs.iter().map(move |&(a, b)| (c, a, b)))
-            .collect();
+        let pairs = class_pairs(&classes);
         let n = grid_hz.len();
         let weights: Vec<PointWeights> = (0..n)
             .map(|i| {
@@ -184,25 +180,24 @@ impl DelayClassSums {
 
     /// Track mean squares [output][metric] at speed v > 0 for the level ℓ(v) = S0 (v n0)^w / v.
     pub fn mean_squares(&self, level: f64, speed_m_per_s: f64) -> [[f64; N_METRIC]; N_OUT] {
-        let alphas: Vec<f64> = self
-            .spacings_m
-            .iter()
-            .map(|d| 2.0 * PI * d / speed_m_per_s)
-            .collect();
-        let shares: Vec<f64> = alphas
-            .iter()
-            .map(|&a| resolved_share(a * self.uniform_step_hz))
-            .collect();
+        // Fixed arrays (4 axles make at most 6 classes): no allocation per evaluation.
+        let n_class = self.spacings_m.len().min(MAX_CLASSES);
+        let (mut alpha_of, mut share_of) = ([0.0; MAX_CLASSES], [0.0; MAX_CLASSES]);
+        for (c, d) in self.spacings_m.iter().take(n_class).enumerate() {
+            alpha_of[c] = 2.0 * PI * d / speed_m_per_s;
+            share_of[c] = resolved_share(alpha_of[c] * self.uniform_step_hz);
+        }
+        let (alphas, shares) = (&alpha_of[..n_class], &share_of[..n_class]);
         let oscillating = at_avx2_width(
             #[inline(always)]
-            || match alphas.len() {
-                1 => self.oscillating_sums::<1>(&alphas, &shares),
-                2 => self.oscillating_sums::<2>(&alphas, &shares),
-                3 => self.oscillating_sums::<3>(&alphas, &shares),
-                4 => self.oscillating_sums::<4>(&alphas, &shares),
-                5 => self.oscillating_sums::<5>(&alphas, &shares),
-                6 => self.oscillating_sums::<6>(&alphas, &shares),
-                // No two axles apart (4 axles make at most 6 classes): nothing oscillates.
+            || match n_class {
+                1 => self.oscillating_sums::<1>(alphas, shares),
+                2 => self.oscillating_sums::<2>(alphas, shares),
+                3 => self.oscillating_sums::<3>(alphas, shares),
+                4 => self.oscillating_sums::<4>(alphas, shares),
+                5 => self.oscillating_sums::<5>(alphas, shares),
+                6 => self.oscillating_sums::<6>(alphas, shares),
+                // No two axles apart: nothing oscillates.
                 _ => [[0.0; N_METRIC]; N_OUT],
             },
         );
@@ -371,6 +366,18 @@ struct DelayClass {
     pairs: Vec<(usize, usize)>,
 }
 
+/// At most this many classes: the pairs of 4 axles.
+const MAX_CLASSES: usize = 6;
+
+/// (class, a, b) for every axle pair of every class.
+fn class_pairs(classes: &[DelayClass]) -> Vec<(usize, usize, usize)> {
+    classes
+        .iter()
+        .enumerate()
+        .flat_map(|(c, class)| class.pairs.iter().map(move |&(a, b)| (c, a, b)))
+        .collect()
+}
+
 fn delay_classes(axle_x_m: [f64; 4]) -> Vec<DelayClass> {
     let mut classes: Vec<DelayClass> = Vec::new();
     for a in 0..4 {
@@ -415,11 +422,7 @@ mod tests {
             weighted: &weighted,
         };
         let classes = delay_classes([6.199, 4.561, -4.561, -6.199]);
-        let pairs: Vec<(usize, usize, usize)> = classes
-            .iter()
-            .enumerate()
-            .flat_map(|(c, class)| class.pairs.iter().map(move |&(a, b)| (c, a, b)))
-            .collect();
+        let pairs = class_pairs(&classes);
         let baseline = ClassProducts::new(&input, &pairs, classes.len(), n);
         let wide = at_avx2_width(
             #[inline(always)]
