@@ -79,11 +79,25 @@ track:
 wheels:
   eccentricity_source: table         # table (Table 4.4) or oor_polynomial (eq. 2.23)
   enabled: true                      # false switches unbalance and out-of-roundness off
+  phases: independent                # independent (expected value over random wheel angles), given (phase_rad) or aligned (all 0)
   # order: axle 1 left, axle 1 right, ..., axle 4 right (Table 4.4)
   oor_m: [0.00175, 0.00225, 0.0020, 0.00125, 0.0020, 0.00125, 0.0015, 0.0015]
   eccentricity_m: [0.000255, 0.000493, 0.000373, 0.000166, 0.000373, 0.000166, 0.000193, 0.000193]
-  phase_rad: [0, 0, 0, 0, 0, 0, 0, 0]  # angle of each tread's OOR peak (and unbalance) at t = 0
+  phase_rad: [0, 0, 0, 0, 0, 0, 0, 0]  # angle of each tread's OOR peak (and unbalance) at t = 0, used by phases: given
   harmonics: 40                      # OOR harmonics k·f_w kept (those below the analysis band's top are used)
+damping:
+  model: modal                       # modal (poles moved to modal_ratios, shapes kept) or elements (Table 4.1's dampers as printed)
+  modal_ratios:                      # ζ per mode family, in frequency order within the family (Table 4.3)
+    car_roll: [0.06]
+    car_bogie_lateral: [0.01, 0.01]
+    car_vertical: [0.05]
+    car_pitch: [0.08]
+    bogie_pitch: [0.07, 0.07]
+    bogie_vertical: [0.06, 0.08]
+    bogie_roll: [0.07, 0.07]
+    axle_roll: [0.03, 0.03, 0.07, 0.07]
+    axle_vertical: [0.05, 0.05, 0.05, 0.05]
+    axle_lateral: [0.01, 0.01, 0.01, 0.01]
 operator_point:
   x_m: 5.38                          # operator floor point: over the front springs (x = +l_1)
   y_m: 0.0                           # on the centre line

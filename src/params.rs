@@ -44,6 +44,7 @@ pub struct Config {
     pub operation: Operation,
     pub track: Track,
     pub wheels: Wheels,
+    pub damping: Damping,
     pub operator_point: OperatorPoint,
     pub analysis: Analysis,
 }
@@ -195,16 +196,83 @@ pub enum EccentricitySource {
     OorPolynomial,
 }
 
+/// How the eight wheels' angles combine their lines (docs/model-notes.md, "Wheel angles").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WheelPhases {
+    /// Expected value over independent, uniform wheel angles: per harmonic the sum of the
+    /// wheels' own line mean squares (the default).
+    Independent,
+    /// The angles of `wheels.phase_rad`, for a car whose tyre run-out was measured.
+    Given,
+    /// Every angle 0: all out-of-roundness peaks at the contact at once.
+    Aligned,
+}
+
 /// Per-wheel defects, ordered axle 1 left, axle 1 right, …, axle 4 right (as Table 4.4).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Wheels {
     pub eccentricity_source: EccentricitySource,
     pub enabled: bool,
+    pub phases: WheelPhases,
     pub oor_m: [f64; 8],
     pub eccentricity_m: [f64; 8],
     pub phase_rad: [f64; 8],
     pub harmonics: usize,
+}
+
+/// Where the damping of the modes comes from (docs/model-notes.md, "Damping").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DampingModel {
+    /// Each mode's poles moved to the ratio of `damping.modal_ratios` at the same natural
+    /// frequency, the mode shapes kept (the default).
+    Modal,
+    /// The damping matrix built from the elements' dampers (Table 4.1) as printed.
+    Elements,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Damping {
+    pub model: DampingModel,
+    pub modal_ratios: ModalRatios,
+}
+
+/// Damping ratios per mode family, each list in frequency order within its family (Table
+/// 4.3's rows); a family with more modes than ratios gives the extra modes its last ratio.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModalRatios {
+    pub car_roll: Vec<f64>,
+    pub car_bogie_lateral: Vec<f64>,
+    pub car_vertical: Vec<f64>,
+    pub car_pitch: Vec<f64>,
+    pub bogie_pitch: Vec<f64>,
+    pub bogie_vertical: Vec<f64>,
+    pub bogie_roll: Vec<f64>,
+    pub axle_roll: Vec<f64>,
+    pub axle_vertical: Vec<f64>,
+    pub axle_lateral: Vec<f64>,
+}
+
+impl ModalRatios {
+    /// Every family's list with its YAML key, in the order of the file.
+    pub fn families(&self) -> [(&'static str, &[f64]); 10] {
+        [
+            ("car_roll", &self.car_roll),
+            ("car_bogie_lateral", &self.car_bogie_lateral),
+            ("car_vertical", &self.car_vertical),
+            ("car_pitch", &self.car_pitch),
+            ("bogie_pitch", &self.bogie_pitch),
+            ("bogie_vertical", &self.bogie_vertical),
+            ("bogie_roll", &self.bogie_roll),
+            ("axle_roll", &self.axle_roll),
+            ("axle_vertical", &self.axle_vertical),
+            ("axle_lateral", &self.axle_lateral),
+        ]
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -331,6 +399,7 @@ impl Config {
         self.validate_geometry()?;
         self.validate_operation()?;
         self.validate_wheels()?;
+        self.validate_damping()?;
         self.validate_analysis()
     }
 
@@ -455,6 +524,24 @@ impl Config {
         }
         if w.harmonics == 0 || w.harmonics > 1000 {
             return Err(invalid("wheels.harmonics", "within 1..=1000", w.harmonics));
+        }
+        Ok(())
+    }
+
+    fn validate_damping(&self) -> Result<(), ConfigError> {
+        for (family, ratios) in self.damping.modal_ratios.families() {
+            let path = format!("damping.modal_ratios.{family}");
+            if ratios.is_empty() {
+                return Err(invalid(&path, "a list of at least one ratio", "[]"));
+            }
+            // Below 1: the calibration keeps every mode oscillatory (a complex pole pair).
+            if let Some((i, r)) = ratios
+                .iter()
+                .enumerate()
+                .find(|(_, r)| !(r.is_finite() && **r > 0.0 && **r < 1.0))
+            {
+                return Err(invalid(&format!("{path}[{i}]"), "within (0, 1)", r));
+            }
         }
         Ok(())
     }

@@ -1,6 +1,7 @@
 //! Command-line arguments of `metro_ride` (clap). Speeds are km/h here, at the human edge
 //! (`--speed-kmh`), or m/s with `--speed-m-per-s`; everything inside the library is SI.
 
+use crate::params::{Config, DampingModel, WheelPhases};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
@@ -26,6 +27,54 @@ pub struct Common {
     /// Passenger load as a fraction of the rated load (1.0 = 160 passengers; range 0..load.max_fraction).
     #[arg(long, default_value_t = 1.0, global = true)]
     pub load: f64,
+    #[command(flatten)]
+    pub model: ModelChoice,
+}
+
+/// The modelling choices every evaluating command takes on top of the configuration.
+#[derive(Debug, Clone, Copy, Default, Args)]
+pub struct ModelChoice {
+    /// How the wheels' angles combine (overrides wheels.phases): independent (expected value
+    /// over random angles), given (wheels.phase_rad) or aligned (every angle 0).
+    #[arg(long, value_enum, value_name = "MODEL", global = true)]
+    pub wheel_phases: Option<WheelPhasesArg>,
+    /// Damping of the modes (overrides damping.model): modal (Table 4.3's ratios) or elements
+    /// (Table 4.1's dampers as printed).
+    #[arg(long, value_enum, value_name = "MODEL", global = true)]
+    pub damping: Option<DampingArg>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum WheelPhasesArg {
+    Independent,
+    Given,
+    Aligned,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum DampingArg {
+    Modal,
+    Elements,
+}
+
+impl ModelChoice {
+    /// The configuration with these choices applied.
+    pub fn apply(self, mut config: Config) -> Config {
+        if let Some(p) = self.wheel_phases {
+            config.wheels.phases = match p {
+                WheelPhasesArg::Independent => WheelPhases::Independent,
+                WheelPhasesArg::Given => WheelPhases::Given,
+                WheelPhasesArg::Aligned => WheelPhases::Aligned,
+            };
+        }
+        if let Some(d) = self.damping {
+            config.damping.model = match d {
+                DampingArg::Modal => DampingModel::Modal,
+                DampingArg::Elements => DampingModel::Elements,
+            };
+        }
+        config
+    }
 }
 
 #[derive(Debug, Args)]
@@ -168,6 +217,8 @@ pub enum Command {
         /// Evaluation budget of the continuous optimiser.
         #[arg(long, default_value_t = 400)]
         max_evaluations: usize,
+        #[command(flatten)]
+        model: ModelChoice,
     },
     /// Speed advice for a load: the speed band that minimises the predicted weighted vertical
     /// rms, and the speeds where a wheel harmonic excites a lightly damped mode.
@@ -230,5 +281,7 @@ pub enum Command {
         /// Load topic (std_msgs/msg/Float64, fraction of rated load).
         #[arg(long, default_value = "/train/load")]
         load_topic: String,
+        #[command(flatten)]
+        model: ModelChoice,
     },
 }

@@ -3,7 +3,7 @@
 //! programs.
 
 use super::args::{
-    Cli, Command, Common, DataFormat, ObjectiveArg, ReportFormat, Speed, TableFormat,
+    Cli, Command, Common, DataFormat, ModelChoice, ObjectiveArg, ReportFormat, Speed, TableFormat,
 };
 use crate::advice::{advise, AdviceError, AdviceSettings};
 use crate::evaluate::{EvaluateError, Evaluator, OperatingPoint, RideReport};
@@ -71,6 +71,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             as_fast_as_possible: _,
             speed_topic,
             load_topic,
+            model,
         } => super::replay::run(super::replay::ReplayArgs {
             bag,
             config,
@@ -80,6 +81,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             speedup,
             speed_topic,
             load_topic,
+            model,
         }),
         Command::Frf {
             common,
@@ -123,7 +125,8 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             out,
             objective,
             max_evaluations,
-        } => study(config.as_deref(), &out, objective, max_evaluations),
+            model,
+        } => study(config.as_deref(), model, &out, objective, max_evaluations),
         Command::Advise {
             common,
             from_kmh,
@@ -158,7 +161,8 @@ pub fn load_config(path: Option<&Path>) -> Result<Config, CliError> {
 }
 
 fn evaluator(common: &Common) -> Result<Evaluator, CliError> {
-    Ok(Evaluator::new(load_config(common.config.as_deref())?)?)
+    let config = common.model.apply(load_config(common.config.as_deref())?);
+    Ok(Evaluator::new(config)?)
 }
 
 fn speed_m_per_s(speed: &Speed) -> Result<f64, CliError> {
@@ -782,12 +786,13 @@ fn sweep_plot(
 
 fn study(
     config: Option<&Path>,
+    model: ModelChoice,
     out: &Path,
     objective: ObjectiveArg,
     max_evaluations: usize,
 ) -> Result<(), CliError> {
     use std::io::IsTerminal;
-    let nominal = load_config(config)?;
+    let nominal = model.apply(load_config(config)?);
     let mut settings = StudySettings {
         objective: match objective {
             ObjectiveArg::WeightedSum => Objective::WeightedSum,

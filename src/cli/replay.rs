@@ -7,6 +7,7 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
 
+use super::args::ModelChoice;
 use super::commands::{load_config, CliError};
 use crate::bag::replay::{check, read_inputs, replay, write_outputs, Pace};
 use crate::evaluate::Evaluator;
@@ -23,6 +24,7 @@ pub struct ReplayArgs {
     pub speedup: Option<f64>,
     pub speed_topic: String,
     pub load_topic: String,
+    pub model: ModelChoice,
 }
 
 /// Runs `metro_ride replay`.
@@ -40,7 +42,7 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
             a.tolerance
         )));
     }
-    let config = load_config(a.config.as_deref())?;
+    let config = a.model.apply(load_config(a.config.as_deref())?);
     let settings = NodeSettings::from_parameters(&BTreeMap::new(), false, |t| t.to_string())
         .map_err(|e| CliError::Usage(e.to_string()))?;
     // The node's default advice range must suit the model, as at the node's start-up.
