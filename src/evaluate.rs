@@ -82,6 +82,11 @@ pub struct RideReport {
     pub point_vibration_total_value_m_per_s2: f64,
     /// Comfort class of the point vibration total value (ISO 2631-1 Annex C).
     pub comfort: ComfortAssessment,
+    /// The point vibration total value from the worst-case weighted totals: no set of wheel
+    /// angles gives more (m/s²).
+    pub point_vibration_total_value_worst_case_m_per_s2: f64,
+    /// Comfort class of the worst-case value.
+    pub worst_case_comfort: ComfortAssessment,
     /// The mode nearest in natural frequency to f_w.
     pub nearest_mode: Option<ModeSummary>,
 }
@@ -163,7 +168,10 @@ impl Evaluator {
         if stale {
             self.response = None;
             let model = self.car.at_load(&self.config, load_fraction)?;
-            let modal = self.reference()?.at_load(&model)?;
+            let modal = self
+                .reference()?
+                .at_load(&model)?
+                .with_damping(&self.config.damping);
             self.decompositions += 1;
             self.response = Some(ResponseModel::new(&self.config, modal, &self.wheels)?);
         }
@@ -201,7 +209,7 @@ impl Evaluator {
         } else {
             0.0
         };
-        Ok(response.spectra(&self.track, track_speed, &lines))
+        Ok(response.spectra(&self.track, track_speed, &lines, self.wheels.phases()))
     }
 
     /// The ride report at `op`.
@@ -221,6 +229,11 @@ impl Evaluator {
             roll.weighted.total,
             pitch.weighted.total,
         );
+        let worst_case = point_vibration_total_value(
+            vertical.weighted.total_worst_case,
+            roll.weighted.total_worst_case,
+            pitch.weighted.total_worst_case,
+        );
         let nearest_mode = (v > 0.0)
             .then(|| response.modal.nearest_mode(wheel_frequency_hz))
             .flatten()
@@ -233,6 +246,8 @@ impl Evaluator {
             pitch,
             point_vibration_total_value_m_per_s2: pvtv,
             comfort: assess(pvtv)?,
+            point_vibration_total_value_worst_case_m_per_s2: worst_case,
+            worst_case_comfort: assess(worst_case)?,
             nearest_mode,
         })
     }
@@ -240,8 +255,9 @@ impl Evaluator {
 
 /// One axis's rms values from its mean squares.
 fn axis_metrics(ms: MeanSquares) -> Result<AxisMetrics, ComfortError> {
-    let [overall, weighted, band] =
-        std::array::from_fn(|m| Parts::from_mean_squares(ms.track[m], ms.wheel[m]));
+    let [overall, weighted, band] = std::array::from_fn(|m| {
+        Parts::from_mean_squares(ms.track[m], ms.wheel[m], ms.wheel_worst_case[m])
+    });
     Ok(AxisMetrics {
         overall: overall?,
         weighted: weighted?,

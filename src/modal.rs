@@ -22,6 +22,7 @@ use crate::model::{
     dof::BogieId, Body, Dof, DofVector, ElementKind, Model, Motion, SystemMatrices, N_DOF, N_WHEEL,
 };
 use crate::vector_width::at_avx2_width;
+pub use calibration::moved_pole;
 use faer::linalg::solvers::Solve;
 use faer::{c64, Accum, Col, Mat, MatMut, MatRef, Par};
 use load_update::LoadReference;
@@ -527,6 +528,40 @@ impl ModalModel {
                 (stiffness[r] + iw * damping[r] + force[r] * (w * w)) / (iw - self.eigenvalues[r]);
             for (o, x) in outputs.iter().zip(out.iter_mut()) {
                 *x += o.weights[r] * u;
+            }
+        }
+        Some(out)
+    }
+
+    /// [`respond`](Self::respond) for the `P` patterns `first..first + P` of `loads` at once,
+    /// each mode's denominator computed once for all of them (None when they are not all
+    /// there): `out[p][o]` is output o under pattern first + p.
+    pub fn respond_each<const N: usize, const P: usize>(
+        &self,
+        outputs: &[&ModalOutput; N],
+        loads: &ModalLoads,
+        first: usize,
+        f_hz: f64,
+    ) -> Option<[[c64; N]; P]> {
+        if first + P > loads.len() {
+            return None;
+        }
+        let w = 2.0 * PI * f_hz;
+        let iw = c64::new(0.0, w);
+        let columns: [(&[c64], &[c64]); P] = std::array::from_fn(|p| {
+            (
+                loads.motion.col_as_slice(first + p),
+                loads.force.col_as_slice(first + p),
+            )
+        });
+        let mut out = [[c64::new(0.0, 0.0); N]; P];
+        for r in 0..N_STATE {
+            let pole = c64::new(1.0, 0.0) / (iw - self.eigenvalues[r]);
+            for ((motion, force), x) in columns.iter().zip(out.iter_mut()) {
+                let u = (motion[r] + iw * motion[N_STATE + r] + force[r] * (w * w)) * pole;
+                for (o, xo) in outputs.iter().zip(x.iter_mut()) {
+                    *xo += o.weights[r] * u;
+                }
             }
         }
         Some(out)
@@ -1168,6 +1203,7 @@ fn qualifier(f: Family, shape: &[c64; N_DOF], mx: &SystemMatrices) -> String {
     }
 }
 
+mod calibration;
 mod load_update;
 mod vector_state;
 

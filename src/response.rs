@@ -8,7 +8,8 @@
 //! modal superposition. A speed change then only recombines them with the track's low-rank
 //! cross-spectrum: S_o(f) = Σ_r |Σ_j A_oj a_rj|² with a_rj = b_r[side j]·e^{iωx_j/v}
 //! (`excitation::track`), a few complex products per grid point (DESIGN §5). Wheel lines are
-//! evaluated exactly at k·f_w, the 8 wheels' complex responses summed before squaring.
+//! evaluated exactly at k·f_w, the 8 wheels combined by their angle model
+//! ([`crate::params::WheelPhases`]) and bounded over all angles.
 //!
 //! [`ResponseModel::evaluate_metrics`] is the fast path [`crate::evaluate`] uses for the three
 //! outputs of the report: the track part regrouped by axle-delay class (`delay_classes`) and
@@ -25,12 +26,13 @@ use crate::excitation::track::{axle_phasors, rail_cholesky_factors, PowerLaw, Tr
 use crate::excitation::wheel::{WheelExcitation, WheelLine};
 use crate::modal::{ModalModel, ModalOutput, EACH_WHEEL};
 use crate::model::{car_floor_point, dof_output, AxleId, Dof, Side, Wheel, N_WHEEL};
-use crate::params::{Analysis, Config};
+use crate::params::{Analysis, Config, WheelPhases};
 use delay_classes::{DelayClassSums, OutputInput, SharedWeights, N_METRIC};
 use grid::FrequencyGrid;
 use num_complex::Complex64;
 use std::f64::consts::PI;
 use std::sync::OnceLock;
+pub use wheel_projection::WheelLines;
 use wheel_projection::WheelProjection;
 
 /// The car-body outputs the pipeline computes.
@@ -124,6 +126,8 @@ impl Bands {
 pub struct MeanSquares {
     pub track: [f64; N_METRIC],
     pub wheel: [f64; N_METRIC],
+    /// The wheel part's bound over all wheel angles.
+    pub wheel_worst_case: [f64; N_METRIC],
 }
 
 /// Per-load response cache: modal model, grid, stored transfer functions, metric weights.
@@ -185,8 +189,11 @@ pub struct Spectra {
     pub grid_hz: Vec<f64>,
     /// One-sided acceleration PSD per output on `grid_hz` ((m/s²)²/Hz or (rad/s²)²/Hz).
     pub track_psd: [Vec<f64>; N_OUTPUT],
-    /// Wheel lines per output (peak acceleration amplitude at k·f_w).
+    /// Wheel lines per output (peak acceleration amplitude at k·f_w; for independent wheel
+    /// angles the amplitude whose square is the expected one).
     pub wheel_lines: [Vec<Line>; N_OUTPUT],
+    /// The lines' bound over all wheel angles.
+    pub wheel_lines_worst_case: [Vec<Line>; N_OUTPUT],
 }
 
 impl ResponseModel {
@@ -347,20 +354,24 @@ impl ResponseModel {
             speed_m_per_s,
             self.bands.highest_hz(),
         );
+        let b = self.bands;
         let mut out = [MeanSquares {
             track: [0.0; N_METRIC],
             wheel: [0.0; N_METRIC],
+            wheel_worst_case: [0.0; N_METRIC],
         }; 3];
         for (k, o) in Output::EVALUATED.iter().enumerate() {
-            let b = self.bands;
-            let l = &lines[k];
-            out[k] = MeanSquares {
-                track: track_ms[k],
-                wheel: [
+            let metrics = |l: &[Line]| -> Result<[f64; N_METRIC], ComfortError> {
+                Ok([
                     line_mean_square(l, b.overall, None)?,
                     line_mean_square(l, b.overall, Some(o.weighting()))?,
                     line_mean_square(l, b.comfort, None)?,
-                ],
+                ])
+            };
+            out[k] = MeanSquares {
+                track: track_ms[k],
+                wheel: metrics(&lines.chosen[k])?,
+                wheel_worst_case: metrics(&lines.worst_case[k])?,
             };
         }
         Ok(out)
@@ -406,21 +417,37 @@ impl ResponseModel {
         shares.iter().flatten().any(|&s| s != 1.0).then_some(shares)
     }
 
-    /// Acceleration line amplitudes of all outputs due to the wheel lines.
-    pub fn wheel_lines(&self, lines: &[WheelLine]) -> [Vec<Line>; N_OUTPUT] {
-        let mut out: [Vec<Line>; N_OUTPUT] =
-            std::array::from_fn(|_| Vec::with_capacity(lines.len()));
+    /// Acceleration line amplitudes of all outputs due to the wheel lines, combined by `phases`
+    /// (the angles in `lines` are the given ones), with their worst case over all angles.
+    pub fn wheel_lines(&self, lines: &[WheelLine], phases: WheelPhases) -> WheelLines<N_OUTPUT> {
+        let mut out = WheelLines {
+            chosen: std::array::from_fn(|_| Vec::with_capacity(lines.len())),
+            worst_case: std::array::from_fn(|_| Vec::with_capacity(lines.len())),
+        };
         for line in lines {
             let w2 = (2.0 * PI * line.freq_hz).powi(2);
-            for (o, target) in out.iter_mut().enumerate() {
+            for o in 0..N_OUTPUT {
                 let road = self.modal.road_frf(&self.outputs[o], line.freq_hz);
                 let force = self.modal.tyre_force_frf(&self.outputs[o], line.freq_hz);
-                let displacement: Complex64 = (0..N_WHEEL)
-                    .map(|j| road[j] * line.displacement_m[j] + force[j] * line.force_n[j])
-                    .sum();
-                target.push(Line {
+                let each: [Complex64; N_WHEEL] = std::array::from_fn(|j| {
+                    road[j] * line.displacement_m[j] + force[j] * line.force_n[j]
+                });
+                let amplitude = match phases {
+                    WheelPhases::Independent => {
+                        each.iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt()
+                    }
+                    WheelPhases::Given | WheelPhases::Aligned => {
+                        each.iter().sum::<Complex64>().norm()
+                    }
+                };
+                let bound: f64 = each.iter().map(|x| x.norm()).sum();
+                out.chosen[o].push(Line {
                     freq_hz: line.freq_hz,
-                    amplitude: w2 * displacement.norm(),
+                    amplitude: w2 * amplitude,
+                });
+                out.worst_case[o].push(Line {
+                    freq_hz: line.freq_hz,
+                    amplitude: w2 * bound,
                 });
             }
         }
@@ -428,11 +455,19 @@ impl ResponseModel {
     }
 
     /// Track PSDs and wheel lines together.
-    pub fn spectra(&self, track: &TrackSpectrum, speed: f64, lines: &[WheelLine]) -> Spectra {
+    pub fn spectra(
+        &self,
+        track: &TrackSpectrum,
+        speed: f64,
+        lines: &[WheelLine],
+        phases: WheelPhases,
+    ) -> Spectra {
+        let wheel = self.wheel_lines(lines, phases);
         Spectra {
             grid_hz: self.grid_hz.clone(),
             track_psd: self.track_psd(track, speed),
-            wheel_lines: self.wheel_lines(lines),
+            wheel_lines: wheel.chosen,
+            wheel_lines_worst_case: wheel.worst_case,
         }
     }
 }

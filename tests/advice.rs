@@ -173,7 +173,15 @@ fn warning_fires_exactly_when_a_light_mode_is_within_the_margin() {
             assert!(res.damping_ratio <= settings.max_damping_ratio);
         }
     }
-    // Heavily damped modes (the ζ ≈ 0.2 bogie/axle roll modes near 9.8 Hz) never warn.
+    // Heavily damped modes never warn: the bogie roll modes near 9.8 Hz at ζ 0.2 (about what
+    // the element-built dampers give them).
+    let mut config = Config::mr73();
+    config.damping.modal_ratios.bogie_roll = vec![0.2, 0.2];
+    let modes = Evaluator::new(config)
+        .expect("evaluator")
+        .modes(1.0)
+        .expect("modes")
+        .to_vec();
     let roll = modes
         .iter()
         .find(|m| m.damping_ratio > 0.15 && m.natural_frequency_hz < 20.0)

@@ -183,6 +183,12 @@ fn axis(base: f64) -> AxisRms {
         band_track: base + 0.07,
         band_wheel: base + 0.08,
         band_total: base + 0.09,
+        overall_wheel_worst_case: base + 0.10,
+        overall_total_worst_case: base + 0.11,
+        weighted_wheel_worst_case: base + 0.12,
+        weighted_total_worst_case: base + 0.13,
+        band_wheel_worst_case: base + 0.14,
+        band_total_worst_case: base + 0.15,
     }
 }
 
@@ -196,6 +202,9 @@ fn ride_comfort() -> RideComfort {
             "a little uncomfortable".into(),
             "fairly uncomfortable".into(),
         ],
+        worst_case_governing_weighted_rms: 1.375,
+        worst_case_comfort_class: RideComfort::UNCOMFORTABLE,
+        worst_case_comfort_label: "uncomfortable".into(),
         speed: 22.5,
         load_fraction: 0.75,
         wheel_frequency: 7.957,
@@ -210,6 +219,7 @@ fn ride_rms() -> RideRms {
         roll: axis(2.0),
         pitch: axis(3.0),
         point_vibration_total_value: 4.25,
+        point_vibration_total_value_worst_case: 4.75,
         speed: 5.5,
         load_fraction: 6.125,
         wheel_frequency: 7.0625,

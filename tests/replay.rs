@@ -244,7 +244,8 @@ fn truncated_bag_is_used_up_to_the_damage() {
     let dir = tmp("truncated");
     std::fs::create_dir_all(&dir).expect("mkdir");
     let cut = dir.join("cut.mcap");
-    std::fs::write(&cut, &bytes[..bytes.len() * 2 / 3]).expect("write");
+    // The input messages sit in the last chunks: cut inside the last quarter.
+    std::fs::write(&cut, &bytes[..bytes.len() * 3 / 4]).expect("write");
     let log = read_inputs(&cut, "/train/speed", "/train/load").expect("partial read");
     assert!(log.damage.is_some() && !log.samples.is_empty());
     assert!(log

@@ -89,10 +89,17 @@ def test_values_equal_the_library_and_follow_speed_and_load(peer, bin_dir):
         assert c.comfort_label == lib["comfort"]["class"].replace("_", " ")
         for axis in ("vertical", "roll", "pitch"):
             for kind in ("overall", "weighted", "band"):
-                for part in ("track", "wheel", "total"):
+                for part in ("track", "wheel", "total", "wheel_worst_case", "total_worst_case"):
                     ours = getattr(getattr(r, axis), f"{kind}_{part}")
                     assert close(ours, lib[axis][kind][part]), (axis, kind, part, ours)
+                # The worst case over all wheel angles bounds the expected value.
+                assert getattr(getattr(r, axis), f"{kind}_total_worst_case") >= \
+                    getattr(getattr(r, axis), f"{kind}_total")
         assert close(r.point_vibration_total_value, lib["point_vibration_total_value_m_per_s2"])
+        worst = lib["point_vibration_total_value_worst_case_m_per_s2"]
+        assert close(r.point_vibration_total_value_worst_case, worst)
+        assert close(c.worst_case_governing_weighted_rms, worst)
+        assert c.worst_case_comfort_label == lib["worst_case_comfort"]["class"].replace("_", " ")
 
         # A speed step changes the published values.
         c2 = last_at(feed_until(comfort, at_point(20.0, 0.8), (speed_w, f64(20.0))), 20.0, 0.8)

@@ -22,6 +22,12 @@ string comfort_label
 # Wording of every Annex C range that contains the governing value (one or two labels).
 string[] overlapping_labels
 
+# The same for the worst case over all wheel angles: the governing value no set of wheel
+# angles can exceed, m/s^2, and its class (one of the constants above) and wording.
+float64 worst_case_governing_weighted_rms
+uint8 worst_case_comfort_class
+string worst_case_comfort_label
+
 # Train speed the evaluation used, m/s.
 float64 speed
 # Passenger load as a fraction of the rated passenger mass (1.0 = rated load), dimensionless.

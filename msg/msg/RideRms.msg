@@ -13,6 +13,9 @@ AxisRms pitch
 # Point vibration total value of ISO 2631-1 (weighted totals combined with the rotational
 # factors, roll 0.63 m/rad and pitch 0.40 m/rad), m/s^2.
 float64 point_vibration_total_value
+# The point vibration total value from the worst-case weighted totals (over all wheel
+# angles), m/s^2.
+float64 point_vibration_total_value_worst_case
 
 # Train speed, m/s.
 float64 speed

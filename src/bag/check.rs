@@ -260,6 +260,21 @@ impl Checker<'_> {
             rec.overlapping_labels.join(","),
             rep.overlapping_labels.join(","),
         );
+        c.num(
+            "worst_case_governing_weighted_rms",
+            rec.worst_case_governing_weighted_rms,
+            rep.worst_case_governing_weighted_rms,
+        );
+        c.text(
+            "worst_case_comfort_class",
+            rec.worst_case_comfort_class.to_string(),
+            rep.worst_case_comfort_class.to_string(),
+        );
+        c.text(
+            "worst_case_comfort_label",
+            rec.worst_case_comfort_label,
+            rep.worst_case_comfort_label,
+        );
         self.report.comfort += 1;
         Ok(())
     }
@@ -288,6 +303,36 @@ impl Checker<'_> {
                 ("band_track", a.band_track, b.band_track),
                 ("band_wheel", a.band_wheel, b.band_wheel),
                 ("band_total", a.band_total, b.band_total),
+                (
+                    "overall_wheel_worst_case",
+                    a.overall_wheel_worst_case,
+                    b.overall_wheel_worst_case,
+                ),
+                (
+                    "overall_total_worst_case",
+                    a.overall_total_worst_case,
+                    b.overall_total_worst_case,
+                ),
+                (
+                    "weighted_wheel_worst_case",
+                    a.weighted_wheel_worst_case,
+                    b.weighted_wheel_worst_case,
+                ),
+                (
+                    "weighted_total_worst_case",
+                    a.weighted_total_worst_case,
+                    b.weighted_total_worst_case,
+                ),
+                (
+                    "band_wheel_worst_case",
+                    a.band_wheel_worst_case,
+                    b.band_wheel_worst_case,
+                ),
+                (
+                    "band_total_worst_case",
+                    a.band_total_worst_case,
+                    b.band_total_worst_case,
+                ),
             ] {
                 c.num(&format!("{name}.{f}"), x, y);
             }
@@ -296,6 +341,11 @@ impl Checker<'_> {
             "point_vibration_total_value",
             rec.point_vibration_total_value,
             rep.point_vibration_total_value,
+        );
+        c.num(
+            "point_vibration_total_value_worst_case",
+            rec.point_vibration_total_value_worst_case,
+            rep.point_vibration_total_value_worst_case,
         );
         c.num("wheel_frequency", rec.wheel_frequency, rep.wheel_frequency);
         self.report.rms += 1;

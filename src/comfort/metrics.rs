@@ -51,6 +51,9 @@ pub struct Parts {
     pub track: f64,
     pub wheel: f64,
     pub total: f64,
+    /// The wheel part's bound over all wheel angles, and the total with it.
+    pub wheel_worst_case: f64,
+    pub total_worst_case: f64,
 }
 
 /// Rotational comfort factor for roll (rotation about x), m/rad.
@@ -280,14 +283,22 @@ fn validate_lines(lines: &[Line]) -> Result<(), ComfortError> {
 }
 
 impl Parts {
-    /// rms values from the track (random) and wheel (line) mean squares.
-    pub fn from_mean_squares(track_ms: f64, wheel_ms: f64) -> Result<Parts, ComfortError> {
+    /// rms values from the track (random) and wheel (line) mean squares, and the wheel
+    /// lines' worst case over all wheel angles.
+    pub fn from_mean_squares(
+        track_ms: f64,
+        wheel_ms: f64,
+        wheel_worst_case_ms: f64,
+    ) -> Result<Parts, ComfortError> {
         let track_ms = checked_mean_square("track", track_ms)?;
         let wheel_ms = checked_mean_square("wheel", wheel_ms)?;
+        let worst_ms = checked_mean_square("wheel worst-case", wheel_worst_case_ms)?;
         Ok(Parts {
             track: track_ms.sqrt(),
             wheel: wheel_ms.sqrt(),
             total: (track_ms + wheel_ms).sqrt(),
+            wheel_worst_case: worst_ms.sqrt(),
+            total_worst_case: (track_ms + worst_ms).sqrt(),
         })
     }
 }
@@ -524,17 +535,20 @@ mod tests {
 
     #[test]
     fn parts_add_in_mean_square() {
-        let parts = Parts::from_mean_squares(9.0, 16.0).unwrap();
+        let parts = Parts::from_mean_squares(9.0, 16.0, 40.0).unwrap();
         assert_eq!(
             parts,
             Parts {
                 track: 3.0,
                 wheel: 4.0,
-                total: 5.0
+                total: 5.0,
+                wheel_worst_case: 40f64.sqrt(),
+                total_worst_case: 7.0,
             }
         );
-        assert!(Parts::from_mean_squares(-1.0, 1.0).is_err());
-        assert!(Parts::from_mean_squares(1.0, f64::NAN).is_err());
+        assert!(Parts::from_mean_squares(-1.0, 1.0, 1.0).is_err());
+        assert!(Parts::from_mean_squares(1.0, f64::NAN, 1.0).is_err());
+        assert!(Parts::from_mean_squares(1.0, 1.0, -1.0).is_err());
     }
 
     #[test]

@@ -11,10 +11,16 @@
 //! tyre's lateral position: the extra tread mass shifts the mass centre toward the OOR peak, so
 //! with the peak at the contact (ψ = 0) the centrifugal force points down (DESIGN §3):
 //! F_j(t) = −m e_j ω² cos(ωt − φ_j), m = m_a/2, a line at k = 1 only.
-//! The response stage sums the 8 wheels' complex responses per harmonic (coherent lines).
+//!
+//! How the wheels combine depends on their angles φ_j ([`WheelPhases`]): with given (or
+//! aligned) angles the response stage sums the 8 wheels' complex responses per harmonic; with
+//! independent uniform angles the expected mean square of a harmonic is the sum of each
+//! wheel's own (its OOR and unbalance together, sharing its angle). Each wheel's own input is
+//! therefore also kept as a pattern of its own ([`WheelExcitation::wheel_patterns`]), which
+//! also gives the bound no set of angles can exceed, (Σ_j |a_j|)² per harmonic.
 
 use crate::model::N_WHEEL;
-use crate::params::{Config, EccentricitySource};
+use crate::params::{Config, EccentricitySource, WheelPhases};
 use num_complex::Complex64;
 use rustfft::FftPlanner;
 use std::f64::consts::PI;
@@ -27,6 +33,7 @@ const SAMPLES_PER_REVOLUTION: usize = 4096;
 #[derive(Debug, Clone)]
 pub struct WheelExcitation {
     enabled: bool,
+    phases: WheelPhases,
     radius_m: f64,
     /// m = m_a/2, the unbalanced half axle assembly of eq. 2.22 (kg).
     unbalanced_mass_kg: f64,
@@ -35,6 +42,8 @@ pub struct WheelExcitation {
     /// patterns[k-1]: harmonic k's input (radius-deviation amplitudes D_k, phased per wheel,
     /// and for k = 1 the unbalance force per ω²).
     patterns: Vec<HarmonicPattern>,
+    /// wheel_patterns[(k-1)·8 + j]: harmonic k's input of wheel j alone, at angle 0.
+    wheel_patterns: Vec<HarmonicPattern>,
 }
 
 /// One wheel line: the inputs of all 8 wheels at harmonic k.
@@ -64,20 +73,37 @@ impl WheelExcitation {
         let harmonics: Vec<[f64; N_WHEEL]> = (0..w.harmonics)
             .map(|k| std::array::from_fn(|j| per_wheel[j][k]))
             .collect();
+        let phase_rad = match w.phases {
+            WheelPhases::Aligned => [0.0; N_WHEEL],
+            WheelPhases::Given | WheelPhases::Independent => w.phase_rad,
+        };
         let mut excitation = WheelExcitation {
             enabled: w.enabled,
+            phases: w.phases,
             radius_m: radius,
             unbalanced_mass_kg: config.vehicle.axle.mass_kg / 2.0,
             eccentricity_m: eccentricity,
-            phase_rad: w.phase_rad,
+            phase_rad,
             patterns: Vec::new(),
+            wheel_patterns: Vec::new(),
         };
         excitation.patterns = harmonics
             .iter()
             .enumerate()
             .map(|(i, d)| excitation.pattern(i + 1, d))
             .collect();
+        excitation.wheel_patterns = harmonics
+            .iter()
+            .enumerate()
+            .flat_map(|(i, d)| (0..N_WHEEL).map(move |j| (i + 1, j, d[j])))
+            .map(|(k, j, d)| excitation.wheel_pattern(k, j, d))
+            .collect();
         excitation
+    }
+
+    /// How the wheels' angles combine their lines.
+    pub fn phases(&self) -> WheelPhases {
+        self.phases
     }
 
     /// f_w = v/(2πr), Hz.
@@ -127,22 +153,48 @@ impl WheelExcitation {
         }
     }
 
+    /// Each wheel's own input per harmonic, at angle 0 (none when switched off): entry
+    /// (k − 1)·8 + j is wheel j at harmonic k. A wheel's line amplitude does not depend on its
+    /// angle, so these give the independent-angle expectation and the worst-case bound.
+    pub fn wheel_patterns(&self) -> &[HarmonicPattern] {
+        if self.enabled {
+            &self.wheel_patterns
+        } else {
+            &[]
+        }
+    }
+
     fn pattern(&self, k: usize, d: &[f64; N_WHEEL]) -> HarmonicPattern {
         let kf = k as f64;
         let displacement_m =
             std::array::from_fn(|j| Complex64::from_polar(d[j], -kf * self.phase_rad[j]));
         let force_per_w2 = std::array::from_fn(|j| {
-            if k == 1 {
-                let magnitude = self.unbalanced_mass_kg * self.eccentricity_m[j];
-                -Complex64::from_polar(magnitude, -self.phase_rad[j])
-            } else {
-                Complex64::new(0.0, 0.0)
-            }
+            -Complex64::from_polar(self.unbalance_per_w2(k, j), -self.phase_rad[j])
         });
         HarmonicPattern {
             harmonic: k,
             displacement_m,
             force_per_w2,
+        }
+    }
+
+    /// Harmonic k of wheel j alone, at angle 0: tread harmonic `d` and (k = 1) its unbalance.
+    fn wheel_pattern(&self, k: usize, j: usize, d: f64) -> HarmonicPattern {
+        let zero = Complex64::new(0.0, 0.0);
+        let only_j = |value: f64| std::array::from_fn(|i| if i == j { value.into() } else { zero });
+        HarmonicPattern {
+            harmonic: k,
+            displacement_m: only_j(d),
+            force_per_w2: only_j(-self.unbalance_per_w2(k, j)),
+        }
+    }
+
+    /// m·e_j, the unbalance force of wheel j per ω², at harmonic k (zero for k > 1).
+    fn unbalance_per_w2(&self, k: usize, j: usize) -> f64 {
+        if k == 1 {
+            self.unbalanced_mass_kg * self.eccentricity_m[j]
+        } else {
+            0.0
         }
     }
 }

@@ -69,7 +69,8 @@ fn wheel_lines_match_direct_solve() {
     let wheels = WheelExcitation::from_config(&config);
     let lines = wheels.lines(50.0 / 3.6, 20.0);
     assert!(lines.len() >= 3);
-    let got = response.wheel_lines(&lines);
+    let given = response.wheel_lines(&lines, WheelPhases::Given);
+    let independent = response.wheel_lines(&lines, WheelPhases::Independent);
     let kt = config.vehicle.tyre.stiffness_n_per_m;
     let mut force_only = response.modal.matrices.clone();
     force_only.input_damping *= 0.0;
@@ -78,16 +79,28 @@ fn wheel_lines_match_direct_solve() {
         for (n, line) in lines.iter().enumerate() {
             let road = direct_frf(&response.modal.matrices, c, line.freq_hz);
             let force = direct_frf(&force_only, c, line.freq_hz);
-            let y: Complex64 = (0..N_WHEEL)
-                .map(|j| road[j] * line.displacement_m[j] + force[j] * line.force_n[j])
-                .sum();
-            let expected = (2.0 * PI * line.freq_hz).powi(2) * y.norm();
-            let rel = (got[o][n].amplitude - expected).abs() / expected;
-            assert!(
-                rel < 1e-9,
-                "output {o} line {n}: {} vs {expected}",
-                got[o][n].amplitude
-            );
+            let y: [Complex64; N_WHEEL] = std::array::from_fn(|j| {
+                road[j] * line.displacement_m[j] + force[j] * line.force_n[j]
+            });
+            let w2 = (2.0 * PI * line.freq_hz).powi(2);
+            let sum = y.iter().sum::<Complex64>().norm();
+            let own = y.iter().map(|y| y.norm_sqr()).sum::<f64>().sqrt();
+            let bound = y.iter().map(|y| y.norm()).sum::<f64>();
+            let cases = [
+                ("given", &given.chosen, sum),
+                ("independent", &independent.chosen, own),
+                ("bound", &given.worst_case, bound),
+                ("bound", &independent.worst_case, bound),
+            ];
+            for (what, got, amplitude) in cases {
+                let expected = w2 * amplitude;
+                let rel = (got[o][n].amplitude - expected).abs() / expected;
+                assert!(
+                    rel < 1e-9,
+                    "{what}: output {o} line {n}: {} vs {expected}",
+                    got[o][n].amplitude
+                );
+            }
         }
     }
 }
@@ -154,6 +167,7 @@ fn halving_the_frequency_step_changes_no_rms_by_more_than_1e_4() {
 #[test]
 fn halving_holds_with_a_tenth_of_the_damping() {
     let mut config = Config::mr73();
+    config.damping.model = crate::params::DampingModel::Elements;
     let v = &mut config.vehicle;
     for c in [
         &mut v.elastomeric_spring.damping_n_s_per_m,
@@ -226,7 +240,7 @@ fn fast_metrics_equal_the_psd_and_line_route() {
         let shares = response.axle_pair_shares(v);
         assert_eq!(shares.is_some(), kmh < 2.0, "{kmh} km/h: {shares:?}");
         let psd = response.track_power(&track, v, shares.as_ref());
-        let lines = response.wheel_lines(&wheels.lines(v, b.highest_hz()));
+        let lines = response.wheel_lines(&wheels.lines(v, b.highest_hz()), wheels.phases());
         for (k, o) in Output::EVALUATED.iter().enumerate() {
             let w = response.weights(*o);
             let dot = |u: &[f64]| {
@@ -235,19 +249,23 @@ fn fast_metrics_equal_the_psd_and_line_route() {
                     .map(|(a, s)| a * s)
                     .sum::<f64>()
             };
-            let l = &lines[o.index()];
-            let ms = |band, weighting| line_mean_square(l, band, weighting).expect("lines");
-            let reference = MeanSquares {
-                track: [dot(w.overall), dot(w.weighted), dot(w.band)],
-                wheel: [
+            let metrics = |l: &[Line]| {
+                let ms = |band, weighting| line_mean_square(l, band, weighting).expect("lines");
+                [
                     ms(b.overall, None),
                     ms(b.overall, Some(o.weighting())),
                     ms(b.comfort, None),
-                ],
+                ]
+            };
+            let reference = MeanSquares {
+                track: [dot(w.overall), dot(w.weighted), dot(w.band)],
+                wheel: metrics(&lines.chosen[o.index()]),
+                wheel_worst_case: metrics(&lines.worst_case[o.index()]),
             };
             let parts = [
                 (fast[k].track, reference.track),
                 (fast[k].wheel, reference.wheel),
+                (fast[k].wheel_worst_case, reference.wheel_worst_case),
             ];
             for (got, want) in parts {
                 for m in 0..N_METRIC {

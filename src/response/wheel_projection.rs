@@ -4,13 +4,17 @@
 //! Line k at speed v is a fixed pattern (tread harmonic displacements and, for k = 1, the
 //! unbalance force per ω²; [`crate::excitation::wheel::HarmonicPattern`]) at k·f_w. Its modal
 //! input s_r + iω·d_r + ω²·t_r is projected per load ([`ModalModel::modal_loads`]), so a speed
-//! change only evaluates one modal denominator per mode and line, shared by the outputs.
+//! change only evaluates one modal denominator per mode and line, shared by the outputs and the
+//! wheels. Two projections: the 8 wheels together at their given angles, and each wheel alone,
+//! whose amplitudes |a_j| give the independent-angle line √(Σ|a_j|²) and the worst-case bound
+//! Σ|a_j| ([`crate::params::WheelPhases`]).
 //! [`super::ResponseModel::wheel_lines`] (8-wheel FRFs per line) stays the reference.
 
 use crate::comfort::Line;
 use crate::excitation::wheel::{HarmonicPattern, WheelExcitation};
 use crate::modal::{ModalLoads, ModalModel, ModalOutput};
 use crate::model::N_WHEEL;
+use crate::params::WheelPhases;
 use faer::Mat;
 use num_complex::Complex64;
 use std::f64::consts::PI;
@@ -18,20 +22,30 @@ use std::f64::consts::PI;
 /// The modal input of every harmonic of the wheel defects.
 #[derive(Debug, Clone)]
 pub struct WheelProjection {
-    /// Pattern k − 1: harmonic k.
-    loads: ModalLoads,
+    phases: WheelPhases,
+    /// Pattern k − 1: harmonic k, the wheels at their angles (not used for independent angles).
+    together: ModalLoads,
+    /// Pattern (k − 1)·8 + j: harmonic k of wheel j alone.
+    each_wheel: ModalLoads,
+}
+
+/// Per output, the lines of the chosen angle model and their worst case over all angles.
+#[derive(Debug, Clone)]
+pub struct WheelLines<const N: usize> {
+    pub chosen: [Vec<Line>; N],
+    pub worst_case: [Vec<Line>; N],
 }
 
 impl WheelProjection {
     pub fn new(modal: &ModalModel, wheels: &WheelExcitation) -> WheelProjection {
-        let patterns = wheels.patterns();
-        let column = |part: fn(&HarmonicPattern) -> &[Complex64; N_WHEEL]| {
-            Mat::<Complex64>::from_fn(N_WHEEL, patterns.len(), |j, k| part(&patterns[k])[j])
+        let together = match wheels.phases() {
+            WheelPhases::Independent => &[][..],
+            WheelPhases::Given | WheelPhases::Aligned => wheels.patterns(),
         };
-        let displacement = column(|p| &p.displacement_m);
-        let force = column(|p| &p.force_per_w2);
         WheelProjection {
-            loads: modal.modal_loads(displacement.as_ref(), force.as_ref()),
+            phases: wheels.phases(),
+            together: project(modal, together),
+            each_wheel: project(modal, wheels.wheel_patterns()),
         }
     }
 
@@ -43,27 +57,57 @@ impl WheelProjection {
         wheels: &WheelExcitation,
         speed_m_per_s: f64,
         f_max_hz: f64,
-    ) -> [Vec<Line>; N] {
+    ) -> WheelLines<N> {
         let count = wheels
             .line_count(speed_m_per_s, f_max_hz)
-            .min(self.loads.len());
+            .min(self.each_wheel.len() / N_WHEEL);
         let f_w = wheels.wheel_frequency_hz(speed_m_per_s);
-        let mut out: [Vec<Line>; N] = std::array::from_fn(|_| Vec::with_capacity(count));
+        let mut out = WheelLines {
+            chosen: std::array::from_fn(|_| Vec::with_capacity(count)),
+            worst_case: std::array::from_fn(|_| Vec::with_capacity(count)),
+        };
         for i in 0..count {
             let freq_hz = (i + 1) as f64 * f_w;
             let w2 = (2.0 * PI * freq_hz).powi(2);
             // The unbalance force scales with the wheel's ω², which is line 1's: harmonics
             // k > 1 carry no force, so scaling by the line's own ω² is the same thing.
-            let Some(x) = modal.respond(outputs, &self.loads, i, freq_hz) else {
+            let Some(each) =
+                modal.respond_each::<N, N_WHEEL>(outputs, &self.each_wheel, i * N_WHEEL, freq_hz)
+            else {
                 break;
             };
-            for (lines, x) in out.iter_mut().zip(x) {
-                lines.push(Line {
+            let together = match self.phases {
+                WheelPhases::Independent => None,
+                WheelPhases::Given | WheelPhases::Aligned => {
+                    modal.respond(outputs, &self.together, i, freq_hz)
+                }
+            };
+            for o in 0..N {
+                let bound: f64 = each.iter().map(|x| x[o].norm()).sum();
+                let amplitude = match &together {
+                    Some(x) => x[o].norm(),
+                    None => each.iter().map(|x| x[o].norm_sqr()).sum::<f64>().sqrt(),
+                };
+                out.chosen[o].push(Line {
                     freq_hz,
-                    amplitude: w2 * x.norm(),
+                    amplitude: w2 * amplitude,
+                });
+                out.worst_case[o].push(Line {
+                    freq_hz,
+                    amplitude: w2 * bound,
                 });
             }
         }
         out
     }
+}
+
+/// The patterns' modal loads.
+fn project(modal: &ModalModel, patterns: &[HarmonicPattern]) -> ModalLoads {
+    let column = |part: fn(&HarmonicPattern) -> &[Complex64; N_WHEEL]| {
+        Mat::<Complex64>::from_fn(N_WHEEL, patterns.len(), |j, k| part(&patterns[k])[j])
+    };
+    let displacement = column(|p| &p.displacement_m);
+    let force = column(|p| &p.force_per_w2);
+    modal.modal_loads(displacement.as_ref(), force.as_ref())
 }

@@ -40,6 +40,9 @@ pub fn comfort(report: &RideReport, header: Header, stale: bool) -> RideComfort 
             .iter()
             .map(|k| k.label().to_string())
             .collect(),
+        worst_case_governing_weighted_rms: report.point_vibration_total_value_worst_case_m_per_s2,
+        worst_case_comfort_class: report.worst_case_comfort.class.code(),
+        worst_case_comfort_label: report.worst_case_comfort.class.label().to_string(),
         speed: report.operating_point.speed_m_per_s,
         load_fraction: report.operating_point.load_fraction,
         wheel_frequency: report.wheel_frequency_hz,
@@ -59,6 +62,12 @@ pub fn axis(m: &AxisMetrics) -> AxisRms {
         band_track: m.band.track,
         band_wheel: m.band.wheel,
         band_total: m.band.total,
+        overall_wheel_worst_case: m.overall.wheel_worst_case,
+        overall_total_worst_case: m.overall.total_worst_case,
+        weighted_wheel_worst_case: m.weighted.wheel_worst_case,
+        weighted_total_worst_case: m.weighted.total_worst_case,
+        band_wheel_worst_case: m.band.wheel_worst_case,
+        band_total_worst_case: m.band.total_worst_case,
     }
 }
 
@@ -70,6 +79,8 @@ pub fn rms(report: &RideReport, header: Header) -> RideRms {
         roll: axis(&report.roll),
         pitch: axis(&report.pitch),
         point_vibration_total_value: report.point_vibration_total_value_m_per_s2,
+        point_vibration_total_value_worst_case: report
+            .point_vibration_total_value_worst_case_m_per_s2,
         speed: report.operating_point.speed_m_per_s,
         load_fraction: report.operating_point.load_fraction,
         wheel_frequency: report.wheel_frequency_hz,

@@ -1022,11 +1022,7 @@ mod tests {
 
     #[test]
     fn two_halves_give_the_energy_mean() {
-        let steps = [
-            (5 * HOUR_NS, 10.0),
-            (9 * HOUR_NS, 17.7),
-            (13 * HOUR_NS, 17.7),
-        ];
+        let steps = [(5 * HOUR_NS, 10.0), (9 * HOUR_NS, 5.0), (13 * HOUR_NS, 5.0)];
         let (_, x, a) = exposure_run(&[], &steps);
         let (a1, a2) = (a[0], a[1]);
         assert!(rel(a1, a2) > 0.2, "{a1} {a2}");

@@ -293,6 +293,12 @@ pub struct RideComfort {
     pub comfort_label: String,
     /// Wording of every Annex C range containing the governing value.
     pub overlapping_labels: Vec<String>,
+    /// The governing value no set of wheel angles can exceed, m/s².
+    pub worst_case_governing_weighted_rms: f64,
+    /// Class of the worst-case value (one of the class constants).
+    pub worst_case_comfort_class: u8,
+    /// Annex C wording of `worst_case_comfort_class`.
+    pub worst_case_comfort_label: String,
     /// Train speed, m/s.
     pub speed: f64,
     /// Passenger load as a fraction of the rated passenger mass.
@@ -326,6 +332,9 @@ impl RosMessage for RideComfort {
             ("uint8", "comfort_class"),
             ("string", "comfort_label"),
             ("string[]", "overlapping_labels"),
+            ("float64", "worst_case_governing_weighted_rms"),
+            ("uint8", "worst_case_comfort_class"),
+            ("string", "worst_case_comfort_label"),
             ("float64", "speed"),
             ("float64", "load_fraction"),
             ("float64", "wheel_frequency"),
@@ -381,6 +390,13 @@ pub struct AxisRms {
     pub band_wheel: f64,
     /// Unweighted 4-8 Hz band, total.
     pub band_total: f64,
+    /// Worst case over all wheel angles: the wheel part's bound and the total with it.
+    pub overall_wheel_worst_case: f64,
+    pub overall_total_worst_case: f64,
+    pub weighted_wheel_worst_case: f64,
+    pub weighted_total_worst_case: f64,
+    pub band_wheel_worst_case: f64,
+    pub band_total_worst_case: f64,
 }
 impl ros2_client::Message for AxisRms {}
 impl RosMessage for AxisRms {
@@ -396,6 +412,12 @@ impl RosMessage for AxisRms {
             ("float64", "band_track"),
             ("float64", "band_wheel"),
             ("float64", "band_total"),
+            ("float64", "overall_wheel_worst_case"),
+            ("float64", "overall_total_worst_case"),
+            ("float64", "weighted_wheel_worst_case"),
+            ("float64", "weighted_total_worst_case"),
+            ("float64", "band_wheel_worst_case"),
+            ("float64", "band_total_worst_case"),
         ]
     }
 }
@@ -413,6 +435,8 @@ pub struct RideRms {
     pub pitch: AxisRms,
     /// ISO 2631-1 point vibration total value, m/s².
     pub point_vibration_total_value: f64,
+    /// The point vibration total value from the worst-case weighted totals, m/s².
+    pub point_vibration_total_value_worst_case: f64,
     /// Train speed, m/s.
     pub speed: f64,
     /// Passenger load fraction.
@@ -430,6 +454,7 @@ impl RosMessage for RideRms {
             ("AxisRms", "roll"),
             ("AxisRms", "pitch"),
             ("float64", "point_vibration_total_value"),
+            ("float64", "point_vibration_total_value_worst_case"),
             ("float64", "speed"),
             ("float64", "load_fraction"),
             ("float64", "wheel_frequency"),

@@ -35,6 +35,10 @@ pub struct Sample {
 
 /// The message itself.
 #[derive(Debug, Clone, PartialEq)]
+#[allow(
+    clippy::large_enum_variant,
+    reason = "a test fixture of a few hundred messages: boxing would only obscure the match arms"
+)]
 pub enum Msg {
     Float64(Float64),
     Comfort(RideComfort),
@@ -96,6 +100,12 @@ fn axis(scale: f64) -> AxisRms {
         band_track: 0.07 * scale,
         band_wheel: 0.045 * scale,
         band_total: 0.083 * scale,
+        overall_wheel_worst_case: 0.14 * scale,
+        overall_total_worst_case: 0.178 * scale,
+        weighted_wheel_worst_case: 0.11 * scale,
+        weighted_total_worst_case: 0.142 * scale,
+        band_wheel_worst_case: 0.12 * scale,
+        band_total_worst_case: 0.139 * scale,
     }
 }
 
@@ -106,6 +116,9 @@ fn comfort(ns: u64, speed: f64, k: usize) -> RideComfort {
         comfort_class: if k % 2 == 0 { 0 } else { 1 },
         comfort_label: "not uncomfortable".into(),
         overlapping_labels: vec!["not uncomfortable".into(), "a little uncomfortable".into()],
+        worst_case_governing_weighted_rms: 0.5 + 0.01 * k as f64,
+        worst_case_comfort_class: 1,
+        worst_case_comfort_label: "a little uncomfortable".into(),
         speed,
         load_fraction: 0.8,
         wheel_frequency: speed / (2.0 * std::f64::consts::PI * 0.45),
@@ -120,6 +133,7 @@ fn rms(ns: u64, speed: f64, k: usize) -> RideRms {
         roll: axis(0.2),
         pitch: axis(0.1),
         point_vibration_total_value: 0.13 + 1e-3 * k as f64,
+        point_vibration_total_value_worst_case: 0.21 + 1e-3 * k as f64,
         speed,
         load_fraction: 0.8,
         wheel_frequency: speed / (2.0 * std::f64::consts::PI * 0.45),
