@@ -488,8 +488,8 @@ pub fn report_table(r: &RideReport) -> String {
     );
     let _ = writeln!(
         out,
-        "{:<28} {:>10} {:>10} {:>10}",
-        "rms (0.5-20 Hz; band 4-8 Hz)", "track", "wheel", "total"
+        "{:<28} {:>10} {:>10} {:>10} {:>12}",
+        "rms (0.5-20 Hz; band 4-8 Hz)", "track", "wheel", "total", "worst case"
     );
     for (axis, unit, m) in [
         ("vertical", "m/s²", &r.vertical),
@@ -503,11 +503,12 @@ pub fn report_table(r: &RideReport) -> String {
         ] {
             let _ = writeln!(
                 out,
-                "{:<28} {:>10.4} {:>10.4} {:>10.4}",
+                "{:<28} {:>10.4} {:>10.4} {:>10.4} {:>12.4}",
                 format!("{axis} {kind} ({unit})"),
                 p.track,
                 p.wheel,
-                p.total
+                p.total,
+                p.total_worst_case
             );
         }
     }
@@ -522,6 +523,12 @@ pub fn report_table(r: &RideReport) -> String {
         "comfort (ISO 2631-1 Annex C): {} (ranges: {})",
         r.comfort.class.label(),
         labels.join(", ")
+    );
+    let _ = writeln!(
+        out,
+        "worst case over all wheel angles: {:.4} m/s², {}",
+        r.point_vibration_total_value_worst_case_m_per_s2,
+        r.worst_case_comfort.class.label()
     );
     if let Some(m) = &r.nearest_mode {
         let _ = writeln!(
