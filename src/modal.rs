@@ -26,6 +26,7 @@ pub use calibration::moved_pole;
 use faer::linalg::solvers::Solve;
 use faer::{c64, Accum, Col, Mat, MatMut, MatRef, Par};
 use load_update::LoadReference;
+pub use real_patterns::PairResponses;
 use std::f64::consts::PI;
 use std::fmt;
 use std::sync::Arc;
@@ -1205,6 +1206,7 @@ fn qualifier(f: Family, shape: &[c64; N_DOF], mx: &SystemMatrices) -> String {
 
 mod calibration;
 mod load_update;
+mod real_patterns;
 mod vector_state;
 
 #[cfg(test)]

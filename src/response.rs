@@ -241,7 +241,8 @@ impl ResponseModel {
             },
             &inputs,
         );
-        let wheel_projection = WheelProjection::new(&modal, wheels);
+        let evaluated: [&ModalOutput; 3] = std::array::from_fn(|k| &evaluated[k]);
+        let wheel_projection = WheelProjection::new(&modal, wheels, &evaluated);
         Ok(ResponseModel {
             modal,
             grid_hz,

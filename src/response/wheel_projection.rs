@@ -12,7 +12,7 @@
 
 use crate::comfort::Line;
 use crate::excitation::wheel::{HarmonicPattern, WheelExcitation};
-use crate::modal::{ModalLoads, ModalModel, ModalOutput};
+use crate::modal::{ModalLoads, ModalModel, ModalOutput, PairResponses};
 use crate::model::N_WHEEL;
 use crate::params::WheelPhases;
 use faer::Mat;
@@ -25,8 +25,24 @@ pub struct WheelProjection {
     phases: WheelPhases,
     /// Pattern k − 1: harmonic k, the wheels at their angles (not used for independent angles).
     together: ModalLoads,
-    /// Pattern (k − 1)·8 + j: harmonic k of wheel j alone.
-    each_wheel: ModalLoads,
+    /// Each wheel alone, harmonic by harmonic.
+    each_wheel: EachWheel,
+    harmonics: usize,
+}
+
+/// Each wheel's own inputs.
+#[derive(Debug, Clone)]
+enum EachWheel {
+    /// When every mode is a conjugate pair: the evaluated outputs' responses to a unit road
+    /// displacement (patterns 0..8) and a unit force per ω² (patterns 8..16) at each tyre, in
+    /// the pair form; harmonic k of wheel j is those scaled by its real amplitudes.
+    Pairs {
+        units: PairResponses,
+        /// Per harmonic and wheel: (tread harmonic D_kj in m, unbalance per ω² in N·s²).
+        amplitudes: Vec<[(f64, f64); N_WHEEL]>,
+    },
+    /// Otherwise pattern (k − 1)·8 + j, harmonic k of wheel j alone, as modal loads.
+    Modal(ModalLoads),
 }
 
 /// Per output, the lines of the chosen angle model and their worst case over all angles.
@@ -37,15 +53,38 @@ pub struct WheelLines<const N: usize> {
 }
 
 impl WheelProjection {
-    pub fn new(modal: &ModalModel, wheels: &WheelExcitation) -> WheelProjection {
+    /// The projections, with the pair form of each wheel's patterns at `evaluated` (the outputs
+    /// [`lines`](Self::lines) will be asked for).
+    pub fn new(
+        modal: &ModalModel,
+        wheels: &WheelExcitation,
+        evaluated: &[&ModalOutput],
+    ) -> WheelProjection {
         let together = match wheels.phases() {
             WheelPhases::Independent => &[][..],
             WheelPhases::Given | WheelPhases::Aligned => wheels.patterns(),
         };
+        let patterns = wheels.wheel_patterns();
+        let harmonics = patterns.len() / N_WHEEL;
+        let each_wheel = match modal.pair_responses(evaluated, unit_loads(modal)) {
+            Some(units) => EachWheel::Pairs {
+                units,
+                amplitudes: patterns
+                    .chunks_exact(N_WHEEL)
+                    .map(|k| {
+                        std::array::from_fn(|j| {
+                            (k[j].displacement_m[j].re, k[j].force_per_w2[j].re)
+                        })
+                    })
+                    .collect(),
+            },
+            None => EachWheel::Modal(project(modal, patterns)),
+        };
         WheelProjection {
             phases: wheels.phases(),
             together: project(modal, together),
-            each_wheel: project(modal, wheels.wheel_patterns()),
+            each_wheel,
+            harmonics,
         }
     }
 
@@ -60,7 +99,7 @@ impl WheelProjection {
     ) -> WheelLines<N> {
         let count = wheels
             .line_count(speed_m_per_s, f_max_hz)
-            .min(self.each_wheel.len() / N_WHEEL);
+            .min(self.harmonics);
         let f_w = wheels.wheel_frequency_hz(speed_m_per_s);
         let mut out = WheelLines {
             chosen: std::array::from_fn(|_| Vec::with_capacity(count)),
@@ -71,9 +110,15 @@ impl WheelProjection {
             let w2 = (2.0 * PI * freq_hz).powi(2);
             // The unbalance force scales with the wheel's ω², which is line 1's: harmonics
             // k > 1 carry no force, so scaling by the line's own ω² is the same thing.
-            let Some(each) =
-                modal.respond_each::<N, N_WHEEL>(outputs, &self.each_wheel, i * N_WHEEL, freq_hz)
-            else {
+            let each = match &self.each_wheel {
+                EachWheel::Pairs { units, amplitudes } => {
+                    wheel_by_wheel(units, &amplitudes[i], freq_hz)
+                }
+                EachWheel::Modal(loads) => {
+                    modal.respond_each::<N, N_WHEEL>(outputs, loads, i * N_WHEEL, freq_hz)
+                }
+            };
+            let Some(each) = each else {
                 break;
             };
             let together = match self.phases {
@@ -100,6 +145,39 @@ impl WheelProjection {
         }
         out
     }
+}
+
+/// Harmonic k of each wheel from the unit responses: D_kj times the displacement response plus
+/// (k = 1) m·e_j times the force response.
+fn wheel_by_wheel<const N: usize>(
+    units: &PairResponses,
+    amplitudes: &[(f64, f64); N_WHEEL],
+    freq_hz: f64,
+) -> Option<[[Complex64; N]; N_WHEEL]> {
+    let mut each = units.respond::<N, N_WHEEL>(0, freq_hz)?;
+    for (x, (d, _)) in each.iter_mut().zip(amplitudes) {
+        x.iter_mut().for_each(|x| *x *= *d);
+    }
+    if amplitudes.iter().any(|(_, f)| *f != 0.0) {
+        let force = units.respond::<N, N_WHEEL>(N_WHEEL, freq_hz)?;
+        for ((x, y), (_, f)) in each.iter_mut().zip(force).zip(amplitudes) {
+            for (x, y) in x.iter_mut().zip(y) {
+                *x += y * *f;
+            }
+        }
+    }
+    Some(each)
+}
+
+/// Unit road displacements (patterns 0..8) and unit forces per ω² (patterns 8..16) at each
+/// tyre, projected on the modes.
+fn unit_loads(modal: &ModalModel) -> ModalLoads {
+    let unit = |offset: usize| {
+        Mat::<Complex64>::from_fn(N_WHEEL, 2 * N_WHEEL, move |j, k| {
+            Complex64::new(if k == j + offset { 1.0 } else { 0.0 }, 0.0)
+        })
+    };
+    modal.modal_loads(unit(0).as_ref(), unit(N_WHEEL).as_ref())
 }
 
 /// The patterns' modal loads.
