@@ -129,7 +129,7 @@ mod tests {
             let modal = &e.response_model(0.7).expect("response").modal;
             let patterns = wheels.wheel_patterns();
             let column = |f: &dyn Fn(usize, usize) -> num_complex::Complex64| {
-                Mat::from_fn(N_WHEEL, patterns.len(), |j, k| f(j, k))
+                Mat::from_fn(N_WHEEL, patterns.len(), f)
             };
             let loads = modal.modal_loads(
                 column(&|j, k| patterns[k].displacement_m[j]).as_ref(),
