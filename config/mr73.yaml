@@ -94,3 +94,4 @@ analysis:
   comfort_band_high_hz: 8.0
   max_step_hz: 0.02                  # uniform step of the integration grid away from the lightly damped modes (Gregory rule on a mapped grid)
   resolution: 0.25                   # grid step at a lightly damped mode, as a fraction of its half-power half-width ζ·f_n
+  weighting: iso_2631                # vertical weighting: ISO 2631-1 Wk, or thesis_eq_5_11 (Hs squared as eq. 5.11 prints it; docs/validation.md)

@@ -6,6 +6,7 @@
 //! the passenger load fraction enters only through [`Config::car_body_at_load`].
 //! All values are SI; the YAML key names carry the unit where it is not obvious.
 
+use crate::comfort::weighting::WeightingScheme;
 use crate::excitation::track::WelchOptions;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -223,6 +224,10 @@ pub struct Analysis {
     pub comfort_band_high_hz: f64,
     pub max_step_hz: f64,
     pub resolution: f64,
+    /// The vertical weighting of the weighted rms: ISO 2631-1 Wk (`iso_2631`, the default) or
+    /// the thesis's eq. 5.11 with Hs squared (`thesis_eq_5_11`, for comparison only).
+    #[serde(default)]
+    pub weighting: WeightingScheme,
 }
 
 /// Car-body inertia at a given passenger load (DESIGN §2, "Load").

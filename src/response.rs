@@ -20,6 +20,7 @@ mod delay_classes;
 pub mod grid;
 mod wheel_projection;
 
+use crate::comfort::weighting::WeightingScheme;
 use crate::comfort::{line_mean_square, Band, ComfortError, Line, Weighting};
 use crate::excitation::track::{axle_phasors, rail_cholesky_factors, PowerLaw, TrackSpectrum};
 use crate::excitation::wheel::{WheelExcitation, WheelLine};
@@ -65,11 +66,12 @@ impl Output {
         self as usize
     }
 
-    /// ISO 2631-1 weighting: Wk for vertical, We for rotation.
-    pub fn weighting(self) -> Weighting {
+    /// The weighting of the output's weighted rms: Wk (or the thesis's eq. 5.11 form, per
+    /// `scheme`) for vertical, We for rotation.
+    pub fn weighting(self, scheme: WeightingScheme) -> Weighting {
         match self {
-            Output::OperatorVertical | Output::CarVertical => Weighting::Wk,
-            Output::CarRoll | Output::CarPitch => Weighting::We,
+            Output::OperatorVertical | Output::CarVertical => scheme.vertical(),
+            Output::CarRoll | Output::CarPitch => scheme.rotational(),
         }
     }
 
@@ -96,6 +98,8 @@ pub struct MetricWeights<'a> {
 pub struct Bands {
     pub overall: Band,
     pub comfort: Band,
+    /// The weighting of the weighted metric over `overall` (`analysis.weighting`).
+    pub weighting: WeightingScheme,
 }
 
 impl Bands {
@@ -114,6 +118,7 @@ impl Bands {
                 lo_hz: a.comfort_band_low_hz,
                 hi_hz: a.comfort_band_high_hz,
             },
+            weighting: a.weighting,
         }
     }
 }
@@ -358,7 +363,7 @@ impl ResponseModel {
                 track: track_ms[k],
                 wheel: [
                     line_mean_square(l, b.overall, None)?,
-                    line_mean_square(l, b.overall, Some(o.weighting()))?,
+                    line_mean_square(l, b.overall, Some(o.weighting(b.weighting)))?,
                     line_mean_square(l, b.comfort, None)?,
                 ],
             };
@@ -548,29 +553,33 @@ struct GridWeights {
     overall: Vec<f64>,
     band: Vec<f64>,
     weighted: Vec<(Weighting, Vec<f64>)>,
+    scheme: WeightingScheme,
 }
 
 impl GridWeights {
     fn new(grid: &FrequencyGrid, bands: Bands) -> Result<GridWeights, ComfortError> {
+        let scheme = bands.weighting;
         let mut weighted: Vec<(Weighting, Vec<f64>)> = Vec::new();
         for o in Output::ALL {
-            if !weighted.iter().any(|(w, _)| *w == o.weighting()) {
-                let w = grid.band_weights(bands.overall, Some(o.weighting()))?;
-                weighted.push((o.weighting(), w));
+            let weighting = o.weighting(scheme);
+            if !weighted.iter().any(|(w, _)| *w == weighting) {
+                let w = grid.band_weights(bands.overall, Some(weighting))?;
+                weighted.push((weighting, w));
             }
         }
         Ok(GridWeights {
             overall: grid.band_weights(bands.overall, None)?,
             band: grid.band_weights(bands.comfort, None)?,
             weighted,
+            scheme,
         })
     }
 
-    /// The weights of `o`'s ISO weighting (every output's weighting is in the table).
+    /// The weights of `o`'s weighting (every output's weighting is in the table).
     fn weighted(&self, o: Output) -> &[f64] {
         self.weighted
             .iter()
-            .find(|(w, _)| *w == o.weighting())
+            .find(|(w, _)| *w == o.weighting(self.scheme))
             .map_or(&[], |(_, w)| w)
     }
 }

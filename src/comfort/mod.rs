@@ -21,7 +21,7 @@ pub use class::{assess, ComfortAssessment, ComfortClass};
 pub use metrics::{
     line_mean_square, mean_square, point_vibration_total_value, Band, Line, Parts, Spectrum,
 };
-pub use weighting::Weighting;
+pub use weighting::{Weighting, WeightingScheme};
 
 /// What can be wrong with the inputs of the comfort computations.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -12,8 +12,11 @@
 //!   Hs tends to (ω5/ω6)² at low frequency and to 1 at high frequency; that is
 //!   what puts Wk at ≈ 0.5 below 2 Hz and ≈ 1 at 4-12.5 Hz (ISO 2631-1 Table 3).
 //!
-//! The thesis (eq. 5.11, A.4) squares Hs and mixes up its normalisation; both
-//! are wrong and not used here.
+//! The thesis (eq. 5.11, A.4) squares Hs and mixes up its normalisation; ISO's
+//! form is the default. The thesis's own weighting, the ISO Hs squared
+//! ([`Weighting::WkThesisEq511`], config `analysis.weighting: thesis_eq_5_11`),
+//! is kept as a variant so its effect on the thesis's numbers can be shown
+//! (docs/validation.md): below 2 Hz it halves Wk again, to ≈ 0.25.
 
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_1_SQRT_2, TAU};
@@ -29,6 +32,44 @@ pub enum Weighting {
     We,
     /// Vertical vibration in rail vehicles (ISO 2631-4).
     Wb,
+    /// Wk with its upward step Hs squared, as the thesis's eq. 5.11 prints it (not ISO).
+    WkThesisEq511,
+}
+
+/// Which weighting the weighted rms of the vertical axis uses (config `analysis.weighting`).
+/// Roll and pitch take We either way: We has no upward step, so eq. 5.11 does not change it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+pub enum WeightingScheme {
+    /// ISO 2631-1 Wk (the default).
+    #[default]
+    #[serde(rename = "iso_2631")]
+    Iso2631,
+    /// The thesis's eq. 5.11: Wk with Hs squared.
+    #[serde(rename = "thesis_eq_5_11")]
+    ThesisEq511,
+}
+
+impl WeightingScheme {
+    /// The weighting of vertical acceleration.
+    pub fn vertical(self) -> Weighting {
+        match self {
+            WeightingScheme::Iso2631 => Weighting::Wk,
+            WeightingScheme::ThesisEq511 => Weighting::WkThesisEq511,
+        }
+    }
+
+    /// The weighting of roll and pitch acceleration.
+    pub fn rotational(self) -> Weighting {
+        Weighting::We
+    }
+
+    /// The config key's value.
+    pub fn key(self) -> &'static str {
+        match self {
+            WeightingScheme::Iso2631 => "iso_2631",
+            WeightingScheme::ThesisEq511 => "thesis_eq_5_11",
+        }
+    }
 }
 
 /// Upward-step (jerk-proportional) stage; absent for Wd and We.
@@ -37,6 +78,8 @@ struct Step {
     q5: f64,
     f6: f64,
     q6: f64,
+    /// How many times the stage enters H: 1 (ISO), 2 (the thesis's squared Hs).
+    power: usize,
 }
 
 /// Filter parameters of ISO 8041 Table 3 (frequencies in Hz).
@@ -55,11 +98,17 @@ const Q_BAND_LIMIT: f64 = FRAC_1_SQRT_2;
 
 impl Weighting {
     /// All weightings, e.g. for tables.
-    pub const ALL: [Weighting; 4] = [Weighting::Wk, Weighting::Wd, Weighting::We, Weighting::Wb];
+    pub const ALL: [Weighting; 5] = [
+        Weighting::Wk,
+        Weighting::Wd,
+        Weighting::We,
+        Weighting::Wb,
+        Weighting::WkThesisEq511,
+    ];
 
     fn params(self) -> Params {
         match self {
-            Weighting::Wk => Params {
+            Weighting::Wk | Weighting::WkThesisEq511 => Params {
                 f1: 0.4,
                 f2: 100.0,
                 f3: 12.5,
@@ -70,6 +119,7 @@ impl Weighting {
                     q5: 0.91,
                     f6: 3.35,
                     q6: 0.91,
+                    power: if self == Weighting::Wk { 1 } else { 2 },
                 }),
                 gain: 1.0,
             },
@@ -102,6 +152,7 @@ impl Weighting {
                     q5: 0.9,
                     f6: 4.0,
                     q6: 0.95,
+                    power: 1,
                 }),
                 gain: 1.024,
             },
@@ -130,8 +181,12 @@ impl Weighting {
         // Hs = (p² + pω5/Q5 + ω5²)/(p² + pω6/Q6 + ω6²): (ω5/ω6)² at DC, 1 at high f.
         let step = p.step.as_ref().map(|s| {
             let (w5, w6) = (TAU * s.f5, TAU * s.f6);
-            [[1.0, w5 / s.q5, w5 * w5], [1.0, w6 / s.q6, w6 * w6]]
+            (
+                [[1.0, w5 / s.q5, w5 * w5], [1.0, w6 / s.q6, w6 * w6]],
+                s.power,
+            )
         });
+        let (step_section, step_power) = step.unwrap_or_default();
         let sections = [
             // Hh = p²/(p² + pω1/Q1 + ω1²).
             [[1.0, 0.0, 0.0], [1.0, w1 / Q_BAND_LIMIT, w1 * w1]],
@@ -139,9 +194,11 @@ impl Weighting {
             [[0.0, 0.0, w2 * w2], [1.0, w2 / Q_BAND_LIMIT, w2 * w2]],
             // Ht = (1 + p/ω3)/(1 + p/(Q4ω4) + p²/ω4²) = (ω4²/ω3)(p + ω3)/(p² + pω4/Q4 + ω4²).
             [[0.0, k, k * w3], [1.0, w4 / p.q4, w4 * w4]],
-            step.unwrap_or_default(),
+            step_section,
+            // The squared Hs of eq. 5.11 is the same section twice.
+            step_section,
         ];
-        let count = if step.is_some() { 4 } else { 3 };
+        let count = 3 + step_power;
         Sections {
             gain_sq: p.gain * p.gain,
             sections,
@@ -154,8 +211,8 @@ impl Weighting {
 #[derive(Debug, Clone, Copy)]
 pub struct Sections {
     gain_sq: f64,
-    /// The first `count` are used (3, or 4 with the upward step).
-    sections: [[[f64; 3]; 2]; 4],
+    /// The first `count` are used (3, 4 with the upward step, 5 with it squared).
+    sections: [[[f64; 3]; 2]; 5],
     count: usize,
 }
 
@@ -295,6 +352,55 @@ mod tests {
                 "{f} Hz: {got} vs {expected}"
             );
             assert!((Weighting::Wk.magnitude(f) - expected.sqrt()).abs() <= 1e-13);
+        }
+    }
+
+    /// |Hs(j2πf)| of Wk by hand, in real arithmetic: the ratio of the two quadratics'
+    /// moduli, √(((ω5² − ω²)² + (ωω5/Q5)²) / ((ω6² − ω²)² + (ωω6/Q6)²)).
+    fn hand_upward_step(f: f64) -> f64 {
+        let w = TAU * f;
+        let (w5, w6, q) = (TAU * 2.37, TAU * 3.35, 0.91);
+        let num = (w5 * w5 - w * w).powi(2) + (w * w5 / q).powi(2);
+        let den = (w6 * w6 - w * w).powi(2) + (w * w6 / q).powi(2);
+        (num / den).sqrt()
+    }
+
+    #[test]
+    fn thesis_weighting_is_wk_with_the_upward_step_squared() {
+        for f in [0.5, 1.0, 2.37, 3.35, 6.3, 16.0] {
+            let hs = hand_upward_step(f);
+            let iso = Weighting::Wk.magnitude(f);
+            let thesis = Weighting::WkThesisEq511.magnitude(f);
+            assert!(
+                (thesis - iso * hs).abs() <= 1e-12 * iso,
+                "{f} Hz: |W| {thesis} vs ISO {iso} × |Hs| {hs}"
+            );
+        }
+        // At 1 Hz the hand value is |Hs| = √(43 795 / 183 998) = 0.4879, and ISO 2631-1 Table 3
+        // lists Wk(1 Hz) = 0.482: the thesis's weighting is 0.482 × 0.488 = 0.235 there.
+        assert!((hand_upward_step(1.0) - 0.4879).abs() < 1e-4);
+        let at_1_hz = Weighting::WkThesisEq511.magnitude(1.0);
+        assert!((at_1_hz - 0.235).abs() < 2e-3, "{at_1_hz}");
+        // Far above f6 the step tends to 1, so both weightings meet (0.2 % at 80 Hz).
+        let (iso, thesis) = (
+            Weighting::Wk.magnitude(80.0),
+            Weighting::WkThesisEq511.magnitude(80.0),
+        );
+        assert!((thesis / iso - 1.0).abs() < 3e-3, "{thesis} vs {iso}");
+    }
+
+    #[test]
+    fn weighting_scheme_picks_the_vertical_weighting() {
+        assert_eq!(WeightingScheme::default(), WeightingScheme::Iso2631);
+        assert_eq!(WeightingScheme::Iso2631.vertical(), Weighting::Wk);
+        assert_eq!(
+            WeightingScheme::ThesisEq511.vertical(),
+            Weighting::WkThesisEq511
+        );
+        for s in [WeightingScheme::Iso2631, WeightingScheme::ThesisEq511] {
+            assert_eq!(s.rotational(), Weighting::We);
+            let parsed: WeightingScheme = serde_yaml_ng::from_str(s.key()).expect("the key parses");
+            assert_eq!(parsed, s);
         }
     }
 }

@@ -241,7 +241,7 @@ fn fast_metrics_equal_the_psd_and_line_route() {
                 track: [dot(w.overall), dot(w.weighted), dot(w.band)],
                 wheel: [
                     ms(b.overall, None),
-                    ms(b.overall, Some(o.weighting())),
+                    ms(b.overall, Some(o.weighting(b.weighting))),
                     ms(b.comfort, None),
                 ],
             };
