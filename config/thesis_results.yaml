@@ -56,61 +56,62 @@ table_4_3:
     - {family: axle_lateral,      label: "Axle lateral (i = 3, 4)",   natural_hz: 37.29, damped_hz: 37.29, damping_ratio: 0.01, measured_hz: null}
     - {family: axle_lateral,      label: "Axle lateral (i = 3, 4)",   natural_hz: 37.29, damped_hz: 37.29, damping_ratio: 0.01, measured_hz: null}
 
-# Mode frequencies the prose states (they differ from Table 4.3 in places). `rank` is the mode's
-# place among the model's modes whose dominant family is `family` (1 = lowest frequency);
+# Mode frequencies the prose states (they differ from Table 4.3 in places). `table_row` is the
+# Table 4.3 row (1-based, in frequency order) the statement is about, so it is compared with the
+# model's mode of that rank, as the table is; `family` is that row's family;
 # `quantity` is natural or damped; `source: model` is the thesis's computed value, `measured` its
 # reading of the field data. `parameter`/`level` (when given): the design parameter at that level
 # (60 km/h design point is irrelevant here: modes depend on the load only, 100 %).
 mode_statements:
-  - {section: "4.2", family: car_vertical, rank: 1, quantity: damped, hz: 2.32, source: model,
+  - {section: "4.2", family: car_vertical, table_row: 4, quantity: damped, hz: 2.32, source: model,
      wording: "Car body bounce, roll and pitch modes occur at 2.32 Hz, 1.04 Hz and 2.91 Hz, respectively"}
-  - {section: "4.2", family: car_roll, rank: 1, quantity: damped, hz: 1.04, source: model,
+  - {section: "4.2", family: car_roll, table_row: 1, quantity: damped, hz: 1.04, source: model,
      wording: "Car body bounce, roll and pitch modes occur at 2.32 Hz, 1.04 Hz and 2.91 Hz, respectively"}
-  - {section: "4.2", family: car_pitch, rank: 1, quantity: damped, hz: 2.91, source: model,
+  - {section: "4.2", family: car_pitch, table_row: 5, quantity: damped, hz: 2.91, source: model,
      wording: "Car body bounce, roll and pitch modes occur at 2.32 Hz, 1.04 Hz and 2.91 Hz, respectively",
      note: "Table 4.3 gives f_d = 2.92 Hz"}
-  - {section: "4.2", family: car_vertical, rank: 1, quantity: natural, hz: 2.4, source: measured,
+  - {section: "4.2", family: car_vertical, table_row: 4, quantity: natural, hz: 2.4, source: measured,
      wording: "which correspond reasonably well with those identified from the experimental data (2.4, 1.2 and 3 Hz)"}
-  - {section: "4.2", family: car_roll, rank: 1, quantity: natural, hz: 1.2, source: measured,
+  - {section: "4.2", family: car_roll, table_row: 1, quantity: natural, hz: 1.2, source: measured,
      wording: "which correspond reasonably well with those identified from the experimental data (2.4, 1.2 and 3 Hz)",
      note: "Table 4.3 gives 1.03 Hz as the measured car roll frequency and sec. 3.3 'near 1 Hz'; the two readings differ by 16 %"}
-  - {section: "4.2", family: car_pitch, rank: 1, quantity: natural, hz: 3.0, source: measured,
+  - {section: "4.2", family: car_pitch, table_row: 5, quantity: natural, hz: 3.0, source: measured,
      wording: "which correspond reasonably well with those identified from the experimental data (2.4, 1.2 and 3 Hz)"}
-  - {section: "4.2", family: bogie_vertical, rank: 1, quantity: damped, hz: 6.25, source: model,
+  - {section: "4.2", family: bogie_vertical, table_row: 8, quantity: damped, hz: 6.25, source: model,
      wording: "The vertical vibration modes of the front and rear bogie were observed to occur at 6.25 Hz and 6.68 Hz, respectively"}
-  - {section: "4.2", family: bogie_vertical, rank: 2, quantity: damped, hz: 6.68, source: model,
+  - {section: "4.2", family: bogie_vertical, table_row: 9, quantity: damped, hz: 6.68, source: model,
      wording: "The vertical vibration modes of the front and rear bogie were observed to occur at 6.25 Hz and 6.68 Hz, respectively"}
-  - {section: "4.2", family: bogie_roll, rank: 1, quantity: damped, hz: 9.75, source: model,
+  - {section: "4.2", family: bogie_roll, table_row: 10, quantity: damped, hz: 9.75, source: model,
      wording: "The two bogies exhibit very similar roll and pitch mode frequencies, computed as 9.75 and 4.53 Hz, respectively"}
-  - {section: "4.2", family: bogie_pitch, rank: 1, quantity: damped, hz: 4.53, source: model,
+  - {section: "4.2", family: bogie_pitch, table_row: 6, quantity: damped, hz: 4.53, source: model,
      wording: "The two bogies exhibit very similar roll and pitch mode frequencies, computed as 9.75 and 4.53 Hz, respectively"}
-  - {section: "4.2", family: axle_vertical, rank: 1, quantity: natural, hz: 21.9, source: model,
+  - {section: "4.2", family: axle_vertical, table_row: 14, quantity: natural, hz: 21.9, source: model,
      wording: "bounce modes of axles attached to front and rear bogies occur at 21.9 Hz and 26.5 Hz, respectively"}
-  - {section: "4.2", family: axle_vertical, rank: 3, quantity: natural, hz: 26.5, source: model,
+  - {section: "4.2", family: axle_vertical, table_row: 18, quantity: natural, hz: 26.5, source: model,
      wording: "bounce modes of axles attached to front and rear bogies occur at 21.9 Hz and 26.5 Hz, respectively",
      note: "Table 4.3 gives 26.62-26.63 Hz"}
-  - {section: "4.2", family: axle_roll, rank: 1, quantity: natural, hz: 16.4, source: model,
+  - {section: "4.2", family: axle_roll, table_row: 12, quantity: natural, hz: 16.4, source: model,
      wording: "while the axle roll modes occur at 16.4 Hz and 25.1 Hz"}
-  - {section: "4.2", family: axle_roll, rank: 3, quantity: natural, hz: 25.1, source: model,
+  - {section: "4.2", family: axle_roll, table_row: 16, quantity: natural, hz: 25.1, source: model,
      wording: "while the axle roll modes occur at 16.4 Hz and 25.1 Hz",
      note: "Table 4.3 gives f_n 25.17, f_d 25.11 Hz"}
-  - {section: "4.2", family: axle_lateral, rank: 1, quantity: natural, hz: 32.52, source: model,
+  - {section: "4.2", family: axle_lateral, table_row: 20, quantity: natural, hz: 32.52, source: model,
      wording: "front and rear bogie axles lateral modes occur at frequencies of 37.28 Hz and 32.52 Hz, respectively",
-     note: "the text gives the front axles 37.28 Hz and the rear 32.52 Hz, Table 4.3 the reverse; ranks compare by frequency only"}
-  - {section: "4.2", family: axle_lateral, rank: 3, quantity: natural, hz: 37.28, source: model,
+     note: "the text gives the front axles 37.28 Hz and the rear 32.52 Hz, Table 4.3 the reverse; rows compare by frequency only"}
+  - {section: "4.2", family: axle_lateral, table_row: 22, quantity: natural, hz: 37.28, source: model,
      wording: "front and rear bogie axles lateral modes occur at frequencies of 37.28 Hz and 32.52 Hz, respectively"}
-  - {section: "6.3 bullet 4", family: bogie_pitch, rank: 1, quantity: natural, hz: 4.5, source: model,
+  - {section: "6.3 bullet 4", family: bogie_pitch, table_row: 6, quantity: natural, hz: 4.5, source: model,
      wording: "which is near the bogie pitch mode (4.5 Hz) and bogie bounce mode (6.7 Hz)"}
-  - {section: "6.3 bullet 4", family: bogie_vertical, rank: 2, quantity: natural, hz: 6.7, source: model,
+  - {section: "6.3 bullet 4", family: bogie_vertical, table_row: 9, quantity: natural, hz: 6.7, source: model,
      wording: "which is near the bogie pitch mode (4.5 Hz) and bogie bounce mode (6.7 Hz)",
      note: "the text calls 6.7 Hz the bogie bounce mode; in Table 4.3 it is the rear bogie's (6.71 Hz)"}
-  - {section: "5.3.4", family: car_roll, rank: 1, quantity: natural, hz: 1.04, source: model,
+  - {section: "5.3.4", family: car_roll, table_row: 1, quantity: natural, hz: 1.04, source: model,
      wording: "Car roll moment of inertia affects the car roll frequency (1.04 Hz)",
      note: "Table 4.3 gives f_n 1.05, f_d 1.04 Hz"}
-  - {section: "5.3.4", family: car_roll, rank: 1, quantity: natural, hz: 0.95, source: model,
+  - {section: "5.3.4", family: car_roll, table_row: 1, quantity: natural, hz: 0.95, source: model,
      parameter: car_roll_inertia, level: 120,
      wording: "With increasing inertia, natural frequency reduces to 0.95 Hz at 120% of reference car roll inertia"}
-  - {section: "5.3.8", family: bogie_vertical, rank: 1, quantity: natural, hz: 6.0, source: model,
+  - {section: "5.3.8", family: bogie_vertical, table_row: 8, quantity: natural, hz: 6.0, source: model,
      parameter: bogie_mass, level: 120,
      wording: "due to 20% increase in bogie mass, bogie vertical mode natural frequency becomes same as tire rolling frequency (near 6 Hz)"}
 

@@ -18,6 +18,8 @@
 //! - [`advice`] and [`exposure`]: the speed band with the lowest predicted rms (with resonance
 //!   warnings), and the operator's daily exposure A(8), both built on `evaluate`.
 //! - [`study`]: the parametric study of the thesis's chapter 5 and the optimal parameter sets.
+//! - [`thesis`] and [`validate`]: the thesis's numeric results (`config/thesis_results.yaml`,
+//!   their one source) and their comparison with the model, `docs/validation.md`.
 //! - [`ros`]: the ROS 2 interface (messages from `msg/`, `--ros-args`) and the node; its
 //!   `ros::advisor` and `ros::dosimeter` turn each evaluation into `/ride/advice` and
 //!   `/ride/exposure` for the live node and bag replay alike; [`shutdown`] turns SIGINT/SIGTERM
@@ -47,4 +49,6 @@ pub mod response;
 pub mod ros;
 pub mod shutdown;
 pub mod study;
+pub mod thesis;
+pub mod validate;
 mod vector_width;

@@ -169,6 +169,17 @@ pub enum Command {
         #[arg(long, default_value_t = 400)]
         max_evaluations: usize,
     },
+    /// The validation report: every numeric result of the thesis (config/thesis_results.yaml)
+    /// beside the model's, under the default configuration and its variants (the thesis's
+    /// weighting, the operator point at x = 7.0 m), with verdicts. Writes DIR/validation.md.
+    Validate {
+        /// Model configuration (YAML, SI units); default: the built-in MR-73 config.
+        #[arg(long, value_name = "FILE")]
+        config: Option<PathBuf>,
+        /// Output directory (created if needed); the default rewrites docs/validation.md.
+        #[arg(long, value_name = "DIR", default_value = "docs")]
+        out: PathBuf,
+    },
     /// Speed advice for a load: the speed band that minimises the predicted weighted vertical
     /// rms, and the speeds where a wheel harmonic excites a lightly damped mode.
     Advise {

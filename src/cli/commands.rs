@@ -1,4 +1,5 @@
-//! The commands of `metro_ride`: modes, frf, rms, psd, sweep, study, advise. Each parses
+//! The commands of `metro_ride`: modes, frf, rms, psd, sweep, study, advise (replay and validate
+//! have their own files). Each parses
 //! nothing itself (clap did), calls the library, and formats: tables for people, JSON/CSV for
 //! programs.
 
@@ -44,6 +45,8 @@ pub enum CliError {
     Report(#[from] ReportError),
     #[error(transparent)]
     Advice(#[from] AdviceError),
+    #[error(transparent)]
+    Validate(#[from] crate::validate::ValidateError),
     #[error(transparent)]
     Replay(#[from] crate::bag::replay::ReplayError),
     #[error(transparent)]
@@ -124,6 +127,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             objective,
             max_evaluations,
         } => study(config.as_deref(), &out, objective, max_evaluations),
+        Command::Validate { config, out } => super::validate::run(config.as_deref(), &out),
         Command::Advise {
             common,
             from_kmh,

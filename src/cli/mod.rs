@@ -5,5 +5,6 @@
 pub mod args;
 pub mod commands;
 pub mod replay;
+pub mod validate;
 
 pub use commands::{run, CliError};

@@ -27,7 +27,7 @@ use crate::evaluate::{AxisMetrics, EvaluateError, Evaluator, ModeSummary, Operat
 use crate::params::{Config, ConfigError};
 use indicatif::ProgressBar;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 /// km/h per m/s.
@@ -75,7 +75,7 @@ macro_rules! field {
 }
 
 /// The 14 design parameters of secs. 5.3.3-5.3.16, in the thesis's order.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Parameter {
     CarMass,
@@ -244,7 +244,7 @@ pub fn apply_factors(nominal: &Config, factors: &[f64; N_PARAMETER]) -> Config {
 }
 
 /// The three axes of the performance measures.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Axis {
     Vertical,
@@ -272,7 +272,7 @@ impl Axis {
 }
 
 /// The three performance measures of sec. 5.2.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Measure {
     /// Unweighted, 0.5-20 Hz (eqs. 5.1-5.3).
