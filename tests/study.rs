@@ -244,8 +244,9 @@ fn whole_study_fits_its_time_budget() {
 fn thesis_trends_are_checked_and_reported() {
     let s = study();
     let found = findings(s);
-    // Every sec. 6.3 bullet is there (two for bullet 10).
-    assert_eq!(found.len(), 12);
+    // Every sec. 6.3 bullet is there (two for bullet 10), and the optimal set's directions
+    // against the recommendations.
+    assert_eq!(found.len(), 13);
     for f in &found {
         println!(
             "[{}] {}\n    thesis: {}\n    ours:   {}",

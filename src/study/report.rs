@@ -3,11 +3,14 @@
 //!
 //! The summary also holds the *findings*: each conclusion of the thesis's sec. 6.3 (and the
 //! physics-based trends of secs. 5.3.x behind them) checked against our study and reported,
-//! agreeing or not. They are never forced: the checks only read the results.
+//! agreeing or not. They are never forced: the checks only read the results. The thesis's
+//! wording and numbers come from `config/thesis_results.yaml` ([`crate::thesis`]); the row by
+//! row comparison of every thesis number is `metro_ride validate` (docs/validation.md).
 
 use super::{Axis, CaseResult, Group, Measure, Parameter, Study, KMH_PER_M_PER_S};
 use crate::comfort::assess;
 use crate::plot::{bar_chart, BarChart, BarPanel, PlotError};
+use crate::thesis::ThesisResults;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -43,20 +46,12 @@ fn design_change(study: &Study, p: Parameter, factor: f64, axis: Axis, measure: 
         .map_or(f64::NAN, |c| change_percent(study, c, axis, measure))
 }
 
-/// The reductions the thesis reports for its optimal set (%): overall from sec. 5.4 (12.1, 50,
-/// 14.5), weighted and band from sec. 6.3 (11, 50, 14; 27, 30, 9.6).
+/// The reduction the thesis reports for its optimal set (%), from config/thesis_results.yaml:
+/// overall from sec. 5.4, weighted and band from sec. 6.3 (NaN if the file has none).
 pub fn thesis_reduction_percent(axis: Axis, measure: Measure) -> f64 {
-    match (measure, axis) {
-        (Measure::Overall, Axis::Vertical) => 12.1,
-        (Measure::Overall, Axis::Roll) => 50.0,
-        (Measure::Overall, Axis::Pitch) => 14.5,
-        (Measure::Weighted, Axis::Vertical) => 11.0,
-        (Measure::Weighted, Axis::Roll) => 50.0,
-        (Measure::Weighted, Axis::Pitch) => 14.0,
-        (Measure::Band, Axis::Vertical) => 27.0,
-        (Measure::Band, Axis::Roll) => 30.0,
-        (Measure::Band, Axis::Pitch) => 9.6,
-    }
+    ThesisResults::embedded()
+        .reduction_percent(axis, measure)
+        .unwrap_or(f64::NAN)
 }
 
 // ------------------------------------------------------------------------------------ files
@@ -184,8 +179,9 @@ fn moved_text(c: &CaseResult) -> String {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Finding {
     /// Where the thesis says it (sec. 6.3 bullet and the section behind it).
-    pub source: &'static str,
-    pub thesis: &'static str,
+    pub source: String,
+    /// The conclusion in one line (`summary` in config/thesis_results.yaml).
+    pub thesis: String,
     pub ours: String,
     /// `Some(true)` agrees, `Some(false)` disagrees, `None` not decidable from the study.
     pub agrees: Option<bool>,
@@ -200,6 +196,14 @@ pub fn findings(study: &Study) -> Vec<Finding> {
     use Axis::*;
     use Measure::*;
     use Parameter::*;
+    let results = ThesisResults::embedded();
+    // A conclusion's source and one-line summary, from the data file.
+    let said = |id: &str| -> (String, String) {
+        results.conclusion(id).map_or_else(
+            || (format!("6.3 ({id})"), String::new()),
+            |c| (c.source(), c.summary.clone()),
+        )
+    };
     let d = |p, f, a, m| design_change(study, p, f, a, m);
     // Change of the track-induced (random) part alone, which the wheel lines do not mask.
     let track = |p: Parameter, f: f64| {
@@ -230,8 +234,8 @@ pub fn findings(study: &Study) -> Vec<Finding> {
         })
         .fold(0.0_f64, |m, v| m.max(v.abs()));
     out.push(Finding {
-        source: "6.3 bullet 1 (5.3.4, 5.3.5)",
-        thesis: "Roll rms is affected by the car pitch inertia and pitch rms by the car roll inertia: a 3-D model is needed for the couplings.",
+        source: said("coupling").0,
+        thesis: said("coupling").1,
         ours: format!(
             "±20 % car pitch inertia changes roll rms by at most {roll_by_pitch_inertia:.2} %; ±20 % car roll inertia changes pitch rms by at most {pitch_by_roll_inertia:.2} %."
         ),
@@ -240,8 +244,8 @@ pub fn findings(study: &Study) -> Vec<Finding> {
 
     // 2. Validation of the model.
     out.push(Finding {
-        source: "6.3 bullet 2 (ch. 4)",
-        thesis: "The model reproduces all major frequency components of the measured response.",
+        source: said("validation").0,
+        thesis: said("validation").1,
         ours: "Not a study result: the modes match Table 4.3 within 3.3 % (`metro_ride modes`, model tests); measured PSDs are not shipped.".into(),
         agrees: None,
     });
@@ -258,6 +262,14 @@ pub fn findings(study: &Study) -> Vec<Finding> {
             let v = c.evaluation.metrics.vertical.weighted.total;
             (lo.min(v), hi.max(v))
         });
+    // The Annex C ranges sec. 6.3 quotes: "a little" from its lower bound to "fairly" up to its
+    // upper one.
+    let ranges = results
+        .conclusion("magnitude")
+        .map(|c| c.comfort_ranges.as_slice())
+        .unwrap_or_default();
+    let comfort_low = ranges.first().map_or(f64::NAN, |r| r.low_m_per_s2);
+    let comfort_high = ranges.last().map_or(f64::NAN, |r| r.high_m_per_s2);
     let labels = |v: f64| {
         assess(v)
             .map(|a| {
@@ -270,14 +282,14 @@ pub fn findings(study: &Study) -> Vec<Finding> {
             .unwrap_or_default()
     };
     out.push(Finding {
-        source: "6.3 bullet 3",
-        thesis: "The weighted vertical rms lies in 0.38-0.63 m/s²: a little to fairly uncomfortable (ISO 2631-1 Annex C).",
+        source: said("magnitude").0,
+        thesis: said("magnitude").1,
         ours: format!(
             "{lo:.3}-{hi:.3} m/s² over the speed and load cases ({} to {}).",
             labels(lo),
             labels(hi)
         ),
-        agrees: Some(lo >= 0.315 && hi <= 1.0),
+        agrees: Some(lo >= comfort_low && hi <= comfort_high),
     });
 
     // 4. Speed.
@@ -311,8 +323,8 @@ pub fn findings(study: &Study) -> Vec<Finding> {
             .max_by(|a, b| v(a, Overall).total_cmp(&v(b, Overall)))
             .map_or(String::new(), |c| c.case.level_label.clone());
         out.push(Finding {
-            source: "6.3 bullet 4 (5.3.1)",
-            thesis: "Vertical rms is higher at 45 and 75 km/h than at 60 km/h, because f_w (4.2, 7.2 Hz) meets the bogie pitch (4.5 Hz) and bounce (6.7 Hz) modes; ride is better away from those speeds.",
+            source: said("speed").0,
+            thesis: said("speed").1,
             ours: format!(
                 "overall {:.3} / {:.3} / {:.3}, weighted {:.3} / {:.3} / {:.3} m/s² at 45 / 60 / 75 km/h, worst at {worst}. 45 km/h: {}; 60 km/h: {}; 75 km/h: {}.",
                 v(s45, Overall), v(s60, Overall), v(s75, Overall),
@@ -351,8 +363,8 @@ pub fn findings(study: &Study) -> Vec<Finding> {
         .join(", ");
     let car_mass_up = d(CarMass, 1.2, Vertical, Overall);
     out.push(Finding {
-        source: "6.3 bullet 5 (5.3.2, 5.3.3)",
-        thesis: "Vertical rms is lowest at full load; more passenger load and car mass improve the ride.",
+        source: said("load").0,
+        thesis: said("load").1,
         ours: format!(
             "overall vertical rms by load: {load_text} m/s²; car mass +20 %: {} overall, {} weighted; −20 %: {} overall.",
             pct(car_mass_up),
@@ -375,8 +387,8 @@ pub fn findings(study: &Study) -> Vec<Finding> {
         d(SpringDamping, 1.2, Vertical, Weighted),
     ];
     out.push(Finding {
-        source: "6.3 bullet 6 (5.3.6, 5.3.7)",
-        thesis: "Overall and weighted vertical rms decrease with softer and more damped elastomeric springs.",
+        source: said("springs").0,
+        thesis: said("springs").1,
         ours: format!(
             "stiffness 80 %: {} overall, {} weighted (track part of the weighted: {}); damping 120 %: {} overall, {} weighted (track part: {}).",
             pct(soft[0]), pct(soft[1]), pct(track(SpringStiffness, 0.8)),
@@ -391,8 +403,8 @@ pub fn findings(study: &Study) -> Vec<Finding> {
         d(CarRollInertia, 1.2, Roll, Overall),
     ];
     out.push(Finding {
-        source: "6.3 bullet 7 (5.3.4)",
-        thesis: "Changing the car roll inertia either way from nominal decreases the roll rms.",
+        source: said("car_roll_inertia").0,
+        thesis: said("car_roll_inertia").1,
         ours: format!(
             "car roll inertia 80 %: {} roll overall; 120 %: {}.",
             pct(roll[0]),
@@ -409,8 +421,8 @@ pub fn findings(study: &Study) -> Vec<Finding> {
     let band_lighter = masses.iter().all(|&p| d(p, 0.8, Vertical, Band) < 0.0);
     let roll_lighter = masses.iter().all(|&p| d(p, 0.8, Roll, Overall) < 0.0);
     out.push(Finding {
-        source: "6.3 bullet 8 (5.3.8, 5.3.13)",
-        thesis: "Weighted vertical rms rises with either change of bogie and axle mass, but the 4-8 Hz band rms and the roll rms fall with 20 % lighter bogies and axles: lighter bogies and axles are better.",
+        source: said("unsprung_masses").0,
+        thesis: said("unsprung_masses").1,
         ours: format!(
             "bogie mass 80 / 120 %: weighted vertical {} / {}, band {} / {}, roll {} / {}; axle mass 80 / 120 %: weighted vertical {} / {}, band {} / {}, roll {} / {}.",
             pct(d(BogieMass, 0.8, Vertical, Weighted)), pct(d(BogieMass, 1.2, Vertical, Weighted)),
@@ -432,8 +444,8 @@ pub fn findings(study: &Study) -> Vec<Finding> {
         .iter()
         .all(|&p| d(p, 0.8, Roll, Weighted) < 0.0 && d(p, 1.2, Roll, Weighted) < 0.0);
     out.push(Finding {
-        source: "6.3 bullet 9 (5.3.11, 5.3.12)",
-        thesis: "Weighted vertical rms is minimal at the nominal rubber-mount stiffness and damping; weighted roll rms falls with either change; stiffer, less damped mounts reduce roll at a small vertical cost.",
+        source: said("rubber_mounts").0,
+        thesis: said("rubber_mounts").1,
         ours: format!(
             "mount stiffness 80 / 120 %: weighted vertical {} / {}, weighted roll {} / {}; mount damping 80 / 120 %: weighted vertical {} / {}, weighted roll {} / {}.",
             pct(d(RubberMountStiffness, 0.8, Vertical, Weighted)), pct(d(RubberMountStiffness, 1.2, Vertical, Weighted)),
@@ -444,22 +456,27 @@ pub fn findings(study: &Study) -> Vec<Finding> {
         agrees: Some(vertical_min_at_nominal && roll_either),
     });
 
-    // 10a. Tyre stiffness.
-    let soft_tyre = [
-        d(TyreStiffness, 0.8, Vertical, Overall),
-        d(TyreStiffness, 0.8, Vertical, Weighted),
-        d(TyreStiffness, 0.8, Roll, Overall),
-        d(TyreStiffness, 0.8, Roll, Weighted),
-    ];
+    // 10a. Tyre stiffness: softer tyres lower, and (sec. 5.3.15: "and vice-versa") stiffer tyres
+    // raise, the overall and weighted vertical and roll rms.
+    let tyre = |f: f64| {
+        [
+            d(TyreStiffness, f, Vertical, Overall),
+            d(TyreStiffness, f, Vertical, Weighted),
+            d(TyreStiffness, f, Roll, Overall),
+            d(TyreStiffness, f, Roll, Weighted),
+        ]
+    };
+    let (soft_tyre, stiff_tyre) = (tyre(0.8), tyre(1.2));
     out.push(Finding {
-        source: "6.3 bullet 10 (5.3.15)",
-        thesis: "Softer tyres lower the overall and weighted vertical and roll rms.",
+        source: said("tyre_stiffness").0,
+        thesis: said("tyre_stiffness").1,
         ours: format!(
-            "tyre stiffness 80 %: vertical {} overall, {} weighted (track part of the weighted: {}); roll {} overall, {} weighted.",
+            "tyre stiffness 80 %: vertical {} overall, {} weighted (track part of the weighted: {}); roll {} overall, {} weighted. 120 %: vertical {} overall, {} weighted; roll {} overall, {} weighted.",
             pct(soft_tyre[0]), pct(soft_tyre[1]), pct(track(TyreStiffness, 0.8)),
-            pct(soft_tyre[2]), pct(soft_tyre[3])
+            pct(soft_tyre[2]), pct(soft_tyre[3]),
+            pct(stiff_tyre[0]), pct(stiff_tyre[1]), pct(stiff_tyre[2]), pct(stiff_tyre[3])
         ),
-        agrees: Some(soft_tyre.iter().all(|v| *v < 0.0)),
+        agrees: Some(soft_tyre.iter().all(|v| *v < 0.0) && stiff_tyre.iter().all(|v| *v > 0.0)),
     });
 
     // 10b. Tyre damping.
@@ -474,8 +491,8 @@ pub fn findings(study: &Study) -> Vec<Finding> {
     let less_damping_roll = d(TyreDamping, 0.8, Roll, Overall);
     let less_damping_band = d(TyreDamping, 0.8, Vertical, Band);
     out.push(Finding {
-        source: "6.3 bullet 10 (5.3.16)",
-        thesis: "Tyre damping matters more for roll than for vertical; less tyre damping lowers roll but slightly raises the 4-8 Hz vertical rms.",
+        source: said("tyre_damping").0,
+        thesis: said("tyre_damping").1,
         ours: format!(
             "largest change ±20 %: roll overall {roll_effect:.2} %, vertical overall {vertical_effect:.2} %; damping 80 %: roll overall {}, vertical band {}.",
             pct(less_damping_roll), pct(less_damping_band)
@@ -497,8 +514,8 @@ pub fn findings(study: &Study) -> Vec<Finding> {
         .flat_map(|&a| Measure::ALL.map(|m| red(m, a)))
         .collect();
     out.push(Finding {
-        source: "6.3 bullet 11 (5.4, Fig. 5.17)",
-        thesis: "The optimal ±20 % set lowers the overall and weighted rms by about 11 % vertical, 50 % roll, 14 % pitch, and the 4-8 Hz band rms by 27 %, 30 %, 9.6 %.",
+        source: said("optimal_set").0,
+        thesis: said("optimal_set").1,
         ours: format!(
             "discrete optimum: weighted {:.1} / {:.1} / {:.1} %, overall {:.1} / {:.1} / {:.1} %, band {:.1} / {:.1} / {:.1} % (vertical / roll / pitch); continuous optimum J {:.1} % below nominal.",
             red(Weighted, Vertical), red(Weighted, Roll), red(Weighted, Pitch),
@@ -507,6 +524,45 @@ pub fn findings(study: &Study) -> Vec<Finding> {
             study.continuous.objective_reduction_percent
         ),
         agrees: Some(reds.iter().all(|v| *v > 0.0)),
+    });
+
+    // 12. The optimal set's parameter directions against sec. 6.3's recommendations.
+    let factors = study.discrete.factor_array();
+    let against: Vec<String> = results
+        .recommendations
+        .iter()
+        .filter(|r| !r.direction.holds(factors[r.parameter.index()]))
+        .map(|r| {
+            format!(
+                "{} {:.0} % (6.3: {})",
+                r.parameter.name(),
+                100.0 * factors[r.parameter.index()],
+                r.direction.words()
+            )
+        })
+        .collect();
+    let following = results.recommendations.len() - against.len();
+    out.push(Finding {
+        source: "6.3 bullets 5-10 against 5.4".into(),
+        thesis: format!(
+            "Recommended: {}.",
+            results
+                .recommendations
+                .iter()
+                .map(|r| format!("{} {}", r.parameter.name(), r.direction.words()))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        ours: format!(
+            "the discrete optimal set follows {following} of the {} recommendations{}",
+            results.recommendations.len(),
+            if against.is_empty() {
+                ".".to_string()
+            } else {
+                format!("; against: {}.", against.join(", "))
+            }
+        ),
+        agrees: Some(against.is_empty()),
     });
     out
 }

@@ -22,7 +22,7 @@ use crate::comfort::ComfortError;
 use crate::comfort::WeightingScheme;
 use crate::evaluate::{EvaluateError, Evaluator, OperatingPoint};
 use crate::modal::{Family, Mode};
-use crate::params::Config;
+use crate::params::{Config, DampingModel, WheelPhases};
 use crate::study::optimise::{discrete_optimum, Optimum};
 use crate::study::{
     run_cases, CaseResult, Evaluation, Metrics, StudyError, StudySettings, KMH_PER_M_PER_S,
@@ -74,14 +74,34 @@ pub struct Variant {
     pub config: Config,
 }
 
-/// The default configuration and the variants of issue 18: the thesis's own weighting (eq. 5.11)
-/// and the operator point 7.0 m ahead of the c.g.
+/// The default configuration and the variants of issue 18: aligned wheel angles, element-built
+/// damping, the operator point 7.0 m ahead of the c.g. and the thesis's own weighting (eq. 5.11).
 pub fn variants(base: &Config) -> Vec<Variant> {
     let mut out = vec![Variant {
         key: "default",
-        description: "the configuration as given".into(),
+        description: format!(
+            "the configuration as given (`wheels.phases: {}`, `damping.model: {}`, operator point x = {:.2} m, `analysis.weighting: {}`)",
+            key_of(&base.wheels.phases),
+            key_of(&base.damping.model),
+            base.operator_point.x_m,
+            base.analysis.weighting.key()
+        ),
         config: base.clone(),
     }];
+    let mut aligned = base.clone();
+    aligned.wheels.phases = WheelPhases::Aligned;
+    out.push(Variant {
+        key: "aligned",
+        description: "`wheels.phases: aligned`: every wheel's out-of-roundness peak at the contact at t = 0, the eight wheels' lines summed coherently".into(),
+        config: aligned,
+    });
+    let mut elements = base.clone();
+    elements.damping.model = DampingModel::Elements;
+    out.push(Variant {
+        key: "elements",
+        description: "`damping.model: elements`: the damping matrix built from Table 4.1's dampers as printed".into(),
+        config: elements,
+    });
     let mut x7 = base.clone();
     x7.operator_point.x_m = OPERATOR_BEHIND_X_M;
     out.push(Variant {
@@ -396,6 +416,14 @@ pub fn write_report(base: &Config, dir: &Path) -> Result<PathBuf, ValidateError>
         source,
     })?;
     Ok(path)
+}
+
+/// The snake-case YAML key of a configuration enum (its serde name).
+fn key_of<T: serde::Serialize>(value: &T) -> String {
+    serde_json::to_value(value)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default()
 }
 
 /// The family of a data-file key; the data file was checked on parsing, so a miss is a defect
