@@ -624,6 +624,25 @@ mod tests {
     }
 
     #[test]
+    fn weighting_is_iso_unless_the_thesis_form_is_asked_for() {
+        assert_eq!(Config::mr73().analysis.weighting, WeightingScheme::Iso2631);
+        let thesis =
+            DEFAULT_CONFIG_YAML.replace("weighting: iso_2631", "weighting: thesis_eq_5_11");
+        let c = Config::from_yaml_str(&thesis).expect("thesis weighting");
+        assert_eq!(c.analysis.weighting, WeightingScheme::ThesisEq511);
+        // Left out, it is ISO; misspelt, an error naming the key.
+        let omitted =
+            DEFAULT_CONFIG_YAML.replace("  weighting: iso_2631", "  # weighting: iso_2631");
+        let c = Config::from_yaml_str(&omitted).expect("omitted weighting");
+        assert_eq!(c.analysis.weighting, WeightingScheme::Iso2631);
+        let bad = DEFAULT_CONFIG_YAML.replace("weighting: iso_2631", "weighting: iso2631");
+        match Config::from_yaml_str(&bad) {
+            Err(ConfigError::Parse { path, .. }) => assert_eq!(path, "analysis.weighting"),
+            other => panic!("expected a parse error, got {other:?}"),
+        }
+    }
+
+    #[test]
     fn load_scales_car_body() {
         let c = Config::mr73();
         let full = c.car_body_at_load(1.0);

@@ -46,7 +46,7 @@ pub enum CliError {
     #[error(transparent)]
     Advice(#[from] AdviceError),
     #[error(transparent)]
-    Validate(#[from] crate::validate::ValidateError),
+    Validate(#[from] Box<crate::validate::ValidateError>),
     #[error(transparent)]
     Replay(#[from] crate::bag::replay::ReplayError),
     #[error(transparent)]

@@ -10,7 +10,7 @@ use std::time::Instant;
 pub fn run(config: Option<&Path>, out: &Path) -> Result<(), CliError> {
     let base = load_config(config)?;
     let start = Instant::now();
-    let path = crate::validate::write_report(&base, out)?;
+    let path = crate::validate::write_report(&base, out).map_err(Box::new)?;
     println!(
         "wrote {} ({:.1} s)",
         path.display(),

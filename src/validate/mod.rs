@@ -42,17 +42,18 @@ pub const REPORT_FILE: &str = "validation.md";
 pub enum ValidateError {
     #[error(transparent)]
     Thesis(#[from] ThesisError),
+    // Boxed: the pipeline's errors are large and these travel up through every caller.
     #[error("variant {variant}: {source}")]
     Study {
         variant: String,
         #[source]
-        source: StudyError,
+        source: Box<StudyError>,
     },
     #[error("variant {variant}: {source}")]
     Evaluate {
         variant: String,
         #[source]
-        source: EvaluateError,
+        source: Box<EvaluateError>,
     },
     #[error("comfort class: {0}")]
     Comfort(#[from] ComfortError),
@@ -247,11 +248,11 @@ pub fn run_variant(
     let key = variant.key.to_string();
     let eval_err = |source| ValidateError::Evaluate {
         variant: key.clone(),
-        source,
+        source: Box::new(source),
     };
     let study_err = |source| ValidateError::Study {
         variant: key.clone(),
-        source,
+        source: Box::new(source),
     };
     let design = settings.design_point();
     let mut evaluator = Evaluator::new(variant.config.clone()).map_err(eval_err)?;
@@ -337,7 +338,7 @@ pub fn load_reading(
     config.load.reference_fraction = reference_fraction;
     let eval_err = |source| ValidateError::Evaluate {
         variant: format!("load reference {reference_fraction}"),
-        source,
+        source: Box::new(source),
     };
     let mut e = Evaluator::new(config.clone()).map_err(eval_err)?;
     let mut rows = Vec::new();
