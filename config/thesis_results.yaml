@@ -25,6 +25,25 @@
 
 source: ride-thesis.txt
 
+# ---------------------------------------------------------------------------------------- ch. 2
+# Table 2.1 (sec. 2.4.2): the equivalent mass eccentricity of an out-of-round tread (semi-ellipse
+# and semi-circle, mass centre found in AUTOCAD), in mm, and its fit, eq. 2.23:
+# e = 0.0088 OOR² + 0.0281 OOR − 0.0064 (mm). Table 4.4 gives the MR-73-2A tyres' eccentricities
+# separately; they are 3.5-4.8 times these for the same OOR.
+table_2_1:
+  section: "2.4.2, Table 2.1, eq. 2.23"
+  rows:
+    - {oor_mm: 0.625, eccentricity_mm: 0.0150}
+    - {oor_mm: 0.875, eccentricity_mm: 0.0248}
+    - {oor_mm: 1.00,  eccentricity_mm: 0.0303}
+    - {oor_mm: 1.25,  eccentricity_mm: 0.0422}
+    - {oor_mm: 1.50,  eccentricity_mm: 0.0554}
+    - {oor_mm: 1.75,  eccentricity_mm: 0.0698}
+    - {oor_mm: 2.00,  eccentricity_mm: 0.0852}
+    - {oor_mm: 2.25,  eccentricity_mm: 0.102}
+    - {oor_mm: 2.50,  eccentricity_mm: 0.119}
+    - {oor_mm: 2.75,  eccentricity_mm: 0.137}
+
 # ---------------------------------------------------------------------------------------- ch. 4
 # Table 4.3 (sec. 4.2): natural frequency, damped natural frequency, damping ratio and the frequency
 # of predominant vibration in the measured data (null where the table has "† not available").

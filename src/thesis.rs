@@ -1,5 +1,5 @@
 //! The thesis's results that the model is compared with, read from `config/thesis_results.yaml`
-//! (compiled in): Table 4.3, the mode and wheel frequencies its text states, the orderings of
+//! (compiled in): Table 2.1, Table 4.3, the mode and wheel frequencies its text states, the orderings of
 //! secs. 5.3.1-5.3.2, the claims of secs. 5.3.3-5.3.16, the optimal set's reductions (sec. 5.4)
 //! and the conclusions and recommendations of sec. 6.3, each with its section and wording.
 //!
@@ -31,6 +31,7 @@ pub enum ThesisError {
 #[serde(deny_unknown_fields)]
 pub struct ThesisResults {
     pub source: String,
+    pub table_2_1: Table21,
     pub table_4_3: Table43,
     pub mode_statements: Vec<ModeStatement>,
     pub wheel_frequency: Vec<WheelFrequency>,
@@ -41,6 +42,22 @@ pub struct ThesisResults {
     pub conclusions: Vec<Conclusion>,
     pub recommendations: Vec<Recommendation>,
     pub slips: Vec<Slip>,
+}
+
+/// Table 2.1: equivalent eccentricity against out-of-roundness.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Table21 {
+    pub section: String,
+    pub rows: Vec<EccentricityRow>,
+}
+
+/// A row of Table 2.1 (mm, as printed).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EccentricityRow {
+    pub oor_mm: f64,
+    pub eccentricity_mm: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -6,6 +6,7 @@
 use super::rules::{self, Verdict};
 use super::{family_of, ModeInfo, ValidateError, Validation, VariantRun};
 use crate::comfort::assess;
+use crate::excitation::wheel::eccentricity_from_oor_m;
 use crate::study::{Axis, CaseResult, Group, Measure, Parameter};
 use crate::thesis::{
     ChangeClaim, DesignClaim, FrequencyKind, FrequencySource, OperatingGroup, OrderClaim,
@@ -138,6 +139,52 @@ fn claim_text(c: &DesignClaim) -> String {
             format!("|change| > |change {}|", other.join(", "))
         }
     }
+}
+
+// ------------------------------------------------------------------------------- eccentricity
+
+/// Table 2.1 against eq. 2.23 as the model evaluates it (`wheels.eccentricity_source:
+/// oor_polynomial`); the note gives Table 4.4's eccentricity (the default source) of the tyres
+/// with that OOR. Neither depends on a variant.
+fn eccentricities(v: &Validation) -> Table {
+    let mut t = Table::default();
+    let wheels = v.runs.first().map(|r| &r.variant.config.wheels);
+    for row in &v.thesis.table_2_1.rows {
+        let ours_mm = 1e3 * eccentricity_from_oor_m(row.oor_mm * 1e-3);
+        let cell = Cell::new(
+            format!("{ours_mm:.4}"),
+            rules::magnitude(ours_mm, row.eccentricity_mm),
+        )
+        .with_gap(100.0 * (ours_mm / row.eccentricity_mm - 1.0));
+        let note = wheels
+            .map(|w| {
+                w.oor_m
+                    .iter()
+                    .zip(&w.eccentricity_m)
+                    .filter(|(oor, _)| (**oor * 1e3 - row.oor_mm).abs() < 1e-9)
+                    .map(|(_, e)| {
+                        format!(
+                            "Table 4.4: {:.3} mm ({:.1}×)",
+                            e * 1e3,
+                            e * 1e3 / row.eccentricity_mm
+                        )
+                    })
+                    .collect::<std::collections::BTreeSet<_>>()
+                    .into_iter()
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            })
+            .unwrap_or_default();
+        t.rows.push(Row {
+            section: "2.4.2".into(),
+            place: "Table 2.1".into(),
+            quantity: format!("eccentricity at OOR {:.3} mm (mm)", row.oor_mm),
+            thesis: format!("{:.4}", row.eccentricity_mm),
+            cells: v.runs.iter().map(|_| cell.clone()).collect(),
+            note,
+        });
+    }
+    t
 }
 
 // ------------------------------------------------------------------------------------ modes
@@ -746,9 +793,11 @@ pub fn markdown(v: &Validation) -> Result<String, ValidateError> {
     }
     let reds = reductions(v);
     let dirs = directions(v);
+    let ecc = eccentricities(v);
 
     let mut all: Vec<&Row> = Vec::new();
     for t in [
+        &ecc,
         &f_n,
         &f_d,
         &zeta,
@@ -844,6 +893,7 @@ pub fn markdown(v: &Validation) -> Result<String, ValidateError> {
     }
     out.push('\n');
     let groups: Vec<(&str, Vec<&Row>)> = vec![
+        ("eccentricity (Table 2.1)", ecc.rows.iter().collect()),
         (
             "modes: Table 4.3 and the text",
             [&f_n, &f_d, &zeta, &measured, &text_modes]
@@ -938,6 +988,13 @@ pub fn markdown(v: &Validation) -> Result<String, ValidateError> {
     }
     out.push('\n');
 
+    out.push_str("## Eccentricity of an out-of-round tyre (sec. 2.4.2, Table 2.1)\n\n");
+    out.push_str(
+        "Ours: eq. 2.23 as the model evaluates it for `wheels.eccentricity_source: oor_polynomial` \
+         (floored at 0 below 0.22 mm OOR). The default source is Table 4.4, whose values for the same \
+         OOR the note gives with their ratio to Table 2.1.\n\n",
+    );
+    write_table(&mut out, v, &ecc);
     out.push_str("## Modes (sec. 4.2, Table 4.3)\n\n### Natural frequency\n\n");
     write_table(&mut out, v, &f_n);
     out.push_str("### Damped natural frequency\n\n");
