@@ -77,6 +77,17 @@ fn variants_change_what_they_claim() {
     let x = at(&x7.operating, 60.0).metrics;
     assert_ne!(x.vertical.overall.total, d.vertical.overall.total);
     assert_eq!(x.pitch.overall.total, d.pitch.overall.total);
+    // Aligned angles change the wheel part only (the track part is the same bits) and never
+    // exceed the bound over all angles; element damping changes the modes' damping ratios.
+    let (aligned, elements) = (run("aligned"), run("elements"));
+    let a = at(&aligned.operating, 60.0).metrics;
+    assert_ne!(a.vertical.weighted.wheel, d.vertical.weighted.wheel);
+    assert_eq!(a.vertical.weighted.track, d.vertical.weighted.track);
+    assert!(a.vertical.weighted.wheel <= d.vertical.weighted.wheel_worst_case * (1.0 + 1e-12));
+    let zeta =
+        |r: &validate::VariantRun| r.modes.iter().map(|m| m.damping_ratio).collect::<Vec<_>>();
+    assert_ne!(zeta(elements), zeta(default));
+    assert_eq!(zeta(aligned), zeta(default));
     // Every variant evaluated every design case and the modes.
     for r in &v.runs {
         assert_eq!(r.cases.len(), 42, "{}", r.variant.key);

@@ -431,7 +431,8 @@ fn magnitude(v: &Validation) -> Result<Table, ValidateError> {
     let Some([lo, hi]) = c.range_m_per_s2 else {
         return Ok(t);
     };
-    let range = |r: &VariantRun| {
+    // The weighted vertical totals over the operating cases, as `pick` reads them.
+    let range_of = |r: &VariantRun, pick: fn(&crate::comfort::Parts) -> f64| {
         let values: Vec<f64> = [
             (OperatingGroup::Speed, 45.0),
             (OperatingGroup::Speed, 60.0),
@@ -442,12 +443,15 @@ fn magnitude(v: &Validation) -> Result<Table, ValidateError> {
         ]
         .iter()
         .filter_map(|(g, l)| r.operating(*g, *l))
-        .map(|m| m.vertical.weighted.total)
+        .map(|m| pick(&m.vertical.weighted))
         .collect();
         let min = values.iter().copied().fold(f64::INFINITY, f64::min);
         let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         (min, max)
     };
+    let range = |r: &VariantRun| range_of(r, |p| p.total);
+    // The bound over all wheel angles (no set of angles exceeds it), for the note.
+    let worst = v.runs.first().map(|r| range_of(r, |p| p.total_worst_case));
     let source = c.source();
     for (name, thesis, pick) in [("lowest", lo, 0usize), ("highest", hi, 1usize)] {
         let cells = v
@@ -468,7 +472,12 @@ fn magnitude(v: &Validation) -> Result<Table, ValidateError> {
             ),
             thesis: format!("{thesis:.2}"),
             cells,
-            note: String::new(),
+            note: worst.map_or(String::new(), |(min, max)| {
+                format!(
+                    "default, worst case over wheel angles: {:.4}",
+                    if pick == 0 { min } else { max }
+                )
+            }),
         });
     }
     // The classes: the lowest value must read "a little uncomfortable", the highest "fairly".
@@ -1195,6 +1204,23 @@ fn write_reasons(out: &mut String, v: &Validation) {
          part does: the rows' notes show the two parts separately.",
         n.total, n.wheel, n.track
     );
+    let d = &run.variant.config.damping.model;
+    let modal = *d == crate::params::DampingModel::Modal;
+    out.push_str(
+        "- **Wheel angles.** `wheels.phases` decides how the eight wheels' lines add: the expected \
+         value over independent angles, given angles, or all aligned (the `aligned` column, the \
+         coherent sum). The bound over all angles is in the notes of the sec. 6.3 bullet 3 rows.\n",
+    );
+    if modal {
+        out.push_str(
+            "- **Damping.** The default moves every mode to the ζ of `damping.modal_ratios` \
+             (Table 4.3's), so the ζ rows agree by construction and the damping parameters of \
+             secs. 5.3.7, 5.3.12 and 5.3.16 cannot change any mode's ζ: their rows show only the \
+             dampers' part in the road input and the mode shapes. The `elements` column, with \
+             Table 4.1's dampers as printed, is the one that shows what a damper change does \
+             (and its ζ rows show how far those dampers are from Table 4.3).\n",
+        );
+    }
     out.push_str(
         "- **Track spectrum.** Ours is the power law S(n) = S0 (n/n0)^−w on both rails with a \
          left/right coherence (docs/model-notes.md); the thesis used the measured metro track, whose \
