@@ -6,6 +6,7 @@
 //! the passenger load fraction enters only through [`Config::car_body_at_load`].
 //! All values are SI; the YAML key names carry the unit where it is not obvious.
 
+use crate::comfort::weighting::WeightingScheme;
 use crate::excitation::track::WelchOptions;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -291,6 +292,10 @@ pub struct Analysis {
     pub comfort_band_high_hz: f64,
     pub max_step_hz: f64,
     pub resolution: f64,
+    /// The vertical weighting of the weighted rms: ISO 2631-1 Wk (`iso_2631`, the default) or
+    /// the thesis's eq. 5.11 with Hs squared (`thesis_eq_5_11`, for comparison only).
+    #[serde(default)]
+    pub weighting: WeightingScheme,
 }
 
 /// Car-body inertia at a given passenger load (DESIGN §2, "Load").
@@ -616,6 +621,25 @@ mod tests {
     #[test]
     fn embedded_config_is_valid() {
         Config::from_yaml_str(DEFAULT_CONFIG_YAML).expect("valid");
+    }
+
+    #[test]
+    fn weighting_is_iso_unless_the_thesis_form_is_asked_for() {
+        assert_eq!(Config::mr73().analysis.weighting, WeightingScheme::Iso2631);
+        let thesis =
+            DEFAULT_CONFIG_YAML.replace("weighting: iso_2631", "weighting: thesis_eq_5_11");
+        let c = Config::from_yaml_str(&thesis).expect("thesis weighting");
+        assert_eq!(c.analysis.weighting, WeightingScheme::ThesisEq511);
+        // Left out, it is ISO; misspelt, an error naming the key.
+        let omitted =
+            DEFAULT_CONFIG_YAML.replace("  weighting: iso_2631", "  # weighting: iso_2631");
+        let c = Config::from_yaml_str(&omitted).expect("omitted weighting");
+        assert_eq!(c.analysis.weighting, WeightingScheme::Iso2631);
+        let bad = DEFAULT_CONFIG_YAML.replace("weighting: iso_2631", "weighting: iso2631");
+        match Config::from_yaml_str(&bad) {
+            Err(ConfigError::Parse { path, .. }) => assert_eq!(path, "analysis.weighting"),
+            other => panic!("expected a parse error, got {other:?}"),
+        }
     }
 
     #[test]

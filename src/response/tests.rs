@@ -253,7 +253,7 @@ fn fast_metrics_equal_the_psd_and_line_route() {
                 let ms = |band, weighting| line_mean_square(l, band, weighting).expect("lines");
                 [
                     ms(b.overall, None),
-                    ms(b.overall, Some(o.weighting())),
+                    ms(b.overall, Some(o.weighting(b.weighting))),
                     ms(b.comfort, None),
                 ]
             };
