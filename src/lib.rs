@@ -25,6 +25,8 @@
 //! - [`bag`]: rosbag2-compatible MCAP recording and reading, replay through the node's logic
 //!   (`bag::replay`) and the check of recorded outputs (`bag::check`).
 //! - [`cli`] and [`plot`]: the `metro_ride` command line and its SVG figures.
+//! - [`limits`]: the stated range of every configuration value and node parameter, the
+//!   resource budgets (grid points, file sizes, YAML depth) and the bounded file reads.
 //! - `vector_width` (internal): runs the grid loops of `modal` and `response` (per load and
 //!   per speed) at AVX2 width when the CPU has it.
 #![allow(
@@ -39,6 +41,7 @@ pub mod comfort;
 pub mod evaluate;
 pub mod excitation;
 pub mod exposure;
+pub mod limits;
 pub mod modal;
 pub mod model;
 pub mod params;

@@ -33,6 +33,9 @@ pub enum ConfigError {
         rule: &'static str,
         value: String,
     },
+    /// A value outside its stated range, or over a resource budget ([`crate::limits`]).
+    #[error(transparent)]
+    Range(#[from] crate::limits::RangeError),
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -296,7 +299,8 @@ impl Config {
 
     /// Reads and validates a YAML file.
     pub fn load(path: &Path) -> Result<Config, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+        let max = crate::limits::read::MAX_CONFIG_BYTES;
+        let text = crate::limits::read::read_text(path, max).map_err(|source| ConfigError::Io {
             path: path.to_path_buf(),
             source,
         })?;
@@ -312,6 +316,11 @@ impl Config {
 
     /// Parses and validates YAML text.
     pub fn from_yaml_str(text: &str) -> Result<Config, ConfigError> {
+        let depth = crate::limits::read::MAX_YAML_DEPTH;
+        crate::limits::read::check_yaml_depth(text, depth).map_err(|e| ConfigError::Parse {
+            path: "config".into(),
+            message: e.to_string(),
+        })?;
         let de = serde_yaml_ng::Deserializer::from_str(text);
         let config: Config = serde_path_to_error::deserialize(de).map_err(|e| {
             let path = e.path().to_string();
@@ -331,7 +340,8 @@ impl Config {
         self.validate_geometry()?;
         self.validate_operation()?;
         self.validate_wheels()?;
-        self.validate_analysis()
+        self.validate_analysis()?;
+        Ok(crate::limits::config::check(self)?)
     }
 
     fn validate_vehicle(&self) -> Result<(), ConfigError> {

@@ -140,11 +140,13 @@ impl BagReader {
     /// MCAP file; damage inside the file is reported by the message iterator instead.
     pub fn open(path: impl AsRef<Path>) -> Result<BagReader, BagError> {
         let mcap_path = resolve_mcap(path.as_ref())?;
-        let bytes = fs::read(&mcap_path).map_err(|source| BagError::Io {
-            action: "read",
-            path: mcap_path.clone(),
-            source,
-        })?;
+        let max = crate::limits::read::MAX_BAG_BYTES;
+        let bytes =
+            crate::limits::read::read_bytes(&mcap_path, max).map_err(|source| BagError::Io {
+                action: "read",
+                path: mcap_path.clone(),
+                source,
+            })?;
         BagReader::from_bytes(mcap_path, bytes)
     }
 
@@ -473,11 +475,14 @@ fn file_from_metadata(dir: &Path, meta: &Path) -> Result<PathBuf, BagError> {
         path: meta.to_path_buf(),
         reason,
     };
-    let text = fs::read_to_string(meta).map_err(|source| BagError::Io {
+    let max = crate::limits::read::MAX_BAG_METADATA_BYTES;
+    let text = crate::limits::read::read_text(meta, max).map_err(|source| BagError::Io {
         action: "read",
         path: meta.to_path_buf(),
         source,
     })?;
+    crate::limits::read::check_yaml_depth(&text, crate::limits::read::MAX_YAML_DEPTH)
+        .map_err(|e| bad(e.to_string()))?;
     let list = BagFileList::from_metadata_yaml(&text).map_err(|e| bad(e.to_string()))?;
     if !list.storage_identifier.is_empty() && list.storage_identifier != "mcap" {
         return Err(bad(format!(

@@ -1,5 +1,5 @@
 //! `metro_ride`: the command line. Parses arguments, runs the library, prints one clear line
-//! on error and exits non-zero.
+//! on error and exits non-zero (1: `replay --check` failed, 2: any other error).
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -10,7 +10,7 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("metro_ride: error: {e}");
-            ExitCode::from(2)
+            ExitCode::from(e.exit_code())
         }
     }
 }

@@ -53,6 +53,17 @@ pub enum CliError {
     CheckFailed(String),
 }
 
+impl CliError {
+    /// The exit status `metro_ride` ends with: 1 when `replay --check` found deviations (as
+    /// `--help` says), 2 for every other error (bad arguments, files, models).
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            CliError::CheckFailed(_) => 1,
+            _ => 2,
+        }
+    }
+}
+
 fn usage(message: impl Into<String>) -> CliError {
     CliError::Usage(message.into())
 }
@@ -315,10 +326,17 @@ fn frf_outputs(dofs: &[String], points: &[String]) -> Result<Vec<NamedOutput>, C
             .collect::<Result<_, _>>()
             .map_err(|_| usage(format!("--point: `{p}` is not X,Y in metres")))?;
         match xy[..] {
-            [x, y] if x.is_finite() && y.is_finite() => out.push(NamedOutput {
-                name: format!("floor({x},{y})"),
-                vector: car_floor_point(x, y),
-            }),
+            [x, y] => {
+                let on_floor = |field: &str, v: f64, range: crate::limits::Range| {
+                    range.check(field, v).map_err(|e| usage(e.to_string()))
+                };
+                on_floor("--point X", x, crate::limits::FLOOR_X_M)?;
+                on_floor("--point Y", y, crate::limits::FLOOR_Y_M)?;
+                out.push(NamedOutput {
+                    name: format!("floor({x},{y})"),
+                    vector: car_floor_point(x, y),
+                })
+            }
             _ => return Err(usage(format!("--point: `{p}` is not X,Y in metres"))),
         }
     }
@@ -370,10 +388,18 @@ fn frequencies(from: f64, to: f64, step: f64) -> Result<Vec<f64>, CliError> {
             "--from/--to/--step: need 0 < from < to and step > 0, got {from}, {to}, {step}"
         )));
     }
-    let n = ((to - from) / step).round() as usize + 1;
-    if n > 2_000_000 {
-        return Err(usage(format!("--step {step}: {n} points is too many")));
+    let range = crate::limits::FRF_FREQUENCY_HZ;
+    for (field, v) in [("--from", from), ("--to", to)] {
+        range.check(field, v).map_err(|e| usage(e.to_string()))?;
     }
+    let points = (to - from) / step + 1.0;
+    let max = crate::limits::MAX_FRF_POINTS;
+    if points > max as f64 {
+        return Err(usage(format!(
+            "--step {step}: {points:.0} frequencies from {from} to {to} Hz; at most {max}"
+        )));
+    }
+    let n = ((to - from) / step).round() as usize + 1;
     Ok((0..n)
         .map(|i| from + i as f64 * step)
         .filter(|f| *f <= to + 1e-9)
@@ -787,6 +813,9 @@ fn study(
     max_evaluations: usize,
 ) -> Result<(), CliError> {
     use std::io::IsTerminal;
+    crate::limits::STUDY_EVALUATIONS
+        .check("--max-evaluations", max_evaluations as f64)
+        .map_err(|e| usage(e.to_string()))?;
     let nominal = load_config(config)?;
     let mut settings = StudySettings {
         objective: match objective {

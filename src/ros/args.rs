@@ -434,6 +434,13 @@ pub fn validate_topic_name(name: &str) -> Result<(), String> {
     if name.is_empty() {
         return Err("the name is empty".into());
     }
+    if name.len() > crate::limits::MAX_NAME_BYTES {
+        return Err(format!(
+            "the name is {} bytes long; at most {} bytes",
+            name.len(),
+            crate::limits::MAX_NAME_BYTES
+        ));
+    }
     if let Some(c) = name
         .chars()
         .find(|c| !(c.is_ascii_alphanumeric() || "_/~{}".contains(*c)))
@@ -486,7 +493,7 @@ fn split_rule(arg: &str) -> Option<(Option<&str>, &str, &str)> {
 
 fn parse_remap_arg(arg: &str) -> Result<RemapRule, ArgsError> {
     let bad = |reason: &str| ArgsError::BadRemap {
-        arg: arg.to_string(),
+        arg: crate::limits::shorten(arg),
         reason: reason.to_string(),
     };
     let (node, from, to) = split_rule(arg).ok_or_else(|| bad("expected from:=to"))?;
@@ -518,6 +525,16 @@ fn parse_remap_arg(arg: &str) -> Result<RemapRule, ArgsError> {
             if !is_token(to) {
                 return Err(bad("a node name may only hold [A-Za-z0-9_]"));
             }
+            if to.starts_with(|c: char| c.is_ascii_digit()) {
+                return Err(bad("a node name may not start with a digit"));
+            }
+            if to.len() > crate::limits::MAX_NAME_BYTES {
+                return Err(bad(&format!(
+                    "the node name is {} bytes long; at most {} bytes",
+                    to.len(),
+                    crate::limits::MAX_NAME_BYTES
+                )));
+            }
             RemapKind::NodeName(to.to_string())
         }
         _ => {
@@ -537,7 +554,7 @@ fn parse_remap_arg(arg: &str) -> Result<RemapRule, ArgsError> {
 
 fn parse_param_arg(arg: &str) -> Result<ParamEntry, ArgsError> {
     let bad = |reason: String| ArgsError::BadParam {
-        arg: arg.to_string(),
+        arg: crate::limits::shorten(arg),
         reason,
     };
     let (node, name, value) = split_rule(arg).ok_or_else(|| bad("expected name:=value".into()))?;
@@ -678,10 +695,12 @@ pub fn node_pattern_matches(pattern: &str, fqn: &str) -> bool {
 /// parameters whose nested maps are flattened with `.` (`a: {b: 1}` → `a.b`). Values are YAML
 /// scalars or flat lists of one kind.
 pub fn load_params_file(path: &Path) -> Result<Vec<ParamEntry>, ArgsError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ArgsError::ParamsFileRead {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let max = crate::limits::read::MAX_PARAMS_FILE_BYTES;
+    let text =
+        crate::limits::read::read_text(path, max).map_err(|source| ArgsError::ParamsFileRead {
+            path: path.to_path_buf(),
+            source,
+        })?;
     parse_params_yaml(&text, path)
 }
 
@@ -691,6 +710,8 @@ pub fn parse_params_yaml(text: &str, path: &Path) -> Result<Vec<ParamEntry>, Arg
         path: path.to_path_buf(),
         reason,
     };
+    crate::limits::read::check_yaml_depth(text, crate::limits::read::MAX_YAML_DEPTH)
+        .map_err(|e| layout(e.to_string()))?;
     let yaml: Yaml = serde_yaml_ng::from_str(text).map_err(|source| ArgsError::ParamsFileYaml {
         path: path.to_path_buf(),
         source,

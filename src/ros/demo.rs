@@ -65,7 +65,8 @@ impl Profile {
 
     /// Reads a CSV file.
     pub fn load(path: &Path) -> Result<Profile, DemoError> {
-        let text = std::fs::read_to_string(path).map_err(|source| DemoError::Read {
+        let max = crate::limits::read::MAX_DEMO_PROFILE_BYTES;
+        let text = crate::limits::read::read_text(path, max).map_err(|source| DemoError::Read {
             path: path.to_path_buf(),
             source,
         })?;

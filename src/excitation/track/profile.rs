@@ -83,11 +83,13 @@ impl Profile {
     pub fn from_csv_path(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
         let file = path.display().to_string();
-        let reader = std::fs::File::open(path).map_err(|source| TrackError::Io {
-            file: file.clone(),
-            source,
-        })?;
-        parse_csv(reader, &file)
+        let max = crate::limits::read::MAX_PROFILE_CSV_BYTES;
+        let bytes =
+            crate::limits::read::read_bytes(path, max).map_err(|source| TrackError::Io {
+                file: file.clone(),
+                source,
+            })?;
+        parse_csv(bytes.as_slice(), &file)
     }
 
     /// As [`Profile::from_csv_path`], from any reader (errors name the source `<reader>`).
