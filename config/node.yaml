@@ -47,6 +47,7 @@
     # evaluations; a new period starts at the shift start every day.
     exposure_shift_start: "04:00"        # local time HH:MM of the shift start (before the first trains)
     exposure_utc_offset_s: 0.0           # local time minus UTC, s (e.g. -18000.0 for UTC-5, Montreal winter)
+    exposure_max_interval_s: 60.0        # a longer interval between evaluations (a /clock jump) adds nothing and WARNs, s
     exposure_caution_lower_m_per_s2: 0.45  # ISO 2631-1 Annex B caution zone (8 h), lower bound, m/s^2
     exposure_caution_upper_m_per_s2: 0.9   # ... upper bound, m/s^2
 

@@ -352,7 +352,8 @@ impl Checker<'_> {
                 Some(op) => Some(health_rms(&self.eval(op)?)),
                 None => None,
             };
-            let want = prev.map(|p| dosimeter::expected_after(p, rec));
+            let max_interval_s = self.settings.exposure.max_interval_s;
+            let want = prev.map(|p| dosimeter::expected_after(p, rec, max_interval_s));
             let topics = &self.settings.topics;
             let missing = format!(
                 "no {} or {} message stamped {stamp} ns",

@@ -144,9 +144,12 @@ pub fn replay(
     )?
     .without_wall_clock_values();
     let step = |engine: &mut Engine, now: Instant| {
-        engine.on_clock(Ok(Clock {
-            clock: stamp(ns_of(now)),
-        }));
+        engine.on_clock(
+            Ok(Clock {
+                clock: stamp(ns_of(now)),
+            }),
+            now,
+        );
         engine.step(now)
     };
     let mut now = at(first);

@@ -18,6 +18,10 @@
 //! - The first evaluation adds nothing; its stamp starts the period (`period_start`).
 //! - A stamp before the previous one (a restarted simulated clock, a wall clock stepped back)
 //!   adds nothing; accumulation goes on from the new stamp.
+//! - An interval longer than `exposure_max_interval_s` (default 60 s; the node evaluates at
+//!   least once per period, so only a `/clock` jump, a stepped wall clock or a gap in a bag
+//!   makes one) adds nothing either, and the engine logs a WARN: exposure is never invented
+//!   for time nobody saw. A shift start inside such an interval still starts a new period.
 //! - Staleness changes nothing: while the speed is stale the node keeps evaluating at its last
 //!   good operating point, so the exposure keeps accumulating at that prediction (the train is
 //!   assumed to keep running as last seen, the conservative choice for a health dose). A failed
@@ -83,6 +87,11 @@ pub enum Interval {
         /// How far back, s.
         seconds: f64,
     },
+    /// The interval, `seconds` long, exceeds the longest that adds exposure: nothing added.
+    Gap {
+        /// Length of the interval, s.
+        seconds: f64,
+    },
 }
 
 /// One update: the message to publish and what happened to the meter.
@@ -100,6 +109,7 @@ pub struct Dosimeter {
     exposure: ShiftExposure,
     last: Option<Held>,
     period_start: Time,
+    max_interval_s: f64,
 }
 
 impl Dosimeter {
@@ -110,6 +120,7 @@ impl Dosimeter {
             exposure: ShiftExposure::new(meter, settings.schedule),
             last: None,
             period_start: Time::ZERO,
+            max_interval_s: settings.max_interval_s,
         })
     }
 
@@ -144,12 +155,19 @@ impl Dosimeter {
         Ok(Update { message, interval })
     }
 
-    /// Adds the interval from `prev` to `t` at `prev`'s a_w.
+    /// Adds the interval from `prev` to `t` at `prev`'s a_w (nothing when it is longer than
+    /// the longest interval that counts).
     fn add(&mut self, prev: Held, t: &Time) -> Result<Interval, ExposureError> {
         let seconds = (t.to_nanos() - prev.stamp_ns) as f64 / 1e9;
+        let gap = seconds > self.max_interval_s;
+        let counted = if gap { 0.0 } else { seconds };
         let previous_a8 = self.exposure.meter.a8();
-        if !self.exposure.add_until(unix_s(t), prev.a_w, seconds)? {
-            return Ok(Interval::Added { seconds });
+        if !self.exposure.add_until(unix_s(t), prev.a_w, counted)? {
+            return Ok(if gap {
+                Interval::Gap { seconds }
+            } else {
+                Interval::Added { seconds }
+            });
         }
         let start = self.exposure.period_start_unix_s().unwrap_or(unix_s(t));
         self.period_start = time_of(start);
@@ -162,11 +180,13 @@ impl Dosimeter {
 
 /// The message that must follow `prev` given `next`'s stamp, period start, current rms and
 /// limits (the values that are inputs to the rule, not results of it): the accumulation rule of
-/// the module documentation recomputed from the two messages alone. A change of `period_start`
-/// is a shift reset; A(8)² · 8 h is the dose carried over otherwise.
+/// the module documentation recomputed from the two messages alone, with `max_interval_s` the
+/// longest interval that counts. A change of `period_start` is a shift reset; A(8)² · 8 h is
+/// the dose carried over otherwise.
 pub fn expected_after(
     prev: &RideExposure,
     next: &RideExposure,
+    max_interval_s: f64,
 ) -> Result<RideExposure, ExposureError> {
     let limits = ExposureLimits {
         caution_lower: next.caution_zone_lower,
@@ -179,6 +199,7 @@ pub fn expected_after(
     let dt = (t - t0) as f64 / 1e9;
     // The same arithmetic as `ShiftExposure::add_until` on the same f64 values.
     let counted = match (reset, t < t0) {
+        _ if dt > max_interval_s => 0.0,
         (false, true) => 0.0,
         (false, false) => dt,
         (true, _) => dt
@@ -239,6 +260,7 @@ mod tests {
         let settings = ExposureSettings {
             schedule: ShiftSchedule::parse("04:00", 0.0).expect("schedule"),
             limits: ExposureLimits::default(),
+            max_interval_s: 86_400.0,
         };
         let mut d = Dosimeter::new(&settings).expect("dosimeter");
         let header = |ns: i64| Header {
@@ -274,6 +296,7 @@ mod tests {
                 Interval::Added { .. } => "added",
                 Interval::Backwards { .. } => "backwards",
                 Interval::Reset { .. } => "reset",
+                Interval::Gap { .. } => "gap",
             };
             assert_eq!(got, kind, "step {i}");
             let m = &u.message;
@@ -288,7 +311,7 @@ mod tests {
             );
             assert_eq!(m.current_weighted_rms, health_rms(r));
             if let Some(p) = &prev {
-                let want = expected_after(p, m).expect("expected");
+                let want = expected_after(p, m, settings.max_interval_s).expect("expected");
                 for (name, a, b) in [
                     ("a8", m.a8, want.a8),
                     ("duration", m.exposure_duration, want.exposure_duration),
@@ -317,5 +340,67 @@ mod tests {
         // The period started at the 04:00 shift start, not at the first stamp.
         assert_eq!(last.period_start, Time::from_nanos(T0_NS + 2 * HOUR_NS));
         assert!(rel(last.exposure_duration, 3.0 * h) < 1e-12);
+    }
+
+    #[test]
+    fn a_clock_jump_longer_than_the_bound_adds_nothing_and_the_check_agrees() {
+        let mut ev = Evaluator::new(Config::mr73()).expect("evaluator");
+        let report = ev
+            .evaluate(OperatingPoint {
+                speed_m_per_s: 15.0,
+                load_fraction: 1.0,
+            })
+            .expect("evaluate");
+        let a = health_rms(&report);
+        let settings = ExposureSettings {
+            schedule: ShiftSchedule::parse("04:00", 0.0).expect("schedule"),
+            limits: ExposureLimits::default(),
+            max_interval_s: 60.0,
+        };
+        let mut d = Dosimeter::new(&settings).expect("dosimeter");
+        let header = |ns: i64| Header {
+            stamp: Time::from_nanos(ns),
+            frame_id: "f".into(),
+        };
+        let s = 1_000_000_000;
+        let mut messages = Vec::new();
+        // 05:00 + 1 s, then a 5 h jump, then 1 s, then a 2-day jump (a new period), then 1 s.
+        let stamps = [
+            T0_NS + 3 * HOUR_NS,
+            T0_NS + 3 * HOUR_NS + s,
+            T0_NS + 8 * HOUR_NS + s,
+            T0_NS + 8 * HOUR_NS + 2 * s,
+            T0_NS + 56 * HOUR_NS + 2 * s,
+            T0_NS + 56 * HOUR_NS + 3 * s,
+        ];
+        let mut kinds = Vec::new();
+        for ns in stamps {
+            let u = d.update(&report, header(ns)).expect("update");
+            kinds.push(match u.interval {
+                Interval::First => "first",
+                Interval::Added { .. } => "added",
+                Interval::Gap { .. } => "gap",
+                Interval::Reset { .. } => "reset",
+                Interval::Backwards { .. } => "backwards",
+            });
+            messages.push(u.message);
+        }
+        assert_eq!(kinds, ["first", "added", "gap", "added", "reset", "added"]);
+        // Only the three 1 s intervals count, the last one in the new period alone.
+        let before_reset = &messages[3];
+        assert!(rel(before_reset.exposure_duration, 2.0) < 1e-12);
+        assert!(rel(before_reset.a8, (a * a * 2.0 / REFERENCE_DURATION_S).sqrt()) < 1e-12);
+        let last = messages.last().expect("messages");
+        assert!(
+            rel(last.exposure_duration, 1.0) < 1e-12,
+            "{}",
+            last.exposure_duration
+        );
+        assert!(last.a8 < 0.01, "A(8) {} after seconds of riding", last.a8);
+        for pair in messages.windows(2) {
+            let want = expected_after(&pair[0], &pair[1], 60.0).expect("expected");
+            assert!(rel(pair[1].a8, want.a8) < 1e-12);
+            assert!(rel(pair[1].exposure_duration, want.exposure_duration) < 1e-12);
+        }
     }
 }

@@ -33,7 +33,7 @@ use super::clock::TimeSource;
 use super::convert::{self, Health, Stale};
 use super::discovery::Discovery;
 use super::dosimeter::{Dosimeter, Interval};
-use super::input::{Accepted, Due, InputKind, InputState, Reason, Rejection};
+use super::input::{Due, InputKind, InputState, Reason, Rejection};
 use super::logging::{NodeLog, Throttle};
 use super::msgs::{Clock, DiagnosticStatus, Float64, Header, KeyValue};
 use super::outputs::{Evaluation, Fanout, Message, OutputError, Outputs, Record};
@@ -60,6 +60,8 @@ pub struct Engine {
     last_eval_ms: f64,
     reject_log: [Throttle; 2],
     read_error_log: Throttle,
+    /// The "rebuilt the modal model" INFO: one per second at most.
+    rebuild_log: Throttle,
     /// Whether the diagnostics carry the wall-clock durations (`last_evaluation_ms`,
     /// `last_advice_sweep_ms`); bag replay leaves them out so that its output depends only on
     /// the bag.
@@ -96,7 +98,7 @@ impl Engine {
         Ok(Engine {
             advisor: Advisor::new(settings.advice),
             dosimeter: Dosimeter::new(&settings.exposure)?,
-            time: TimeSource::new(settings.use_sim_time),
+            time: TimeSource::new(settings.use_sim_time, now),
             settings,
             evaluator,
             input,
@@ -112,6 +114,7 @@ impl Engine {
             last_eval_ms: 0.0,
             reject_log: [Throttle::new(LOG_THROTTLE), Throttle::new(LOG_THROTTLE)],
             read_error_log: Throttle::new(LOG_THROTTLE),
+            rebuild_log: Throttle::new(LOG_THROTTLE),
             wall_clock_values: true,
         })
     }
@@ -234,13 +237,9 @@ impl Engine {
             InputKind::Speed => self.input.offer_speed(msg.data, now, &self.evaluator),
             InputKind::Load => self.input.offer_load(msg.data, now, &self.evaluator),
         };
-        match offered {
-            Ok(Accepted::LoadChanged { from, to }) => self.log.info(
-                self.time.now(),
-                &format!("load changed {from:.3} -> {to:.3}: rebuilding the modal model"),
-            ),
-            Ok(Accepted::Value) => {}
-            Err(rejection) => self.log_rejection(&rejection, now),
+        // A load change is logged where the model is rebuilt (`evaluate`), not per message.
+        if let Err(rejection) = offered {
+            self.log_rejection(&rejection, now);
         }
     }
 
@@ -269,11 +268,11 @@ impl Engine {
         }
     }
 
-    /// One `/clock` sample (or a read error).
-    pub fn on_clock(&mut self, r: Result<Clock, ReadError>) {
+    /// One `/clock` sample (or a read error), received at `now`. A stamp at or before the
+    /// Unix epoch is recorded but refused as time (throttled WARN; the last good time stays).
+    pub fn on_clock(&mut self, r: Result<Clock, ReadError>, now: Instant) {
         match r {
             Ok(msg) => {
-                self.time.on_clock(msg.clock);
                 let record = Record {
                     topic: &self.settings.topics.clock,
                     wall_time: Time::now(),
@@ -281,8 +280,13 @@ impl Engine {
                 };
                 let result = self.outputs.received(&record);
                 self.note_output(result);
+                if let Err(refused) = self.time.on_clock(msg.clock, now) {
+                    if self.read_error_log.allow(now).is_some() {
+                        self.log.warn(self.time.now(), &refused.to_string());
+                    }
+                }
             }
-            Err(e) => self.read_error("clock", &e.to_string(), Instant::now()),
+            Err(e) => self.read_error("clock", &e.to_string(), now),
         }
     }
 
@@ -301,6 +305,9 @@ impl Engine {
     fn evaluate(&mut self, reason: Reason, now: Instant) {
         let op = self.input.operating_point();
         let new_model = reason == Reason::Start || self.input.load_changed();
+        if new_model && reason != Reason::Start {
+            self.log_rebuild(op.load_fraction, now);
+        }
         let stale = self.input.is_stale(now);
         self.note_staleness(stale, now);
         match self.report_at(op) {
@@ -320,6 +327,27 @@ impl Engine {
         }
         self.publish_diagnostics(now);
         self.input.mark_evaluated(op, now);
+    }
+
+    /// Logs a model rebuild for a load change, at most once a second (with the count held
+    /// back), so a fast load feed cannot flood `/rosout`.
+    fn log_rebuild(&mut self, to: f64, now: Instant) {
+        let Some(held) = self.rebuild_log.allow(now) else {
+            return;
+        };
+        let from = self
+            .last_report
+            .as_ref()
+            .map_or(f64::NAN, |r| r.operating_point.load_fraction);
+        let more = if held > 0 {
+            format!(" ({held} more rebuilds since the last report)")
+        } else {
+            String::new()
+        };
+        self.log.info(
+            self.time.now(),
+            &format!("load changed {from:.3} -> {to:.3}: rebuilding the modal model{more}"),
+        );
     }
 
     /// The report at `op`: the last one if the point did not move, else a new evaluation.
@@ -413,6 +441,13 @@ impl Engine {
                     "shift start: a new exposure period begins (A(8) of the period that ended: {previous_a8:.4} m/s²)"
                 ),
             ),
+            Interval::Gap { seconds } => self.log.warn(
+                stamp,
+                &format!(
+                    "{seconds:.3} s since the previous evaluation, longer than exposure_max_interval_s ({} s): that interval adds no exposure (a /clock jump or a gap in the data?)",
+                    self.settings.exposure.max_interval_s
+                ),
+            ),
             Interval::First | Interval::Added { .. } => {}
         }
         self.emit(Message::Exposure(&update.message));
@@ -453,7 +488,16 @@ impl Engine {
             stale,
             rejections: self.input.current_rejections(),
         };
-        let (level, message) = convert::level_and_message(&health);
+        let (mut level, mut message) = convert::level_and_message(&health);
+        // A simulated clock that stopped (or never came) is a WARN, listed with the rest.
+        if let Some(stall) = self.time.stalled(now, s.timing.stale_timeout) {
+            level = level.max(DiagnosticStatus::WARN);
+            message = if level == DiagnosticStatus::WARN && message == "OK" {
+                stall
+            } else {
+                format!("{message}; {stall}")
+            };
+        }
         DiagnosticStatus {
             level,
             name: format!("{}: ride comfort", s.node_name),
@@ -839,10 +883,13 @@ mod tests {
         }
     }
 
-    fn clock(e: &mut Engine, ns: i64) {
-        e.on_clock(Ok(Clock {
-            clock: Time::from_nanos(ns),
-        }));
+    fn clock(e: &mut Engine, ns: i64, at: Instant) {
+        e.on_clock(
+            Ok(Clock {
+                clock: Time::from_nanos(ns),
+            }),
+            at,
+        );
     }
 
     fn sim(extra: &[(&str, ParameterValue)]) -> (Engine, Rc<RefCell<Seen>>) {
@@ -985,13 +1032,16 @@ mod tests {
         extra: &[(&str, ParameterValue)],
         steps: &[(i64, f64)],
     ) -> (Engine, Vec<RideExposure>, Vec<f64>) {
-        let (mut e, seen) = sim(extra);
+        // These runs jump the clock by hours on purpose: allow up to a day per interval.
+        let mut params = vec![("exposure_max_interval_s", ParameterValue::Double(86_400.0))];
+        params.extend(extra.iter().cloned());
+        let (mut e, seen) = sim(&params);
         let t0 = Instant::now();
         e.step(t0); // before the first /clock: stamps are zero, no exposure
         assert!(seen.borrow().exposure.is_empty());
         for (i, &(t_ns, v)) in steps.iter().enumerate() {
             let at = t0 + ms(1200 * (i as u64 + 1));
-            clock(&mut e, DAY_NS + t_ns);
+            clock(&mut e, DAY_NS + t_ns, at);
             e.on_sample(InputKind::Speed, speed(v), at);
             e.step(at);
         }

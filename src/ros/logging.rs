@@ -7,6 +7,7 @@
 //! evaluation lines of [`crate::ros::console`].
 
 use std::io::Write;
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use ros2_client::builtin_interfaces::Time;
@@ -51,6 +52,8 @@ pub struct NodeLog {
     name: String,
     rosout: Option<NodeLoggingHandle>,
     stderr: bool,
+    /// Every line, kept for a test (see [`NodeLog::capturing`]).
+    capture: Option<Arc<Mutex<Vec<String>>>>,
 }
 
 impl NodeLog {
@@ -60,7 +63,20 @@ impl NodeLog {
             name: name.to_string(),
             rosout: None,
             stderr: true,
+            capture: None,
         }
+    }
+
+    /// A log that keeps its lines (without the stamp) in the returned list instead of writing
+    /// them, for tests of what the node logs.
+    pub fn capturing(name: &str) -> (NodeLog, Arc<Mutex<Vec<String>>>) {
+        let lines = Arc::new(Mutex::new(Vec::new()));
+        let log = NodeLog {
+            stderr: false,
+            capture: Some(Arc::clone(&lines)),
+            ..NodeLog::new(name)
+        };
+        (log, lines)
     }
 
     /// A log that writes nothing (bag replay: the node's decisions without its log lines).
@@ -78,6 +94,11 @@ impl NodeLog {
 
     /// Logs `msg` at `level`, stamped `stamp`.
     pub fn log(&self, level: Level, stamp: Time, msg: &str) {
+        if let Some(lines) = &self.capture {
+            if let Ok(mut l) = lines.lock() {
+                l.push(format!("[{}] {msg}", level.tag()));
+            }
+        }
         if !self.stderr && self.rosout.is_none() {
             return;
         }

@@ -124,13 +124,14 @@ pub async fn run(
         source,
     })?;
     let mut log = NodeLog::new(&settings.node_name);
+    // The demo profile is read first: a bad one fails before the model is built.
+    let player = options.demo.then(|| demo_player(&settings)).transpose()?;
     let (evaluator, initial) = build_evaluator(&settings, &log)?;
     let context = context(&discovery)?;
     let mut node = create_node(&context, &settings)?;
     log.attach(node.logging_handle());
-    let mut demo = options
-        .demo
-        .then(|| DemoSide::new(&discovery, &settings))
+    let mut demo = player
+        .map(|player| DemoSide::new(&discovery, &settings, player))
         .transpose()?;
     let feed = demo.as_mut().and_then(|d| d.feed.take());
     let io = Io::new(&mut node, &settings, feed)?;
@@ -158,8 +159,7 @@ struct DemoSide {
 }
 
 impl DemoSide {
-    fn new(discovery: &Discovery, s: &NodeSettings) -> Result<DemoSide, NodeError> {
-        let player = demo_player(s)?;
+    fn new(discovery: &Discovery, s: &NodeSettings, player: Player) -> Result<DemoSide, NodeError> {
         let context = context(discovery)?;
         let base = format!("{}_demo", s.node_name);
         let name = NodeName::new(&s.namespace, &base)
@@ -545,7 +545,7 @@ async fn main_loop(engine: &mut Engine, mut io: Io, shutdown: &mut Shutdown) -> 
                 };
                 drain(engine, kind, first, sub);
             }
-            Event::Clock(r) => engine.on_clock(r.map(|(m, _)| m)),
+            Event::Clock(r) => engine.on_clock(r.map(|(m, _)| m), Instant::now()),
             Event::Demo => feed_demo(engine, &mut io.demo),
             Event::Tick => engine.tick_outputs(),
             Event::Timer => {}

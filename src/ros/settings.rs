@@ -114,6 +114,7 @@ pub const PARAMETERS: &[ParamSpec] = &[
     spec("resonance_harmonics", Default::Int(2), "", "wheel harmonics k = 1..N checked by the resonance warning (1..20)"),
     spec("exposure_shift_start", Default::Str("04:00"), "", "local time HH:MM at which the daily exposure A(8) starts again (a new shift)"),
     spec("exposure_utc_offset_s", Default::F64(0.0), "s", "local time minus UTC for exposure_shift_start (e.g. -18000 for UTC-5; within +-14 h)"),
+    spec("exposure_max_interval_s", Default::F64(60.0), "s", "longest interval between two evaluations the daily exposure adds; a longer one (a /clock jump, a gap) adds nothing and WARNs (at least 2 evaluation periods)"),
     spec("exposure_caution_lower_m_per_s2", Default::F64(HGCZ_LOWER_8H_M_PER_S2), "m/s^2", "ISO 2631-1 Annex B health guidance caution zone (8 h), lower bound"),
     spec("exposure_caution_upper_m_per_s2", Default::F64(HGCZ_UPPER_8H_M_PER_S2), "m/s^2", "ISO 2631-1 Annex B health guidance caution zone (8 h), upper bound"),
     spec("stdout_format", Default::Str("none"), "", "per-evaluation output on stdout: none, text (one readable line) or json (every published message); --demo defaults to text"),
@@ -219,6 +220,8 @@ pub struct ExposureSettings {
     pub schedule: ShiftSchedule,
     /// Caution zone bounds; EU action and limit values.
     pub limits: ExposureLimits,
+    /// Longest interval between two evaluations that adds exposure, s.
+    pub max_interval_s: f64,
 }
 
 /// The `--demo` feed.
@@ -347,7 +350,46 @@ impl NodeSettings {
     }
 }
 
+/// Topics of ROS itself, which no parameter may name.
+const RESERVED_TOPICS: [&str; 2] = ["/rosout", "/parameter_events"];
+
 fn topics(v: &Values, remap: &impl Fn(&str) -> String) -> Result<Topics, SettingsError> {
+    let topics = resolved_topics(v, remap)?;
+    // Every endpoint has its own topic: one topic with two types (an input on one of the
+    // node's outputs, two outputs on one name) is refused before any DDS traffic.
+    let t = &topics;
+    let named = [
+        ("speed_topic", &t.speed),
+        ("load_topic", &t.load),
+        ("comfort_topic", &t.comfort),
+        ("rms_topic", &t.rms),
+        ("modes_topic", &t.modes),
+        ("diagnostics_topic", &t.diagnostics),
+        ("advice_topic", &t.advice),
+        ("exposure_topic", &t.exposure),
+    ];
+    for (i, (name, topic)) in named.iter().enumerate() {
+        let clash = named[i + 1..]
+            .iter()
+            .find(|(_, other)| other == topic)
+            .map(|(other, _)| format!("is also `{other}`"))
+            .or_else(|| (*topic == &t.clock).then(|| format!("is the clock topic {}", t.clock)))
+            .or_else(|| {
+                RESERVED_TOPICS
+                    .contains(&topic.as_str())
+                    .then(|| "is a ROS topic of the node itself".to_string())
+            });
+        if let Some(clash) = clash {
+            let reason = format!(
+                "resolves to `{topic}`, which {clash}: every input and output needs its own topic"
+            );
+            return Err(invalid(name, v.get(name), &reason));
+        }
+    }
+    Ok(topics)
+}
+
+fn resolved_topics(v: &Values, remap: &impl Fn(&str) -> String) -> Result<Topics, SettingsError> {
     let topic = |name: &str| v.topic(name, remap);
     Ok(Topics {
         speed: topic("speed_topic")?,
@@ -451,7 +493,20 @@ fn exposure_settings(v: &Values) -> Result<ExposureSettings, SettingsError> {
     limits
         .validate()
         .map_err(|e| invalid(upper_name, v.get(upper_name), &e.to_string()))?;
-    Ok(ExposureSettings { schedule, limits })
+    let interval_name = "exposure_max_interval_s";
+    let max_interval_s = v.positive(interval_name)?;
+    let periods = 2.0 / v.rate("evaluation_rate_hz")?;
+    if max_interval_s < periods {
+        let reason = format!(
+            "must be at least two evaluation periods (2 / evaluation_rate_hz = {periods} s)"
+        );
+        return Err(invalid(interval_name, v.get(interval_name), &reason));
+    }
+    Ok(ExposureSettings {
+        schedule,
+        limits,
+        max_interval_s,
+    })
 }
 
 /// Highest rate accepted for any rate parameter, Hz.
@@ -490,7 +545,13 @@ fn stdout_format(v: &Values) -> Result<StdoutFormat, SettingsError> {
 
 fn demo_settings(v: &Values) -> Result<DemoSettings, SettingsError> {
     let profile = v.string("demo_profile")?;
-    let duration = v.non_negative("demo_duration_s")?;
+    let duration_name = "demo_duration_s";
+    let duration = v.non_negative(duration_name)?;
+    let shortest = crate::limits::node::MIN_DEMO_DURATION_S;
+    if duration > 0.0 && duration < shortest {
+        let reason = format!("must be 0 (real time) or at least {shortest} s");
+        return Err(invalid(duration_name, v.get(duration_name), &reason));
+    }
     Ok(DemoSettings {
         profile: (!profile.is_empty()).then(|| PathBuf::from(profile)),
         duration: (duration > 0.0).then(|| Duration::from_secs_f64(duration)),
@@ -558,11 +619,26 @@ impl Values {
         self.map.get(name).unwrap_or(&ParameterValue::NotSet)
     }
 
+    /// A string, at most [`crate::limits::MAX_NAME_BYTES`] long for a topic,
+    /// [`crate::limits::MAX_PATH_BYTES`] for a file and [`crate::limits::MAX_TEXT_BYTES`]
+    /// otherwise.
     fn string(&self, name: &str) -> Result<String, SettingsError> {
-        match self.get(name) {
-            ParameterValue::String(s) => Ok(s.clone()),
-            other => Err(type_error(name, "a string", other)),
-        }
+        use crate::limits::{MAX_NAME_BYTES, MAX_PATH_BYTES, MAX_TEXT_BYTES};
+        let s = match self.get(name) {
+            ParameterValue::String(s) => s,
+            other => return Err(type_error(name, "a string", other)),
+        };
+        let max = match name {
+            "config_path" | "demo_profile" => MAX_PATH_BYTES,
+            n if n.ends_with("_topic") => MAX_NAME_BYTES,
+            _ => MAX_TEXT_BYTES,
+        };
+        crate::limits::check_length(name, s, max).map_err(|e| SettingsError::Invalid {
+            name: name.to_string(),
+            value: e.value,
+            reason: format!("must be {}", e.range),
+        })?;
+        Ok(s.clone())
     }
 
     /// An integer (a double is refused, as rclcpp does for an integer parameter).
@@ -588,10 +664,14 @@ impl Values {
             ParameterValue::Integer(i) => *i as f64,
             other => return Err(type_error(name, "a number", other)),
         };
-        if x.is_finite() {
-            Ok(x)
-        } else {
-            Err(invalid(name, value, "must be finite"))
+        if !x.is_finite() {
+            return Err(invalid(name, value, "must be finite"));
+        }
+        match crate::limits::node::range_of(name) {
+            Some(range) if !range.contains(x) => {
+                Err(invalid(name, value, &format!("must be within {range}")))
+            }
+            _ => Ok(x),
         }
     }
 
