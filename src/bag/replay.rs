@@ -26,7 +26,7 @@ use std::time::{Duration, Instant};
 use ros2_client::builtin_interfaces::Time;
 
 use super::read::{read_float64_topics, InputLog};
-use super::record::{BagWriter, RecordSummary};
+use super::record::{BagWriter, RecordSummary, Topic};
 use super::BagError;
 use crate::advice::AdviceError;
 use crate::evaluate::{EvaluateError, Evaluator, OperatingPoint};
@@ -101,16 +101,140 @@ fn stamp(ns: u64) -> Time {
     Time::from_nanos(ns as i64)
 }
 
+/// How much of a gap between two input messages the replay fires the node's timer in: the
+/// staleness timeout plus this many evaluation periods (so the speed turns stale and is
+/// reported), after which the rest of the gap is skipped.
+pub const GAP_PERIODS_AFTER_STALE: u32 = 2;
+
+/// The log time after `sample_ns` up to which the replay fires the node's timer wake-ups in a
+/// gap (see [`GAP_PERIODS_AFTER_STALE`]): at most about `stale_timeout_s · evaluation_rate_hz
+/// + 3` periodic evaluations per gap, whatever its length.
+fn gap_horizon(settings: &NodeSettings) -> Duration {
+    settings.timing.stale_timeout + settings.timing.period * GAP_PERIODS_AFTER_STALE
+}
+
+/// What a replay published, counted.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ReplayCounts {
+    /// `/ride/comfort` messages (= evaluations published, reused reports included).
+    pub comfort: usize,
+    /// `/ride/rms`.
+    pub rms: usize,
+    /// `/ride/advice`.
+    pub advice: usize,
+    /// `/ride/exposure`.
+    pub exposure: usize,
+    /// `/ride/modes`.
+    pub modes: usize,
+    /// `/diagnostics`.
+    pub diagnostics: usize,
+    /// Input messages offered.
+    pub inputs: usize,
+    /// Model evaluations actually computed.
+    pub computed: u64,
+    /// Log time skipped in gaps (beyond [`gap_horizon`] after an input message), ns.
+    pub skipped_ns: u64,
+}
+
+impl ReplayCounts {
+    fn count(&mut self, kind: Kind) {
+        match kind {
+            Kind::Comfort => self.comfort += 1,
+            Kind::Rms => self.rms += 1,
+            Kind::Advice => self.advice += 1,
+            Kind::Exposure => self.exposure += 1,
+            Kind::Modes => self.modes += 1,
+            Kind::Diagnostics => self.diagnostics += 1,
+        }
+    }
+}
+
 /// Replays `log` (topic 0 = speed, topic 1 = load) with `settings`' timing, thresholds,
-/// initial point, frame and hardware ids. `progress` is called after each input sample with
-/// the number done so far. `evaluator` comes back with the caches of the last load replayed.
+/// initial point, frame and hardware ids, keeping every output in memory (for tests and
+/// benchmarks; [`replay_to_bag`] streams instead). `progress` is called after each input
+/// sample with the number done so far. `evaluator` comes back with the caches of the last
+/// load replayed.
 pub fn replay(
     log: &InputLog,
     evaluator: &mut Evaluator,
     settings: &NodeSettings,
     pace: Pace,
-    mut progress: impl FnMut(usize),
+    progress: impl FnMut(usize),
 ) -> Result<ReplayOutputs, ReplayError> {
+    let collected = Rc::new(RefCell::new(ReplayOutputs::default()));
+    let sink = Collector(Rc::clone(&collected));
+    let counts = drive(
+        log,
+        evaluator,
+        settings,
+        pace,
+        progress,
+        Box::new(sink),
+        || Ok(()),
+    )?;
+    let mut out = collected.take();
+    out.inputs = counts.inputs;
+    out.evaluations = out.comfort.len() as u64;
+    out.computed = counts.computed;
+    Ok(out)
+}
+
+/// Replays `log` as [`replay`] does and streams the outputs to a new bag `out` (laid out as
+/// [`write_outputs`] lays them out, byte for byte), or only counts them when `out` is `None`.
+/// Memory is bounded by the input log and the messages of one stamp, not by the replay's
+/// length.
+pub fn replay_to_bag(
+    log: &InputLog,
+    evaluator: &mut Evaluator,
+    settings: &NodeSettings,
+    pace: Pace,
+    progress: impl FnMut(usize),
+    out: Option<&Path>,
+) -> Result<(ReplayCounts, Option<RecordSummary>), ReplayError> {
+    let bag = out
+        .map(|dir| OutputBag::create(dir, log, settings))
+        .transpose()?;
+    let state = Rc::new(RefCell::new(Streamer {
+        bag,
+        pending: Vec::new(),
+        counts: ReplayCounts::default(),
+        error: None,
+    }));
+    let sink = StreamSink(Rc::clone(&state));
+    let failed = || match state.borrow_mut().error.take() {
+        Some(e) => Err(ReplayError::Bag(e)),
+        None => Ok(()),
+    };
+    let run = drive(
+        log,
+        evaluator,
+        settings,
+        pace,
+        progress,
+        Box::new(sink),
+        failed,
+    )?;
+    let mut streamer = state.take();
+    streamer.flush()?;
+    let mut counts = streamer.counts;
+    counts.inputs = run.inputs;
+    counts.computed = run.computed;
+    counts.skipped_ns = run.skipped_ns;
+    let summary = streamer.bag.map(OutputBag::finish).transpose()?;
+    Ok((counts, summary))
+}
+
+/// The replay loop: the engine on the bag's clock, publishing into `sink`; `failed` is polled
+/// after each input sample and stops the replay with its error.
+fn drive(
+    log: &InputLog,
+    evaluator: &mut Evaluator,
+    settings: &NodeSettings,
+    pace: Pace,
+    mut progress: impl FnMut(usize),
+    sink: Box<dyn Outputs>,
+    failed: impl Fn() -> Result<(), ReplayError>,
+) -> Result<ReplayCounts, ReplayError> {
     let Some(first) = log.samples.first().map(|s| s.log_time_ns) else {
         return Err(ReplayError::Empty(
             "no speed or load message in the bag".into(),
@@ -121,18 +245,28 @@ pub fn replay(
         load_fraction: settings.initial_load_fraction,
     };
     evaluator.check(initial)?;
+    let horizon = gap_horizon(settings);
     let origin = Instant::now();
     let wall_start = Instant::now();
-    let at = |ns: u64| origin + Duration::from_nanos(ns.saturating_sub(first));
-    let ns_of = |i: Instant| first + i.saturating_duration_since(origin).as_nanos() as u64;
+    // Skipped gap time is taken out of the engine's timeline: instants stay near `origin`
+    // whatever the log times (no `Instant` overflow), and pacing sleeps only for replayed time.
+    let mut skipped_ns: u64 = 0;
+    let at = |ns: u64, skipped: u64| {
+        origin + Duration::from_nanos(ns.saturating_sub(first).saturating_sub(skipped))
+    };
+    let ns_of = |i: Instant, skipped: u64| {
+        let since = u64::try_from(i.saturating_duration_since(origin).as_nanos());
+        first
+            .saturating_add(since.unwrap_or(u64::MAX))
+            .saturating_add(skipped)
+    };
     // The stamps follow the bag: simulated time, set to each decision's log time.
     let settings = NodeSettings {
         use_sim_time: true,
         ..settings.clone()
     };
-    let collected = Rc::new(RefCell::new(ReplayOutputs::default()));
     let mut outputs = Fanout::new();
-    outputs.push(Box::new(Collector(Rc::clone(&collected))));
+    outputs.push(sink);
     let log_name = settings.node_name.clone();
     let mut engine = Engine::starting_at(
         settings,
@@ -140,35 +274,43 @@ pub fn replay(
         initial,
         NodeLog::quiet(&log_name),
         outputs,
-        at(first),
+        at(first, 0),
     )?
     .without_wall_clock_values();
-    let step = |engine: &mut Engine, now: Instant| {
+    let step = |engine: &mut Engine, now: Instant, skipped: u64| {
         engine.on_clock(
             Ok(Clock {
-                clock: stamp(ns_of(now)),
+                clock: stamp(ns_of(now, skipped)),
             }),
             now,
         );
         engine.step(now)
     };
-    let mut now = at(first);
-    step(&mut engine, now);
+    let mut now = at(first, 0);
+    let mut previous_ns = first;
+    step(&mut engine, now, 0);
     for (i, s) in log.samples.iter().enumerate() {
-        let t = at(s.log_time_ns.max(first));
+        let log_ns = s.log_time_ns.max(first);
+        // A gap longer than the horizon: the timer runs up to the horizon, the rest is skipped.
+        let gap = log_ns.saturating_sub(previous_ns);
+        let horizon_ns = u64::try_from(horizon.as_nanos()).unwrap_or(u64::MAX);
+        let skip = gap.saturating_sub(horizon_ns);
+        let t_before_skip = at(log_ns, skipped_ns + skip);
         // The timer wake-ups the node would have before this sample arrives.
         loop {
             let wake = engine.next_wake_after(now);
-            if wake > t || !step(&mut engine, wake) {
+            if wake > t_before_skip || !step(&mut engine, wake, skipped_ns) {
                 break;
             }
             now = wake;
         }
+        skipped_ns += skip;
+        let t = at(log_ns, skipped_ns);
         now = now.max(t);
+        previous_ns = log_ns;
         if let Pace::Speedup(n) = pace {
-            let target = Duration::from_secs_f64(
-                (s.log_time_ns.saturating_sub(first)) as f64 * 1e-9 / n.max(1e-9),
-            );
+            let replayed_s = log_ns.saturating_sub(first).saturating_sub(skipped_ns) as f64 * 1e-9;
+            let target = Duration::try_from_secs_f64(replayed_s / n).unwrap_or(Duration::MAX);
             if let Some(wait) = target.checked_sub(wall_start.elapsed()) {
                 std::thread::sleep(wait);
             }
@@ -178,19 +320,21 @@ pub fn replay(
             _ => InputKind::Load,
         };
         engine.on_sample(kind, Ok(Float64 { data: s.value }), now);
-        step(&mut engine, now);
+        step(&mut engine, now, skipped_ns);
+        failed()?;
         progress(i + 1);
     }
     let computed = engine.computed_evaluations();
     *evaluator = engine.into_evaluator();
-    let mut out = collected.take();
-    out.inputs = log.samples.len();
-    out.evaluations = out.comfort.len() as u64;
-    out.computed = computed;
-    Ok(out)
+    Ok(ReplayCounts {
+        inputs: log.samples.len(),
+        computed,
+        skipped_ns,
+        ..ReplayCounts::default()
+    })
 }
 
-/// The replay's one output sink: keeps every message the engine publishes, with its stamp.
+/// The collecting sink of [`replay`]: keeps every message the engine publishes, with its stamp.
 struct Collector(Rc<RefCell<ReplayOutputs>>);
 
 impl Outputs for Collector {
@@ -199,18 +343,175 @@ impl Outputs for Collector {
     }
 
     fn published(&mut self, record: &Record<'_>) -> Result<(), OutputError> {
-        let ns = |h: &Header| h.stamp.to_nanos().max(0) as u64;
-        let mut out = self.0.borrow_mut();
-        match record.message {
-            Message::Comfort(m) => out.comfort.push((ns(&m.header), m.clone())),
-            Message::Rms(m) => out.rms.push((ns(&m.header), m.clone())),
-            Message::Advice(m) => out.advice.push((ns(&m.header), m.clone())),
-            Message::Exposure(m) => out.exposure.push((ns(&m.header), m.clone())),
-            Message::Modes(m) => out.modes.push((ns(&m.header), m.clone())),
-            Message::Diagnostics(m) => out.diagnostics.push((ns(&m.header), m.clone())),
-            Message::Speed(_) | Message::Load(_) | Message::Clock(_) => {}
+        let Some((ns, out)) = Out::of(&record.message) else {
+            return Ok(());
+        };
+        let mut o = self.0.borrow_mut();
+        match out {
+            Out::Comfort(m) => o.comfort.push((ns, m)),
+            Out::Rms(m) => o.rms.push((ns, m)),
+            Out::Advice(m) => o.advice.push((ns, m)),
+            Out::Exposure(m) => o.exposure.push((ns, m)),
+            Out::Modes(m) => o.modes.push((ns, m)),
+            Out::Diagnostics(m) => o.diagnostics.push((ns, m)),
         }
         Ok(())
+    }
+}
+
+/// One output message, owned.
+#[derive(Debug, Clone)]
+enum Out {
+    Comfort(RideComfort),
+    Rms(RideRms),
+    Advice(RideAdvice),
+    Exposure(RideExposure),
+    Modes(RideModes),
+    Diagnostics(DiagnosticArray),
+}
+
+impl Out {
+    /// The stamp (ns) and a copy of an output message; `None` for an input.
+    fn of(message: &Message<'_>) -> Option<(u64, Out)> {
+        let ns = |h: &Header| h.stamp.to_nanos().max(0) as u64;
+        Some(match message {
+            Message::Comfort(m) => (ns(&m.header), Out::Comfort((*m).clone())),
+            Message::Rms(m) => (ns(&m.header), Out::Rms((*m).clone())),
+            Message::Advice(m) => (ns(&m.header), Out::Advice((*m).clone())),
+            Message::Exposure(m) => (ns(&m.header), Out::Exposure((*m).clone())),
+            Message::Modes(m) => (ns(&m.header), Out::Modes((*m).clone())),
+            Message::Diagnostics(m) => (ns(&m.header), Out::Diagnostics((*m).clone())),
+            Message::Speed(_) | Message::Load(_) | Message::Clock(_) => return None,
+        })
+    }
+
+    fn kind(&self) -> Kind {
+        match self {
+            Out::Comfort(_) => Kind::Comfort,
+            Out::Rms(_) => Kind::Rms,
+            Out::Advice(_) => Kind::Advice,
+            Out::Exposure(_) => Kind::Exposure,
+            Out::Modes(_) => Kind::Modes,
+            Out::Diagnostics(_) => Kind::Diagnostics,
+        }
+    }
+}
+
+/// The streaming state of [`replay_to_bag`]: the messages of the current stamp wait in
+/// `pending` and are written in the node's publishing order when the stamp moves on (the
+/// order [`write_outputs`] sorts into).
+#[derive(Default)]
+struct Streamer {
+    bag: Option<OutputBag>,
+    pending: Vec<(u64, Out)>,
+    counts: ReplayCounts,
+    error: Option<BagError>,
+}
+
+impl Streamer {
+    fn accept(&mut self, ns: u64, out: Out) -> Result<(), BagError> {
+        if self.pending.first().is_some_and(|(t, _)| *t != ns) {
+            self.flush()?;
+        }
+        self.counts.count(out.kind());
+        if self.bag.is_some() {
+            self.pending.push((ns, out));
+        }
+        Ok(())
+    }
+
+    fn flush(&mut self) -> Result<(), BagError> {
+        // A stable sort: within one topic, the order of publication.
+        self.pending.sort_by_key(|(t, out)| (*t, out.kind()));
+        if let Some(bag) = &mut self.bag {
+            for (ns, out) in &self.pending {
+                bag.write(*ns, out)?;
+            }
+        }
+        self.pending.clear();
+        Ok(())
+    }
+}
+
+struct StreamSink(Rc<RefCell<Streamer>>);
+
+impl Outputs for StreamSink {
+    fn name(&self) -> &str {
+        "replay"
+    }
+
+    fn published(&mut self, record: &Record<'_>) -> Result<(), OutputError> {
+        let Some((ns, out)) = Out::of(&record.message) else {
+            return Ok(());
+        };
+        let mut s = self.0.borrow_mut();
+        if s.error.is_none() {
+            if let Err(e) = s.accept(ns, out) {
+                s.error = Some(e);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A bag of replayed outputs: the inputs first (log time kept), then the output topics with
+/// the node's offered QoS, written as they come.
+struct OutputBag {
+    w: BagWriter,
+    comfort: Topic<RideComfort>,
+    rms: Topic<RideRms>,
+    advice: Topic<RideAdvice>,
+    exposure: Topic<RideExposure>,
+    modes: Topic<RideModes>,
+    diag: Topic<DiagnosticArray>,
+}
+
+impl OutputBag {
+    fn create(
+        dir: &Path,
+        inputs: &InputLog,
+        settings: &NodeSettings,
+    ) -> Result<OutputBag, BagError> {
+        let t = &settings.topics;
+        let mut w = BagWriter::create(dir)?;
+        let mut input_topics = Vec::new();
+        for name in &inputs.topics {
+            input_topics.push(w.add_topic::<Float64>(name, bag_qos(&qos::input()))?);
+        }
+        for s in &inputs.samples {
+            let msg = Float64 { data: s.value };
+            w.write(
+                input_topics[s.topic_index],
+                s.log_time_ns,
+                s.log_time_ns,
+                &msg,
+            )?;
+        }
+        Ok(OutputBag {
+            comfort: w.add_topic(&t.comfort, bag_qos(&qos::output()))?,
+            rms: w.add_topic(&t.rms, bag_qos(&qos::output()))?,
+            advice: w.add_topic(&t.advice, bag_qos(&qos::output()))?,
+            exposure: w.add_topic(&t.exposure, bag_qos(&qos::output()))?,
+            modes: w.add_topic(&t.modes, bag_qos(&qos::latched()))?,
+            diag: w.add_topic(&t.diagnostics, bag_qos(&qos::output()))?,
+            w,
+        })
+    }
+
+    fn write(&mut self, tn: u64, out: &Out) -> Result<(), BagError> {
+        let w = &mut self.w;
+        match out {
+            Out::Comfort(m) => w.write(self.comfort, tn, tn, m),
+            Out::Rms(m) => w.write(self.rms, tn, tn, m),
+            Out::Advice(m) => w.write(self.advice, tn, tn, m),
+            Out::Exposure(m) => w.write(self.exposure, tn, tn, m),
+            Out::Modes(m) => w.write(self.modes, tn, tn, m),
+            Out::Diagnostics(m) => w.write(self.diag, tn, tn, m),
+        }
+    }
+
+    fn finish(self) -> Result<RecordSummary, BagError> {
+        self.w.finish()
     }
 }
 
@@ -224,38 +525,19 @@ pub fn write_outputs(
     dir: &Path,
     settings: &NodeSettings,
 ) -> Result<RecordSummary, BagError> {
-    let t = &settings.topics;
-    let mut w = BagWriter::create(dir)?;
-    let mut input_topics = Vec::new();
-    for name in &inputs.topics {
-        input_topics.push(w.add_topic::<Float64>(name, bag_qos(&qos::input()))?);
-    }
-    for s in &inputs.samples {
-        let msg = Float64 { data: s.value };
-        w.write(
-            input_topics[s.topic_index],
-            s.log_time_ns,
-            s.log_time_ns,
-            &msg,
-        )?;
-    }
-    let comfort = w.add_topic::<RideComfort>(&t.comfort, bag_qos(&qos::output()))?;
-    let rms = w.add_topic::<RideRms>(&t.rms, bag_qos(&qos::output()))?;
-    let advice = w.add_topic::<RideAdvice>(&t.advice, bag_qos(&qos::output()))?;
-    let exposure = w.add_topic::<RideExposure>(&t.exposure, bag_qos(&qos::output()))?;
-    let modes = w.add_topic::<RideModes>(&t.modes, bag_qos(&qos::latched()))?;
-    let diag = w.add_topic::<DiagnosticArray>(&t.diagnostics, bag_qos(&qos::output()))?;
+    let mut bag = OutputBag::create(dir, inputs, settings)?;
     for (tn, kind, i) in publishing_order(out) {
-        match kind {
-            Kind::Comfort => w.write(comfort, tn, tn, &out.comfort[i].1)?,
-            Kind::Rms => w.write(rms, tn, tn, &out.rms[i].1)?,
-            Kind::Advice => w.write(advice, tn, tn, &out.advice[i].1)?,
-            Kind::Exposure => w.write(exposure, tn, tn, &out.exposure[i].1)?,
-            Kind::Modes => w.write(modes, tn, tn, &out.modes[i].1)?,
-            Kind::Diagnostics => w.write(diag, tn, tn, &out.diagnostics[i].1)?,
-        }
+        let msg = match kind {
+            Kind::Comfort => Out::Comfort(out.comfort[i].1.clone()),
+            Kind::Rms => Out::Rms(out.rms[i].1.clone()),
+            Kind::Advice => Out::Advice(out.advice[i].1.clone()),
+            Kind::Exposure => Out::Exposure(out.exposure[i].1.clone()),
+            Kind::Modes => Out::Modes(out.modes[i].1.clone()),
+            Kind::Diagnostics => Out::Diagnostics(out.diagnostics[i].1.clone()),
+        };
+        bag.write(tn, &msg)?;
     }
-    w.finish()
+    bag.finish()
 }
 
 /// The output topics, in the order the node publishes them within one evaluation.

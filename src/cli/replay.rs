@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use super::commands::{load_config, CliError};
-use crate::bag::replay::{check, read_inputs, replay, write_outputs, Pace};
+use crate::bag::replay::{check, read_inputs, replay_to_bag, Pace};
 use crate::evaluate::Evaluator;
 use crate::ros::settings::NodeSettings;
 
@@ -28,18 +28,13 @@ pub struct ReplayArgs {
 /// Runs `metro_ride replay`.
 pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     if let Some(n) = a.speedup {
-        if !(n.is_finite() && n > 0.0) {
-            return Err(CliError::Usage(format!(
-                "--speedup {n}: must be a positive number"
-            )));
-        }
+        crate::limits::REPLAY_SPEEDUP
+            .check("--speedup", n)
+            .map_err(|e| CliError::Usage(e.to_string()))?;
     }
-    if !(a.tolerance >= 0.0) {
-        return Err(CliError::Usage(format!(
-            "--tolerance {}: must be >= 0",
-            a.tolerance
-        )));
-    }
+    crate::limits::CHECK_TOLERANCE
+        .check("--tolerance", a.tolerance)
+        .map_err(|e| CliError::Usage(e.to_string()))?;
     let config = load_config(a.config.as_deref())?;
     let settings = NodeSettings::from_parameters(&BTreeMap::new(), false, |t| t.to_string())
         .map_err(|e| CliError::Usage(e.to_string()))?;
@@ -54,6 +49,18 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     }
     if let Some(w) = log.damage_warning() {
         eprintln!("replay: warning: {w}");
+    }
+    // `--check` checks the recorded comfort and rms messages: say so now when there are none,
+    // before any replay.
+    let t = &settings.topics;
+    let recorded = |topic: &str| log.skipped.get(topic).copied().unwrap_or(0);
+    if a.check && recorded(&t.comfort) + recorded(&t.rms) == 0 {
+        return Err(CliError::Usage(format!(
+            "--check: {} holds no {} or {} message to check (a bag of inputs only: replay it with --out, then check that bag)",
+            a.bag.display(),
+            t.comfort,
+            t.rms
+        )));
     }
     if log.samples.is_empty() && a.check && a.out.is_none() {
         eprintln!(
@@ -72,13 +79,22 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
         b
     });
     let t0 = Instant::now();
-    let out = replay(&log, &mut evaluator, &settings, pace, |i| {
+    let progress = |i| {
         if let Some(b) = &bar {
             if i % 64 == 0 || i == log.samples.len() {
                 b.set_position(i as u64);
             }
         }
-    })?;
+    };
+    // Streamed: the outputs go to the bag as they come, nothing accumulates.
+    let (out, summary) = replay_to_bag(
+        &log,
+        &mut evaluator,
+        &settings,
+        pace,
+        progress,
+        a.out.as_deref(),
+    )?;
     let secs = t0.elapsed().as_secs_f64();
     if let Some(b) = bar {
         b.finish_and_clear();
@@ -90,17 +106,23 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
         log.count(1),
         secs,
         out.inputs as f64 / secs.max(1e-9),
-        out.evaluations,
+        out.comfort,
         out.computed,
-        out.comfort.len(),
-        out.rms.len(),
-        out.advice.len(),
-        out.exposure.len(),
-        out.modes.len(),
-        out.diagnostics.len()
+        out.comfort,
+        out.rms,
+        out.advice,
+        out.exposure,
+        out.modes,
+        out.diagnostics
     );
-    if let Some(dir) = &a.out {
-        let summary = write_outputs(&out, &log, dir, &settings)?;
+    if out.skipped_ns > 0 {
+        eprintln!(
+            "replay: {:.3} s of log time in gaps between input messages skipped (the node's timer runs for stale_timeout_s + {} evaluation periods after each input message)",
+            out.skipped_ns as f64 * 1e-9,
+            crate::bag::replay::GAP_PERIODS_AFTER_STALE
+        );
+    }
+    if let Some(summary) = summary {
         println!("wrote {}", summary.mcap_path.display());
     }
     if a.check {
