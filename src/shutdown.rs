@@ -26,6 +26,16 @@ impl StopSignal {
     }
 }
 
+/// Linux's SIGXFSZ (25 on x86-64 and aarch64): a write beyond `ulimit -f`.
+const SIGXFSZ: i32 = 25;
+
+/// Catches SIGXFSZ for the rest of the process (keep the returned stream): a write past the
+/// file size limit (`ulimit -f`) then fails with EFBIG, and the recorder stops with that error
+/// instead of the process dying. Must be called inside a tokio runtime.
+pub fn catch_file_size_limit() -> std::io::Result<Signal> {
+    signal(SignalKind::from_raw(SIGXFSZ))
+}
+
 /// Listens for SIGINT and SIGTERM.
 pub struct Shutdown {
     interrupt: Signal,

@@ -69,6 +69,8 @@ pub struct Recorder {
     writer: Option<BagWriter>,
     topics: Topics,
     handles: Handles,
+    /// Why the recording stopped, once it has.
+    stopped: Option<String>,
 }
 
 impl Recorder {
@@ -101,10 +103,14 @@ impl Recorder {
             writer: Some(w),
             topics: topics.clone(),
             handles,
+            stopped: None,
         })
     }
 
     fn write(&mut self, r: &Record<'_>) -> Result<(), OutputError> {
+        if let Some(e) = self.stopped_error() {
+            return Err(e);
+        }
         let Some(w) = self.writer.as_mut() else {
             return Err(OutputError::new("record", "the bag is already closed"));
         };
@@ -125,7 +131,30 @@ impl Recorder {
             Message::Modes(m) => w.write(h.modes, log, nanos(&m.header.stamp), m),
             Message::Diagnostics(m) => w.write(h.diagnostics, log, nanos(&m.header.stamp), m),
         };
-        result.map_err(|e| OutputError::new("record", e))
+        result.map_err(|e| self.stop(e))
+    }
+
+    /// Stops the recording after its first failure (disk full, file size limit): the writer
+    /// is dropped, every later call reports the same error, and the node goes on. The bag holds
+    /// everything up to the last flush; the error says how to make a finished copy.
+    fn stop(&mut self, e: BagError) -> OutputError {
+        let dir = self.writer.take().map(|w| w.dir().to_path_buf());
+        let text = match dir {
+            Some(dir) => format!(
+                "recording stopped: {e}; {} holds every message up to the last flush (our replay reads it as is; for other readers: cargo run --release --example recover_bag -- {} OUT_DIR)",
+                dir.display(),
+                dir.display()
+            ),
+            None => e.to_string(),
+        };
+        self.stopped = Some(text.clone());
+        OutputError::new("record", text)
+    }
+
+    fn stopped_error(&self) -> Option<OutputError> {
+        self.stopped
+            .as_ref()
+            .map(|t| OutputError::new("record", t.clone()))
     }
 }
 
@@ -143,16 +172,20 @@ impl Outputs for Recorder {
     }
 
     fn tick(&mut self) -> Result<(), OutputError> {
-        match self.writer.as_mut() {
-            Some(w) => w
-                .flush_if_due(Instant::now())
-                .map(|_| ())
-                .map_err(|e| OutputError::new("record", e)),
-            None => Ok(()),
+        if let Some(e) = self.stopped_error() {
+            return Err(e);
         }
+        let result = match self.writer.as_mut() {
+            Some(w) => w.flush_if_due(Instant::now()).map(|_| ()),
+            None => Ok(()),
+        };
+        result.map_err(|e| self.stop(e))
     }
 
     fn finish(&mut self) -> Result<(), OutputError> {
+        if let Some(e) = self.stopped_error() {
+            return Err(e);
+        }
         match self.writer.take() {
             Some(w) => w
                 .finish()

@@ -82,6 +82,14 @@ pub fn main(args: &RosArgs) -> Result<(), NodeError> {
             what: "cannot start the async runtime",
             source,
         })?;
+    // From here on a write past `ulimit -f` fails (EFBIG) instead of killing the node.
+    let _file_size_limit = {
+        let _in_runtime = runtime.enter();
+        crate::shutdown::catch_file_size_limit().map_err(|source| NodeError::Io {
+            what: "cannot catch SIGXFSZ",
+            source,
+        })?
+    };
     let mut extra: Vec<Box<dyn Outputs>> = Vec::new();
     if let Some(path) = &cli.record {
         let recorder = Recorder::create(path, &settings.topics, settings.use_sim_time)
