@@ -34,6 +34,9 @@ pub enum ConfigError {
         rule: &'static str,
         value: String,
     },
+    /// A value outside its stated range, or over a resource budget ([`crate::limits`]).
+    #[error(transparent)]
+    Range(#[from] crate::limits::RangeError),
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -369,7 +372,8 @@ impl Config {
 
     /// Reads and validates a YAML file.
     pub fn load(path: &Path) -> Result<Config, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+        let max = crate::limits::read::MAX_CONFIG_BYTES;
+        let text = crate::limits::read::read_text(path, max).map_err(|source| ConfigError::Io {
             path: path.to_path_buf(),
             source,
         })?;
@@ -385,6 +389,11 @@ impl Config {
 
     /// Parses and validates YAML text.
     pub fn from_yaml_str(text: &str) -> Result<Config, ConfigError> {
+        let depth = crate::limits::read::MAX_YAML_DEPTH;
+        crate::limits::read::check_yaml_depth(text, depth).map_err(|e| ConfigError::Parse {
+            path: "config".into(),
+            message: e.to_string(),
+        })?;
         let de = serde_yaml_ng::Deserializer::from_str(text);
         let config: Config = serde_path_to_error::deserialize(de).map_err(|e| {
             let path = e.path().to_string();
@@ -405,7 +414,8 @@ impl Config {
         self.validate_operation()?;
         self.validate_wheels()?;
         self.validate_damping()?;
-        self.validate_analysis()
+        self.validate_analysis()?;
+        Ok(crate::limits::config::check(self)?)
     }
 
     fn validate_vehicle(&self) -> Result<(), ConfigError> {
