@@ -173,6 +173,7 @@ def test_cyclone_ride_comfort_to_fastdds(fdds_peer, domain_id):
     msgs[0].comfort_class = rt.RideComfort.FAIRLY_UNCOMFORTABLE
     msgs[0].comfort_label = "fairly uncomfortable"
     msgs[0].overlapping_labels = []
+    msgs[0].stale_input = True
     msgs[1].stale_input = False
     got = cyclone_to_fdds(fdds_peer, "RideComfort", msgs)
     assert got[0]["comfort_class"] == 2 and got[0]["overlapping_labels"] == []
