@@ -8,9 +8,11 @@
 //!   their assembly into M, C, K, K_F, C_F.
 //! - [`modal`]: the 46-state eigen-decomposition with faer, labelled modes, transfer functions by
 //!   modal superposition (and the direct solve as reference); other loads of the same car by a
-//!   rank-5 update of one reference decomposition (`modal::load_update`).
+//!   rank-5 update of one reference decomposition (`modal::load_update`); the poles moved to
+//!   Table 4.3's damping ratios under modal damping (`modal::calibration`).
 //! - [`excitation`]: track roughness (power law or Welch on a measured profile, wheel
-//!   cross-spectra with axle delays) and wheel defects (out-of-roundness, unbalance) as lines.
+//!   cross-spectra with axle delays) and wheel defects (out-of-roundness, unbalance) as lines,
+//!   with each wheel's own pattern for the independent-angle expectation and the worst case.
 //! - [`response`]: the per-load cache of transfer functions on a mode-adapted grid; PSDs and line
 //!   amplitudes at the operator point and of the car body.
 //! - [`comfort`]: ISO 2631-1 weightings, band mean squares, comfort classes.
