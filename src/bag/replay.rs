@@ -132,7 +132,7 @@ pub struct ReplayCounts {
     pub inputs: usize,
     /// Model evaluations actually computed.
     pub computed: u64,
-    /// Log time skipped in gaps (beyond [`gap_horizon`] after an input message), ns.
+    /// Log time skipped in gaps (beyond `gap_horizon` after an input message), ns.
     pub skipped_ns: u64,
 }
 
