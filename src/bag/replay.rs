@@ -361,6 +361,10 @@ impl Outputs for Collector {
 
 /// One output message, owned.
 #[derive(Debug, Clone)]
+#[allow(
+    clippy::large_enum_variant,
+    reason = "one message in flight at a time: boxing would allocate per message"
+)]
 enum Out {
     Comfort(RideComfort),
     Rms(RideRms),
