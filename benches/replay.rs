@@ -6,10 +6,10 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use metro_ride::bag::replay::{read_inputs, replay, Pace};
 use metro_ride::evaluate::{Evaluator, OperatingPoint};
+use metro_ride::node_config::settings::NodeSettings;
 use metro_ride::params::Config;
-use metro_ride::ros::settings::NodeSettings;
+use metro_ride::replay::{read_inputs, replay, Pace};
 use std::hint::black_box;
 
 fn line_segment(c: &mut Criterion) {

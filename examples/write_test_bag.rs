@@ -21,7 +21,7 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use metro_ride::bag::{BagWriter, Qos};
-use metro_ride::ros::msgs::Float64;
+use metro_ride::msg::Float64;
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();

@@ -27,10 +27,10 @@
 //! - Directive 2002/44/EC, Art. 3 (whole-body vibration): daily exposure action value
 //!   **0.5 m/s²** and limit value **1.15 m/s²**, A(8) based.
 //!
-//! The ROS node (and bag replay, through the same code: `crate::ros::dosimeter`) feeds
+//! The ROS node (and bag replay, through the same code: `crate::engine::dosimeter`) feeds
 //! [`ShiftExposure`] at each evaluation with the interval since the previous one at the
 //! previous evaluation's a_w, publishes [`ExposureStatus`] as
-//! [`crate::ros::msgs::RideExposure`] on `/ride/exposure` (and so into bags), and resets at the
+//! [`crate::msg::RideExposure`] on `/ride/exposure` (and so into bags), and resets at the
 //! configured shift start ([`ShiftSchedule`]).
 
 use serde::Serialize;

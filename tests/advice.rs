@@ -5,8 +5,8 @@
 use metro_ride::advice::{advise, advise_at, resonance_at, AdviceSettings};
 use metro_ride::evaluate::{Evaluator, OperatingPoint};
 use metro_ride::modal::{Family, Mode};
+use metro_ride::msg::{Header, RideAdvice};
 use metro_ride::params::Config;
-use metro_ride::ros::msgs::{Header, RideAdvice};
 use std::f64::consts::PI;
 
 fn evaluator() -> Evaluator {

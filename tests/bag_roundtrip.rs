@@ -14,7 +14,7 @@ use metro_ride::bag::metadata::{BagInfo, Durability};
 use metro_ride::bag::{
     read_float64_topics, read_messages, BagError, BagReader, BagWriter, RawMessage,
 };
-use metro_ride::ros::msgdef;
+use metro_ride::msg::definition as msgdef;
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("metro_ride_bag_{name}_{}", std::process::id()));

@@ -6,7 +6,7 @@ use metro_ride::exposure::{
     ShiftSchedule, EU_ACTION_VALUE_M_PER_S2, EU_LIMIT_VALUE_M_PER_S2, HGCZ_LOWER_8H_M_PER_S2,
     HGCZ_UPPER_8H_M_PER_S2, REFERENCE_DURATION_S,
 };
-use metro_ride::ros::msgs::{Header, RideExposure};
+use metro_ride::msg::{Header, RideExposure};
 use ros2_client::builtin_interfaces::Time;
 
 const HOUR: f64 = 3600.0;

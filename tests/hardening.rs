@@ -11,16 +11,16 @@ use std::process::{Command, Stdio};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use metro_ride::bag::replay::{read_inputs, replay, replay_to_bag, write_outputs, Pace};
 use metro_ride::bag::{read_messages, BagWriter, Qos};
+use metro_ride::engine::input::InputKind;
+use metro_ride::engine::logging::NodeLog;
+use metro_ride::engine::outputs::{Fanout, Message, OutputError, Outputs, Record};
+use metro_ride::engine::Engine;
 use metro_ride::evaluate::{Evaluator, OperatingPoint};
+use metro_ride::msg::{Clock, DiagnosticArray, Float64, RideComfort, RideExposure};
+use metro_ride::node_config::settings::NodeSettings;
 use metro_ride::params::{Config, DEFAULT_CONFIG_YAML};
-use metro_ride::ros::engine::Engine;
-use metro_ride::ros::input::InputKind;
-use metro_ride::ros::logging::NodeLog;
-use metro_ride::ros::msgs::{Clock, DiagnosticArray, Float64, RideComfort, RideExposure};
-use metro_ride::ros::outputs::{Fanout, Message, OutputError, Outputs, Record};
-use metro_ride::ros::settings::NodeSettings;
+use metro_ride::replay::{read_inputs, replay, replay_to_bag, write_outputs, Pace};
 use ros2_client::builtin_interfaces::Time;
 use ros2_client::ParameterValue;
 
@@ -385,7 +385,7 @@ fn a_long_gap_in_the_log_evaluates_a_bounded_number_of_times() {
     let exposure: Vec<RideExposure> = read_messages(&out)
         .filter_map(|m| m.ok())
         .filter(|m| m.topic() == "/ride/exposure")
-        .map(|m| metro_ride::ros::msgs::from_cdr(&m.data).expect("decode"))
+        .map(|m| metro_ride::msg::from_cdr(&m.data).expect("decode"))
         .collect();
     let last = exposure.last().expect("exposure");
     assert!(last.exposure_duration < 10.0, "{}", last.exposure_duration);
@@ -602,7 +602,7 @@ fn a_failed_check_exits_1_as_help_says() {
         .expect("topic");
     for m in read_messages(&src).filter_map(|m| m.ok()) {
         if m.topic() == "/ride/comfort" {
-            let mut msg: RideComfort = metro_ride::ros::msgs::from_cdr(&m.data).expect("decode");
+            let mut msg: RideComfort = metro_ride::msg::from_cdr(&m.data).expect("decode");
             msg.governing_weighted_rms *= 1.5;
             w.write(c, m.log_time_ns, m.publish_time_ns, &msg)
                 .expect("write");

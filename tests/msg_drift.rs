@@ -12,8 +12,8 @@ use std::collections::BTreeSet;
 use std::fmt::Debug;
 use std::path::{Path, PathBuf};
 
-use metro_ride::ros::msgdef::{self, FieldType, Value, SOURCES};
-use metro_ride::ros::msgs::*;
+use metro_ride::msg::definition::{self as msgdef, FieldType, Value, SOURCES};
+use metro_ride::msg::*;
 use ros2_client::builtin_interfaces::Time;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};

@@ -17,8 +17,8 @@ use std::thread;
 use std::time::{Duration, Instant};
 
 use metro_ride::evaluate::{Evaluator, OperatingPoint};
+use metro_ride::msg::{DiagnosticArray, RideAdvice, RideComfort, RideExposure, RideRms};
 use metro_ride::params::Config;
-use metro_ride::ros::msgs::{DiagnosticArray, RideAdvice, RideComfort, RideExposure, RideRms};
 
 /// Longest wait for the lines a test needs.
 const LINES_TIMEOUT: Duration = Duration::from_secs(40);

@@ -7,16 +7,16 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use metro_ride::bag::replay::{check, read_inputs, replay, write_outputs, Pace, ReplayOutputs};
 use metro_ride::bag::{read_messages, BagWriter, Qos};
 use metro_ride::evaluate::Evaluator;
 use metro_ride::exposure::REFERENCE_DURATION_S;
-use metro_ride::params::Config;
-use metro_ride::ros::msgs::{
+use metro_ride::msg::{
     from_cdr, Clock, DiagnosticArray, Float64, RideAdvice, RideComfort, RideExposure, RideModes,
     RideRms,
 };
-use metro_ride::ros::settings::NodeSettings;
+use metro_ride::node_config::settings::NodeSettings;
+use metro_ride::params::Config;
+use metro_ride::replay::{check, read_inputs, replay, write_outputs, Pace, ReplayOutputs};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -10,7 +10,7 @@ fuzz_target!(|data: &[u8]| {
     if let Ok(reader) = BagReader::from_bytes("fuzz.mcap", data.to_vec()) {
         for message in reader.into_messages().take(100_000) {
             if let Ok(m) = message {
-                let _ = metro_ride::ros::msgs::from_cdr::<metro_ride::ros::msgs::Float64>(&m.data);
+                let _ = metro_ride::msg::from_cdr::<metro_ride::msg::Float64>(&m.data);
             }
         }
     }

@@ -3,8 +3,8 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use metro_ride::ros::args::{parse_params_yaml, RosArgs};
-use metro_ride::ros::settings::NodeSettings;
+use metro_ride::node_config::args::{parse_params_yaml, RosArgs};
+use metro_ride::node_config::settings::NodeSettings;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else {

@@ -4,13 +4,13 @@
 
 use libfuzzer_sys::fuzz_target;
 use metro_ride::excitation::track::Profile;
-use metro_ride::ros::msgs::{from_cdr, Clock, Float64};
+use metro_ride::msg::{from_cdr, Clock, Float64};
 
 fuzz_target!(|data: &[u8]| {
     let _ = from_cdr::<Float64>(data);
     let _ = from_cdr::<Clock>(data);
     let _ = Profile::from_csv_reader(data);
     if let Ok(text) = std::str::from_utf8(data) {
-        let _ = metro_ride::ros::demo::Profile::parse(text, "fuzz.csv");
+        let _ = metro_ride::dds::demo::Profile::parse(text, "fuzz.csv");
     }
 });

@@ -5,9 +5,9 @@
 //! ([`record::BagWriter`]: one `.mcap` file with profile `ros2` plus `metadata.yaml`, rosbag2
 //! version 9); replay reads its inputs through [`read`] ([`read::read_float64_topics`] for the
 //! speed and load topics, [`read::read_messages`] for everything, e.g. `replay --check` comparing
-//! recorded outputs decoded with [`crate::ros::msgs::from_cdr`], in [`check`]). [`metadata`] holds the rosbag2
+//! recorded outputs decoded with [`crate::msg::from_cdr`], in [`check`]). [`metadata`] holds the rosbag2
 //! `metadata.yaml` layout and QoS profiles both sides share. Schemas come from the `.msg` files
-//! under `msg/` through [`crate::ros::msgdef::full_definition`], never retyped.
+//! under `msg/` through [`crate::msg::definition::full_definition`], never retyped.
 //!
 //! A bag directory looks like this:
 //! ```text
@@ -22,18 +22,16 @@
 //! reports where it stopped as a [`Damage`]; [`recover()`] writes a finished copy for other tools
 //! (as `mcap recover`, the Go CLI, would, had we one).
 
-pub mod check;
 pub mod metadata;
 pub mod read;
 pub mod record;
 pub mod recover;
-pub mod replay;
 
 use std::fmt;
 use std::io;
 use std::path::PathBuf;
 
-use crate::ros::msgdef::MsgDefError;
+use crate::msg::definition::MsgDefError;
 
 pub use metadata::Qos;
 pub use read::{read_float64_topics, read_messages, BagReader, InputLog, InputSample, RawMessage};

@@ -4,7 +4,7 @@
 //! How it fits: `metro_ride replay` reads its speed and load inputs with
 //! [`read_float64_topics`] (any rosbag2 MCAP bag with `std_msgs/msg/Float64` on the configured
 //! topics, ours or not) and `replay --check` reads recorded outputs with [`read_messages`],
-//! decoding them with [`crate::ros::msgs::from_cdr`]. Both accept a bag directory (the file
+//! decoding them with [`crate::msg::from_cdr`]. Both accept a bag directory (the file
 //! named by `metadata.yaml`'s `relative_file_paths`) or a bare `.mcap` file.
 //!
 //! Order: messages come in log-time order, ties in file order, i.e. a stable sort of the file
@@ -42,7 +42,7 @@ use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
 use super::metadata::BagFileList;
 use super::{BagError, Damage};
-use crate::ros::msgs::{from_cdr, Float64, RosMessage};
+use crate::msg::{from_cdr, Float64, RosMessage};
 
 /// Largest uncompressed chunk accepted (a corrupt size must not allocate more).
 const MAX_CHUNK_BYTES: usize = 256 << 20;

@@ -3,7 +3,7 @@
 //! How it fits: the node (and `metro_ride replay` when it writes its outputs) creates one
 //! [`BagWriter`] per recording, registers each topic once with [`BagWriter::add_topic`] (one
 //! `ros2msg` schema per type, taken from the `.msg` files via
-//! [`crate::ros::msgs::RosMessage::full_definition`], and one `cdr` channel per topic with
+//! [`crate::msg::RosMessage::full_definition`], and one `cdr` channel per topic with
 //! rosbag2's `offered_qos_profiles` / `topic_type_hash` metadata), then calls
 //! [`BagWriter::write`] for every message it receives (log time = receive time) or publishes
 //! (publish time = the header stamp), [`BagWriter::flush_if_due`] from a timer, and
@@ -42,7 +42,7 @@ use super::metadata::{
 };
 use super::read::ChannelInfo;
 use super::BagError;
-use crate::ros::msgs::{to_cdr, RosMessage};
+use crate::msg::{to_cdr, RosMessage};
 
 /// Longest time recorded messages stay in memory before they are on disk.
 pub const FLUSH_INTERVAL: Duration = Duration::from_secs(1);
@@ -562,7 +562,7 @@ fn mcap_error(path: &Path, err: McapError) -> BagError {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ros::msgs::Float64;
+    use crate::msg::Float64;
 
     fn scratch(name: &str) -> PathBuf {
         let dir =
@@ -613,7 +613,7 @@ mod tests {
             .add_topic("/train/speed", Qos::rmw_default())
             .expect("same");
         assert_eq!(speed.index, again.index);
-        let clash = bag.add_topic::<crate::ros::msgs::Clock>("/train/speed", Qos::rmw_default());
+        let clash = bag.add_topic::<crate::msg::Clock>("/train/speed", Qos::rmw_default());
         assert!(matches!(clash, Err(BagError::TopicTypeClash { .. })));
         bag.finish().expect("finish");
         let _ = fs::remove_dir_all(&dir);

@@ -3,13 +3,13 @@
 
 use std::process::ExitCode;
 
-use metro_ride::ros::args::RosArgs;
-use metro_ride::ros::settings::DEFAULT_NODE_NAME;
+use metro_ride::node_config::args::RosArgs;
+use metro_ride::node_config::settings::DEFAULT_NODE_NAME;
 
 fn main() -> ExitCode {
     let result = RosArgs::from_env(DEFAULT_NODE_NAME)
-        .map_err(metro_ride::ros::node::NodeError::from)
-        .and_then(|args| metro_ride::ros::startup::main(&args));
+        .map_err(metro_ride::dds::node::NodeError::from)
+        .and_then(|args| metro_ride::dds::startup::main(&args));
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

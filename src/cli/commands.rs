@@ -48,7 +48,7 @@ pub enum CliError {
     #[error(transparent)]
     Validate(#[from] Box<crate::validate::ValidateError>),
     #[error(transparent)]
-    Replay(#[from] crate::bag::replay::ReplayError),
+    Replay(#[from] crate::replay::ReplayError),
     #[error(transparent)]
     Bag(#[from] crate::bag::BagError),
     /// `replay --check` found deviations (already printed).

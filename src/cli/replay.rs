@@ -1,4 +1,4 @@
-//! `metro_ride replay`: a thin layer over [`crate::bag::replay`] (reading, replaying, writing
+//! `metro_ride replay`: a thin layer over [`crate::replay`] (reading, replaying, writing
 //! and checking live in the library); this only prints, shows progress on a terminal and
 //! picks the exit status.
 
@@ -9,9 +9,9 @@ use std::time::Instant;
 
 use super::args::ModelChoice;
 use super::commands::{load_config, CliError};
-use crate::bag::replay::{check, read_inputs, replay_to_bag, Pace};
 use crate::evaluate::Evaluator;
-use crate::ros::settings::NodeSettings;
+use crate::node_config::settings::NodeSettings;
+use crate::replay::{check, read_inputs, replay_to_bag, Pace};
 
 /// The parsed `replay` arguments.
 #[derive(Debug)]
@@ -121,7 +121,7 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
         eprintln!(
             "replay: {:.3} s of log time in gaps between input messages skipped (the node's timer runs for stale_timeout_s + {} evaluation periods after each input message)",
             out.skipped_ns as f64 * 1e-9,
-            crate::bag::replay::GAP_PERIODS_AFTER_STALE
+            crate::replay::GAP_PERIODS_AFTER_STALE
         );
     }
     if let Some(summary) = summary {

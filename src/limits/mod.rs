@@ -3,7 +3,7 @@
 //!
 //! How it fits: [`crate::params::Config::validate`] checks every configuration value against
 //! [`config::check`] (physical ranges, and the integration-grid budget implied by the analysis
-//! band, step and resolution); [`crate::ros::settings`] checks every node parameter against
+//! band, step and resolution); [`crate::node_config::settings`] checks every node parameter against
 //! [`node::range_of`] and the name limits below; the CLI checks its own numbers (frequency
 //! ranges, floor points, speed-ups) against the ranges here; every file the crate reads goes
 //! through [`read`] (regular files only, a size cap, a YAML nesting cap). Each refusal names

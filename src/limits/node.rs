@@ -3,7 +3,7 @@
 //!
 //! Time values are bounded so that every `Duration` and `Instant` the node derives from them
 //! (periods, timeouts, the demo's time scale) is far from overflow: the longest is a week.
-//! [`crate::ros::settings`] checks each number against [`range_of`] before any other rule.
+//! [`crate::node_config::settings`] checks each number against [`range_of`] before any other rule.
 
 use super::Range;
 
@@ -60,7 +60,7 @@ pub fn range_of(name: &str) -> Option<Range> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ros::settings::{Default, PARAMETERS};
+    use crate::node_config::settings::{Default, PARAMETERS};
 
     #[test]
     fn every_numeric_parameter_has_a_range_holding_its_default() {

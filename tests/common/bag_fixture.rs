@@ -12,7 +12,7 @@
 use std::path::Path;
 
 use metro_ride::bag::{BagError, BagWriter, Qos};
-use metro_ride::ros::msgs::{
+use metro_ride::msg::{
     AxisRms, Clock, DiagnosticArray, DiagnosticStatus, Float64, Header, KeyValue, Mode,
     RideComfort, RideModes, RideRms, RosMessage,
 };
@@ -74,7 +74,7 @@ impl Msg {
 }
 
 fn decode<T: serde::de::DeserializeOwned + RosMessage>(data: &[u8]) -> T {
-    metro_ride::ros::msgs::from_cdr(data)
+    metro_ride::msg::from_cdr(data)
         .unwrap_or_else(|e| panic!("{} does not decode: {e}", T::TYPE_NAME))
 }
 
@@ -323,7 +323,7 @@ pub fn write_one(bag: &mut BagWriter, s: &Sample) -> Result<(), BagError> {
 }
 
 fn time_json(t: &Time) -> Value {
-    let (sec, nanosec) = metro_ride::ros::msgs::time_parts(t);
+    let (sec, nanosec) = metro_ride::msg::time_parts(t);
     json!({"sec": sec, "nanosec": nanosec})
 }
 

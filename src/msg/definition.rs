@@ -6,7 +6,7 @@
 //! copies of the public ROS 2 definitions we use in `msg/deps/<pkg>/msg/`) are the single source
 //! of truth for the wire format. They are compiled in with `include_str!`, so the node, the bag
 //! writer and the tests all read the same text:
-//! * [`crate::ros::msgs`] holds the hand-written serde structs that ros2-client serialises; the
+//! * [`crate::msg`] holds the hand-written serde structs that ros2-client serialises; the
 //!   drift test (`tests/msg_drift.rs`) serialises each struct to CDR and decodes the bytes with
 //!   [`decode_cdr`], which knows only the parsed `.msg` text, so a field added, removed, retyped or
 //!   reordered on either side fails the test;

@@ -4,7 +4,7 @@
 //!
 //! How it fits: the node logs start-up (settings, discovery, topics), load changes, rejected
 //! inputs (throttled), staleness changes, failures and shutdown. stdout stays free for the
-//! evaluation lines of [`crate::ros::console`].
+//! evaluation lines of [`crate::engine::console`].
 
 use std::io::Write;
 use std::sync::{Arc, Mutex};

@@ -1,10 +1,10 @@
 //! The ROS 2 node: setup (model, DDS participant, endpoints, parameters, `/rosout`) and the
 //! async select loop.
 //!
-//! How it fits: [`crate::ros::startup`] turns the command line into [`NodeSettings`] and a
+//! How it fits: [`crate::dds::startup`] turns the command line into [`NodeSettings`] and a
 //! [`Discovery`], then awaits [`run`] inside a tokio runtime. `run` builds the
 //! [`Evaluator`] (and evaluates the initial point once, so a bad model fails at start-up),
-//! creates the participant, the node and its endpoints with the QoS of [`super::qos`], and
+//! creates the participant, the node and its endpoints with the QoS of [`crate::node_config::qos`], and
 //! loops: on every wake-up it drains each input subscription completely into the
 //! [`Engine`] (every sample is validated; the latest valid value wins, so a 1 kHz feed never
 //! queues), then lets the engine evaluate and publish through its [`Fanout`] of [`Outputs`]
@@ -29,34 +29,34 @@ use crate::evaluate::{EvaluateError, Evaluator, OperatingPoint};
 use crate::params::{Config, ConfigError};
 use crate::shutdown::{Shutdown, StopSignal};
 
-use super::demo::{DemoError, Player, Profile};
-use super::discovery::Discovery;
-use super::engine::Engine;
-use super::input::InputKind;
-use super::logging::NodeLog;
-use super::msgs::{
+use crate::dds::demo::{DemoError, Player, Profile};
+use crate::dds::discovery::Discovery;
+use crate::engine::input::InputKind;
+use crate::engine::logging::NodeLog;
+use crate::engine::outputs::{Fanout, Message, OutputError, Outputs, Record};
+use crate::engine::Engine;
+use crate::msg::{
     message_type_name, Clock, DiagnosticArray, Float64, RideAdvice, RideComfort, RideExposure,
     RideModes, RideRms, RosMessage,
 };
-use super::outputs::{Fanout, Message, OutputError, Outputs, Record};
-use super::qos;
-use super::settings::NodeSettings;
+use crate::node_config::qos;
+use crate::node_config::settings::NodeSettings;
 
 /// Errors that stop the node at start-up.
 #[derive(Debug, thiserror::Error)]
 pub enum NodeError {
     /// The `--ros-args` part of the command line.
     #[error(transparent)]
-    Args(#[from] super::args::ArgsError),
+    Args(#[from] crate::node_config::args::ArgsError),
     /// The node's own arguments.
     #[error("{0}")]
     Usage(String),
     /// A parameter.
     #[error(transparent)]
-    Settings(#[from] super::settings::SettingsError),
+    Settings(#[from] crate::node_config::settings::SettingsError),
     /// A discovery environment variable.
     #[error(transparent)]
-    Discovery(#[from] super::discovery::DiscoveryError),
+    Discovery(#[from] crate::dds::discovery::DiscoveryError),
     /// The model configuration file.
     #[error("model configuration: {0}")]
     Config(#[from] ConfigError),
@@ -309,7 +309,9 @@ fn fanout(
 ) -> Result<Fanout, NodeError> {
     let mut f = Fanout::new();
     f.push(Box::new(DdsOutputs::new(node, s)?));
-    f.push(Box::new(super::console::Console::stdout(s.stdout_format)));
+    f.push(Box::new(crate::engine::console::Console::stdout(
+        s.stdout_format,
+    )));
     for sink in extra {
         f.push(sink);
     }

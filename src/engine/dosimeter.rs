@@ -1,8 +1,8 @@
 //! The node's daily exposure meter: a [`ShiftExposure`] fed at each evaluation, and the
 //! `/ride/exposure` message ([`RideExposure`]) of each evaluation.
 //!
-//! How it fits: the live engine ([`super::engine::Engine`]) and bag replay
-//! ([`crate::bag::replay`]) hand every evaluation's report, with the header its messages are
+//! How it fits: the live engine ([`crate::engine::Engine`]) and bag replay
+//! ([`crate::replay`]) hand every evaluation's report, with the header its messages are
 //! stamped with, to [`Dosimeter::update`], so a replay publishes `/ride/exposure` exactly as the
 //! node does. [`expected_after`] recomputes a message from the one before it, for
 //! `metro_ride replay --check`.
@@ -39,8 +39,8 @@ use crate::evaluate::RideReport;
 use crate::exposure::REFERENCE_DURATION_S;
 use crate::exposure::{ExposureError, ExposureLimits, ExposureMeter, ShiftExposure};
 
-use super::msgs::{Header, RideExposure};
-use super::settings::ExposureSettings;
+use crate::msg::{Header, RideExposure};
+use crate::node_config::settings::ExposureSettings;
 
 /// The health value of a report: Wk-weighted vertical rms at the operator point, m/s² (k = 1 is
 /// applied by the meter).

@@ -23,7 +23,7 @@ use std::net::Ipv4Addr;
 
 use ros2_client::dds::rustdds::{dds::CreateError, DomainParticipant, DomainParticipantBuilder};
 
-use super::port_guard::PortGuard;
+use crate::dds::port_guard::PortGuard;
 
 /// Highest domain id whose RTPS ports fit in 16 bits.
 pub const MAX_DOMAIN_ID: u16 = 232;

@@ -9,7 +9,7 @@
 //! nothing. Participants that start together (a launch file, a test) can take the user port
 //! between RustDDS's two binds; a CI run hit it.
 //!
-//! How it fits: [`super::discovery::Discovery::participant`] holds a [`PortGuard`] while RustDDS
+//! How it fits: [`crate::dds::discovery::Discovery::participant`] holds a [`PortGuard`] while RustDDS
 //! builds the participant. The guard binds the SPDP port of every id whose user port is taken,
 //! so RustDDS's scan skips those ids and stops at the first id with both ports free, and it
 //! releases them once the participant exists. A race with a process binding in between is

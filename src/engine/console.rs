@@ -13,9 +13,9 @@ use std::io::Write;
 
 use serde::Serialize;
 
-use super::msgs::RosMessage;
-use super::outputs::{Evaluation, Message, OutputError, Outputs, Record};
-use super::settings::StdoutFormat;
+use crate::engine::outputs::{Evaluation, Message, OutputError, Outputs, Record};
+use crate::msg::RosMessage;
+use crate::node_config::settings::StdoutFormat;
 
 /// km/h per m/s, for the readable line.
 const KMH_PER_M_PER_S: f64 = 3.6;
@@ -78,7 +78,7 @@ struct JsonLine<'a, T: Serialize> {
 }
 
 fn json<T: Serialize + RosMessage>(r: &Record<'_>, message: &T) -> String {
-    let (sec, nanosec) = super::msgs::time_parts(&r.wall_time);
+    let (sec, nanosec) = crate::msg::time_parts(&r.wall_time);
     let line = JsonLine {
         topic: r.topic,
         type_name: T::TYPE_NAME,
@@ -127,10 +127,10 @@ impl Outputs for Console {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::engine::convert;
+    use crate::engine::input::Reason;
     use crate::evaluate::{Evaluator, OperatingPoint};
     use crate::params::Config;
-    use crate::ros::convert;
-    use crate::ros::input::Reason;
     use ros2_client::builtin_interfaces::Time;
     use std::sync::{Arc, Mutex};
     use std::time::Duration;
@@ -200,7 +200,7 @@ mod tests {
         assert_eq!(v["topic"], "/ride/comfort");
         assert_eq!(v["type"], "ride_msgs/msg/RideComfort");
         assert_eq!(v["wall_time"], serde_json::json!({"sec": 2, "nanosec": 1}));
-        let back: crate::ros::msgs::RideComfort =
+        let back: crate::msg::RideComfort =
             serde_json::from_value(v["message"].clone()).expect("message");
         assert_eq!(back, comfort);
     }

@@ -13,8 +13,8 @@ use ros2_client::builtin_interfaces::Time;
 use crate::evaluate::{AxisMetrics, RideReport};
 use crate::modal::Mode as ModalMode;
 
-use super::input::{InputState, Rejection};
-use super::msgs::{
+use crate::engine::input::{InputState, Rejection};
+use crate::msg::{
     AxisRms, DiagnosticArray, DiagnosticStatus, Header, KeyValue, Mode, RideComfort, RideModes,
     RideRms,
 };
@@ -284,7 +284,7 @@ mod tests {
         let ok = Health::default();
         assert_eq!(level_and_message(&ok), (DiagnosticStatus::OK, "OK".into()));
         let r = Rejection {
-            input: super::super::input::InputKind::Speed,
+            input: crate::engine::input::InputKind::Speed,
             value: f64::NAN,
             reason: "speed must be finite".into(),
             at: Instant::now(),

@@ -1,10 +1,10 @@
 //! The ROS 2 message types the metro_ride node publishes and subscribes to, as serde structs
 //! that ros2-client 0.12 serialises to ROS-compatible CDR.
 //!
-//! How it fits: `crate::ros::node` creates its publishers and subscriptions with these types
+//! How it fits: `crate::dds::node` creates its publishers and subscriptions with these types
 //! (`impl ros2_client::Message`), and `crate::bag` records them to MCAP. The wire format is
 //! defined by the `.msg` files under `msg/` (our `ride_msgs` package in `msg/msg/`, copies of
-//! the public ROS 2 definitions in `msg/deps/`), which [`crate::ros::msgdef`] parses. Each struct
+//! the public ROS 2 definitions in `msg/deps/`), which [`crate::msg::definition`] parses. Each struct
 //! here lists its fields in exactly the `.msg` order (serde serialises fields in declaration
 //! order, and CDR has no field names, so order *is* the format) and implements [`RosMessage`],
 //! whose `fields()` repeats the `.msg` field list. `tests/msg_drift.rs` checks every struct
@@ -24,10 +24,12 @@
 //! `RideComfort::full_definition()` is the MCAP `ros2msg` schema and
 //! [`to_cdr`] the payload.
 
+pub mod definition;
+
 use ros2_client::builtin_interfaces::Time;
 use serde::{Deserialize, Serialize};
 
-use super::msgdef::{self, MsgDef, MsgDefError};
+use crate::msg::definition::{MsgDef, MsgDefError};
 
 /// Ties a Rust message type to its `.msg` definition.
 ///
@@ -48,12 +50,12 @@ pub trait RosMessage {
 
     /// The parsed `.msg` definition shipped with the crate.
     fn definition() -> Result<&'static MsgDef, MsgDefError> {
-        msgdef::lookup(Self::TYPE_NAME)
+        definition::lookup(Self::TYPE_NAME)
     }
 
     /// The rosbag2/MCAP `ros2msg` schema text (root definition and its dependencies).
     fn full_definition() -> Result<String, MsgDefError> {
-        msgdef::full_definition(Self::TYPE_NAME)
+        definition::full_definition(Self::TYPE_NAME)
     }
 }
 

@@ -5,18 +5,18 @@
 //! every start-up problem comes back as a [`NodeError`] whose message names the offending
 //! argument, parameter, variable or file, and the binary prints it and exits non-zero.
 //! `--record PATH` creates a [`Recorder`] (before DDS starts) and adds it to the `extra`
-//! outputs of [`crate::ros::node::run`].
+//! outputs of [`crate::dds::node::run`].
 
 use std::time::Duration;
 
 use clap::Parser;
 
-use super::args::RosArgs;
-use super::discovery::Discovery;
-use super::node::{run, NodeError, RunOptions};
-use super::outputs::Outputs;
-use super::recorder::Recorder;
-use super::settings::{parameter_help, NodeSettings};
+use crate::dds::discovery::Discovery;
+use crate::dds::node::{run, NodeError, RunOptions};
+use crate::dds::recorder::Recorder;
+use crate::engine::outputs::Outputs;
+use crate::node_config::args::RosArgs;
+use crate::node_config::settings::{parameter_help, NodeSettings};
 
 /// How long the runtime may take to stop its remaining tasks after the node returned.
 const RUNTIME_SHUTDOWN: Duration = Duration::from_millis(200);

@@ -1,5 +1,5 @@
 //! The node's engine: inputs → [`InputState`] → evaluation → messages → [`Outputs`], with
-//! diagnostics, staleness and logging. No DDS here: the select loop in [`super::node`] hands
+//! diagnostics, staleness and logging. No DDS here: the select loop in [`crate::dds::node`] hands
 //! it samples and ticks, and the DDS publishers are one of its output sinks.
 //!
 //! How it fits: per sample, [`Engine::on_sample`] records the input to the sinks, validates
@@ -10,7 +10,7 @@
 //! `RideExposure` ([`Dosimeter`]: the interval since the previous evaluation at the previous
 //! a_w), all four with one stamp, plus `RideModes` at start and after a load change, and then
 //! the diagnostics, whose level comes from [`convert::level_and_message`]. Bag replay
-//! (`crate::bag::replay`) drives this engine on the bag's log times, so its messages are the
+//! (`crate::replay`) drives this engine on the bag's log times, so its messages are the
 //! node's. Failures never stop the engine: they become ERROR diagnostics and one log line per
 //! distinct error.
 //!
@@ -18,6 +18,15 @@
 //! latest `/clock` with `use_sim_time`, fed through [`Engine::on_clock`]); scheduling uses the
 //! `Instant` the loop passes in. A test drives both: `/clock` messages for the stamps (and so
 //! the exposure), `Instant`s for when evaluations are due.
+
+pub mod advisor;
+pub mod clock;
+pub mod console;
+pub mod convert;
+pub mod dosimeter;
+pub mod input;
+pub mod logging;
+pub mod outputs;
 
 use std::time::{Duration, Instant};
 
@@ -28,17 +37,17 @@ use crate::evaluate::{EvaluateError, Evaluator, OperatingPoint, RideReport};
 use crate::exposure::ExposureError;
 use crate::shutdown::StopSignal;
 
-use super::advisor::Advisor;
-use super::clock::TimeSource;
-use super::convert::{self, Health, Stale};
-use super::discovery::Discovery;
-use super::dosimeter::{Dosimeter, Interval};
-use super::input::{Due, InputKind, InputState, Reason, Rejection};
-use super::logging::{NodeLog, Throttle};
-use super::msgs::{Clock, DiagnosticStatus, Float64, Header, KeyValue};
-use super::outputs::{Evaluation, Fanout, Message, OutputError, Outputs, Record};
-use super::qos;
-use super::settings::NodeSettings;
+use crate::dds::discovery::Discovery;
+use crate::engine::advisor::Advisor;
+use crate::engine::clock::TimeSource;
+use crate::engine::convert::{Health, Stale};
+use crate::engine::dosimeter::{Dosimeter, Interval};
+use crate::engine::input::{Due, InputKind, InputState, Reason, Rejection};
+use crate::engine::logging::{NodeLog, Throttle};
+use crate::engine::outputs::{Evaluation, Fanout, Message, OutputError, Outputs, Record};
+use crate::msg::{Clock, DiagnosticStatus, Float64, Header, KeyValue};
+use crate::node_config::qos;
+use crate::node_config::settings::NodeSettings;
 
 /// Everything the loop updates: model, input state, clock, log and outputs.
 pub struct Engine {
@@ -632,10 +641,8 @@ impl Engine {
 mod tests {
     use super::*;
     use crate::advice::AdviceSettings;
+    use crate::msg::{DiagnosticArray, RideAdvice, RideComfort, RideExposure, RideModes, RideRms};
     use crate::params::Config;
-    use crate::ros::msgs::{
-        DiagnosticArray, RideAdvice, RideComfort, RideExposure, RideModes, RideRms,
-    };
     use ros2_client::ParameterValue;
     use std::cell::RefCell;
     use std::collections::BTreeMap;

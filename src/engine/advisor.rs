@@ -1,8 +1,8 @@
 //! The node's speed advice: the [`Advice`] of the current model load, kept between evaluations,
 //! and the `/ride/advice` message ([`RideAdvice`]) of each evaluation.
 //!
-//! How it fits: the live engine ([`super::engine::Engine`]) and bag replay
-//! ([`crate::bag::replay`]) hand every evaluation's report to [`Advisor::message`], so a replay
+//! How it fits: the live engine ([`crate::engine::Engine`]) and bag replay
+//! ([`crate::replay`]) hand every evaluation's report to [`Advisor::message`], so a replay
 //! publishes `/ride/advice` exactly as the node does. The sweep ([`advise`]: about 100 speeds,
 //! each a speed-only evaluation on the cached modal model of that load) runs only when the
 //! report's load differs from the kept advice's, that is at start and after a model load change
@@ -10,7 +10,7 @@
 //! wheel frequency, in band, resonance) is taken from the report the caller already has
 //! ([`Advice::now_of`]), so an evaluation is never run twice.
 //!
-//! `metro_ride replay --check` (`crate::bag::check`) goes the other way with the same pieces:
+//! `metro_ride replay --check` (`crate::replay::check`) goes the other way with the same pieces:
 //! [`settings_of`] a recorded message, a new sweep at its load, and [`message_of`] at its
 //! current speed give the message the node must have published.
 
@@ -19,7 +19,7 @@ use std::time::{Duration, Instant};
 use crate::advice::{advise, Advice, AdviceError, AdviceSettings};
 use crate::evaluate::{Evaluator, RideReport};
 
-use super::msgs::{Header, RideAdvice};
+use crate::msg::{Header, RideAdvice};
 
 /// The advice of the current load and how often it was swept.
 #[derive(Debug, Clone)]

@@ -2,12 +2,12 @@
 //! message it publishes and every evaluation.
 //!
 //! How it fits: the node never calls a DDS publisher directly; it hands each message to its
-//! [`Fanout`] of sinks. One sink publishes to DDS (`crate::ros::node`), one prints to the
-//! terminal (`crate::ros::console`, for `--demo` and `stdout_format`), and a bag recorder
+//! [`Fanout`] of sinks. One sink publishes to DDS (`crate::dds::node`), one prints to the
+//! terminal (`crate::engine::console`, for `--demo` and `stdout_format`), and a bag recorder
 //! (`--record PATH`, issue 5, wrapping `bag::record::BagWriter`) plugs in as one more sink:
 //! it implements [`Outputs::received`] and [`Outputs::published`] to write both directions,
 //! [`Outputs::tick`] to flush once a second and [`Outputs::finish`] to close the bag on
-//! shutdown (SIGINT/SIGTERM included). [`crate::ros::qos::endpoints`] gives it each topic's
+//! shutdown (SIGINT/SIGTERM included). [`crate::node_config::qos::endpoints`] gives it each topic's
 //! type and offered QoS.
 //!
 //! Errors: a sink returns [`OutputError`]; the fan-out still delivers to the other sinks, and
@@ -20,8 +20,8 @@ use ros2_client::builtin_interfaces::Time;
 
 use crate::evaluate::RideReport;
 
-use super::input::Reason;
-use super::msgs::{
+use crate::engine::input::Reason;
+use crate::msg::{
     Clock, DiagnosticArray, Float64, RideAdvice, RideComfort, RideExposure, RideModes, RideRms,
 };
 

@@ -26,7 +26,7 @@ use std::time::{Duration, Instant};
 
 use crate::evaluate::{Evaluator, OperatingPoint};
 
-use super::settings::{Thresholds, Timing};
+use crate::node_config::settings::{Thresholds, Timing};
 
 /// Which input a value came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -1,7 +1,7 @@
 //! The QoS of every endpoint of the node, set explicitly (ros2-client's defaults are not
 //! ROS 2's: its publishers keep only 1 sample and its subscriptions are best-effort).
 //!
-//! How it fits: `crate::ros::node` creates each endpoint with the profile named here, and a
+//! How it fits: `crate::dds::node` creates each endpoint with the profile named here, and a
 //! recorder (`--record`, issue 5) can take the offered QoS of each topic from [`endpoints`].
 //!
 //! | endpoint | reliability | durability | history |
@@ -27,7 +27,7 @@ use std::time::Duration;
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
 use ros2_client::QosProfile;
 
-use super::settings::Topics;
+use crate::node_config::settings::Topics;
 
 /// Longest a reliable publish waits for room in the send window.
 pub const WHEN_FULL_WAIT: Duration = Duration::from_millis(20);
@@ -102,7 +102,7 @@ pub struct Endpoint {
 /// The node's endpoints (without the `--demo` feed and the built-in `/rosout` and parameter
 /// endpoints of ros2-client).
 pub fn endpoints(t: &Topics, use_sim_time: bool) -> Vec<Endpoint> {
-    use super::msgs::{
+    use crate::msg::{
         Clock, DiagnosticArray, Float64, RideAdvice, RideComfort, RideExposure, RideModes, RideRms,
         RosMessage,
     };

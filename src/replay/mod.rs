@@ -12,11 +12,13 @@
 //! collecting sink keeps what the engine publishes. Every decision depends only on log times:
 //! two replays of one bag give identical messages.
 //!
-//! `--check` ([`check`], in [`super::check`]) checks a bag's recorded outputs against the
+//! `--check` ([`check`], in [`check`]) checks a bag's recorded outputs against the
 //! model and the node's rules, message by message, for live recordings and replays alike.
 //!
 //! Diagnostics are the node's, without its wall-clock durations (`last_evaluation_ms`,
 //! `last_advice_sweep_ms`); the node's log lines are not written.
+
+pub mod check;
 
 use std::cell::RefCell;
 use std::path::Path;
@@ -25,25 +27,25 @@ use std::time::{Duration, Instant};
 
 use ros2_client::builtin_interfaces::Time;
 
-use super::read::{read_float64_topics, InputLog};
-use super::record::{BagWriter, RecordSummary, Topic};
-use super::BagError;
 use crate::advice::AdviceError;
+use crate::bag::read::{read_float64_topics, InputLog};
+use crate::bag::record::{BagWriter, RecordSummary, Topic};
+use crate::bag::BagError;
+use crate::dds::recorder::bag_qos;
+use crate::engine::input::InputKind;
+use crate::engine::logging::NodeLog;
+use crate::engine::outputs::{Fanout, Message, OutputError, Outputs, Record};
+use crate::engine::Engine;
 use crate::evaluate::{EvaluateError, Evaluator, OperatingPoint};
 use crate::exposure::ExposureError;
-use crate::ros::engine::Engine;
-use crate::ros::input::InputKind;
-use crate::ros::logging::NodeLog;
-use crate::ros::msgs::{
+use crate::msg::{
     Clock, DiagnosticArray, Float64, Header, RideAdvice, RideComfort, RideExposure, RideModes,
     RideRms,
 };
-use crate::ros::outputs::{Fanout, Message, OutputError, Outputs, Record};
-use crate::ros::qos;
-use crate::ros::recorder::bag_qos;
-use crate::ros::settings::NodeSettings;
+use crate::node_config::qos;
+use crate::node_config::settings::NodeSettings;
 
-pub use super::check::{check, CheckReport, Deviation};
+pub use check::{check, CheckReport, Deviation};
 
 /// How fast to replay.
 #[derive(Debug, Clone, Copy, PartialEq)]

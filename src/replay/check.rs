@@ -28,16 +28,16 @@ use std::path::Path;
 
 use serde::de::DeserializeOwned;
 
-use super::read::{read_messages, RawMessage};
-use super::replay::ReplayError;
-use super::BagError;
+use super::ReplayError;
 use crate::advice::{advise, Advice};
+use crate::bag::read::{read_messages, RawMessage};
+use crate::bag::BagError;
+use crate::engine::advisor;
+use crate::engine::convert;
+use crate::engine::dosimeter::{self, health_rms};
 use crate::evaluate::{EvaluateError, Evaluator, OperatingPoint, RideReport};
-use crate::ros::advisor;
-use crate::ros::convert;
-use crate::ros::dosimeter::{self, health_rms};
-use crate::ros::msgs::{from_cdr, RideAdvice, RideComfort, RideExposure, RideRms, RosMessage};
-use crate::ros::settings::NodeSettings;
+use crate::msg::{from_cdr, RideAdvice, RideComfort, RideExposure, RideRms, RosMessage};
+use crate::node_config::settings::NodeSettings;
 
 /// One compared field.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,9 +1,9 @@
 //! The `--record PATH` sink: an [`Outputs`] that writes every input the node receives and every
 //! message it publishes to a rosbag2 MCAP bag through [`BagWriter`].
 //!
-//! How it fits: [`crate::ros::startup`] creates a [`Recorder`] before the node starts (so an
+//! How it fits: [`crate::dds::startup`] creates a [`Recorder`] before the node starts (so an
 //! unwritable or non-empty PATH is a start-up error naming the path) and hands it to
-//! [`crate::ros::node::run`] as an extra sink. Log time is the wall time the node received or
+//! [`crate::dds::node::run`] as an extra sink. Log time is the wall time the node received or
 //! published the message; publish time is the header stamp (the log time for `Float64` and
 //! `/clock`, which have no header). Each topic is registered with its offered QoS from
 //! [`qos::endpoints`]. [`Outputs::tick`] (1 Hz) flushes, [`Outputs::finish`] closes the bag
@@ -20,12 +20,12 @@ use ros2_client::QosProfile;
 use crate::bag::metadata::{self, Qos};
 use crate::bag::{BagError, BagWriter, Topic};
 
-use super::msgs::{
+use crate::engine::outputs::{Message, OutputError, Outputs, Record};
+use crate::msg::{
     Clock, DiagnosticArray, Float64, RideAdvice, RideComfort, RideExposure, RideModes, RideRms,
 };
-use super::outputs::{Message, OutputError, Outputs, Record};
-use super::qos;
-use super::settings::Topics;
+use crate::node_config::qos;
+use crate::node_config::settings::Topics;
 
 /// The bag QoS (rosbag2 `offered_qos_profiles`) of a node QoS profile.
 pub fn bag_qos(q: &QosProfile) -> Qos {

@@ -1,7 +1,7 @@
 //! The node's settings ([`NodeSettings`]) read from its ROS 2 parameters, with defaults and
 //! validation.
 //!
-//! How it fits: `metro_ride_node` parses its command line with [`crate::ros::args::RosArgs`]
+//! How it fits: `metro_ride_node` parses its command line with [`crate::node_config::args::RosArgs`]
 //! (`-p`, `--params-file`, `-r`, `__ns`, `__node`), then calls [`NodeSettings::from_args`],
 //! which takes the parameter values for the node's resolved name, applies the defaults of
 //! [`PARAMETERS`], checks every value (the error names the parameter and the value) and passes
@@ -21,7 +21,7 @@ use crate::exposure::{
     ExposureLimits, ShiftSchedule, HGCZ_LOWER_8H_M_PER_S2, HGCZ_UPPER_8H_M_PER_S2,
 };
 
-use super::args::{validate_topic_name, RosArgs};
+use crate::node_config::args::{validate_topic_name, RosArgs};
 
 /// The node's name when no `__node` remap is given (params file key `/metro_ride:`).
 pub const DEFAULT_NODE_NAME: &str = "metro_ride";

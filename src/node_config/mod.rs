@@ -1,0 +1,7 @@
+//! The node's configuration: the `--ros-args` command line ([`args`]), the settings built from
+//! parameters and remappings ([`settings`]) and the QoS of every endpoint ([`qos`]). Shared by
+//! the DDS node, bag replay and the `metro_ride` command line; nothing here talks to DDS.
+
+pub mod args;
+pub mod qos;
+pub mod settings;
