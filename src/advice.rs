@@ -7,8 +7,8 @@
 //! recombines excitation and response, DESIGN §5, so the sweep costs one modal model per
 //! load), [`Advice::at_speed`] assesses the current speed against the sweep. The ROS node keeps the
 //! [`Advice`] of its current load, re-runs [`advise`] on a load change, fills the current-speed
-//! part from each evaluation's report with [`Advice::now_of`] (`crate::engine::advisor`), and
-//! publishes [`crate::msg::RideAdvice`] on `/ride/advice`; the CLI prints it
+//! part from each evaluation's report with [`Advice::now_of`] (its advisor), and
+//! publishes it as a `RideAdvice` message on `/ride/advice`; the CLI prints it
 //! (`metro_ride advise`).
 //!
 //! **The band.** The range is swept at `step_m_per_s`. Speeds where the resonance warning fires

@@ -27,11 +27,10 @@
 //! - Directive 2002/44/EC, Art. 3 (whole-body vibration): daily exposure action value
 //!   **0.5 m/s²** and limit value **1.15 m/s²**, A(8) based.
 //!
-//! The ROS node (and bag replay, through the same code: `crate::engine::dosimeter`) feeds
-//! [`ShiftExposure`] at each evaluation with the interval since the previous one at the
-//! previous evaluation's a_w, publishes [`ExposureStatus`] as
-//! [`crate::msg::RideExposure`] on `/ride/exposure` (and so into bags), and resets at the
-//! configured shift start ([`ShiftSchedule`]).
+//! The ROS node's dosimeter (bag replay runs the same code) feeds [`ShiftExposure`] at each
+//! evaluation with the interval since the previous one at the previous evaluation's a_w,
+//! publishes [`ExposureStatus`] as a `RideExposure` message on `/ride/exposure` (and so into
+//! bags), and resets at the configured shift start ([`ShiftSchedule`]).
 
 use serde::Serialize;
 

@@ -17,11 +17,12 @@ pub mod class;
 pub mod metrics;
 pub mod weighting;
 
+pub use crate::params::WeightingScheme;
 pub use class::{assess, ComfortAssessment, ComfortClass};
 pub use metrics::{
     line_mean_square, mean_square, point_vibration_total_value, Band, Line, Parts, Spectrum,
 };
-pub use weighting::{Weighting, WeightingScheme};
+pub use weighting::Weighting;
 
 /// What can be wrong with the inputs of the comfort computations.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -18,6 +18,7 @@
 //! is kept as a variant so its effect on the thesis's numbers can be shown
 //! (docs/validation.md): below 2 Hz it halves Wk again, to ≈ 0.25.
 
+use crate::params::WeightingScheme;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_1_SQRT_2, TAU};
 
@@ -36,19 +37,6 @@ pub enum Weighting {
     WkThesisEq511,
 }
 
-/// Which weighting the weighted rms of the vertical axis uses (config `analysis.weighting`).
-/// Roll and pitch take We either way: We has no upward step, so eq. 5.11 does not change it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
-pub enum WeightingScheme {
-    /// ISO 2631-1 Wk (the default).
-    #[default]
-    #[serde(rename = "iso_2631")]
-    Iso2631,
-    /// The thesis's eq. 5.11: Wk with Hs squared.
-    #[serde(rename = "thesis_eq_5_11")]
-    ThesisEq511,
-}
-
 impl WeightingScheme {
     /// The weighting of vertical acceleration.
     pub fn vertical(self) -> Weighting {
@@ -61,14 +49,6 @@ impl WeightingScheme {
     /// The weighting of roll and pitch acceleration.
     pub fn rotational(self) -> Weighting {
         Weighting::We
-    }
-
-    /// The config key's value.
-    pub fn key(self) -> &'static str {
-        match self {
-            WeightingScheme::Iso2631 => "iso_2631",
-            WeightingScheme::ThesisEq511 => "thesis_eq_5_11",
-        }
     }
 }
 

@@ -1,16 +1,14 @@
-//! The stated range of every input value and the resource budgets of every input size: the one
-//! place the CLI, the node, replay and the library check them.
+//! The stated range type, the resource budgets of every input size and the bounded file reads:
+//! the ground every checking layer stands on.
 //!
-//! How it fits: [`crate::params::Config::validate`] checks every configuration value against
-//! [`config::check`] (physical ranges, and the integration-grid budget implied by the analysis
-//! band, step and resolution); [`crate::node_config::settings`] checks every node parameter against
-//! [`node::range_of`] and the name limits below; the CLI checks its own numbers (frequency
-//! ranges, floor points, speed-ups) against the ranges here; every file the crate reads goes
-//! through [`read`] (regular files only, a size cap, a YAML nesting cap). Each refusal names
-//! the field, the value and the range: `vehicle.axle.mass_kg = 1e12: must be within [10, 20000]
-//! kg`. `docs/node.md` ("Ranges and limits") lists them all.
+//! How it fits: the model configuration checks each of its values against its own range table
+//! (`params::ranges`), the node each parameter against its table, and the CLI its own numbers
+//! (frequency ranges, floor points, speed-ups) against the ranges here; every file the crate
+//! reads goes through [`read`] (regular files only, a size cap, a YAML nesting cap). Each
+//! refusal is a [`RangeError`] naming the field, the value and the range:
+//! `vehicle.axle.mass_kg = 1e12: must be within [10, 20000] kg`. `docs/node.md` ("Ranges and
+//! limits") lists them all.
 
-pub mod config;
 pub mod node;
 pub mod read;
 

@@ -231,7 +231,7 @@ mod tests {
 
     #[test]
     fn yaml_depth_counts_blocks_dashes_and_brackets() {
-        let config = crate::params::DEFAULT_CONFIG_YAML;
+        let config = include_str!("../../config/mr73.yaml");
         assert!(check_yaml_depth(config, 5).is_ok());
         assert!(check_yaml_depth(config, 2).is_err());
         let flow = format!("a: {}1{}", "[".repeat(100_000), "]".repeat(100_000));

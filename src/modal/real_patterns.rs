@@ -1,5 +1,5 @@
 //! Responses to real load patterns by conjugate pairs: the speed-only path of each wheel's own
-//! line ([`crate::response`]'s wheel projection).
+//! line (the response stage's wheel projection).
 //!
 //! A real pattern (each wheel's input at angle 0) has conjugate modal loads on conjugate modes,
 //! and the outputs have conjugate weights, so a pair's two terms sum to one with real
@@ -108,53 +108,5 @@ impl PairResponses {
             }
         }
         out
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use crate::evaluate::Evaluator;
-    use crate::excitation::wheel::WheelExcitation;
-    use crate::model::{car_floor_point, dof_output, Dof, N_WHEEL};
-    use crate::params::{Config, DampingModel};
-    use faer::Mat;
-
-    #[test]
-    fn pair_responses_equal_the_modal_sum() {
-        for damping in [DampingModel::Modal, DampingModel::Elements] {
-            let mut config = Config::mr73();
-            config.damping.model = damping;
-            let wheels = WheelExcitation::from_config(&config);
-            let mut e = Evaluator::new(config).expect("evaluator");
-            let modal = &e.response_model(0.7).expect("response").modal;
-            let patterns = wheels.wheel_patterns();
-            let column = |f: &dyn Fn(usize, usize) -> num_complex::Complex64| {
-                Mat::from_fn(N_WHEEL, patterns.len(), f)
-            };
-            let loads = modal.modal_loads(
-                column(&|j, k| patterns[k].displacement_m[j]).as_ref(),
-                column(&|j, k| patterns[k].force_per_w2[j]).as_ref(),
-            );
-            let outputs = [
-                modal.output(&car_floor_point(5.38, 0.0)),
-                modal.output(&dof_output(Dof::CarRoll)),
-                modal.output(&dof_output(Dof::CarPitch)),
-            ];
-            let refs = [&outputs[0], &outputs[1], &outputs[2]];
-            let pairs = modal
-                .pair_responses(&refs, loads.clone())
-                .expect("all pairs");
-            for (k, f_hz) in [(0, 1.2), (0, 5.9), (1, 2.93), (3, 9.8), (5, 19.0)] {
-                let fast = pairs
-                    .respond::<3, N_WHEEL>(k * N_WHEEL, f_hz)
-                    .expect("fast");
-                let slow = modal
-                    .respond_each::<3, N_WHEEL>(&refs, &loads, k * N_WHEEL, f_hz)
-                    .expect("slow");
-                for (a, b) in fast.iter().flatten().zip(slow.iter().flatten()) {
-                    assert!((a - b).norm() <= 1e-10 * b.norm().max(1e-12), "{a} vs {b}");
-                }
-            }
-        }
     }
 }

@@ -2,7 +2,7 @@
 //!
 //! `dof` names the coordinates and wheels, `elements` builds every spring-damper as a
 //! stiffness, a damping and a deformation vector, and `assembly` sums them into M, C, K, K_F,
-//! C_F for one passenger load. The modal stage (`crate::modal`) decomposes these matrices.
+//! C_F for one passenger load. The modal stage above decomposes these matrices.
 
 pub mod assembly;
 pub mod dof;

@@ -11,7 +11,7 @@
 //! evaluated exactly at k·f_w, the 8 wheels combined by their angle model
 //! ([`crate::params::WheelPhases`]) and bounded over all angles.
 //!
-//! [`ResponseModel::evaluate_metrics`] is the fast path [`crate::evaluate`] uses for the three
+//! [`ResponseModel::evaluate_metrics`] is the fast path the pipeline (`evaluate`) uses for the three
 //! outputs of the report: the track part regrouped by axle-delay class (`delay_classes`) and
 //! the wheel lines from patterns projected on the modes (`wheel_projection`), both prepared per
 //! load. [`ResponseModel::track_psd`] and [`ResponseModel::wheel_lines`] (all four outputs,
@@ -21,12 +21,12 @@ mod delay_classes;
 pub mod grid;
 mod wheel_projection;
 
-use crate::comfort::weighting::WeightingScheme;
 use crate::comfort::{line_mean_square, Band, ComfortError, Line, Weighting};
 use crate::excitation::track::{axle_phasors, rail_cholesky_factors, PowerLaw, TrackSpectrum};
 use crate::excitation::wheel::{WheelExcitation, WheelLine};
 use crate::modal::{ModalModel, ModalOutput, EACH_WHEEL};
 use crate::model::{car_floor_point, dof_output, AxleId, Dof, Side, Wheel, N_WHEEL};
+use crate::params::WeightingScheme;
 use crate::params::{Analysis, Config, WheelPhases};
 use delay_classes::{DelayClassSums, OutputInput, SharedWeights, N_METRIC};
 use grid::FrequencyGrid;

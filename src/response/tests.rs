@@ -2,8 +2,8 @@
 //! cross-spectral matrix, grid refinement, and the excitation switches.
 
 use super::*;
-use crate::evaluate::{track_spectrum, Evaluator, OperatingPoint};
 use crate::excitation::track::wheel_input_cross_spectrum;
+use crate::excitation::track::TrackSpectrum;
 use crate::excitation::wheel::WheelExcitation;
 use crate::modal::direct_frf;
 use crate::model::{DofVector, Model};
@@ -28,7 +28,7 @@ fn output_vectors(config: &Config) -> [DofVector; N_OUTPUT] {
 fn track_psd_matches_direct_solve_with_full_cross_spectrum() {
     let config = Config::mr73();
     let response = nominal(&config);
-    let track = track_spectrum(&config).expect("track");
+    let track = TrackSpectrum::from_config(&config).expect("track");
     let v = 60.0 / 3.6;
     let psd = response.track_psd(&track, v);
     let outputs = output_vectors(&config);
@@ -105,92 +105,6 @@ fn wheel_lines_match_direct_solve() {
     }
 }
 
-fn all_rms(e: &mut Evaluator, kmh: f64) -> Vec<f64> {
-    let r = e
-        .evaluate(OperatingPoint {
-            speed_m_per_s: kmh / 3.6,
-            load_fraction: 1.0,
-        })
-        .expect("evaluate");
-    [r.vertical, r.roll, r.pitch]
-        .iter()
-        .flat_map(|a| [a.overall.track, a.weighted.track, a.band.track])
-        .collect()
-}
-
-/// At creep speeds (a station stop: 0.1-0.3 m/s) the longest axle spacing's phasor turns by
-/// 5-16 rad per 0.02 Hz step. Against a grid 40 times finer, which resolves them (16 or more
-/// points per period), the default grid's track rms agree within 1.5e-3 (measured: ≤ 5.3e-4)
-/// because the aliased classes are dropped; summed as they were, they gave 3e-3 to 9e-2.
-#[test]
-fn creep_speed_track_rms_match_a_grid_that_resolves_the_axle_delays() {
-    let mut fine_config = Config::mr73();
-    fine_config.analysis.max_step_hz = 0.0005;
-    fine_config.analysis.resolution = 1.0 / 64.0;
-    let mut default = Evaluator::new(Config::mr73()).expect("evaluator");
-    let mut fine = Evaluator::new(fine_config).expect("evaluator");
-    for v in [0.1, 0.2, 0.3] {
-        let kmh = v * 3.6;
-        let (a, b) = (all_rms(&mut default, kmh), all_rms(&mut fine, kmh));
-        for (x, y) in a.iter().zip(&b) {
-            assert!(
-                (x - y).abs() <= 1.5e-3 * y,
-                "{v} m/s: {x} vs {y} (resolved)"
-            );
-        }
-    }
-}
-
-/// Halving the grid's step (and the step at the resonances) changes no track rms at 100 % load
-/// by more than 1e-4 relative, at 20-90 km/h (DESIGN §3).
-fn assert_halving_holds(coarse_config: Config) {
-    let mut fine_config = coarse_config.clone();
-    fine_config.analysis.resolution /= 2.0;
-    fine_config.analysis.max_step_hz /= 2.0;
-    let mut coarse = Evaluator::new(coarse_config).expect("evaluator");
-    let mut fine = Evaluator::new(fine_config).expect("evaluator");
-    for kmh in [20.0, 45.0, 60.0, 75.0, 90.0] {
-        let (a, b) = (all_rms(&mut coarse, kmh), all_rms(&mut fine, kmh));
-        for (x, y) in a.iter().zip(&b) {
-            assert!((x - y).abs() <= 1e-4 * y, "{kmh} km/h: {x} vs {y} (finer)");
-        }
-    }
-}
-
-#[test]
-fn halving_the_frequency_step_changes_no_rms_by_more_than_1e_4() {
-    assert_halving_holds(Config::mr73());
-}
-
-/// With a tenth of every damper's coefficient the lightest mode has ζ < 1e-3 (a half-width
-/// far below the uniform step): the refined windows must still resolve it.
-#[test]
-fn halving_holds_with_a_tenth_of_the_damping() {
-    let mut config = Config::mr73();
-    config.damping.model = crate::params::DampingModel::Elements;
-    let v = &mut config.vehicle;
-    for c in [
-        &mut v.elastomeric_spring.damping_n_s_per_m,
-        &mut v.rubber_mount.damping_n_s_per_m,
-        &mut v.rubber_mount.radial_damping_n_s_per_m,
-        &mut v.motor_mount.damping_n_s_per_m,
-        &mut v.tyre.damping_n_s_per_m,
-        &mut v.tyre.lateral_damping_n_s_per_m,
-        &mut v.torsion_bar.damping_n_m_s_per_rad,
-    ] {
-        *c *= 0.1;
-    }
-    let lightest = Evaluator::new(config.clone())
-        .expect("evaluator")
-        .modes(1.0)
-        .expect("modes")
-        .iter()
-        .map(|m| m.damping_ratio)
-        .fold(1.0, f64::min);
-    assert!(lightest < 1e-3, "lightest ζ {lightest}");
-    assert_halving_holds(config);
-}
-
 #[test]
 fn grid_has_the_band_edges_as_nodes_and_resolves_every_mode() {
     let config = Config::mr73();
@@ -229,7 +143,7 @@ fn fast_metrics_equal_the_psd_and_line_route() {
     config.analysis.resolution /= 2.0;
     config.analysis.max_step_hz /= 2.0;
     let response = nominal(&config);
-    let track = track_spectrum(&config).expect("track");
+    let track = TrackSpectrum::from_config(&config).expect("track");
     let wheels = WheelExcitation::from_config(&config);
     let b = response.bands;
     for kmh in [0.72, 1.08, 3.0, 20.0, 45.0, 60.0, 75.0, 90.0] {

@@ -30,11 +30,13 @@ mod power_law;
 mod profile;
 pub mod synthetic;
 
-pub use power_law::{Extrapolation, PowerLaw, TabulatedPsd};
-pub use profile::{welch_psd, Coherency, MeasuredTrack, Profile, WelchOptions, Window};
+pub use crate::params::{Extrapolation, WelchOptions, Window};
+pub use power_law::{PowerLaw, TabulatedPsd};
+pub use profile::{welch_psd, Coherency, MeasuredTrack, Profile};
 pub use rustfft::num_complex::Complex64;
 
 use crate::model::{Side, Wheel};
+use crate::params::{Config, TrackPsdKind};
 use std::f64::consts::PI;
 
 /// Number of wheel displacement inputs (4 axles × 2 rails).
@@ -151,6 +153,18 @@ pub enum TrackSpectrum {
 }
 
 impl TrackSpectrum {
+    /// The track spectrum of the configuration: the power law, or Welch on a measured profile.
+    pub fn from_config(config: &Config) -> Result<TrackSpectrum> {
+        let t = &config.track;
+        Ok(match (t.psd, &t.profile_csv) {
+            (TrackPsdKind::Measured, Some(path)) => {
+                let profile = Profile::from_csv_path(path)?;
+                TrackSpectrum::Measured(MeasuredTrack::from_profile(&profile, &t.welch)?)
+            }
+            _ => TrackSpectrum::PowerLaw(PowerLaw::new(t.s0_m3, t.n0_cycle_per_m, t.waviness)?),
+        })
+    }
+
     /// Temporal PSDs `(left, right)` in m²/Hz at `f_hz` and speed `v` (0 for a standing car).
     pub fn rail_temporal_psds(&self, f_hz: f64, speed_m_per_s: f64) -> (f64, f64) {
         match self {

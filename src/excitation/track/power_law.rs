@@ -7,6 +7,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{Result, SpatialPsd, TrackError};
+use crate::params::Extrapolation;
 
 /// `S(n) = S0·(n/n0)^(−w)`, one-sided spatial PSD of each rail.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -87,20 +88,6 @@ impl SpatialPsd for PowerLaw {
         }
         self.s0_m3 * (n_cyc_per_m / self.n0_cyc_per_m).powf(-self.waviness)
     }
-}
-
-/// What a [`TabulatedPsd`] returns outside its frequency range.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Extrapolation {
-    /// No energy outside the tabulated band.
-    Zero,
-    /// The default: continue from the end value as a power law whose slope is the least-squares
-    /// log-log slope over the end octave of the table (the two end points if the octave holds
-    /// fewer). Zero outside if the end value is 0 or no slope can be fitted. The fitted slope is
-    /// used as is (the caller's analysis band bounds how far it is carried).
-    #[default]
-    EndSlope,
 }
 
 /// A spatial PSD given at increasing frequencies; log-log interpolation inside (linear where an

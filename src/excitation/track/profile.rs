@@ -19,7 +19,8 @@ use rustfft::num_complex::Complex64;
 use rustfft::{Fft, FftPlanner};
 use serde::{Deserialize, Serialize};
 
-use super::{Extrapolation, Result, TabulatedPsd, TrackError};
+use super::{Result, TabulatedPsd, TrackError};
+use crate::params::{WelchOptions, Window};
 
 /// Required CSV header columns, in the order of the [`Profile`] fields.
 const COLUMNS: [&str; 3] = ["x_m", "left_m", "right_m"];
@@ -350,16 +351,6 @@ fn csv_error(error: csv::Error, file: &str, lines: &LineIndex<'_>) -> TrackError
 // ---------------------------------------------------------------------------------------------
 // Welch
 
-/// Data window applied to each Welch segment (periodic, i.e. DFT-even, forms).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Window {
-    #[default]
-    Hann,
-    Hamming,
-    Rectangular,
-}
-
 impl Window {
     /// The `len` window coefficients `w[i]`, `i = 0..len` (periodic: `cos(2πi/len)`).
     pub fn coefficients(self, len: usize) -> Vec<f64> {
@@ -371,37 +362,6 @@ impl Window {
                 Window::Rectangular => 1.0,
             })
             .collect()
-    }
-}
-
-/// Welch estimation settings (config `track.welch`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct WelchOptions {
-    /// Resampling step of a measured profile (m); the thesis used 0.13 m.
-    pub dx_m: f64,
-    /// Segment length (samples).
-    pub nfft: usize,
-    /// Fraction of a segment shared with the next, in `[0, 1)`.
-    pub overlap: f64,
-    /// Segment window.
-    pub window: Window,
-    /// Remove each segment's mean before windowing.
-    pub detrend: bool,
-    /// How the estimated table is continued outside its band (default: end slopes).
-    pub extrapolation: Extrapolation,
-}
-
-impl Default for WelchOptions {
-    fn default() -> Self {
-        WelchOptions {
-            dx_m: 0.13,
-            nfft: 1024,
-            overlap: 0.5,
-            window: Window::Hann,
-            detrend: true,
-            extrapolation: Extrapolation::EndSlope,
-        }
     }
 }
 

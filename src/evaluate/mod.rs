@@ -6,11 +6,11 @@
 //! and stored transfer functions; a speed change only recombines excitation and response.
 
 use crate::comfort::{assess, point_vibration_total_value, ComfortAssessment, ComfortError, Parts};
-use crate::excitation::track::{MeasuredTrack, PowerLaw, Profile, TrackError, TrackSpectrum};
+use crate::excitation::track::{TrackError, TrackSpectrum};
 use crate::excitation::wheel::WheelExcitation;
 use crate::modal::{ModalError, ModalModel, Mode};
 use crate::model::{check_load, Model, ModelError};
-use crate::params::{Config, TrackPsdKind};
+use crate::params::Config;
 use crate::response::{MeanSquares, ResponseModel, Spectra};
 use serde::Serialize;
 
@@ -113,7 +113,7 @@ impl Evaluator {
         // The matrices are 46×46 and the grids a few thousand points: faer's thread hand-offs
         // cost more than they save (and the study already runs its cases in parallel).
         faer::set_global_parallelism(faer::Par::Seq);
-        let track = track_spectrum(&config)?;
+        let track = TrackSpectrum::from_config(&config)?;
         let wheels = WheelExcitation::from_config(&config);
         let car = Model::new(&config, 0.0)?;
         Ok(Evaluator {
@@ -265,14 +265,5 @@ fn axis_metrics(ms: MeanSquares) -> Result<AxisMetrics, ComfortError> {
     })
 }
 
-/// The track spectrum of the configuration: the power law, or Welch on a measured profile.
-pub fn track_spectrum(config: &Config) -> Result<TrackSpectrum, EvaluateError> {
-    let t = &config.track;
-    Ok(match (t.psd, &t.profile_csv) {
-        (TrackPsdKind::Measured, Some(path)) => {
-            let profile = Profile::from_csv_path(path)?;
-            TrackSpectrum::Measured(MeasuredTrack::from_profile(&profile, &t.welch)?)
-        }
-        _ => TrackSpectrum::PowerLaw(PowerLaw::new(t.s0_m3, t.n0_cycle_per_m, t.waviness)?),
-    })
-}
+#[cfg(test)]
+mod tests;

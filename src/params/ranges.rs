@@ -7,8 +7,8 @@
 //! m/s². [`check`] runs inside [`Config::validate`], after the sign checks, so the CLI, the
 //! node and replay refuse the same files with the same words.
 
-use super::{Range, RangeError};
-use crate::params::Config;
+use super::Config;
+use crate::limits::{Range, RangeError};
 
 /// Masses of the rigid bodies, kg.
 const CAR_BODY_MASS: Range = Range::closed(1_000.0, 200_000.0, "kg");
@@ -288,8 +288,16 @@ pub fn check(c: &Config) -> Result<(), RangeError> {
         ("track.welch.dx_m", t.welch.dx_m, WELCH_DX),
         ("track.welch.nfft", t.welch.nfft as f64, WELCH_NFFT),
         ("track.welch.overlap", t.welch.overlap, WELCH_OVERLAP),
-        ("operator_point.x_m", c.operator_point.x_m, super::FLOOR_X_M),
-        ("operator_point.y_m", c.operator_point.y_m, super::FLOOR_Y_M),
+        (
+            "operator_point.x_m",
+            c.operator_point.x_m,
+            crate::limits::FLOOR_X_M,
+        ),
+        (
+            "operator_point.y_m",
+            c.operator_point.y_m,
+            crate::limits::FLOOR_Y_M,
+        ),
         ("analysis.band_low_hz", a.band_low_hz, BAND_EDGE),
         ("analysis.band_high_hz", a.band_high_hz, BAND_EDGE),
         ("analysis.max_step_hz", a.max_step_hz, MAX_STEP),
@@ -315,8 +323,8 @@ pub fn check(c: &Config) -> Result<(), RangeError> {
             "analysis.max_step_hz, analysis.resolution",
             format!(
                 "{} Hz, {} (band {}-{} Hz: up to {points:.0} grid points)",
-                super::show_number(a.max_step_hz),
-                super::show_number(a.resolution),
+                crate::limits::show_number(a.max_step_hz),
+                crate::limits::show_number(a.resolution),
                 a.band_low_hz,
                 a.band_high_hz
             ),

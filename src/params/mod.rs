@@ -6,14 +6,16 @@
 //! the passenger load fraction enters only through [`Config::car_body_at_load`].
 //! All values are SI; the YAML key names carry the unit where it is not obvious.
 
-use crate::comfort::weighting::WeightingScheme;
-use crate::excitation::track::WelchOptions;
+mod options;
+pub mod ranges;
+
+pub use options::{Extrapolation, WeightingScheme, WelchOptions, Window};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// The default configuration (the MR-73 car of the thesis), compiled in so the library and the
 /// tests need no file system.
-pub const DEFAULT_CONFIG_YAML: &str = include_str!("../config/mr73.yaml");
+pub const DEFAULT_CONFIG_YAML: &str = include_str!("../../config/mr73.yaml");
 
 /// A configuration that could not be read or is not physically meaningful.
 #[derive(Debug, thiserror::Error)]
@@ -415,7 +417,7 @@ impl Config {
         self.validate_wheels()?;
         self.validate_damping()?;
         self.validate_analysis()?;
-        Ok(crate::limits::config::check(self)?)
+        Ok(ranges::check(self)?)
     }
 
     fn validate_vehicle(&self) -> Result<(), ConfigError> {
