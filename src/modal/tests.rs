@@ -1,9 +1,11 @@
 //! Checks of the modal stage: stability, the undamped limit, Table 4.3, and the modal
 //! superposition against the direct solve.
 
+use super::eigen::dynamic_matrix;
 use super::*;
-use crate::model::{car_floor_point, dof_output, AxleId, Model};
+use crate::model::{car_floor_point, dof::BogieId, dof_output, AxleId, Dof, Model};
 use crate::params::Config;
+use faer::Col;
 
 fn nominal() -> (Model, ModalModel) {
     let model = Model::new(&Config::mr73(), 1.0).expect("model");
