@@ -29,11 +29,13 @@
 mod power_law;
 mod profile;
 pub mod synthetic;
+mod welch;
 
 pub use crate::params::{Extrapolation, WelchOptions, Window};
 pub use power_law::{PowerLaw, TabulatedPsd};
-pub use profile::{welch_psd, Coherency, MeasuredTrack, Profile};
+pub use profile::Profile;
 pub use rustfft::num_complex::Complex64;
+pub use welch::{welch_psd, Coherency, MeasuredTrack};
 
 use crate::model::{Side, Wheel};
 use crate::params::{Config, TrackPsdKind};
