@@ -6,7 +6,7 @@ vehicle:
     mass_kg: 16960.0                 # m_c, car body mass at the reference load (Table 4.1)
     roll_inertia_kg_m2: 54897.0      # I_cr, car body roll inertia about the c.g.
     pitch_inertia_kg_m2: 289909.0    # I_cp, car body pitch inertia about the c.g.
-    lateral_share_per_bogie: 0.5     # car has no lateral DOF: this share of m_c moves with each bogie laterally (DESIGN §2.3)
+    lateral_share_per_bogie: 0.5     # car has no lateral DOF: this share of m_c moves with each bogie laterally (docs/model-notes.md, Elements 3)
   bogie:
     mass_kg: 3545.0                  # m_b, bogie mass
     roll_inertia_kg_m2: 590.0        # I_br, bogie roll inertia
@@ -20,12 +20,12 @@ vehicle:
   rubber_mount:
     stiffness_n_per_m: 4000000.0     # k_r, axle rubber mount vertical stiffness (4 per axle)
     damping_n_s_per_m: 1900.0        # c_r, rubber mount vertical damping
-    radial_stiffness_n_per_m: 12000000.0  # k_r', rubber mount radial (lateral) stiffness, used in eq. 2.15 (DESIGN §2.1)
+    radial_stiffness_n_per_m: 12000000.0  # k_r', rubber mount radial (lateral) stiffness, used in eq. 2.15 (docs/model-notes.md, Elements 1)
     radial_damping_n_s_per_m: 590.0  # c_r', rubber mount radial (lateral) damping
   motor_mount:
     stiffness_n_per_m: 3500000.0     # k_m, motor mount vertical stiffness (2 per axle)
     damping_n_s_per_m: 1950.0        # c_m, motor mount vertical damping
-    lateral_stiffness_n_per_m: 10500000.0  # k_m', motor mount radial stiffness, acting laterally (DESIGN §2.2)
+    lateral_stiffness_n_per_m: 10500000.0  # k_m', motor mount radial stiffness, acting laterally (docs/model-notes.md, Elements 2)
     lateral_damping_n_s_per_m: 0.0   # not given by the thesis: zero (the only parameter allowed to be 0)
   tyre:
     stiffness_n_per_m: 1350000.0     # k_t, tyre vertical stiffness
@@ -36,7 +36,7 @@ vehicle:
   torsion_bar:
     stiffness_n_m_per_rad: 198740.0  # k_θ, anti-roll torsion bar rotational stiffness
     damping_n_m_s_per_rad: 9000.0    # c_θ, torsion bar rotational damping
-    lever_m: 0.4875                  # l_t, not given: (a_l + a_r)/2 so the twist ratio is 2 (DESIGN §2.4)
+    lever_m: 0.4875                  # l_t, not given: (a_l + a_r)/2 so the twist ratio is 2 (docs/model-notes.md, Elements 4)
 geometry:
   front_spring_x_m: 5.38             # l_1, front elastomeric springs ahead of the car c.g.
   rear_spring_x_m: 5.73              # l_2, rear elastomeric springs behind the car c.g.
@@ -50,13 +50,13 @@ geometry:
   rubber_mount_right_m: 0.4887       # c_r, right rubber mounts lateral offset
   tyre_left_m: 0.9983                # b_l, left tyre lateral offset
   tyre_right_m: 0.9957               # b_r, right tyre lateral offset
-  mount_below_bogie_cg_m: 0.075      # h_i = h_t, rubber mounts below the bogie c.g. (eqs. 2.6, 2.15; DESIGN §2.5)
+  mount_below_bogie_cg_m: 0.075      # h_i = h_t, rubber mounts below the bogie c.g. (eqs. 2.6, 2.15; docs/model-notes.md, Elements 5)
   mount_above_axle_cg_m: 0.07        # h_1, rubber mounts above the axle c.g.
   axle_cg_height_m: 0.375            # h, axle c.g. above the track datum
   inner_mount_from_bogie_m: 0.639    # b_1, inner rubber mounts from the bogie c.g.
   outer_mount_from_bogie_m: 0.999    # b_2, outer rubber mounts from the bogie c.g.
   motor_mount_from_bogie_m: 1.597    # b_m, motor mounts from the bogie c.g.
-  axle_from_bogie_m: 0.819           # axle from the bogie c.g.: midway between b_1 and b_2 (DESIGN §2.5; track delays only)
+  axle_from_bogie_m: 0.819           # axle from the bogie c.g.: midway between b_1 and b_2 (docs/model-notes.md, Elements 5; track delays only)
 load:
   reference_fraction: 1.0            # L_ref: Table 4.1's m_c holds at this passenger load fraction (100 %)
   rated_passenger_mass_kg: 12000.0   # 160 passengers × 75 kg at load fraction 1.0

@@ -4,7 +4,7 @@
 //! within a margin of a lightly damped mode below 20 Hz.
 //!
 //! Pure library: [`advise`] sweeps the range with one [`Evaluator`] (a speed change only
-//! recombines excitation and response, DESIGN §5, so the sweep costs one modal model per
+//! recombines excitation and response, model-notes "Response and metrics", so the sweep costs one modal model per
 //! load), [`Advice::at_speed`] assesses the current speed against the sweep. The ROS node keeps the
 //! [`Advice`] of its current load, re-runs [`advise`] on a load change, fills the current-speed
 //! part from each evaluation's report with [`Advice::now_of`] (its advisor), and

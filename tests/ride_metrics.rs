@@ -154,7 +154,7 @@ fn a_report_does_not_depend_on_the_loads_before_it() {
 
 #[test]
 fn eq_2_23_eccentricities_are_3_5_to_4_8_times_smaller_than_table_4_4() {
-    // DESIGN §3: both sources are supported; this pins the factor between them.
+    // model-notes "Excitation": both sources are supported; this pins the factor between them.
     let table = Config::mr73();
     let mut poly = Config::mr73();
     poly.wheels.eccentricity_source = metro_ride::params::EccentricitySource::OorPolynomial;

@@ -45,7 +45,7 @@ fn creep_speed_track_rms_match_a_grid_that_resolves_the_axle_delays() {
 }
 
 /// Halving the grid's step (and the step at the resonances) changes no track rms at 100 % load
-/// by more than 1e-4 relative, at 20-90 km/h (DESIGN §3).
+/// by more than 1e-4 relative, at 20-90 km/h (model-notes "Excitation").
 fn assert_halving_holds(coarse_config: Config) {
     let mut fine_config = coarse_config.clone();
     fine_config.analysis.resolution /= 2.0;

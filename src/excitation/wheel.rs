@@ -9,7 +9,7 @@
 //! road-like displacement input of complex amplitude D_k(OOR_j)·e^{−ikφ_j} at that tyre (it acts
 //! through K_F + iωC_F like the track). The unbalance of the same wheel is a vertical force at the
 //! tyre's lateral position: the extra tread mass shifts the mass centre toward the OOR peak, so
-//! with the peak at the contact (ψ = 0) the centrifugal force points down (DESIGN §3):
+//! with the peak at the contact (ψ = 0) the centrifugal force points down (model-notes "Excitation"):
 //! F_j(t) = −m e_j ω² cos(ωt − φ_j), m = m_a/2, a line at k = 1 only.
 //!
 //! How the wheels combine depends on their angles φ_j ([`WheelPhases`]): with given (or

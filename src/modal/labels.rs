@@ -40,7 +40,7 @@ impl Family {
     ];
 
     /// The family a DOF's kinetic energy counts towards. Bogie lateral carries the car's lateral
-    /// share (DESIGN §2.3), hence "car and bogie lateral".
+    /// share (model-notes "Elements" 3), hence "car and bogie lateral".
     pub fn of(dof: Dof) -> Family {
         match (dof.body(), dof.motion()) {
             (Body::Car, Motion::Roll) => Family::CarRoll,

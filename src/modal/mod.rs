@@ -8,7 +8,7 @@
 //! eigenvector matrix: D(s)⁻¹ = Σ_r u_r u_rᵀ/(a_r (s − λ_r)), a_r = u_rᵀ(2λ_rM + C)u_r. Any
 //! displacement output c·q responds to road input j at frequency ω as
 //! H_cj(ω) = Σ_r (c·u_r) (P_rj + iω Q_rj) / (iω − λ_r), with P_rj = u_rᵀK_F,j/a_r and
-//! Q_rj = u_rᵀC_F,j/a_r cached (DESIGN §5). That costs 46 complex terms per output and input,
+//! Q_rj = u_rᵀC_F,j/a_r cached (model-notes "Response and metrics"). That costs 46 complex terms per output and input,
 //! against a 23×23 complex solve for [`direct_frf`].
 //!
 //! Modes are the eigenvalues with positive imaginary part, sorted by natural frequency, and
@@ -483,7 +483,7 @@ impl ModalModel {
 
     /// Table 4.3's row for each mode: the thesis row of the same rank in frequency order,
     /// when that row's family is one of the families the mode combines (the thesis names a
-    /// coupled mode after one of its bodies, DESIGN §2.6); `None` otherwise.
+    /// coupled mode after one of its bodies, model-notes "Modes and their labels"); `None` otherwise.
     pub fn thesis_matches(&self) -> Vec<Option<ThesisMode>> {
         let mut rows = THESIS_TABLE_4_3;
         rows.sort_by(|a, b| a.1.total_cmp(&b.1));

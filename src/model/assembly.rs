@@ -3,7 +3,7 @@
 //! K = Σ k·d·dᵀ and C = Σ c·d·dᵀ over the elements of `elements`; a tyre on wheel w adds k·d to
 //! column w of K_F and c·d to column w of C_F, so that M q̈ + C q̇ + K q = K_F u + C_F u̇
 //! (eq. 4.1) with u the 8 road elevations in `Wheel::index` order. M is diagonal: each DOF is a
-//! body's c.g. coordinate; the car's lateral inertia rides on the bogies (DESIGN §2.3).
+//! body's c.g. coordinate; the car's lateral inertia rides on the bogies (model-notes "Elements" 3).
 
 use super::dof::{AxleId, BogieId, Dof, N_DOF, N_WHEEL};
 use super::elements::{all_elements, DofVector, Element};
@@ -103,7 +103,7 @@ fn assemble(elements: &[Element]) -> (DofMatrix, DofMatrix, InputMatrix, InputMa
     (k, c, kf, cf)
 }
 
-/// Diagonal mass matrix at the given load (DESIGN §2.3 for the car's lateral share).
+/// Diagonal mass matrix at the given load (model-notes "Elements" 3 for the car's lateral share).
 pub fn mass_matrix(config: &Config, load_fraction: f64) -> DofMatrix {
     let v = &config.vehicle;
     let car = config.car_body_at_load(load_fraction);

@@ -127,7 +127,7 @@ fn axle_bogie_lateral(config: &Config, axle: AxleId) -> DofVector {
 }
 
 /// The four rubber mounts of an axle, inner and outer on each side, vertically (k_r, c_r) and
-/// radially (k_r', c_r', DESIGN §2.1).
+/// radially (k_r', c_r', model-notes "Elements" 1).
 fn rubber_mounts(config: &Config, axle: AxleId) -> Vec<Element> {
     let r = &config.vehicle.rubber_mount;
     let g = &config.geometry;
@@ -156,7 +156,7 @@ fn rubber_mounts(config: &Config, axle: AxleId) -> Vec<Element> {
 }
 
 /// The two motor mounts of an axle: vertical (k_m, c_m) and radial acting laterally at the
-/// rubber-mount height (k_m', DESIGN §2.2).
+/// rubber-mount height (k_m', model-notes "Elements" 2).
 fn motor_mounts(config: &Config, axle: AxleId) -> Vec<Element> {
     let m = &config.vehicle.motor_mount;
     let g = &config.geometry;
@@ -210,7 +210,7 @@ fn secondary_suspension(config: &Config, bogie: BogieId) -> Vec<Element> {
             road_input: None,
         });
     }
-    // Twist = (a_l + a_r)(θ_b − θ_c)/l_t (eq. 2.17, DESIGN §2.4): a deformation vector in rad.
+    // Twist = (a_l + a_r)(θ_b − θ_c)/l_t (eq. 2.17, model-notes "Elements" 4): a deformation vector in rad.
     let ratio = (g.spring_left_m + g.spring_right_m) / v.torsion_bar.lever_m;
     out.push(Element {
         kind: ElementKind::TorsionBar,

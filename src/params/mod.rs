@@ -303,7 +303,7 @@ pub struct Analysis {
     pub weighting: WeightingScheme,
 }
 
-/// Car-body inertia at a given passenger load (DESIGN §2, "Load").
+/// Car-body inertia at a given passenger load (model-notes "Load").
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CarBodyAtLoad {
     pub mass_kg: f64,
@@ -597,7 +597,7 @@ impl Config {
         Ok(())
     }
 
-    /// m_c(L) = m_c + (L − L_ref)·m_pass (DESIGN §2, "Load").
+    /// m_c(L) = m_c + (L − L_ref)·m_pass (model-notes "Load").
     fn car_body_mass_at(&self, load_fraction: f64) -> f64 {
         self.vehicle.car_body.mass_kg
             + (load_fraction - self.load.reference_fraction) * self.load.rated_passenger_mass_kg

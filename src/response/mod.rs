@@ -7,7 +7,7 @@
 //! acceleration transfer functions A_oj(f) = −ω² H_oj(f) of every output o to every wheel j, by
 //! modal superposition. A speed change then only recombines them with the track's low-rank
 //! cross-spectrum: S_o(f) = Σ_r |Σ_j A_oj a_rj|² with a_rj = b_r[side j]·e^{iωx_j/v}
-//! (`excitation::track`), a few complex products per grid point (DESIGN §5). Wheel lines are
+//! (`excitation::track`), a few complex products per grid point (model-notes "Response and metrics"). Wheel lines are
 //! evaluated exactly at k·f_w, the 8 wheels combined by their angle model
 //! ([`crate::params::WheelPhases`]) and bounded over all angles.
 //!

@@ -1,6 +1,6 @@
 //! Track-roughness excitation: from a spatial elevation spectrum to the 8 wheel inputs.
 //!
-//! Chain (DESIGN.md §3, thesis §2.4.1):
+//! Chain (model-notes "Excitation", thesis §2.4.1):
 //!
 //! 1. a one-sided spatial PSD `S(n)` of rail elevation, in m³ = m²/(cycle/m): the power law
 //!    [`PowerLaw`] (config default), or a [`TabulatedPsd`] estimated by Welch's method from a
@@ -43,7 +43,7 @@ use std::f64::consts::PI;
 
 /// Number of wheel displacement inputs (4 axles × 2 rails).
 pub const WHEEL_INPUTS: usize = 8;
-/// Default left/right rail coherence ρ (DESIGN.md §3, `lr_coherence`).
+/// Default left/right rail coherence ρ (model-notes "Excitation", `lr_coherence`).
 pub const DEFAULT_LR_COHERENCE: f64 = 0.5;
 
 /// Errors of the track-excitation module; each message names the field, file or line and the value.

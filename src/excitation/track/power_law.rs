@@ -1,5 +1,5 @@
 //! Spatial track-elevation spectra `S(n)` (one-sided, m³ = m²/(cycle/m)): the power law of the
-//! config (DESIGN.md §3) and a tabulated spectrum (e.g. a Welch estimate from a measured profile).
+//! config (model-notes "Excitation") and a tabulated spectrum (e.g. a Welch estimate from a measured profile).
 //!
 //! Both implement [`SpatialPsd`]; [`super::temporal_psd`] turns them into the temporal PSD
 //! `S(f) = S(f/v)/v` that feeds the 8×8 wheel-input cross-spectra and then the response module.
@@ -23,7 +23,7 @@ pub struct PowerLaw {
 }
 
 impl Default for PowerLaw {
-    /// DESIGN.md §3 defaults: `S0 = 1e-6 m³`, `n0 = 0.1 cycle/m`, `w = 2`.
+    /// model-notes "Excitation" defaults: `S0 = 1e-6 m³`, `n0 = 0.1 cycle/m`, `w = 2`.
     fn default() -> Self {
         PowerLaw {
             s0_m3: 1e-6,
