@@ -288,8 +288,7 @@ impl Secular {
     /// repulsion sums), from the predictions of [`Secular::predictions`]. Roots whose reference
     /// values form a close pair move as a pair ([`Secular::joint_step`]) until each is nearer
     /// its own root than the other: seen from afar a close pair acts as a double root, where
-    /// single-root steps converge only linearly (the axle-lateral pair at 37-41 Hz took 16
-    /// sweeps).
+    /// single-root steps converge only linearly (the close axle-lateral pair at 37-41 Hz).
     fn aberth(&self, reference: &LoadReference) -> Option<Vec<Root>> {
         let upper: Vec<usize> = (0..N_STATE).filter(|&r| self.poles.im[r] > 0.0).collect();
         let (mut z, kept) = self.predictions(reference, &upper);

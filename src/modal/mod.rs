@@ -669,8 +669,8 @@ impl BasisGroup {
 
 /// P, Q and the tyre forces: u_rᵀF/a_r for each 23×8 force pattern F (the left eigenvectors
 /// are the right ones, M, C and K being symmetric). Each pattern column is copied out once,
-/// so the 46·24 dot products run over contiguous slices (instead of indexing through closures,
-/// which took 5 % of a load change; a faer complex product of these sizes measured slower).
+/// so the 46·24 dot products run over contiguous slices (indexing through closures, or a faer
+/// complex product of these sizes, is slower: see the load-change benchmark).
 fn modal_inputs(
     shapes: &Mat<c64>,
     modal_masses: &[c64],

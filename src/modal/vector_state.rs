@@ -3,10 +3,9 @@
 //! faer's kernels (gemm, pulp) pick AVX / AVX-512 code at run time, and some of them return with
 //! the upper halves of the vector registers still in use. This crate is built for the x86-64
 //! baseline (SSE), and glibc's libm dispatches to its FMA (VEX-encoded) variants: with dirty
-//! upper state every switch between the two encodings pays for it. Measured here: `sin_cos`
-//! took 275 ns instead of 30 ns after one evaluation, which made a speed-only evaluation (48 of
-//! them) about 25 % slower. `VZEROUPPER` after each faer call restores the clean state:
-//! [`cleaned`] wraps the call's result.
+//! upper state every switch between the two encodings pays for it (libm's `sin_cos` several
+//! times slower; the speed-only benchmark shows it). `VZEROUPPER` after each faer call restores
+//! the clean state: [`cleaned`] wraps the call's result.
 
 /// `value`, with the upper vector state cleared: wrap every faer call's result in it.
 pub(super) fn cleaned<T>(value: T) -> T {

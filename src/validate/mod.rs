@@ -9,7 +9,7 @@
 //! the modes of the few parameter changes whose frequencies the text states. The study's
 //! continuous optimum is not run: the thesis has no counterpart, and it would triple the time.
 //! Besides the variants, the load model is shown under both readings of Table 4.1's car body mass
-//! (item 4 of issue 18: loaded car, the default, or empty car).
+//! (loaded car, the default, or empty car).
 //!
 //! Everything is deterministic (each case builds its own evaluator; rayon only changes the order
 //! of work, not of results), and [`report::markdown`] prints fixed digits, so the report is
@@ -75,7 +75,7 @@ pub struct Variant {
     pub config: Config,
 }
 
-/// The default configuration and the variants of issue 18: aligned wheel angles, element-built
+/// The default configuration and its variants: aligned wheel angles, element-built
 /// damping, the operator point 7.0 m ahead of the c.g. and the thesis's own weighting (eq. 5.11).
 pub fn variants(base: &Config) -> Vec<Variant> {
     let mut out = vec![Variant {

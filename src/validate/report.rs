@@ -392,7 +392,7 @@ pub fn markdown(v: &Validation) -> Result<String, ValidateError> {
     Ok(out)
 }
 
-/// The load model under both readings of Table 4.1 (issue 18, item 4).
+/// The load model under both readings of Table 4.1.
 fn write_load_model(out: &mut String, v: &Validation) {
     let facts = &v.thesis.load_model;
     out.push_str("## The load model (Table 4.1, sec. 5.3.2)\n\n");
