@@ -1,5 +1,5 @@
 //! Writes test bags with `metro_ride::bag::BagWriter`, for the Python reader test
-//! (`tests/test_bag_readers.py`) and the crash tests (`tests/bag_crash.rs`).
+//! (`tests/interop/test_bag_readers.py`) and the crash tests (`tests/bag_crash.rs`).
 //!
 //! * `write_test_bag OUT_DIR [--json PATH]`: records the fixture of `tests/common/bag_fixture.rs`
 //!   (every message type the node records, several chunks) into the new bag directory

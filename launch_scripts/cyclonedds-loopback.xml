@@ -2,7 +2,7 @@
 <!--
   Cyclone DDS loopback-only configuration (E3 of shared/interop.md section 3).
   Select it with CYCLONEDDS_URI=file:///abs/path/launch_scripts/cyclonedds-loopback.xml
-  (tests/peers/netns.sh exports that for every process it starts).
+  (tests/interop/peers/netns.sh exports that for every process it starts).
 
   - binds to 127.0.0.1 only and never multicasts;
   - discovers peers by unicast SPDP to 127.0.0.1 on the ports of participant indices 0..32,

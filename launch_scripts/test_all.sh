@@ -7,16 +7,16 @@
 #    binaries the Python tests start, target/release/metro_ride and metro_ride_node);
 # 2. cargo test --release (inside the lo-only network namespace, offline);
 # 3. metro_ride replay --check on every tests/data/*_expected bag, twice (counted with cargo);
-# 4. .venv/bin/python -m pytest -q tests/ (inside the lo-only network namespace).
+# 4. .venv/bin/python -m pytest -q tests/interop/ (inside the lo-only network namespace).
 # Needs what .ci/run installs (.venv, the Fast DDS peer's build tools). Honours
-# CARGO_TARGET_DIR. Every DDS participant runs via tests/peers/netns.sh (unshare -n, lo only,
+# CARGO_TARGET_DIR. Every DDS participant runs via tests/interop/peers/netns.sh (unshare -n, lo only,
 # loopback-only discovery config). Ends with a plain "N passed, N failed[, N skipped]" line
 # over both runners and exits non-zero if anything failed, did not build, or ran no test.
 set -uo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
-netns="$root/tests/peers/netns.sh"
+netns="$root/tests/interop/peers/netns.sh"
 # shellcheck source=launch_scripts/build_env.sh
 . "$root/launch_scripts/build_env.sh"
 python="$root/.venv/bin/python"
@@ -85,7 +85,7 @@ if [ ! -x "$python" ]; then
 else
     export METRO_RIDE_BIN_DIR="${CARGO_TARGET_DIR:-$root/target}/release"
     case "$METRO_RIDE_BIN_DIR" in /*) ;; *) METRO_RIDE_BIN_DIR="$root/$METRO_RIDE_BIN_DIR" ;; esac
-    "$netns" "$python" -m pytest -q -p no:cacheprovider tests/ "$@" 2>&1 | tee "$logs/pytest.log"
+    "$netns" "$python" -m pytest -q -p no:cacheprovider tests/interop/ "$@" 2>&1 | tee "$logs/pytest.log"
     rc=${PIPESTATUS[0]}
     # The closing summary, e.g. "3 failed, 52 passed, 1 skipped, 2 errors in 9.81s".
     summary="$(grep -E '^(=+ )?[0-9]+ [a-z]+.* in [0-9.]+s' "$logs/pytest.log" | tail -n 1)"

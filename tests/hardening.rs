@@ -1,7 +1,7 @@
 //! The examples of issue 23 (an adversarial probe), each a test: numbers that allocate or
 //! overflow, unbounded reads, replay gaps, clocks, and the smaller ones. Processes run with a
 //! generous timeout that turns a hang into a failure; every `metro_ride_node` runs through
-//! `tests/peers/netns.sh` (a private network namespace holding only `lo`), and the refusals
+//! `tests/interop/peers/netns.sh` (a private network namespace holding only `lo`), and the refusals
 //! tested here stop it before any DDS traffic anyway.
 
 use std::collections::BTreeMap;
@@ -86,7 +86,7 @@ fn cli(args: &[&str]) -> (Option<i32>, String, String) {
 
 /// `metro_ride_node ARGS` inside the lo-only namespace.
 fn node(args: &[&str]) -> (Option<i32>, String, String) {
-    let mut c = Command::new(root().join("tests/peers/netns.sh"));
+    let mut c = Command::new(root().join("tests/interop/peers/netns.sh"));
     c.arg(env!("CARGO_BIN_EXE_metro_ride_node")).args(args);
     run(c)
 }
@@ -668,7 +668,7 @@ fn a_recorder_over_the_file_size_limit_stops_itself_not_the_node() {
     // 24 KiB: a few seconds of the demo's recording.
     let mut child = Command::new("bash")
         .args(["-c", r#"ulimit -f 24 && exec "$0" "$@""#])
-        .arg(root().join("tests/peers/netns.sh"))
+        .arg(root().join("tests/interop/peers/netns.sh"))
         .arg(env!("CARGO_BIN_EXE_metro_ride_node"))
         .arg("--demo")
         .arg("--record")

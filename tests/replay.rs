@@ -1,6 +1,6 @@
 //! `bag::replay` and `metro_ride replay`: determinism, `--check` catching an altered value, a
 //! truncated bag, and a `metro_ride_node --record` bag (node run inside the lo-only namespace
-//! through tests/peers/netns.sh) that decodes and passes `replay --check`.
+//! through tests/interop/peers/netns.sh) that decodes and passes `replay --check`.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -290,7 +290,7 @@ fn record_refuses_a_non_empty_path() {
     std::fs::create_dir_all(&dir).expect("mkdir");
     std::fs::write(dir.join("x"), "x").expect("write");
     // Fails before any DDS participant is created; still run it in the namespace.
-    let o = Command::new(root().join("tests/peers/netns.sh"))
+    let o = Command::new(root().join("tests/interop/peers/netns.sh"))
         .arg(env!("CARGO_BIN_EXE_metro_ride_node"))
         .arg("--record")
         .arg(&dir)
@@ -309,7 +309,7 @@ fn record_refuses_a_non_empty_path() {
 fn node_records_a_bag_that_decodes_and_passes_check() {
     let dir = tmp("node_record");
     // Only through netns.sh: private network namespace, lo only, loopback discovery.
-    let mut child = Command::new(root().join("tests/peers/netns.sh"))
+    let mut child = Command::new(root().join("tests/interop/peers/netns.sh"))
         .arg(env!("CARGO_BIN_EXE_metro_ride_node"))
         .arg("--demo")
         .arg("--record")

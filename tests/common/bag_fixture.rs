@@ -2,7 +2,7 @@
 //! RideComfort, RideRms, RideModes, DiagnosticArray, Clock), the code that records them with
 //! `BagWriter`, and their JSON form for the Python reader test.
 //!
-//! Shared by `examples/write_test_bag.rs` (which the Python test `tests/test_bag_readers.py`
+//! Shared by `examples/write_test_bag.rs` (which the Python test `tests/interop/test_bag_readers.py`
 //! runs) and the Rust bag tests, through `#[path]` includes. The set has several chunks (a flush
 //! every [`FLUSH_EVERY`] messages), ties in log time across topics, and one late message whose
 //! log time is earlier than the chunk before it, so log-time ordering is exercised.

@@ -14,7 +14,7 @@ metro_ride's own Rust writer, so the Rust reader is tested on bags it did not ma
 * `bad_inputs` (20 s): the start of `line_segment`'s acceleration with NaN, negative and 1e6
   speed samples mixed in, and loads of 7.0 and -1.0.
 
-Run: `.venv/bin/python tests/make_input_bags.py [OUT_DIR]` (default `tests/data`); existing bags
+Run: `.venv/bin/python tests/interop/make_input_bags.py [OUT_DIR]` (default `tests/data`); existing bags
 of these names are replaced. The output is deterministic.
 """
 
@@ -144,7 +144,7 @@ BAGS = {
 
 
 def main() -> None:
-    out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parent / "data"
+    out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parent.parent / "data"
     out.mkdir(parents=True, exist_ok=True)
     for name, samples in BAGS.items():
         write_bag(out / name, samples)

@@ -25,7 +25,7 @@ from cyclone_peer import (Peer, WaitTimeout, best_effort, feed_until, transient_
                           wait_matched)
 from procs import NothingArrived, Proc, discovery_attempts, explained
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 PARAMS = REPO / "config" / "node.yaml"
 STALE = 3  # diagnostic_msgs/DiagnosticStatus levels
 WARN = 1

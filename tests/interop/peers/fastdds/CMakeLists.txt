@@ -1,5 +1,5 @@
 # fdds_peer: Fast DDS 2.9 (Debian libfastrtps-dev) peer for metro_ride's interop tests.
-# Build with tests/peers/fastdds/build.sh. The IDL is generated from msg/**/*.msg at build time
+# Build with tests/interop/peers/fastdds/build.sh. The IDL is generated from msg/**/*.msg at build time
 # (msg2idl.py, rosbags' parser), then fastddsgen generates the C++ types; nothing generated is
 # kept in the source tree.
 cmake_minimum_required(VERSION 3.16)
@@ -18,7 +18,7 @@ find_package(fastrtps REQUIRED)
 set(MSG2IDL_PYTHON "python3" CACHE FILEPATH "Python interpreter with rosbags for msg2idl.py")
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
-get_filename_component(REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../../.." ABSOLUTE)
+get_filename_component(REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../../../.." ABSOLUTE)
 file(GLOB_RECURSE MSG_FILES CONFIGURE_DEPENDS "${REPO_ROOT}/msg/*.msg")
 
 set(GEN "${CMAKE_CURRENT_BINARY_DIR}/gen")

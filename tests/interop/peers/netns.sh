@@ -9,7 +9,7 @@
 #     under `unshare -n` (a fresh, empty namespace) and checks again;
 #   * with loopback-only discovery configured for every DDS implementation we use:
 #       CYCLONEDDS_URI                  -> launch_scripts/cyclonedds-loopback.xml
-#       FASTRTPS_DEFAULT_PROFILES_FILE  -> tests/peers/fastdds_loopback.xml (Fast DDS 2.9 name;
+#       FASTRTPS_DEFAULT_PROFILES_FILE  -> tests/interop/peers/fastdds_loopback.xml (Fast DDS 2.9 name;
 #                                          FASTDDS_DEFAULT_PROFILES_FILE, the 3.x name, too)
 #       ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (metro_ride_node maps it to loopback only)
 #       ROS_LOCALHOST_ONLY unset (deprecated; must not override the range above).
@@ -26,7 +26,7 @@ if [ "$#" -lt 1 ]; then
 fi
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-root="$(cd "$here/../.." && pwd)"
+root="$(cd "$here/../../.." && pwd)"
 self="$here/$(basename "${BASH_SOURCE[0]}")"
 
 # Interface names in this namespace, one per line ("v1@v0" -> "v1").

@@ -14,7 +14,7 @@ from pathlib import Path
 from rosbags.interfaces import Nodetype
 from rosbags.typesys import get_types_from_msg
 
-REPO_ROOT = Path(__file__).resolve().parents[2]
+REPO_ROOT = Path(__file__).resolve().parents[3]
 MSG_DIR = REPO_ROOT / "msg"
 OUR_PACKAGE = "ride_msgs"
 

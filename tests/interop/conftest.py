@@ -2,7 +2,7 @@
 
 Before anything else, :func:`netns.ensure_private_netns` makes sure the whole session runs in a
 private network namespace holding only ``lo``, with loopback-only DDS discovery configured
-(it re-executes pytest through tests/peers/netns.sh when needed), so ``pytest tests/`` is safe
+(it re-executes pytest through tests/interop/peers/netns.sh when needed), so ``pytest tests/interop/`` is safe
 from anywhere. Every DDS participant a test starts, in-process or as a subprocess, lives there.
 """
 
@@ -66,7 +66,7 @@ def bin_dir() -> Path:
 
 @pytest.fixture(scope="session")
 def fdds_peer() -> Path:
-    """The Fast DDS peer binary, built (idempotently) by tests/peers/fastdds/build.sh.
+    """The Fast DDS peer binary, built (idempotently) by tests/interop/peers/fastdds/build.sh.
 
     Skipped only outside CI when the build tools are missing; under CI (CI=true) a missing tool
     is a failure, so a machine without the .ci/run installs cannot pass silently."""

@@ -2,7 +2,7 @@
 //
 // Its types come from msg/**/*.msg (msg2idl.py -> ride_types.idl -> fastddsgen), with the ROS 2
 // DDS type names pkg::msg::dds_::T_, so it talks to any ROS 2 style participant (the Rust node,
-// the Cyclone DDS Python peer). Start it only through tests/peers/netns.sh: it refuses to run
+// the Cyclone DDS Python peer). Start it only through tests/interop/peers/netns.sh: it refuses to run
 // outside a network namespace that holds only lo, or without the loopback-only XML profile
 // (FASTRTPS_DEFAULT_PROFILES_FILE) being in effect.
 //
@@ -68,7 +68,7 @@ void on_signal(int) { g_stop = true; }
 
 [[noreturn]] void refuse(const std::string& why) {
   std::cerr << "fdds_peer: refusing to start a DDS participant: " << why
-            << " (start it through tests/peers/netns.sh)" << std::endl;
+            << " (start it through tests/interop/peers/netns.sh)" << std::endl;
   std::exit(kExitRefused);
 }
 

@@ -1,12 +1,12 @@
 """Keep every DDS participant of the Python test harness inside a lo-only network namespace.
 
 Default DDS discovery multicasts out of the host's external interface, which is not allowed on
-these machines. The rule (see tests/peers/netns.sh, the single launcher):
+these machines. The rule (see tests/interop/peers/netns.sh, the single launcher):
 
-* :func:`ensure_private_netns` is called by ``tests/conftest.py`` when pytest starts. If this
+* :func:`ensure_private_netns` is called by ``tests/interop/conftest.py`` when pytest starts. If this
   process is not yet inside a namespace holding only ``lo`` with the loopback discovery
   configuration exported, it re-executes the whole interpreter command line through
-  ``tests/peers/netns.sh`` (``unshare -n``; ``ip link set lo up``; env), so ``pytest tests/``
+  ``tests/interop/peers/netns.sh`` (``unshare -n``; ``ip link set lo up``; env), so ``pytest tests/``
   run from anywhere is safe.
 * :func:`require_private_netns` raises unless that is already the case; the Cyclone peer
   (:mod:`cyclone_peer`) and the Fast DDS / node launchers call it before starting anything.
@@ -23,7 +23,7 @@ import sys
 from pathlib import Path
 
 PEERS_DIR = Path(__file__).resolve().parent
-REPO_ROOT = PEERS_DIR.parent.parent
+REPO_ROOT = PEERS_DIR.parent.parent.parent
 NETNS_SH = PEERS_DIR / "netns.sh"
 CYCLONE_XML = REPO_ROOT / "launch_scripts" / "cyclonedds-loopback.xml"
 FASTDDS_XML = PEERS_DIR / "fastdds_loopback.xml"

@@ -1,8 +1,8 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
   Fast DDS 2.9 loopback-only default profile (shared/fastdds.md section 3).
-  Select it with FASTRTPS_DEFAULT_PROFILES_FILE=/abs/path/tests/peers/fastdds_loopback.xml
-  (Fast DDS 2.9 ignores FASTDDS_DEFAULT_PROFILES_FILE; tests/peers/netns.sh exports the right one).
+  Select it with FASTRTPS_DEFAULT_PROFILES_FILE=/abs/path/tests/interop/peers/fastdds_loopback.xml
+  (Fast DDS 2.9 ignores FASTDDS_DEFAULT_PROFILES_FILE; tests/interop/peers/netns.sh exports the right one).
 
   - only a UDPv4 transport restricted to 127.0.0.1 (no SHM, no builtin transports);
   - metatraffic and user traffic on 127.0.0.1 unicast locators only: no multicast socket;

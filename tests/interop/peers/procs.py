@@ -1,6 +1,6 @@
 """Bounded subprocesses for the interop tests: the Fast DDS peer, and later metro_ride_node.
 
-Everything is started through tests/peers/netns.sh (:func:`netns.launcher_argv`): inside the
+Everything is started through tests/interop/peers/netns.sh (:func:`netns.launcher_argv`): inside the
 test's lo-only namespace it runs in place, so it shares the namespace with the test's own
 Cyclone participants. Every process has a hard lifetime and is killed at the end of its
 ``with`` block at the latest.
@@ -37,14 +37,14 @@ def fdds_build_dir() -> Path:
 
 def fdds_peer_path() -> Path:
     """Where fdds_peer is: $FDDS_PEER, else $FDDS_BUILD_DIR/fdds_peer, else
-    tests/peers/fastdds/build/fdds_peer."""
+    tests/interop/peers/fastdds/build/fdds_peer."""
     if os.environ.get("FDDS_PEER"):
         return Path(os.environ["FDDS_PEER"])
     return fdds_build_dir() / "fdds_peer"
 
 
 def build_fdds_peer(timeout: float = 300) -> Path:
-    """Run tests/peers/fastdds/build.sh (idempotent, fast when up to date); return the binary."""
+    """Run tests/interop/peers/fastdds/build.sh (idempotent, fast when up to date); return the binary."""
     subprocess.run([str(FDDS_DIR / "build.sh")], check=True, timeout=timeout,
                    stdout=subprocess.DEVNULL)
     return fdds_peer_path()

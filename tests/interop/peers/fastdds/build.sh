@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # Build fdds_peer (idempotent; incremental after the first run).
-#   tests/peers/fastdds/build.sh
-# Build dir: $FDDS_BUILD_DIR, default tests/peers/fastdds/build (gitignored).
+#   tests/interop/peers/fastdds/build.sh
+# Build dir: $FDDS_BUILD_DIR, default tests/interop/peers/fastdds/build (gitignored).
 # Python for msg2idl.py: $PYTHON, default the repo's .venv (needs rosbags).
 # Needs: cmake, g++, fastddsgen, libfastrtps-dev (Debian 12: Fast DDS 2.9). Prints the path of
 # the binary as its last line.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-root="$(cd "$here/../../.." && pwd)"
+root="$(cd "$here/../../../.." && pwd)"
 build="${FDDS_BUILD_DIR:-$here/build}"
 python="${PYTHON:-$root/.venv/bin/python}"
 

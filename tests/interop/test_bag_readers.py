@@ -14,7 +14,7 @@ what it recorded. This test reads the bag with:
 * crash safety with the example's `--live` mode: after `kill -9` the flushed chunks are read by
   the Python stream reader, and after SIGTERM the bag is finished and complete.
 
-Run: `.venv/bin/python -m pytest tests/test_bag_readers.py` (set CARGO_TARGET_DIR to reuse a
+Run: `.venv/bin/python -m pytest tests/interop/test_bag_readers.py` (set CARGO_TARGET_DIR to reuse a
 build; the example is built with `cargo build --release --example write_test_bag`).
 """
 
@@ -37,7 +37,7 @@ from mcap.stream_reader import StreamReader
 from mcap_ros2.decoder import DecoderFactory
 from ruamel.yaml import YAML
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SEPARATOR = "=" * 80
 
 
