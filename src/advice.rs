@@ -26,9 +26,8 @@
 use crate::evaluate::{EvaluateError, Evaluator, OperatingPoint, RideReport};
 use crate::modal::Mode;
 use serde::Serialize;
+use crate::units::KMH_PER_M_PER_S;
 use std::f64::consts::PI;
-
-const KMH_PER_M_PER_S: f64 = 3.6;
 
 #[derive(Debug, thiserror::Error)]
 pub enum AdviceError {

@@ -31,6 +31,8 @@
 //! - [`cli`] and [`plot`]: the `metro_ride` command line and its SVG figures.
 //! - [`limits`]: the stated range of every configuration value and node parameter, the
 //!   resource budgets (grid points, file sizes, YAML depth) and the bounded file reads.
+//! - [`units`]: SI everywhere; the km/h factor for the human edges (CLI, console line, advice
+//!   defaults, the study's speed axis).
 //! - `vector_width` (internal): runs the grid loops of `modal` and `response` (per load and
 //!   per speed) at AVX2 width when the CPU has it.
 #![allow(
@@ -59,5 +61,6 @@ pub mod response;
 pub mod shutdown;
 pub mod study;
 pub mod thesis;
+pub mod units;
 pub mod validate;
 mod vector_width;

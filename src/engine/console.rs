@@ -16,9 +16,7 @@ use serde::Serialize;
 use crate::engine::outputs::{Evaluation, Message, OutputError, Outputs, Record};
 use crate::msg::RosMessage;
 use crate::node_config::settings::StdoutFormat;
-
-/// km/h per m/s, for the readable line.
-const KMH_PER_M_PER_S: f64 = 3.6;
+use crate::units::KMH_PER_M_PER_S;
 
 /// Prints evaluations or messages to a writer (stdout in the node).
 pub struct Console {

@@ -22,6 +22,7 @@ use crate::exposure::{
 };
 
 use crate::node_config::args::{validate_topic_name, RosArgs};
+use crate::units::KMH_PER_M_PER_S;
 
 /// The node's name when no `__node` remap is given (params file key `/metro_ride:`).
 pub const DEFAULT_NODE_NAME: &str = "metro_ride";
@@ -81,9 +82,6 @@ const fn spec(
         doc,
     }
 }
-
-/// km/h per m/s (the advice defaults are round km/h values).
-const KMH_PER_M_PER_S: f64 = 3.6;
 
 /// Every parameter the node accepts; any other name is a start-up error.
 pub const PARAMETERS: &[ParamSpec] = &[

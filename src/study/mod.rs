@@ -30,8 +30,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
-/// km/h per m/s.
-pub const KMH_PER_M_PER_S: f64 = 3.6;
+pub use crate::units::KMH_PER_M_PER_S;
 
 #[derive(Debug, thiserror::Error)]
 pub enum StudyError {

@@ -334,7 +334,7 @@ pub(super) fn wheel_frequencies(v: &Validation) -> Table {
                 })
             })
             .collect();
-        let radius = w.speed_kmh / crate::study::KMH_PER_M_PER_S / (std::f64::consts::TAU * w.hz);
+        let radius = w.speed_kmh / crate::units::KMH_PER_M_PER_S / (std::f64::consts::TAU * w.hz);
         t.rows.push(Row {
             section: w.section.clone(),
             place: w.section.clone(),
