@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use super::args::ModelChoice;
-use super::commands::{load_config, CliError};
+use super::{load_config, CliError};
 use crate::evaluate::Evaluator;
 use crate::node_config::settings::NodeSettings;
 use crate::replay::{check, read_inputs, replay_to_bag, Pace};

@@ -2,7 +2,7 @@
 //! Markdown live in the library); this loads the configuration, writes the report and prints
 //! where it went and how long it took.
 
-use super::commands::{load_config, CliError};
+use super::{load_config, CliError};
 use std::path::Path;
 use std::time::Instant;
 
