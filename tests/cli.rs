@@ -1,6 +1,13 @@
 //! The `metro_ride` binary: each command runs, its JSON matches the library, errors are one line.
 
+#[path = "common/bag_fixture.rs"]
+mod bag_fixture;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 use std::process::Command;
+
+use metro_ride::bag::{BagError, BagReader, RawMessage};
 
 fn metro_ride(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_metro_ride"))
@@ -209,4 +216,104 @@ fn advise_json_has_a_band_and_the_warning() {
     let table = metro_ride(&["advise", "--load", "1.0", "--speed-kmh", "63.8"]);
     let text = String::from_utf8_lossy(&table.stdout);
     assert!(text.contains("recommended band") && text.contains("RESONANCE WARNING"));
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("metro_ride_cli_{name}_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// The messages of a bag (topic, type, times, payload) up to its end or its damage.
+fn readable_messages(bag: &Path) -> (Vec<(String, String, u64, u64, Vec<u8>)>, Option<BagError>) {
+    let reader = BagReader::open(bag).expect("open the bag");
+    let mut messages = Vec::new();
+    for item in reader.into_messages() {
+        match item {
+            Ok(m) => messages.push(identity(&m)),
+            Err(e) => return (messages, Some(e)),
+        }
+    }
+    (messages, None)
+}
+
+fn identity(m: &RawMessage) -> (String, String, u64, u64, Vec<u8>) {
+    (
+        m.topic().to_owned(),
+        m.schema_name().to_owned(),
+        m.log_time_ns,
+        m.publish_time_ns,
+        m.data.clone(),
+    )
+}
+
+#[test]
+fn bag_recover_saves_the_readable_prefix_of_a_truncated_bag() {
+    let dir = scratch("truncated");
+    let bag = bag_fixture::record(&dir, &bag_fixture::samples()).expect("record");
+    let mcap = bag.finish().expect("finish").mcap_path;
+    let bytes = std::fs::read(&mcap).expect("read the bag");
+    // Cut mid-file, as a crash mid-recording leaves it: no summary, no footer.
+    std::fs::write(&mcap, &bytes[..bytes.len() / 2]).expect("truncate");
+    let (prefix, damage) = readable_messages(&dir);
+    assert!(!prefix.is_empty(), "the first half holds complete chunks");
+    assert!(damage.is_some(), "the cut is seen");
+
+    let fixed = scratch("recovered");
+    let out = metro_ride(&[
+        "bag",
+        "recover",
+        dir.to_str().expect("utf-8 path"),
+        fixed.to_str().expect("utf-8 path"),
+    ]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(BagReader::open(&fixed).expect("open").is_indexed(), "finished");
+    let (recovered, err) = readable_messages(&fixed);
+    assert!(err.is_none(), "{err:?}");
+    assert_eq!(recovered, prefix);
+
+    // The output says where the source broke, how many messages were saved, and per topic.
+    let first = text.lines().next().unwrap_or_default();
+    assert!(
+        first.contains(&dir.display().to_string()) && first.contains("damaged at byte"),
+        "{text}"
+    );
+    assert!(
+        text.contains(&format!("recovered {} messages into ", prefix.len())),
+        "{text}"
+    );
+    let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
+    for m in &prefix {
+        *counts.entry(m.0.as_str()).or_default() += 1;
+    }
+    for (topic, n) in counts {
+        assert!(text.contains(&format!("  {topic}: {n}\n")), "{topic}: {text}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&fixed);
+}
+
+#[test]
+fn bag_recover_of_a_missing_bag_exits_1_naming_it() {
+    let missing = scratch("no_such_bag");
+    let fixed = scratch("not_written");
+    let out = metro_ride(&[
+        "bag",
+        "recover",
+        missing.to_str().expect("utf-8 path"),
+        fixed.to_str().expect("utf-8 path"),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("metro_ride: error: ") && err.contains(&missing.display().to_string()),
+        "{err}"
+    );
+    assert!(!fixed.exists(), "nothing written for a bag that cannot be read");
 }

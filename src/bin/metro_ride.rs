@@ -1,5 +1,6 @@
 //! `metro_ride`: the command line. Parses arguments, runs the library, prints one clear line
-//! on error and exits non-zero (1: `replay --check` failed, 2: any other error).
+//! on error and exits non-zero (1: `replay --check` found deviations or `bag recover` failed,
+//! 2: any other error).
 
 use clap::Parser;
 use std::process::ExitCode;

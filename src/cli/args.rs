@@ -295,4 +295,25 @@ pub enum Command {
         #[command(flatten)]
         model: ModelChoice,
     },
+    /// Bag tools (see docs/bags.md).
+    Bag {
+        #[command(subcommand)]
+        command: BagCommand,
+    },
+}
+
+/// The subcommands of `metro_ride bag`.
+#[derive(Debug, Subcommand)]
+pub enum BagCommand {
+    /// Copy every readable message of a damaged or unfinished bag (e.g. after kill -9 or a
+    /// full disk) into a new, finished bag that rosbags, `ros2 bag` and MCAP tools read; exit 1
+    /// when the bag cannot be read or the copy cannot be written.
+    Recover {
+        /// The damaged bag directory (or .mcap file).
+        #[arg(value_name = "DAMAGED")]
+        damaged: PathBuf,
+        /// The new bag directory (created; an existing one must be empty).
+        #[arg(value_name = "OUT_DIR")]
+        out_dir: PathBuf,
+    },
 }

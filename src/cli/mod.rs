@@ -12,6 +12,7 @@
 
 pub mod advise;
 pub mod args;
+pub mod bag;
 pub mod frf;
 pub mod modes;
 pub mod psd;
@@ -66,14 +67,18 @@ pub enum CliError {
     /// `replay --check` found deviations (already printed).
     #[error("{0}")]
     CheckFailed(String),
+    /// `bag recover` could not recover its input; the message names it.
+    #[error("{0}")]
+    RecoverFailed(String),
 }
 
 impl CliError {
-    /// The exit status `metro_ride` ends with: 1 when `replay --check` found deviations (as
-    /// `--help` says), 2 for every other error (bad arguments, files, models).
+    /// The exit status `metro_ride` ends with: 1 when `replay --check` found deviations or
+    /// `bag recover` failed (as `--help` says), 2 for every other error (bad arguments, files,
+    /// models).
     pub fn exit_code(&self) -> u8 {
         match self {
-            CliError::CheckFailed(_) => 1,
+            CliError::CheckFailed(_) | CliError::RecoverFailed(_) => 1,
             _ => 2,
         }
     }
@@ -177,6 +182,9 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             };
             advise::run(&common, &settings, speed_kmh, format)
         }
+        Command::Bag {
+            command: args::BagCommand::Recover { damaged, out_dir },
+        } => bag::recover(&damaged, &out_dir),
     }
 }
 
