@@ -723,7 +723,7 @@ fn a_recorder_over_the_file_size_limit_stops_itself_not_the_node() {
         .find(|l| l.contains("recording stopped"))
         .expect("line");
     assert!(
-        stop.contains("[ERROR]") && stop.contains("recover_bag"),
+        stop.contains("[ERROR]") && stop.contains("metro_ride bag recover"),
         "{stop}"
     );
     let pid = child.id().to_string();

@@ -12,10 +12,12 @@ what it recorded. This test reads the bag with:
 * the `mcap` CLI (`mcap info`, `mcap doctor`) when it is installed (it is a Go program that no
   registry reachable here ships, so that test usually skips);
 * crash safety with the example's `--live` mode: after `kill -9` the flushed chunks are read by
-  the Python stream reader, and after SIGTERM the bag is finished and complete.
+  the Python stream reader and, once `metro_ride bag recover` has made a finished copy, by
+  rosbags and the `mcap` library; after SIGTERM the bag is finished and complete.
 
 Run: `.venv/bin/python -m pytest tests/test_bag_readers.py` (set CARGO_TARGET_DIR to reuse a
-build; the example is built with `cargo build --release --example write_test_bag`).
+build; the example is built with `cargo build --release --example write_test_bag`; the recovery
+uses `metro_ride` from the `bin_dir` fixture, i.e. `cargo build --release` first).
 """
 
 from __future__ import annotations
@@ -57,11 +59,6 @@ def build_example(name: str) -> Path:
 @pytest.fixture(scope="session")
 def example() -> Path:
     return build_example("write_test_bag")
-
-
-@pytest.fixture(scope="session")
-def recover_bag() -> Path:
-    return build_example("recover_bag")
 
 
 @pytest.fixture(scope="session")
@@ -308,7 +305,7 @@ def stream_messages(path: Path) -> tuple[int, Exception | None]:
     return count, None
 
 
-def test_kill_9_leaves_every_flushed_chunk_readable(example, recover_bag, tmp_path):
+def test_kill_9_leaves_every_flushed_chunk_readable(example, bin_dir, tmp_path):
     out = tmp_path / "killed"
     proc = start_live(example, out)
     flushed = wait_for_flushes(proc, 2)
@@ -322,9 +319,10 @@ def test_kill_9_leaves_every_flushed_chunk_readable(example, recover_bag, tmp_pa
     listed = meta["rosbag2_bagfile_information"]["message_count"]
     assert flushed <= listed <= count
 
-    # Recovered into a finished bag, standard readers take it whole.
+    # Recovered into a finished bag by `metro_ride bag recover`, standard readers take it whole.
     fixed = tmp_path / "recovered"
-    subprocess.run([str(recover_bag), str(out), str(fixed)], check=True)
+    subprocess.run([str(bin_dir / "metro_ride"), "bag", "recover", str(out), str(fixed)],
+                   check=True)
     from rosbags.highlevel import AnyReader
 
     with AnyReader([fixed]) as reader:

@@ -141,7 +141,7 @@ impl Recorder {
         let dir = self.writer.take().map(|w| w.dir().to_path_buf());
         let text = match dir {
             Some(dir) => format!(
-                "recording stopped: {e}; {} holds every message up to the last flush (our replay reads it as is; for other readers: cargo run --release --example recover_bag -- {} OUT_DIR)",
+                "recording stopped: {e}; {} holds every message up to the last flush (our replay reads it as is; for other readers: metro_ride bag recover {} OUT_DIR)",
                 dir.display(),
                 dir.display()
             ),
