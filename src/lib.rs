@@ -22,12 +22,13 @@
 //! - [`study`]: the parametric study of the thesis's chapter 5 and the optimal parameter sets.
 //! - [`thesis`] and [`validate`]: the thesis's numeric results (`config/thesis_results.yaml`,
 //!   their one source) and their comparison with the model, `docs/validation.md`.
-//! - [`ros`]: the ROS 2 interface (messages from `msg/`, `--ros-args`) and the node; its
-//!   `ros::advisor` and `ros::dosimeter` turn each evaluation into `/ride/advice` and
-//!   `/ride/exposure` for the live node and bag replay alike; [`shutdown`] turns SIGINT/SIGTERM
-//!   into a clean stop.
-//! - [`bag`]: rosbag2-compatible MCAP recording and reading, replay through the node's logic
-//!   (`bag::replay`) and the check of recorded outputs (`bag::check`).
+//! - [`msg`] (the message types of `msg/`), [`node_config`] (`--ros-args`, parameters, QoS),
+//!   [`engine`] (the node's sans-IO decisions; its `advisor` and `dosimeter` turn each
+//!   evaluation into `/ride/advice` and `/ride/exposure` for the live node and bag replay
+//!   alike) and [`dds`] (the node's DDS runtime); [`shutdown`] turns SIGINT/SIGTERM into a
+//!   clean stop.
+//! - [`bag`]: rosbag2-compatible MCAP recording and reading; [`replay`]: a bag through the
+//!   node's engine and the check of recorded outputs (`replay::check`).
 //! - [`cli`] and [`plot`]: the `metro_ride` command line and its SVG figures.
 //! - [`limits`]: the stated range of every configuration value and node parameter, the
 //!   resource budgets (grid points, file sizes, YAML depth) and the bounded file reads.

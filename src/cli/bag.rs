@@ -1,4 +1,4 @@
-//! `metro_ride bag recover`: a thin layer over [`crate::bag::recover`], which copies the
+//! `metro_ride bag recover`: a thin layer over [`crate::bag::recover()`], which copies the
 //! readable messages of a damaged or unfinished bag into a new, finished one; this prints what
 //! was saved and where the source stopped being readable.
 
