@@ -25,8 +25,8 @@
 
 use crate::evaluate::{EvaluateError, Evaluator, OperatingPoint, RideReport};
 use crate::modal::Mode;
-use serde::Serialize;
 use crate::units::KMH_PER_M_PER_S;
+use serde::Serialize;
 use std::f64::consts::PI;
 
 #[derive(Debug, thiserror::Error)]

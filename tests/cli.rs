@@ -224,8 +224,11 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-/// The messages of a bag (topic, type, times, payload) up to its end or its damage.
-fn readable_messages(bag: &Path) -> (Vec<(String, String, u64, u64, Vec<u8>)>, Option<BagError>) {
+/// What identifies a message: topic, type, log and publish time, payload.
+type Identity = (String, String, u64, u64, Vec<u8>);
+
+/// The messages of a bag up to its end or its damage.
+fn readable_messages(bag: &Path) -> (Vec<Identity>, Option<BagError>) {
     let reader = BagReader::open(bag).expect("open the bag");
     let mut messages = Vec::new();
     for item in reader.into_messages() {
@@ -237,7 +240,7 @@ fn readable_messages(bag: &Path) -> (Vec<(String, String, u64, u64, Vec<u8>)>, O
     (messages, None)
 }
 
-fn identity(m: &RawMessage) -> (String, String, u64, u64, Vec<u8>) {
+fn identity(m: &RawMessage) -> Identity {
     (
         m.topic().to_owned(),
         m.schema_name().to_owned(),
@@ -272,7 +275,10 @@ fn bag_recover_saves_the_readable_prefix_of_a_truncated_bag() {
         "{text}{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    assert!(BagReader::open(&fixed).expect("open").is_indexed(), "finished");
+    assert!(
+        BagReader::open(&fixed).expect("open").is_indexed(),
+        "finished"
+    );
     let (recovered, err) = readable_messages(&fixed);
     assert!(err.is_none(), "{err:?}");
     assert_eq!(recovered, prefix);
@@ -292,7 +298,10 @@ fn bag_recover_saves_the_readable_prefix_of_a_truncated_bag() {
         *counts.entry(m.0.as_str()).or_default() += 1;
     }
     for (topic, n) in counts {
-        assert!(text.contains(&format!("  {topic}: {n}\n")), "{topic}: {text}");
+        assert!(
+            text.contains(&format!("  {topic}: {n}\n")),
+            "{topic}: {text}"
+        );
     }
     let _ = std::fs::remove_dir_all(&dir);
     let _ = std::fs::remove_dir_all(&fixed);
@@ -315,5 +324,8 @@ fn bag_recover_of_a_missing_bag_exits_1_naming_it() {
         err.starts_with("metro_ride: error: ") && err.contains(&missing.display().to_string()),
         "{err}"
     );
-    assert!(!fixed.exists(), "nothing written for a bag that cannot be read");
+    assert!(
+        !fixed.exists(),
+        "nothing written for a bag that cannot be read"
+    );
 }

@@ -44,11 +44,7 @@ pub fn run(common: &Common, format: TableFormat) -> Result<(), CliError> {
     Ok(())
 }
 
-fn modes_table(
-    modal: &ModalModel,
-    thesis: &[Option<ThesisMode>],
-    load: f64,
-) -> String {
+fn modes_table(modal: &ModalModel, thesis: &[Option<ThesisMode>], load: f64) -> String {
     let mut out = format!(
         "Modes of the MR-73 model at load {load:.2} (frequencies in Hz; thesis = Table 4.3)\n\
          {:>3} {:>8} {:>8} {:>7}  {:<62} {:>8} {:>7} {:>7}\n",
@@ -82,10 +78,7 @@ fn modes_table(
     out
 }
 
-fn modes_csv(
-    modal: &ModalModel,
-    thesis: &[Option<ThesisMode>],
-) -> String {
+fn modes_csv(modal: &ModalModel, thesis: &[Option<ThesisMode>]) -> String {
     let mut out = String::from(
         "mode,natural_frequency_hz,damped_frequency_hz,damping_ratio,label,thesis_natural_frequency_hz,difference_percent\n",
     );

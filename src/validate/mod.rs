@@ -24,11 +24,9 @@ use crate::evaluate::{EvaluateError, Evaluator, OperatingPoint};
 use crate::modal::{Family, Mode};
 use crate::params::{Config, DampingModel, WheelPhases};
 use crate::study::optimise::{discrete_optimum, Optimum};
-use crate::study::{
-    run_cases, CaseResult, Evaluation, Metrics, StudyError, StudySettings,
-};
-use crate::units::KMH_PER_M_PER_S;
+use crate::study::{run_cases, CaseResult, Evaluation, Metrics, StudyError, StudySettings};
 use crate::thesis::{family, OperatingGroup, ThesisError, ThesisResults, THESIS_RESULTS_YAML};
+use crate::units::KMH_PER_M_PER_S;
 use indicatif::ProgressBar;
 use std::path::{Path, PathBuf};
 
