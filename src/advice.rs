@@ -25,10 +25,9 @@
 
 use crate::evaluate::{EvaluateError, Evaluator, OperatingPoint, RideReport};
 use crate::modal::Mode;
+use crate::units::KMH_PER_M_PER_S;
 use serde::Serialize;
 use std::f64::consts::PI;
-
-const KMH_PER_M_PER_S: f64 = 3.6;
 
 #[derive(Debug, thiserror::Error)]
 pub enum AdviceError {

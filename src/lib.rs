@@ -64,5 +64,6 @@ pub mod response;
 pub mod shutdown;
 pub mod study;
 pub mod thesis;
+pub mod units;
 pub mod validate;
 mod vector_width;
