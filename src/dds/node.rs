@@ -139,7 +139,7 @@ pub async fn run(
     spawn_spinner(&mut node)?;
     let demo_text = io.demo.as_ref().map(|d| d.describe(&settings));
     let mut engine = Engine::new(settings, evaluator, initial, log, outputs)?;
-    engine.log_start(&discovery, demo_text);
+    engine.log_start(&discovery.describe(), demo_text);
     let signal = main_loop(&mut engine, io, &mut shutdown).await;
     engine.finish(signal);
     drop(engine);

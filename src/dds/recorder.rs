@@ -14,10 +14,8 @@ use std::path::Path;
 use std::time::Instant;
 
 use ros2_client::builtin_interfaces::Time;
-use ros2_client::qos::{Durability, History, Reliability};
-use ros2_client::QosProfile;
 
-use crate::bag::metadata::{self, Qos};
+use crate::bag::metadata::Qos;
 use crate::bag::{BagError, BagWriter, Topic};
 
 use crate::engine::outputs::{Message, OutputError, Outputs, Record};
@@ -26,27 +24,6 @@ use crate::msg::{
 };
 use crate::node_config::qos;
 use crate::node_config::settings::Topics;
-
-/// The bag QoS (rosbag2 `offered_qos_profiles`) of a node QoS profile.
-pub fn bag_qos(q: &QosProfile) -> Qos {
-    let (history, depth) = match q.history {
-        History::KeepLast { depth } => (metadata::History::KeepLast, depth as u32),
-        History::KeepAll => (metadata::History::KeepAll, 0),
-    };
-    Qos {
-        history,
-        depth,
-        reliability: match q.reliability {
-            Reliability::BestEffort => metadata::Reliability::BestEffort,
-            Reliability::Reliable { .. } => metadata::Reliability::Reliable,
-        },
-        durability: match q.durability {
-            Durability::Volatile => metadata::Durability::Volatile,
-            Durability::TransientLocal => metadata::Durability::TransientLocal,
-        },
-        ..Qos::rmw_default()
-    }
-}
 
 fn nanos(t: &Time) -> u64 {
     t.to_nanos().max(0) as u64
@@ -81,7 +58,7 @@ impl Recorder {
         let qos_of = |topic: &str| {
             eps.iter()
                 .find(|e| e.topic == topic)
-                .map_or(Qos::rmw_default(), |e| bag_qos(&e.qos))
+                .map_or(Qos::rmw_default(), |e| qos::bag_qos(&e.qos))
         };
         let handles = Handles {
             speed: w.add_topic(&topics.speed, qos_of(&topics.speed))?,

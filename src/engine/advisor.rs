@@ -1,8 +1,8 @@
 //! The node's speed advice: the [`Advice`] of the current model load, kept between evaluations,
 //! and the `/ride/advice` message ([`RideAdvice`]) of each evaluation.
 //!
-//! How it fits: the live engine ([`crate::engine::Engine`]) and bag replay
-//! ([`crate::replay`]) hand every evaluation's report to [`Advisor::message`], so a replay
+//! How it fits: the engine ([`crate::engine::Engine`], in the live node and in bag replay
+//! alike) hands every evaluation's report to [`Advisor::message`], so a replay
 //! publishes `/ride/advice` exactly as the node does. The sweep ([`advise`]: about 100 speeds,
 //! each a speed-only evaluation on the cached modal model of that load) runs only when the
 //! report's load differs from the kept advice's, that is at start and after a model load change
@@ -10,7 +10,7 @@
 //! wheel frequency, in band, resonance) is taken from the report the caller already has
 //! ([`Advice::now_of`]), so an evaluation is never run twice.
 //!
-//! `metro_ride replay --check` (`crate::replay::check`) goes the other way with the same pieces:
+//! `metro_ride replay --check` (the replay's check) goes the other way with the same pieces:
 //! [`settings_of`] a recorded message, a new sweep at its load, and [`message_of`] at its
 //! current speed give the message the node must have published.
 

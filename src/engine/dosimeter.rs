@@ -1,8 +1,8 @@
 //! The node's daily exposure meter: a [`ShiftExposure`] fed at each evaluation, and the
 //! `/ride/exposure` message ([`RideExposure`]) of each evaluation.
 //!
-//! How it fits: the live engine ([`crate::engine::Engine`]) and bag replay
-//! ([`crate::replay`]) hand every evaluation's report, with the header its messages are
+//! How it fits: the engine ([`crate::engine::Engine`], in the live node and in bag replay
+//! alike) hands every evaluation's report, with the header its messages are
 //! stamped with, to [`Dosimeter::update`], so a replay publishes `/ride/exposure` exactly as the
 //! node does. [`expected_after`] recomputes a message from the one before it, for
 //! `metro_ride replay --check`.

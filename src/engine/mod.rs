@@ -1,5 +1,5 @@
 //! The node's engine: inputs → [`InputState`] → evaluation → messages → [`Outputs`], with
-//! diagnostics, staleness and logging. No DDS here: the select loop in [`crate::dds::node`] hands
+//! diagnostics, staleness and logging. No DDS here: the DDS node's select loop hands
 //! it samples and ticks, and the DDS publishers are one of its output sinks.
 //!
 //! How it fits: per sample, [`Engine::on_sample`] records the input to the sinks, validates
@@ -10,7 +10,7 @@
 //! `RideExposure` ([`Dosimeter`]: the interval since the previous evaluation at the previous
 //! a_w), all four with one stamp, plus `RideModes` at start and after a load change, and then
 //! the diagnostics, whose level comes from [`convert::level_and_message`]. Bag replay
-//! (`crate::replay`) drives this engine on the bag's log times, so its messages are the
+//! (`metro_ride replay`) drives this engine on the bag's log times, so its messages are the
 //! node's. Failures never stop the engine: they become ERROR diagnostics and one log line per
 //! distinct error.
 //!
@@ -37,7 +37,6 @@ use crate::evaluate::{EvaluateError, Evaluator, OperatingPoint, RideReport};
 use crate::exposure::ExposureError;
 use crate::shutdown::StopSignal;
 
-use crate::dds::discovery::Discovery;
 use crate::engine::advisor::Advisor;
 use crate::engine::clock::TimeSource;
 use crate::engine::convert::{Health, Stale};
@@ -144,14 +143,15 @@ impl Engine {
         self.evaluator
     }
 
-    /// Logs the node's name, discovery, endpoints, timing and (if any) the demo feed.
-    pub fn log_start(&self, d: &Discovery, demo: Option<String>) {
+    /// Logs the node's name, how it discovers peers (`discovery`, one line from the DDS
+    /// side), its endpoints, timing and (if any) the demo feed.
+    pub fn log_start(&self, discovery: &str, demo: Option<String>) {
         let s = &self.settings;
         self.info(&format!(
             "metro_ride_node {} started as {}; {}",
             env!("CARGO_PKG_VERSION"),
             s.fully_qualified_name(),
-            d.describe()
+            discovery
         ));
         for e in qos::endpoints(&s.topics, s.use_sim_time) {
             let role = match e.role {

@@ -2,9 +2,9 @@
 //! message it publishes and every evaluation.
 //!
 //! How it fits: the node never calls a DDS publisher directly; it hands each message to its
-//! [`Fanout`] of sinks. One sink publishes to DDS (`crate::dds::node`), one prints to the
-//! terminal (`crate::engine::console`, for `--demo` and `stdout_format`), and a bag recorder
-//! (`--record PATH`, issue 5, wrapping `bag::record::BagWriter`) plugs in as one more sink:
+//! [`Fanout`] of sinks. The DDS node adds the sink that publishes to DDS, one prints to the
+//! terminal ([`console`](crate::engine::console), for `--demo` and `stdout_format`), and the
+//! bag recorder (`--record PATH`, wrapping `bag::record::BagWriter`) plugs in as one more sink:
 //! it implements [`Outputs::received`] and [`Outputs::published`] to write both directions,
 //! [`Outputs::tick`] to flush once a second and [`Outputs::finish`] to close the bag on
 //! shutdown (SIGINT/SIGTERM included). [`crate::node_config::qos::endpoints`] gives it each topic's

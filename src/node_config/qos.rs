@@ -1,8 +1,9 @@
 //! The QoS of every endpoint of the node, set explicitly (ros2-client's defaults are not
 //! ROS 2's: its publishers keep only 1 sample and its subscriptions are best-effort).
 //!
-//! How it fits: `crate::dds::node` creates each endpoint with the profile named here, and a
-//! recorder (`--record`, issue 5) can take the offered QoS of each topic from [`endpoints`].
+//! How it fits: the DDS node creates each endpoint with the profile named here; the `--record`
+//! sink and bag replay write each topic's offered QoS from [`endpoints`] into the bag
+//! ([`bag_qos`]).
 //!
 //! | endpoint | reliability | durability | history |
 //! |---|---|---|---|
@@ -27,6 +28,7 @@ use std::time::Duration;
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
 use ros2_client::QosProfile;
 
+use crate::bag::metadata::{self, Qos};
 use crate::node_config::settings::Topics;
 
 /// Longest a reliable publish waits for room in the send window.
@@ -158,6 +160,27 @@ pub fn describe(q: &QosProfile) -> String {
         History::KeepAll => "keep_all".to_string(),
     };
     format!("{r}, {d}, {h}")
+}
+
+/// The bag QoS (rosbag2 `offered_qos_profiles`) of a node QoS profile.
+pub fn bag_qos(q: &QosProfile) -> Qos {
+    let (history, depth) = match q.history {
+        History::KeepLast { depth } => (metadata::History::KeepLast, depth as u32),
+        History::KeepAll => (metadata::History::KeepAll, 0),
+    };
+    Qos {
+        history,
+        depth,
+        reliability: match q.reliability {
+            Reliability::BestEffort => metadata::Reliability::BestEffort,
+            Reliability::Reliable { .. } => metadata::Reliability::Reliable,
+        },
+        durability: match q.durability {
+            Durability::Volatile => metadata::Durability::Volatile,
+            Durability::TransientLocal => metadata::Durability::TransientLocal,
+        },
+        ..Qos::rmw_default()
+    }
 }
 
 #[cfg(test)]

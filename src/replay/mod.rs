@@ -31,7 +31,6 @@ use crate::advice::AdviceError;
 use crate::bag::read::{read_float64_topics, InputLog};
 use crate::bag::record::{BagWriter, RecordSummary, Topic};
 use crate::bag::BagError;
-use crate::dds::recorder::bag_qos;
 use crate::engine::input::InputKind;
 use crate::engine::logging::NodeLog;
 use crate::engine::outputs::{Fanout, Message, OutputError, Outputs, Record};
@@ -482,7 +481,7 @@ impl OutputBag {
         let mut w = BagWriter::create(dir)?;
         let mut input_topics = Vec::new();
         for name in &inputs.topics {
-            input_topics.push(w.add_topic::<Float64>(name, bag_qos(&qos::input()))?);
+            input_topics.push(w.add_topic::<Float64>(name, qos::bag_qos(&qos::input()))?);
         }
         for s in &inputs.samples {
             let msg = Float64 { data: s.value };
@@ -494,12 +493,12 @@ impl OutputBag {
             )?;
         }
         Ok(OutputBag {
-            comfort: w.add_topic(&t.comfort, bag_qos(&qos::output()))?,
-            rms: w.add_topic(&t.rms, bag_qos(&qos::output()))?,
-            advice: w.add_topic(&t.advice, bag_qos(&qos::output()))?,
-            exposure: w.add_topic(&t.exposure, bag_qos(&qos::output()))?,
-            modes: w.add_topic(&t.modes, bag_qos(&qos::latched()))?,
-            diag: w.add_topic(&t.diagnostics, bag_qos(&qos::output()))?,
+            comfort: w.add_topic(&t.comfort, qos::bag_qos(&qos::output()))?,
+            rms: w.add_topic(&t.rms, qos::bag_qos(&qos::output()))?,
+            advice: w.add_topic(&t.advice, qos::bag_qos(&qos::output()))?,
+            exposure: w.add_topic(&t.exposure, qos::bag_qos(&qos::output()))?,
+            modes: w.add_topic(&t.modes, qos::bag_qos(&qos::latched()))?,
+            diag: w.add_topic(&t.diagnostics, qos::bag_qos(&qos::output()))?,
             w,
         })
     }
