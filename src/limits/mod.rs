@@ -3,15 +3,14 @@
 //!
 //! How it fits: [`crate::params::Config::validate`] checks every configuration value against
 //! [`config::check`] (physical ranges, and the integration-grid budget implied by the analysis
-//! band, step and resolution); [`crate::node_config::settings`] checks every node parameter against
-//! [`node::range_of`] and the name limits below; the CLI checks its own numbers (frequency
-//! ranges, floor points, speed-ups) against the ranges here; every file the crate reads goes
+//! band, step and resolution); the node's settings check every node parameter against its
+//! [`Range`] (stated with the node's configuration) and the name limits below; the CLI checks
+//! its own numbers (frequency ranges, floor points, speed-ups) against the ranges here; every file the crate reads goes
 //! through [`read`] (regular files only, a size cap, a YAML nesting cap). Each refusal names
 //! the field, the value and the range: `vehicle.axle.mass_kg = 1e12: must be within [10, 20000]
 //! kg`. `docs/node.md` ("Ranges and limits") lists them all.
 
 pub mod config;
-pub mod node;
 pub mod read;
 
 use std::fmt;

@@ -547,7 +547,7 @@ fn demo_settings(v: &Values) -> Result<DemoSettings, SettingsError> {
     let profile = v.string("demo_profile")?;
     let duration_name = "demo_duration_s";
     let duration = v.non_negative(duration_name)?;
-    let shortest = crate::limits::node::MIN_DEMO_DURATION_S;
+    let shortest = crate::node_config::ranges::MIN_DEMO_DURATION_S;
     if duration > 0.0 && duration < shortest {
         let reason = format!("must be 0 (real time) or at least {shortest} s");
         return Err(invalid(duration_name, v.get(duration_name), &reason));
@@ -667,7 +667,7 @@ impl Values {
         if !x.is_finite() {
             return Err(invalid(name, value, "must be finite"));
         }
-        match crate::limits::node::range_of(name) {
+        match crate::node_config::ranges::range_of(name) {
             Some(range) if !range.contains(x) => {
                 Err(invalid(name, value, &format!("must be within {range}")))
             }

@@ -1,11 +1,13 @@
 //! The stated range of every numeric parameter of `metro_ride_node` (and so of `metro_ride
-//! replay`, which runs the node's engine on the node's defaults).
+//! replay`, which runs the node's engine on the node's defaults), as [`Range`]s of the
+//! ground module [`crate::limits`].
 //!
-//! Time values are bounded so that every `Duration` and `Instant` the node derives from them
-//! (periods, timeouts, the demo's time scale) is far from overflow: the longest is a week.
-//! [`crate::node_config::settings`] checks each number against [`range_of`] before any other rule.
+//! How it fits: [`settings`](super::settings) checks each number against [`range_of`] before
+//! any other rule; `docs/node.md` ("Ranges and limits") lists them. Time values are bounded so
+//! that every `Duration` and `Instant` the node derives from them (periods, timeouts, the
+//! demo's time scale) is far from overflow: the longest is a week.
 
-use super::Range;
+use crate::limits::Range;
 
 /// Rates, Hz: at least one evaluation per 100 s, at most 1000 per second.
 pub const RATE_HZ: Range = Range::closed(0.01, 1000.0, "Hz");
