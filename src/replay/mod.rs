@@ -163,7 +163,8 @@ pub fn replay(
     progress: impl FnMut(usize),
 ) -> Result<ReplayOutputs, ReplayError> {
     let collected = Rc::new(RefCell::new(ReplayOutputs::default()));
-    let sink = Collector(Rc::clone(&collected));
+    let keep = Rc::clone(&collected);
+    let sink = Sink(move |ns, out| keep.borrow_mut().push(ns, out));
     let counts = drive(
         log,
         evaluator,
@@ -201,7 +202,8 @@ pub fn replay_to_bag(
         counts: ReplayCounts::default(),
         error: None,
     }));
-    let sink = StreamSink(Rc::clone(&state));
+    let stream = Rc::clone(&state);
+    let sink = Sink(move |ns, out| stream.borrow_mut().accept(ns, out));
     let failed = || match state.borrow_mut().error.take() {
         Some(e) => Err(ReplayError::Bag(e)),
         None => Ok(()),
@@ -335,28 +337,33 @@ fn drive(
     })
 }
 
-/// The collecting sink of [`replay`]: keeps every message the engine publishes, with its stamp.
-struct Collector(Rc<RefCell<ReplayOutputs>>);
+/// The sink of a replay: hands every output message the engine publishes, with its stamp
+/// (ns), to `F` ([`replay`] collects them, [`replay_to_bag`] streams them); inputs are left out.
+struct Sink<F>(F);
 
-impl Outputs for Collector {
+impl<F: FnMut(u64, Out)> Outputs for Sink<F> {
     fn name(&self) -> &str {
         "replay"
     }
 
     fn published(&mut self, record: &Record<'_>) -> Result<(), OutputError> {
-        let Some((ns, out)) = Out::of(&record.message) else {
-            return Ok(());
-        };
-        let mut o = self.0.borrow_mut();
-        match out {
-            Out::Comfort(m) => o.comfort.push((ns, m)),
-            Out::Rms(m) => o.rms.push((ns, m)),
-            Out::Advice(m) => o.advice.push((ns, m)),
-            Out::Exposure(m) => o.exposure.push((ns, m)),
-            Out::Modes(m) => o.modes.push((ns, m)),
-            Out::Diagnostics(m) => o.diagnostics.push((ns, m)),
+        if let Some((ns, out)) = Out::of(&record.message) {
+            (self.0)(ns, out);
         }
         Ok(())
+    }
+}
+
+impl ReplayOutputs {
+    fn push(&mut self, ns: u64, out: Out) {
+        match out {
+            Out::Comfort(m) => self.comfort.push((ns, m)),
+            Out::Rms(m) => self.rms.push((ns, m)),
+            Out::Advice(m) => self.advice.push((ns, m)),
+            Out::Exposure(m) => self.exposure.push((ns, m)),
+            Out::Modes(m) => self.modes.push((ns, m)),
+            Out::Diagnostics(m) => self.diagnostics.push((ns, m)),
+        }
     }
 }
 
@@ -414,7 +421,17 @@ struct Streamer {
 }
 
 impl Streamer {
-    fn accept(&mut self, ns: u64, out: Out) -> Result<(), BagError> {
+    /// Takes one message; after a write failure only the first error is kept (the replay
+    /// stops on it after the current sample).
+    fn accept(&mut self, ns: u64, out: Out) {
+        if self.error.is_none() {
+            if let Err(e) = self.take(ns, out) {
+                self.error = Some(e);
+            }
+        }
+    }
+
+    fn take(&mut self, ns: u64, out: Out) -> Result<(), BagError> {
         if self.pending.first().is_some_and(|(t, _)| *t != ns) {
             self.flush()?;
         }
@@ -434,27 +451,6 @@ impl Streamer {
             }
         }
         self.pending.clear();
-        Ok(())
-    }
-}
-
-struct StreamSink(Rc<RefCell<Streamer>>);
-
-impl Outputs for StreamSink {
-    fn name(&self) -> &str {
-        "replay"
-    }
-
-    fn published(&mut self, record: &Record<'_>) -> Result<(), OutputError> {
-        let Some((ns, out)) = Out::of(&record.message) else {
-            return Ok(());
-        };
-        let mut s = self.0.borrow_mut();
-        if s.error.is_none() {
-            if let Err(e) = s.accept(ns, out) {
-                s.error = Some(e);
-            }
-        }
         Ok(())
     }
 }
