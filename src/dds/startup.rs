@@ -16,7 +16,8 @@ use crate::dds::node::{run, NodeError, RunOptions};
 use crate::dds::recorder::Recorder;
 use crate::engine::outputs::Outputs;
 use crate::node_config::args::RosArgs;
-use crate::node_config::settings::{parameter_help, NodeSettings};
+use crate::node_config::parameters::parameter_help;
+use crate::node_config::settings::NodeSettings;
 
 /// How long the runtime may take to stop its remaining tasks after the node returned.
 const RUNTIME_SHUTDOWN: Duration = Duration::from_millis(200);

@@ -1,5 +1,5 @@
-//! The `--ros-args` command line of a ROS 2 node, parsed as rclcpp does for the subset the
-//! metro_ride node supports, plus the name resolution and remapping rules that go with it.
+//! The `--ros-args` command line of a ROS 2 node, tokenized as rclcpp does for the subset the
+//! metro_ride node supports.
 //!
 //! How it fits: ros2-client 0.12 does not read `--ros-args`, yet `ros2 run` and `ros2 launch`
 //! pass the node's name, namespace, parameters and remappings that way. `metro_ride_node` calls
@@ -8,6 +8,8 @@
 //! [`RosArgs::parameters`] (they are `ros2_client::ParameterValue`s, ready for
 //! `NodeOptions::declare_parameter`), and passes every topic name through
 //! [`RosArgs::remap_topic`] before `Name::new`. Its own arguments are [`RosArgs::node_args`].
+//! The rules themselves live beside: names and remapping in [`names`](super::names), params
+//! files and parameter values in [`params_file`](super::params_file).
 //!
 //! Supported inside a `--ros-args` scope (which ends at `--` or at the end; several scopes are
 //! allowed; everything outside them is the node's own arguments):
@@ -18,7 +20,7 @@
 //! * `--params-file FILE`: a ROS 2 parameters YAML; see [`load_params_file`];
 //! * `-r`/`--remap [node:]from:=to` for topic names, `-r [node:]__ns:=/ns` and
 //!   `-r [node:]__node:=name` (also the older spelling `__name`); a `node:` prefix limits a rule
-//!   to the node of that (original) name;
+//!   to the node of that (original) name (see [`names`](super::names));
 //! * `--log-level LEVEL` or `--log-level logger:=LEVEL` (checked and kept; applying it is up to
 //!   the caller);
 //! * accepted and kept, not acted on: `-e`/`--enclave X`, `--log-config-file F`,
@@ -32,17 +34,18 @@
 //! with one. This follows the documented rclcpp intent; note that rcl itself merges `-p` and
 //! files in command-line order, so a `-p` placed before a `--params-file` setting the same
 //! name could lose there.
-//!
-//! Name resolution follows rcl: `~` is the node's fully qualified name, `{node}` and
-//! `{ns}`/`{namespace}` are substituted, a relative name is put under the namespace, an absolute
-//! name is kept; remap rules compare fully qualified names (the rule's `from` is resolved the
-//! same way) and the first matching rule wins, its `to` resolved the same way.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use ros2_client::ParameterValue;
 use serde_yaml_ng::Value as Yaml;
+
+use crate::node_config::names::{remap_rule, RemapRule, Remapping};
+use crate::node_config::params_file::{
+    load_params_file, node_pattern_matches, normalize_node_key, yaml_to_param, ParamEntry,
+    ParamSource, ParamsFileError,
+};
 
 /// Errors in ROS arguments; each names the offending argument or file.
 #[derive(Debug, thiserror::Error)]
@@ -92,85 +95,16 @@ pub enum ArgsError {
         /// Lossy rendering of it.
         arg: String,
     },
-    /// A params file could not be read.
-    #[error("cannot read params file `{}`: {source}", path.display())]
-    ParamsFileRead {
-        /// The file.
-        path: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
-    },
-    /// A params file is not YAML.
-    #[error("params file `{}` is not valid YAML: {source}", path.display())]
-    ParamsFileYaml {
-        /// The file.
-        path: PathBuf,
-        /// The YAML error.
-        source: serde_yaml_ng::Error,
-    },
-    /// A params file is YAML but not laid out as ROS 2 expects.
-    #[error("params file `{}`: {reason}", path.display())]
-    ParamsFileLayout {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong.
-        reason: String,
-    },
-}
-
-/// Where a parameter value came from.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum ParamSource {
-    /// A `--params-file`.
-    File(PathBuf),
-    /// A `-p` argument.
-    CommandLine,
-}
-
-/// One parameter assignment before it is resolved for a node.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ParamEntry {
-    /// Fully qualified node name or pattern it applies to (`/**` for all nodes).
-    pub node: String,
-    /// Parameter name, nested keys joined with `.`.
-    pub name: String,
-    /// The value.
-    pub value: ParameterValue,
-    /// Its origin.
-    pub source: ParamSource,
-}
-
-/// What a remap rule changes.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum RemapKind {
-    /// A topic (or service) name: `from:=to`.
-    Topic {
-        /// Name to match (resolved before comparing).
-        from: String,
-        /// Replacement (resolved).
-        to: String,
-    },
-    /// `__ns:=/ns`.
-    Namespace(String),
-    /// `__node:=name`.
-    NodeName(String),
-}
-
-/// One `-r` rule.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct RemapRule {
-    /// The `node:` prefix, if the rule is limited to one node.
-    pub node: Option<String>,
-    /// What it does.
-    pub kind: RemapKind,
+    /// A params file.
+    #[error(transparent)]
+    ParamsFile(#[from] ParamsFileError),
 }
 
 /// The parsed command line of a node.
 #[derive(Debug, Clone)]
 pub struct RosArgs {
-    default_node_name: String,
     node_args: Vec<String>,
-    remaps: Vec<RemapRule>,
+    names: Remapping,
     params: Vec<ParamEntry>,
     params_files: Vec<PathBuf>,
     log_levels: Vec<String>,
@@ -197,9 +131,8 @@ impl RosArgs {
         S: Into<String>,
     {
         let mut out = RosArgs {
-            default_node_name: default_node_name.to_string(),
             node_args: Vec::new(),
-            remaps: Vec::new(),
+            names: Remapping::new(default_node_name),
             params: Vec::new(),
             params_files: Vec::new(),
             log_levels: Vec::new(),
@@ -227,7 +160,7 @@ impl RosArgs {
                 "--" => in_ros_args = false,
                 "--ros-args" => {}
                 "-p" | "--param" => cli_params.push(parse_param_arg(&value_of(&arg)?)?),
-                "-r" | "--remap" => out.remaps.push(parse_remap_arg(&value_of(&arg)?)?),
+                "-r" | "--remap" => out.names.push(parse_remap_arg(&value_of(&arg)?)?),
                 "--params-file" => {
                     let path = PathBuf::from(value_of(&arg)?);
                     file_params.extend(load_params_file(&path)?);
@@ -276,7 +209,7 @@ impl RosArgs {
 
     /// The remap rules, in command-line order.
     pub fn remap_rules(&self) -> &[RemapRule] {
-        &self.remaps
+        self.names.rules()
     }
 
     /// Every parameter assignment (files first, then `-p`), before resolution for a node.
@@ -301,31 +234,17 @@ impl RosArgs {
 
     /// The node name: the first `__node` rule that applies, else the default given to `parse`.
     pub fn node_name(&self) -> &str {
-        self.remaps
-            .iter()
-            .filter(|r| self.rule_applies_to(r, &self.default_node_name))
-            .find_map(|r| match &r.kind {
-                RemapKind::NodeName(n) => Some(n.as_str()),
-                _ => None,
-            })
-            .unwrap_or(&self.default_node_name)
+        self.names.node_name()
     }
 
     /// The node namespace: the first `__ns` rule that applies, else `default_ns` (made absolute).
     pub fn namespace(&self, default_ns: &str) -> String {
-        self.remaps
-            .iter()
-            .filter(|r| self.rule_applies_to(r, &self.default_node_name))
-            .find_map(|r| match &r.kind {
-                RemapKind::Namespace(ns) => Some(ns.clone()),
-                _ => None,
-            })
-            .unwrap_or_else(|| normalize_namespace(default_ns))
+        self.names.namespace(default_ns)
     }
 
     /// The fully qualified node name, e.g. `/ride/metro_ride_node`.
     pub fn fully_qualified_name(&self, default_ns: &str) -> String {
-        join_name(&self.namespace(default_ns), self.node_name())
+        self.names.fully_qualified_name(default_ns)
     }
 
     /// The parameter values for this node (resolved name and namespace), by name, with the
@@ -351,134 +270,10 @@ impl RosArgs {
             .collect()
     }
 
-    /// Resolves `name` for this node and applies the remap rules.
-    ///
-    /// `node_ns` is the namespace the node was created with in code; an `__ns` rule overrides it
-    /// (so passing the already-resolved [`RosArgs::namespace`] gives the same result). Relative
-    /// names go under the namespace (`speed` in `/x` → `/x/speed`), `~/foo` under the node's
-    /// fully qualified name (`/x/node/foo`), absolute names stay; then the first `-r` rule whose
-    /// resolved `from` equals the resolved name replaces it by its resolved `to`.
+    /// Resolves `name` for this node and applies the remap rules ([`Remapping::remap_topic`]).
     pub fn remap_topic(&self, name: &str, node_ns: &str) -> String {
-        let ns = self.namespace(node_ns);
-        let node = self.node_name();
-        let resolved = expand_name(name, node, &ns);
-        for rule in &self.remaps {
-            if !self.rule_applies_to(rule, node) {
-                continue;
-            }
-            if let RemapKind::Topic { from, to } = &rule.kind {
-                if expand_name(from, node, &ns) == resolved {
-                    return expand_name(to, node, &ns);
-                }
-            }
-        }
-        resolved
+        self.names.remap_topic(name, node_ns)
     }
-
-    fn rule_applies_to(&self, rule: &RemapRule, node_name: &str) -> bool {
-        rule.node.as_deref().is_none_or(|n| n == node_name)
-    }
-}
-
-/// Expands a topic name as rcl does: `~` → `ns/node`, `{node}`, `{ns}`/`{namespace}`
-/// substituted, relative names put under `ns`, absolute names unchanged.
-pub fn expand_name(name: &str, node: &str, ns: &str) -> String {
-    let ns = normalize_namespace(ns);
-    let fqn = join_name(&ns, node);
-    let mut s = if name == "~" {
-        fqn.clone()
-    } else if let Some(rest) = name.strip_prefix("~/") {
-        join_name(&fqn, rest)
-    } else {
-        name.to_string()
-    };
-    s = s
-        .replace("{node}", node)
-        .replace("{namespace}", &ns)
-        .replace("{ns}", &ns);
-    // `{ns}` of the root namespace is `/`, so `{ns}/x` would give `//x`.
-    while s.contains("//") {
-        s = s.replace("//", "/");
-    }
-    if s.starts_with('/') {
-        s
-    } else {
-        join_name(&ns, &s)
-    }
-}
-
-fn join_name(ns: &str, rest: &str) -> String {
-    let ns = ns.trim_end_matches('/');
-    let rest = rest.trim_start_matches('/');
-    format!("{ns}/{rest}")
-}
-
-fn normalize_namespace(ns: &str) -> String {
-    let trimmed = ns.trim_end_matches('/');
-    if trimmed.is_empty() {
-        "/".to_string()
-    } else if trimmed.starts_with('/') {
-        trimmed.to_string()
-    } else {
-        format!("/{trimmed}")
-    }
-}
-
-fn is_token(s: &str) -> bool {
-    !s.is_empty() && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
-}
-
-/// Checks a topic name (relative, absolute, `~` or with substitutions) the way rcl validates
-/// remap rules; `Err` says why.
-pub fn validate_topic_name(name: &str) -> Result<(), String> {
-    if name.is_empty() {
-        return Err("the name is empty".into());
-    }
-    if name.len() > crate::limits::MAX_NAME_BYTES {
-        return Err(format!(
-            "the name is {} bytes long; at most {} bytes",
-            name.len(),
-            crate::limits::MAX_NAME_BYTES
-        ));
-    }
-    if let Some(c) = name
-        .chars()
-        .find(|c| !(c.is_ascii_alphanumeric() || "_/~{}".contains(*c)))
-    {
-        return Err(format!("`{c}` is not allowed in a topic name"));
-    }
-    if name.len() > 1 && name.ends_with('/') {
-        return Err("the name ends with `/`".into());
-    }
-    if name == "/" {
-        return Err("`/` alone is not a topic name".into());
-    }
-    if name.contains("//") {
-        return Err("the name contains `//`".into());
-    }
-    if let Some(pos) = name.find('~') {
-        if pos != 0 || (name.len() > 1 && !name.starts_with("~/")) || name[1..].contains('~') {
-            return Err("`~` may only start the name, as `~` or `~/...`".into());
-        }
-    }
-    let mut depth = 0;
-    for c in name.chars() {
-        match c {
-            '{' if depth == 0 => depth = 1,
-            '}' if depth == 1 => depth = 0,
-            '{' | '}' => return Err("unbalanced `{}` substitution".into()),
-            _ => {}
-        }
-    }
-    if depth != 0 {
-        return Err("unbalanced `{}` substitution".into());
-    }
-    for token in name.split('/').filter(|t| !t.is_empty() && *t != "~") {
-        if token.starts_with(|c: char| c.is_ascii_digit()) {
-            return Err(format!("the token `{token}` starts with a digit"));
-        }
-    }
-    Ok(())
 }
 
 /// Splits `[node:]lhs:=rhs`. The node prefix is a `:` left of the `:=`.
@@ -492,64 +287,12 @@ fn split_rule(arg: &str) -> Option<(Option<&str>, &str, &str)> {
 }
 
 fn parse_remap_arg(arg: &str) -> Result<RemapRule, ArgsError> {
-    let bad = |reason: &str| ArgsError::BadRemap {
+    let bad = |reason: String| ArgsError::BadRemap {
         arg: crate::limits::shorten(arg),
-        reason: reason.to_string(),
+        reason,
     };
-    let (node, from, to) = split_rule(arg).ok_or_else(|| bad("expected from:=to"))?;
-    if let Some(n) = node {
-        if !is_token(n) {
-            return Err(bad("the node prefix must be a node name ([A-Za-z0-9_]+)"));
-        }
-    }
-    if from.is_empty() || to.is_empty() {
-        return Err(bad("both sides of := must be non-empty"));
-    }
-    if to.contains(':') {
-        return Err(bad("`:` is not allowed in the replacement"));
-    }
-    let kind = match from {
-        "__ns" => {
-            if !to.starts_with('/') {
-                return Err(bad("the namespace must be absolute (start with `/`)"));
-            }
-            if to != "/" {
-                validate_topic_name(to).map_err(|r| bad(&format!("invalid namespace: {r}")))?;
-                if to.contains(['~', '{']) {
-                    return Err(bad("the namespace may not use `~` or substitutions"));
-                }
-            }
-            RemapKind::Namespace(to.to_string())
-        }
-        "__node" | "__name" => {
-            if !is_token(to) {
-                return Err(bad("a node name may only hold [A-Za-z0-9_]"));
-            }
-            if to.starts_with(|c: char| c.is_ascii_digit()) {
-                return Err(bad("a node name may not start with a digit"));
-            }
-            if to.len() > crate::limits::MAX_NAME_BYTES {
-                return Err(bad(&format!(
-                    "the node name is {} bytes long; at most {} bytes",
-                    to.len(),
-                    crate::limits::MAX_NAME_BYTES
-                )));
-            }
-            RemapKind::NodeName(to.to_string())
-        }
-        _ => {
-            validate_topic_name(from).map_err(|r| bad(&format!("invalid name to match: {r}")))?;
-            validate_topic_name(to).map_err(|r| bad(&format!("invalid replacement: {r}")))?;
-            RemapKind::Topic {
-                from: from.to_string(),
-                to: to.to_string(),
-            }
-        }
-    };
-    Ok(RemapRule {
-        node: node.map(str::to_string),
-        kind,
-    })
+    let (node, from, to) = split_rule(arg).ok_or_else(|| bad("expected from:=to".into()))?;
+    remap_rule(node, from, to).map_err(bad)
 }
 
 fn parse_param_arg(arg: &str) -> Result<ParamEntry, ArgsError> {
@@ -609,222 +352,10 @@ fn check_log_level(arg: &str) -> Result<(), ArgsError> {
     }
 }
 
-/// Converts a YAML scalar or flat list to a parameter value (`Err` says why it cannot).
-fn yaml_to_param(y: &Yaml) -> Result<ParameterValue, String> {
-    Ok(match y {
-        Yaml::Bool(b) => ParameterValue::Boolean(*b),
-        Yaml::Number(n) => number_to_param(n)?,
-        Yaml::String(s) => ParameterValue::String(s.clone()),
-        Yaml::Null => return Err("the value is empty (null)".into()),
-        Yaml::Mapping(_) => return Err("a map is not a parameter value".into()),
-        Yaml::Tagged(_) => return Err("tagged YAML values are not supported".into()),
-        Yaml::Sequence(items) => {
-            let first = items
-                .first()
-                .ok_or("an empty list has no parameter type; give at least one element")?;
-            let all = |f: fn(&Yaml) -> bool| items.iter().all(f);
-            if all(|v| matches!(v, Yaml::Bool(_))) {
-                ParameterValue::BooleanArray(items.iter().filter_map(Yaml::as_bool).collect())
-            } else if all(|v| matches!(v, Yaml::Number(n) if n.is_i64())) {
-                ParameterValue::IntegerArray(items.iter().filter_map(Yaml::as_i64).collect())
-            } else if all(|v| matches!(v, Yaml::Number(_))) {
-                let mut out = Vec::with_capacity(items.len());
-                for v in items {
-                    match v.as_f64() {
-                        Some(x) => out.push(x),
-                        None => return Err(format!("list element {v:?} is not a number")),
-                    }
-                }
-                ParameterValue::DoubleArray(out)
-            } else if all(|v| matches!(v, Yaml::String(_))) {
-                ParameterValue::StringArray(
-                    items
-                        .iter()
-                        .filter_map(|v| v.as_str().map(str::to_string))
-                        .collect(),
-                )
-            } else {
-                return Err(format!(
-                    "list elements must all be booleans, all numbers or all strings (first is {first:?})"
-                ));
-            }
-        }
-    })
-}
-
-fn number_to_param(n: &serde_yaml_ng::Number) -> Result<ParameterValue, String> {
-    if let Some(i) = n.as_i64() {
-        Ok(ParameterValue::Integer(i))
-    } else if n.is_u64() {
-        Err(format!("integer {n} does not fit in int64"))
-    } else {
-        n.as_f64()
-            .map(ParameterValue::Double)
-            .ok_or_else(|| format!("number {n} is not representable"))
-    }
-}
-
-/// A node key of a params file made absolute: `node` → `/node`, `/ns/node` kept.
-fn normalize_node_key(key: &str) -> String {
-    let k = key.trim_matches('/');
-    format!("/{k}")
-}
-
-/// Whether the node pattern of a params file or `-p` (`/**`, `/*/node`, `/ns/node`) matches the
-/// fully qualified node name, as rclcpp does: a `*` segment is one name segment, a `**` segment
-/// any number of them (including none).
-pub fn node_pattern_matches(pattern: &str, fqn: &str) -> bool {
-    fn go(p: &[&str], n: &[&str]) -> bool {
-        match (p.first(), n.first()) {
-            (None, None) => true,
-            (Some(&"**"), _) => go(&p[1..], n) || (!n.is_empty() && go(p, &n[1..])),
-            (Some(&"*"), Some(_)) => go(&p[1..], &n[1..]),
-            (Some(a), Some(b)) if a == b => go(&p[1..], &n[1..]),
-            _ => false,
-        }
-    }
-    let p: Vec<&str> = pattern.split('/').filter(|s| !s.is_empty()).collect();
-    let n: Vec<&str> = fqn.split('/').filter(|s| !s.is_empty()).collect();
-    go(&p, &n)
-}
-
-/// Reads a ROS 2 parameters YAML file.
-///
-/// Layout: a map whose keys are node names or patterns (`/**`, `/node`, `node`, `/ns/node`, or
-/// namespaces nested as maps, `ns: {node: ...}`), each holding `ros__parameters:`, a map of
-/// parameters whose nested maps are flattened with `.` (`a: {b: 1}` → `a.b`). Values are YAML
-/// scalars or flat lists of one kind.
-pub fn load_params_file(path: &Path) -> Result<Vec<ParamEntry>, ArgsError> {
-    let max = crate::limits::read::MAX_PARAMS_FILE_BYTES;
-    let text =
-        crate::limits::read::read_text(path, max).map_err(|source| ArgsError::ParamsFileRead {
-            path: path.to_path_buf(),
-            source,
-        })?;
-    parse_params_yaml(&text, path)
-}
-
-/// [`load_params_file`] on text already read; `path` is only used in errors and [`ParamSource`].
-pub fn parse_params_yaml(text: &str, path: &Path) -> Result<Vec<ParamEntry>, ArgsError> {
-    let layout = |reason: String| ArgsError::ParamsFileLayout {
-        path: path.to_path_buf(),
-        reason,
-    };
-    crate::limits::read::check_yaml_depth(text, crate::limits::read::MAX_YAML_DEPTH)
-        .map_err(|e| layout(e.to_string()))?;
-    let yaml: Yaml = serde_yaml_ng::from_str(text).map_err(|source| ArgsError::ParamsFileYaml {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let Yaml::Mapping(top) = &yaml else {
-        return Err(layout(format!(
-            "the top level must be a map of node names, found {}",
-            yaml_kind(&yaml)
-        )));
-    };
-    let mut out = Vec::new();
-    walk_nodes(top, "", path, &mut out).map_err(layout)?;
-    Ok(out)
-}
-
-fn yaml_kind(y: &Yaml) -> &'static str {
-    match y {
-        Yaml::Null => "nothing (null)",
-        Yaml::Bool(_) => "a boolean",
-        Yaml::Number(_) => "a number",
-        Yaml::String(_) => "a string",
-        Yaml::Sequence(_) => "a list",
-        Yaml::Mapping(_) => "a map",
-        Yaml::Tagged(_) => "a tagged value",
-    }
-}
-
-fn key_text(k: &Yaml) -> Result<String, String> {
-    match k {
-        Yaml::String(s) => Ok(s.clone()),
-        Yaml::Number(n) => Ok(n.to_string()),
-        Yaml::Bool(b) => Ok(b.to_string()),
-        other => Err(format!("a key must be a name, found {}", yaml_kind(other))),
-    }
-}
-
-fn walk_nodes(
-    map: &serde_yaml_ng::Mapping,
-    node_path: &str,
-    path: &Path,
-    out: &mut Vec<ParamEntry>,
-) -> Result<(), String> {
-    for (k, v) in map {
-        let key = key_text(k)?;
-        if key == "ros__parameters" {
-            if node_path.is_empty() {
-                return Err("`ros__parameters` must sit under a node name".into());
-            }
-            let node = normalize_node_key(node_path);
-            match v {
-                Yaml::Mapping(params) => flatten_params(params, "", &node, path, out)?,
-                Yaml::Null => {}
-                other => {
-                    return Err(format!(
-                        "`{node}: ros__parameters` must be a map, found {}",
-                        yaml_kind(other)
-                    ))
-                }
-            }
-        } else {
-            let child = format!(
-                "{}/{}",
-                node_path.trim_end_matches('/'),
-                key.trim_matches('/')
-            );
-            match v {
-                Yaml::Mapping(m) => walk_nodes(m, &child, path, out)?,
-                other => {
-                    return Err(format!(
-                        "`{child}` must be a map holding `ros__parameters`, found {}",
-                        yaml_kind(other)
-                    ))
-                }
-            }
-        }
-    }
-    Ok(())
-}
-
-fn flatten_params(
-    map: &serde_yaml_ng::Mapping,
-    prefix: &str,
-    node: &str,
-    path: &Path,
-    out: &mut Vec<ParamEntry>,
-) -> Result<(), String> {
-    for (k, v) in map {
-        let key = key_text(k)?;
-        let name = if prefix.is_empty() {
-            key
-        } else {
-            format!("{prefix}.{key}")
-        };
-        match v {
-            Yaml::Mapping(m) => flatten_params(m, &name, node, path, out)?,
-            other => {
-                let value = yaml_to_param(other)
-                    .map_err(|r| format!("`{node}` parameter `{name}`: {r}"))?;
-                out.push(ParamEntry {
-                    node: node.to_string(),
-                    name,
-                    value,
-                    source: ParamSource::File(path.to_path_buf()),
-                });
-            }
-        }
-    }
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::path::PathBuf;
     use ParameterValue as P;
 
     fn parse(args: &[&str]) -> Result<RosArgs, ArgsError> {
@@ -1094,81 +625,6 @@ mod tests {
     }
 
     #[test]
-    fn params_file_errors() {
-        match parse(&[
-            "--ros-args",
-            "--params-file",
-            "/nonexistent/dir/params.yaml",
-        ]) {
-            Err(e @ ArgsError::ParamsFileRead { .. }) => {
-                assert!(
-                    e.to_string().contains("/nonexistent/dir/params.yaml"),
-                    "{e}"
-                )
-            }
-            other => panic!("{other:?}"),
-        }
-        let cases = [
-            ("list", "- a\n- b\n", "top level must be a map"),
-            ("scalar", "42\n", "top level must be a map"),
-            ("empty", "", "top level must be a map"),
-            (
-                "noparams",
-                "node: 3\n",
-                "must be a map holding `ros__parameters`",
-            ),
-            (
-                "toplevel",
-                "ros__parameters:\n  x: 1\n",
-                "under a node name",
-            ),
-            (
-                "paramslist",
-                "n:\n  ros__parameters: [1]\n",
-                "must be a map",
-            ),
-            ("null", "n:\n  ros__parameters:\n    x:\n", "parameter `x`"),
-            (
-                "mixed",
-                "n:\n  ros__parameters:\n    x: [1, true]\n",
-                "list elements",
-            ),
-        ];
-        for (tag, text, want) in cases {
-            let f = TempFile::new(tag, text);
-            match parse(&["--ros-args", "--params-file", f.path()]) {
-                Err(e @ ArgsError::ParamsFileLayout { .. }) => {
-                    let msg = e.to_string();
-                    assert!(msg.contains(want), "{tag}: {msg}");
-                    assert!(msg.contains(f.path()), "{tag}: {msg}");
-                }
-                other => panic!("{tag}: {other:?}"),
-            }
-        }
-        let f = TempFile::new("badyaml", "a: [1, 2\n");
-        assert!(matches!(
-            parse(&["--ros-args", "--params-file", f.path()]),
-            Err(ArgsError::ParamsFileYaml { .. })
-        ));
-    }
-
-    #[test]
-    fn name_resolution() {
-        let a = ok(&[]);
-        assert_eq!(a.remap_topic("speed", "/x"), "/x/speed");
-        assert_eq!(a.remap_topic("speed", "/"), "/speed");
-        assert_eq!(a.remap_topic("speed", ""), "/speed");
-        assert_eq!(a.remap_topic("train/speed", "/x/y"), "/x/y/train/speed");
-        assert_eq!(a.remap_topic("/abs/speed", "/x"), "/abs/speed");
-        assert_eq!(a.remap_topic("~/foo", "/ns"), "/ns/ride_node/foo");
-        assert_eq!(a.remap_topic("~", "/ns"), "/ns/ride_node");
-        assert_eq!(a.remap_topic("~/foo", "/"), "/ride_node/foo");
-        assert_eq!(a.remap_topic("{node}/state", "/ns"), "/ns/ride_node/state");
-        assert_eq!(a.remap_topic("{ns}/x", "/ns"), "/ns/x");
-        assert_eq!(a.remap_topic("{namespace}/x", "/"), "/x");
-    }
-
-    #[test]
     fn node_and_namespace_remaps() {
         let a = ok(&["--ros-args", "-r", "__ns:=/x", "-r", "__node:=y"]);
         assert_eq!(a.node_name(), "y");
@@ -1258,32 +714,6 @@ mod tests {
                 Err(e @ ArgsError::BadRemap { .. }) => assert!(e.to_string().contains(arg), "{e}"),
                 other => panic!("{arg}: {other:?}"),
             }
-        }
-    }
-
-    #[test]
-    fn node_patterns() {
-        assert!(node_pattern_matches("/**", "/a"));
-        assert!(node_pattern_matches("/**", "/a/b/c"));
-        assert!(node_pattern_matches("/**/c", "/c"));
-        assert!(node_pattern_matches("/**/c", "/a/b/c"));
-        assert!(!node_pattern_matches("/**/c", "/a/b/d"));
-        assert!(node_pattern_matches("/*/c", "/a/c"));
-        assert!(!node_pattern_matches("/*/c", "/c"));
-        assert!(!node_pattern_matches("/*/c", "/a/b/c"));
-        assert!(node_pattern_matches("/a/c", "/a/c"));
-        assert!(!node_pattern_matches("/a/c", "/a/c/d"));
-    }
-
-    #[test]
-    fn validate_names() {
-        for good in ["a", "/a/b", "~", "~/a", "{node}/x", "a_1/b"] {
-            assert!(validate_topic_name(good).is_ok(), "{good}");
-        }
-        for bad in [
-            "", "/", "a//b", "a/", "a~", "~a", "1a", "a/1b", "a{b", "a}b", "a.b", "{{a}}",
-        ] {
-            assert!(validate_topic_name(bad).is_err(), "{bad}");
         }
     }
 }

@@ -4,6 +4,9 @@
 //! the DDS node, bag replay and the `metro_ride` command line; nothing here talks to DDS.
 
 pub mod args;
+pub mod names;
+pub mod parameters;
+pub mod params_file;
 pub mod qos;
 pub mod ranges;
 pub mod settings;

@@ -62,7 +62,7 @@ pub fn range_of(name: &str) -> Option<Range> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::node_config::settings::{Default, PARAMETERS};
+    use crate::node_config::parameters::{Default, PARAMETERS};
 
     #[test]
     fn every_numeric_parameter_has_a_range_holding_its_default() {

@@ -1,0 +1,145 @@
+//! The node's parameter table ([`PARAMETERS`]): every parameter's name, default, unit and
+//! meaning, in one list.
+//!
+//! How it fits: the node declares these parameters (so `ros2 param list/get` sees them),
+//! [`settings`](super::settings) fills in the defaults and refuses any other name,
+//! [`ranges`](super::ranges) states the range of each number, `--help` prints
+//! [`parameter_help`] and `docs/node.md` documents the same list.
+
+use ros2_client::ParameterValue;
+
+use crate::exposure::{HGCZ_LOWER_8H_M_PER_S2, HGCZ_UPPER_8H_M_PER_S2};
+
+/// A parameter default.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Default {
+    /// A string (also paths and topic names).
+    Str(&'static str),
+    /// A double.
+    F64(f64),
+    /// A boolean.
+    Bool(bool),
+    /// An integer.
+    Int(i64),
+}
+
+impl Default {
+    /// As a ROS parameter value.
+    pub fn to_value(self) -> ParameterValue {
+        match self {
+            Default::Str(s) => ParameterValue::String(s.to_string()),
+            Default::F64(x) => ParameterValue::Double(x),
+            Default::Bool(b) => ParameterValue::Boolean(b),
+            Default::Int(i) => ParameterValue::Integer(i),
+        }
+    }
+}
+
+/// One node parameter: name, default, unit and meaning.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParamSpec {
+    /// Parameter name.
+    pub name: &'static str,
+    /// Value when not given.
+    pub default: Default,
+    /// Unit (empty when none).
+    pub unit: &'static str,
+    /// What it does.
+    pub doc: &'static str,
+}
+
+const fn spec(
+    name: &'static str,
+    default: Default,
+    unit: &'static str,
+    doc: &'static str,
+) -> ParamSpec {
+    ParamSpec {
+        name,
+        default,
+        unit,
+        doc,
+    }
+}
+
+/// km/h per m/s (the advice defaults are round km/h values).
+const KMH_PER_M_PER_S: f64 = 3.6;
+
+/// Every parameter the node accepts; any other name is a start-up error.
+pub const PARAMETERS: &[ParamSpec] = &[
+    spec("config_path", Default::Str(""), "", "model configuration YAML; empty: the built-in MR-73 config/mr73.yaml"),
+    spec("speed_topic", Default::Str("/train/speed"), "", "input std_msgs/msg/Float64, train speed in m/s"),
+    spec("load_topic", Default::Str("/train/load"), "", "input std_msgs/msg/Float64, passenger load as a fraction of rated"),
+    spec("comfort_topic", Default::Str("/ride/comfort"), "", "output ride_msgs/msg/RideComfort"),
+    spec("rms_topic", Default::Str("/ride/rms"), "", "output ride_msgs/msg/RideRms"),
+    spec("modes_topic", Default::Str("/ride/modes"), "", "output ride_msgs/msg/RideModes (transient local)"),
+    spec("diagnostics_topic", Default::Str("/diagnostics"), "", "output diagnostic_msgs/msg/DiagnosticArray"),
+    spec("advice_topic", Default::Str("/ride/advice"), "", "output ride_msgs/msg/RideAdvice (speed advice, every evaluation)"),
+    spec("exposure_topic", Default::Str("/ride/exposure"), "", "output ride_msgs/msg/RideExposure (daily exposure A(8), every evaluation)"),
+    spec("evaluation_rate_hz", Default::F64(1.0), "Hz", "periodic evaluation rate (at least one evaluation per period)"),
+    spec("max_evaluation_rate_hz", Default::F64(10.0), "Hz", "cap on evaluations triggered by input changes (bursts are coalesced)"),
+    spec("speed_change_threshold_m_per_s", Default::F64(0.25), "m/s", "speed change since the last evaluation that triggers a new one (0: any change)"),
+    spec("load_change_threshold", Default::F64(0.02), "fraction", "load change that rebuilds the modal model and triggers an evaluation (0: any change)"),
+    spec("stale_timeout_s", Default::F64(3.0), "s", "speed input is STALE after this long without a valid speed"),
+    spec("initial_speed_m_per_s", Default::F64(0.0), "m/s", "speed used until the first speed message"),
+    spec("initial_load_fraction", Default::F64(1.0), "fraction", "load used until the first load message"),
+    spec("frame_id", Default::Str("operator_floor"), "", "header frame_id of the outputs"),
+    spec("hardware_id", Default::Str("MR-73"), "", "diagnostic hardware_id"),
+    spec("use_sim_time", Default::Bool(false), "", "stamp outputs with /clock (rosgraph_msgs/msg/Clock) time"),
+    spec("advice_min_speed_m_per_s", Default::F64(30.0 / KMH_PER_M_PER_S), "m/s", "speed advice: lowest speed of the range searched (default 30 km/h)"),
+    spec("advice_max_speed_m_per_s", Default::F64(80.0 / KMH_PER_M_PER_S), "m/s", "speed advice: highest speed of the range searched (default 80 km/h; at most the model's operation.max_speed_m_per_s)"),
+    spec("advice_step_m_per_s", Default::F64(0.5 / KMH_PER_M_PER_S), "m/s", "speed advice: sweep step (default 0.5 km/h; at most 1000 speeds, each one evaluation at every load change)"),
+    spec("advice_band_tolerance", Default::F64(0.1), "fraction", "speed advice: the band keeps speeds whose predicted rms is at most (1 + this) x the lowest"),
+    spec("resonance_margin", Default::F64(0.05), "fraction", "resonance warning when k*f_w is within this relative margin of a lightly damped mode (0 <= margin < 1)"),
+    spec("resonance_harmonics", Default::Int(2), "", "wheel harmonics k = 1..N checked by the resonance warning (1..20)"),
+    spec("exposure_shift_start", Default::Str("04:00"), "", "local time HH:MM at which the daily exposure A(8) starts again (a new shift)"),
+    spec("exposure_utc_offset_s", Default::F64(0.0), "s", "local time minus UTC for exposure_shift_start (e.g. -18000 for UTC-5; within +-14 h)"),
+    spec("exposure_max_interval_s", Default::F64(60.0), "s", "longest interval between two evaluations the daily exposure adds; a longer one (a /clock jump, a gap) adds nothing and WARNs (at least 2 evaluation periods)"),
+    spec("exposure_caution_lower_m_per_s2", Default::F64(HGCZ_LOWER_8H_M_PER_S2), "m/s^2", "ISO 2631-1 Annex B health guidance caution zone (8 h), lower bound"),
+    spec("exposure_caution_upper_m_per_s2", Default::F64(HGCZ_UPPER_8H_M_PER_S2), "m/s^2", "ISO 2631-1 Annex B health guidance caution zone (8 h), upper bound"),
+    spec("stdout_format", Default::Str("none"), "", "per-evaluation output on stdout: none, text (one readable line) or json (every published message); --demo defaults to text"),
+    spec("demo_profile", Default::Str(""), "", "--demo: speed/load profile CSV (time_s, speed_m_per_s, load_fraction); empty: config/demo_profile.csv"),
+    spec("demo_duration_s", Default::F64(0.0), "s", "--demo: play the profile in this long (time-scaled); 0: in real time"),
+    spec("demo_rate_hz", Default::F64(10.0), "Hz", "--demo: rate of the speed messages the node feeds itself"),
+    spec("demo_loop", Default::Bool(true), "", "--demo: start the profile again when it ends"),
+];
+
+/// A parameter value as a user would write it.
+pub fn show(value: &ParameterValue) -> String {
+    match value {
+        ParameterValue::NotSet => "(not set)".into(),
+        ParameterValue::Boolean(b) => b.to_string(),
+        ParameterValue::Integer(i) => i.to_string(),
+        ParameterValue::Double(x) => format!("{x:?}"),
+        ParameterValue::String(s) => format!("{s:?}"),
+        other => format!("{other:?}"),
+    }
+}
+
+/// The entry of parameter `name`, if the node has one.
+pub fn spec_of(name: &str) -> Option<&'static ParamSpec> {
+    PARAMETERS.iter().find(|p| p.name == name)
+}
+
+/// The parameter table as text, for `--help`.
+pub fn parameter_help() -> String {
+    let mut out = String::new();
+    for p in PARAMETERS {
+        let default = match p.default {
+            Default::Str(s) => format!("{s:?}"),
+            Default::F64(x) => format!("{x}"),
+            Default::Bool(b) => b.to_string(),
+            Default::Int(i) => i.to_string(),
+        };
+        let unit = if p.unit.is_empty() {
+            String::new()
+        } else {
+            format!(" [{}]", p.unit)
+        };
+        out.push_str(&format!(
+            "  {} (default {default}{unit})\n      {}\n",
+            p.name, p.doc
+        ));
+    }
+    out
+}
