@@ -1,7 +1,12 @@
-//! The node's configuration: the `--ros-args` command line ([`args`]), the settings built from
-//! parameters and remappings ([`settings`], each number within its stated range from
-//! [`ranges`]) and the QoS of every endpoint ([`qos`]). Shared by
-//! the DDS node, bag replay and the `metro_ride` command line; nothing here talks to DDS.
+//! The node's configuration, shared by the DDS node, bag replay and the `metro_ride` command
+//! line; nothing here talks to DDS.
+//!
+//! How it fits: [`args`] tokenizes the `--ros-args` command line, reading `-r` rules with
+//! [`names`] (rcl name resolution and remapping) and `--params-file` files and `-p` values with
+//! [`params_file`]; [`settings`] turns the parameter values for the node's resolved name into
+//! [`settings::NodeSettings`], with the defaults of the parameter table in [`parameters`] and
+//! the stated ranges of [`ranges`]; [`qos`] gives the QoS of every endpoint (and its rosbag2
+//! form).
 
 pub mod args;
 pub mod names;
