@@ -1,0 +1,88 @@
+//! The engine's `/diagnostics`: one status per publication, whose level and message come
+//! from [`convert::level_and_message`] (errors, a stale speed, rejected inputs) plus a stalled
+//! simulated clock, and whose values say what the engine has seen and done.
+
+use std::time::Instant;
+
+use crate::engine::convert::{self, Health, Stale};
+use crate::engine::input::InputKind;
+use crate::engine::outputs::Message;
+use crate::msg::{DiagnosticStatus, KeyValue};
+
+use super::Engine;
+
+impl Engine {
+    /// Publishes the diagnostics; output failures since the previous ones are reported in them.
+    pub(super) fn publish_diagnostics(&mut self, now: Instant) {
+        let header = convert::header(self.time.now(), "");
+        let msg = convert::diagnostics(header, self.diagnostic_status(now));
+        let failed = self.output_error.take().is_some();
+        if !failed && self.logged_output_error.take().is_some() {
+            self.log.info(self.time.now(), "outputs work again");
+        }
+        self.emit(Message::Diagnostics(&msg));
+        self.input.mark_diagnostics(now);
+    }
+
+    fn diagnostic_status(&self, now: Instant) -> DiagnosticStatus {
+        let s = &self.settings;
+        let stale = self.input.is_stale(now).then(|| Stale {
+            topic: &s.topics.speed,
+            age: self.input.speed_age(now),
+            timeout: s.timing.stale_timeout,
+        });
+        let health = Health {
+            error: self.eval_error.as_deref().or(self.output_error.as_deref()),
+            stale,
+            rejections: self.input.current_rejections(),
+        };
+        let (mut level, mut message) = convert::level_and_message(&health);
+        // A simulated clock that stopped (or never came) is a WARN, listed with the rest.
+        if let Some(stall) = self.time.stalled(now, s.timing.stale_timeout) {
+            level = level.max(DiagnosticStatus::WARN);
+            message = if level == DiagnosticStatus::WARN && message == "OK" {
+                stall
+            } else {
+                format!("{message}; {stall}")
+            };
+        }
+        DiagnosticStatus {
+            level,
+            name: format!("{}: ride comfort", s.node_name),
+            message,
+            hardware_id: s.hardware_id.clone(),
+            values: self.diagnostic_values(now),
+        }
+    }
+
+    fn diagnostic_values(&self, now: Instant) -> Vec<KeyValue> {
+        use convert::key_value as kv;
+        let mut v = convert::input_values(
+            &self.input,
+            now,
+            self.settings.timing.stale_timeout,
+            self.evaluations,
+            self.last_report.as_ref(),
+        );
+        v.push(kv("modal_decompositions", self.evaluator.decompositions()));
+        if self.wall_clock_values {
+            v.push(kv(
+                "last_evaluation_ms",
+                format!("{:.3}", self.last_eval_ms),
+            ));
+        }
+        v.push(kv("advice_sweeps", self.advisor.runs()));
+        if let Some(d) = self.advisor.last_sweep().filter(|_| self.wall_clock_values) {
+            let ms = d.as_secs_f64() * 1e3;
+            v.push(kv("last_advice_sweep_ms", format!("{ms:.3}")));
+        }
+        for kind in [InputKind::Speed, InputKind::Load] {
+            if let Some(r) = self.input.last_rejection(kind) {
+                let ago = now.saturating_duration_since(r.at).as_secs_f64();
+                let text = format!("{} ({ago:.3} s ago): {}", r.value, r.reason);
+                v.push(kv(&format!("last_rejected_{}", kind.name()), text));
+            }
+        }
+        v
+    }
+}
