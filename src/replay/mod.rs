@@ -1,5 +1,6 @@
-//! Replaying a bag through the node's decision logic: [`replay`], [`write_outputs`] and
-//! [`check`] (`metro_ride replay`).
+//! Replaying a bag through the node's decision logic (`metro_ride replay`): [`replay`] in
+//! memory, [`replay_to_bag`] streamed to a new bag, [`write_outputs`], and the check of
+//! recorded outputs ([`check()`]).
 //!
 //! How it fits: the inputs come from [`read_float64_topics`] (speed and load, log-time order)
 //! and drive the node's own [`Engine`], the DDS-free core of `metro_ride_node`: each sample is
@@ -12,8 +13,8 @@
 //! collecting sink keeps what the engine publishes. Every decision depends only on log times:
 //! two replays of one bag give identical messages.
 //!
-//! `--check` ([`check`], in [`check`]) checks a bag's recorded outputs against the
-//! model and the node's rules, message by message, for live recordings and replays alike.
+//! `--check` ([`check()`], in the [`check`](mod@check) module) checks a bag's recorded
+//! outputs against the model and the node's rules, message by message, for live recordings and replays alike.
 //!
 //! Diagnostics are the node's, without its wall-clock durations (`last_evaluation_ms`,
 //! `last_advice_sweep_ms`); the node's log lines are not written.
