@@ -7,10 +7,10 @@
 //! computes the port from the id), so peers send their acknowledgements there, to a port the
 //! node does not own: a Fast DDS or Cyclone reader matches the node's writers and receives
 //! nothing. Participants that start together (a launch file, a test) can take the user port
-//! between RustDDS's two binds; a CI run hit it.
+//! between RustDDS's two binds.
 //!
-//! How it fits: [`crate::dds::discovery::Discovery::participant`] holds a [`PortGuard`] while RustDDS
-//! builds the participant. The guard binds the SPDP port of every id whose user port is taken,
+//! How it fits: [`Discovery::participant`](crate::dds::discovery::Discovery::participant)
+//! holds a [`PortGuard`] while RustDDS builds the participant. The guard binds the SPDP port of every id whose user port is taken,
 //! so RustDDS's scan skips those ids and stops at the first id with both ports free, and it
 //! releases them once the participant exists. A race with a process binding in between is
 //! still possible, but the window shrinks from "while the peers start" to microseconds.
