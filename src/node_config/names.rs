@@ -62,7 +62,7 @@ impl Remapping {
         &self.rules
     }
 
-    /// The node name: the first `__node` rule that applies, else the default given to `parse`.
+    /// The node name: the first `__node` rule that applies, else the name given to `new`.
     pub fn node_name(&self) -> &str {
         self.rules
             .iter()
