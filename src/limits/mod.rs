@@ -9,7 +9,6 @@
 //! `vehicle.axle.mass_kg = 1e12: must be within [10, 20000] kg`. `docs/node.md` ("Ranges and
 //! limits") lists them all.
 
-pub mod node;
 pub mod read;
 
 use std::fmt;

@@ -1,5 +1,6 @@
-//! Replaying a bag through the node's decision logic: [`replay`], [`write_outputs`] and
-//! [`check()`] (`metro_ride replay`).
+//! Replaying a bag through the node's decision logic (`metro_ride replay`): [`replay`] in
+//! memory, [`replay_to_bag`] streamed to a new bag, [`write_outputs`], and the check of
+//! recorded outputs ([`check()`]).
 //!
 //! How it fits: the inputs come from [`read_float64_topics`] (speed and load, log-time order)
 //! and drive the node's own [`Engine`], the DDS-free core of `metro_ride_node`: each sample is
@@ -12,8 +13,8 @@
 //! collecting sink keeps what the engine publishes. Every decision depends only on log times:
 //! two replays of one bag give identical messages.
 //!
-//! `--check` ([`check()`], in [`mod@check`]) checks a bag's recorded outputs against the
-//! model and the node's rules, message by message, for live recordings and replays alike.
+//! `--check` ([`check()`], in the [`check`](mod@check) module) checks a bag's recorded
+//! outputs against the model and the node's rules, message by message, for live recordings and replays alike.
 //!
 //! Diagnostics are the node's, without its wall-clock durations (`last_evaluation_ms`,
 //! `last_advice_sweep_ms`); the node's log lines are not written.
@@ -31,7 +32,6 @@ use crate::advice::AdviceError;
 use crate::bag::read::{read_float64_topics, InputLog};
 use crate::bag::record::{BagWriter, RecordSummary, Topic};
 use crate::bag::BagError;
-use crate::dds::recorder::bag_qos;
 use crate::engine::input::InputKind;
 use crate::engine::logging::NodeLog;
 use crate::engine::outputs::{Fanout, Message, OutputError, Outputs, Record};
@@ -164,7 +164,8 @@ pub fn replay(
     progress: impl FnMut(usize),
 ) -> Result<ReplayOutputs, ReplayError> {
     let collected = Rc::new(RefCell::new(ReplayOutputs::default()));
-    let sink = Collector(Rc::clone(&collected));
+    let keep = Rc::clone(&collected);
+    let sink = Sink(move |ns, out| keep.borrow_mut().push(ns, out));
     let counts = drive(
         log,
         evaluator,
@@ -202,7 +203,8 @@ pub fn replay_to_bag(
         counts: ReplayCounts::default(),
         error: None,
     }));
-    let sink = StreamSink(Rc::clone(&state));
+    let stream = Rc::clone(&state);
+    let sink = Sink(move |ns, out| stream.borrow_mut().accept(ns, out));
     let failed = || match state.borrow_mut().error.take() {
         Some(e) => Err(ReplayError::Bag(e)),
         None => Ok(()),
@@ -336,28 +338,33 @@ fn drive(
     })
 }
 
-/// The collecting sink of [`replay`]: keeps every message the engine publishes, with its stamp.
-struct Collector(Rc<RefCell<ReplayOutputs>>);
+/// The sink of a replay: hands every output message the engine publishes, with its stamp
+/// (ns), to `F` ([`replay`] collects them, [`replay_to_bag`] streams them); inputs are left out.
+struct Sink<F>(F);
 
-impl Outputs for Collector {
+impl<F: FnMut(u64, Out)> Outputs for Sink<F> {
     fn name(&self) -> &str {
         "replay"
     }
 
     fn published(&mut self, record: &Record<'_>) -> Result<(), OutputError> {
-        let Some((ns, out)) = Out::of(&record.message) else {
-            return Ok(());
-        };
-        let mut o = self.0.borrow_mut();
-        match out {
-            Out::Comfort(m) => o.comfort.push((ns, m)),
-            Out::Rms(m) => o.rms.push((ns, m)),
-            Out::Advice(m) => o.advice.push((ns, m)),
-            Out::Exposure(m) => o.exposure.push((ns, m)),
-            Out::Modes(m) => o.modes.push((ns, m)),
-            Out::Diagnostics(m) => o.diagnostics.push((ns, m)),
+        if let Some((ns, out)) = Out::of(&record.message) {
+            (self.0)(ns, out);
         }
         Ok(())
+    }
+}
+
+impl ReplayOutputs {
+    fn push(&mut self, ns: u64, out: Out) {
+        match out {
+            Out::Comfort(m) => self.comfort.push((ns, m)),
+            Out::Rms(m) => self.rms.push((ns, m)),
+            Out::Advice(m) => self.advice.push((ns, m)),
+            Out::Exposure(m) => self.exposure.push((ns, m)),
+            Out::Modes(m) => self.modes.push((ns, m)),
+            Out::Diagnostics(m) => self.diagnostics.push((ns, m)),
+        }
     }
 }
 
@@ -415,7 +422,17 @@ struct Streamer {
 }
 
 impl Streamer {
-    fn accept(&mut self, ns: u64, out: Out) -> Result<(), BagError> {
+    /// Takes one message; after a write failure only the first error is kept (the replay
+    /// stops on it after the current sample).
+    fn accept(&mut self, ns: u64, out: Out) {
+        if self.error.is_none() {
+            if let Err(e) = self.take(ns, out) {
+                self.error = Some(e);
+            }
+        }
+    }
+
+    fn take(&mut self, ns: u64, out: Out) -> Result<(), BagError> {
         if self.pending.first().is_some_and(|(t, _)| *t != ns) {
             self.flush()?;
         }
@@ -435,27 +452,6 @@ impl Streamer {
             }
         }
         self.pending.clear();
-        Ok(())
-    }
-}
-
-struct StreamSink(Rc<RefCell<Streamer>>);
-
-impl Outputs for StreamSink {
-    fn name(&self) -> &str {
-        "replay"
-    }
-
-    fn published(&mut self, record: &Record<'_>) -> Result<(), OutputError> {
-        let Some((ns, out)) = Out::of(&record.message) else {
-            return Ok(());
-        };
-        let mut s = self.0.borrow_mut();
-        if s.error.is_none() {
-            if let Err(e) = s.accept(ns, out) {
-                s.error = Some(e);
-            }
-        }
         Ok(())
     }
 }
@@ -482,7 +478,7 @@ impl OutputBag {
         let mut w = BagWriter::create(dir)?;
         let mut input_topics = Vec::new();
         for name in &inputs.topics {
-            input_topics.push(w.add_topic::<Float64>(name, bag_qos(&qos::input()))?);
+            input_topics.push(w.add_topic::<Float64>(name, qos::bag_qos(&qos::input()))?);
         }
         for s in &inputs.samples {
             let msg = Float64 { data: s.value };
@@ -494,12 +490,12 @@ impl OutputBag {
             )?;
         }
         Ok(OutputBag {
-            comfort: w.add_topic(&t.comfort, bag_qos(&qos::output()))?,
-            rms: w.add_topic(&t.rms, bag_qos(&qos::output()))?,
-            advice: w.add_topic(&t.advice, bag_qos(&qos::output()))?,
-            exposure: w.add_topic(&t.exposure, bag_qos(&qos::output()))?,
-            modes: w.add_topic(&t.modes, bag_qos(&qos::latched()))?,
-            diag: w.add_topic(&t.diagnostics, bag_qos(&qos::output()))?,
+            comfort: w.add_topic(&t.comfort, qos::bag_qos(&qos::output()))?,
+            rms: w.add_topic(&t.rms, qos::bag_qos(&qos::output()))?,
+            advice: w.add_topic(&t.advice, qos::bag_qos(&qos::output()))?,
+            exposure: w.add_topic(&t.exposure, qos::bag_qos(&qos::output()))?,
+            modes: w.add_topic(&t.modes, qos::bag_qos(&qos::latched()))?,
+            diag: w.add_topic(&t.diagnostics, qos::bag_qos(&qos::output()))?,
             w,
         })
     }

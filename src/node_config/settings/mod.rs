@@ -4,11 +4,9 @@
 //! How it fits: `metro_ride_node` parses its command line with [`crate::node_config::args::RosArgs`]
 //! (`-p`, `--params-file`, `-r`, `__ns`, `__node`), then calls [`NodeSettings::from_args`],
 //! which takes the parameter values for the node's resolved name, applies the defaults of
-//! [`PARAMETERS`], checks every value (the error names the parameter and the value) and passes
-//! every topic name through the remap rules, so the node only ever sees final topic names.
-//! [`PARAMETERS`] is the one list of parameter names, defaults and units: the node declares
-//! them (so `ros2 param list/get` sees them), `--help` prints them and `docs/node.md`
-//! documents them.
+//! [`PARAMETERS`], checks every value against its range from [`ranges`](super::ranges) and its
+//! own rules (the error names the parameter and the value) and passes every topic name through
+//! the remap rules, so the node only ever sees final topic names.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -17,12 +15,11 @@ use std::time::Duration;
 use ros2_client::ParameterValue;
 
 use crate::advice::AdviceSettings;
-use crate::exposure::{
-    ExposureLimits, ShiftSchedule, HGCZ_LOWER_8H_M_PER_S2, HGCZ_UPPER_8H_M_PER_S2,
-};
+use crate::exposure::{ExposureLimits, ShiftSchedule};
 
-use crate::node_config::args::{validate_topic_name, RosArgs};
-use crate::units::KMH_PER_M_PER_S;
+use crate::node_config::args::RosArgs;
+use crate::node_config::names::validate_topic_name;
+use crate::node_config::parameters::{show, spec_of, PARAMETERS};
 
 /// The node's name when no `__node` remap is given (params file key `/metro_ride:`).
 pub const DEFAULT_NODE_NAME: &str = "metro_ride";
@@ -30,97 +27,6 @@ pub const DEFAULT_NODE_NAME: &str = "metro_ride";
 pub const DEFAULT_NAMESPACE: &str = "/";
 /// The simulated-time topic (remappable with `-r /clock:=...`).
 pub const CLOCK_TOPIC: &str = "/clock";
-
-/// A parameter default.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Default {
-    /// A string (also paths and topic names).
-    Str(&'static str),
-    /// A double.
-    F64(f64),
-    /// A boolean.
-    Bool(bool),
-    /// An integer.
-    Int(i64),
-}
-
-impl Default {
-    /// As a ROS parameter value.
-    pub fn to_value(self) -> ParameterValue {
-        match self {
-            Default::Str(s) => ParameterValue::String(s.to_string()),
-            Default::F64(x) => ParameterValue::Double(x),
-            Default::Bool(b) => ParameterValue::Boolean(b),
-            Default::Int(i) => ParameterValue::Integer(i),
-        }
-    }
-}
-
-/// One node parameter: name, default, unit and meaning.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ParamSpec {
-    /// Parameter name.
-    pub name: &'static str,
-    /// Value when not given.
-    pub default: Default,
-    /// Unit (empty when none).
-    pub unit: &'static str,
-    /// What it does.
-    pub doc: &'static str,
-}
-
-const fn spec(
-    name: &'static str,
-    default: Default,
-    unit: &'static str,
-    doc: &'static str,
-) -> ParamSpec {
-    ParamSpec {
-        name,
-        default,
-        unit,
-        doc,
-    }
-}
-
-/// Every parameter the node accepts; any other name is a start-up error.
-pub const PARAMETERS: &[ParamSpec] = &[
-    spec("config_path", Default::Str(""), "", "model configuration YAML; empty: the built-in MR-73 config/mr73.yaml"),
-    spec("speed_topic", Default::Str("/train/speed"), "", "input std_msgs/msg/Float64, train speed in m/s"),
-    spec("load_topic", Default::Str("/train/load"), "", "input std_msgs/msg/Float64, passenger load as a fraction of rated"),
-    spec("comfort_topic", Default::Str("/ride/comfort"), "", "output ride_msgs/msg/RideComfort"),
-    spec("rms_topic", Default::Str("/ride/rms"), "", "output ride_msgs/msg/RideRms"),
-    spec("modes_topic", Default::Str("/ride/modes"), "", "output ride_msgs/msg/RideModes (transient local)"),
-    spec("diagnostics_topic", Default::Str("/diagnostics"), "", "output diagnostic_msgs/msg/DiagnosticArray"),
-    spec("advice_topic", Default::Str("/ride/advice"), "", "output ride_msgs/msg/RideAdvice (speed advice, every evaluation)"),
-    spec("exposure_topic", Default::Str("/ride/exposure"), "", "output ride_msgs/msg/RideExposure (daily exposure A(8), every evaluation)"),
-    spec("evaluation_rate_hz", Default::F64(1.0), "Hz", "periodic evaluation rate (at least one evaluation per period)"),
-    spec("max_evaluation_rate_hz", Default::F64(10.0), "Hz", "cap on evaluations triggered by input changes (bursts are coalesced)"),
-    spec("speed_change_threshold_m_per_s", Default::F64(0.25), "m/s", "speed change since the last evaluation that triggers a new one (0: any change)"),
-    spec("load_change_threshold", Default::F64(0.02), "fraction", "load change that rebuilds the modal model and triggers an evaluation (0: any change)"),
-    spec("stale_timeout_s", Default::F64(3.0), "s", "speed input is STALE after this long without a valid speed"),
-    spec("initial_speed_m_per_s", Default::F64(0.0), "m/s", "speed used until the first speed message"),
-    spec("initial_load_fraction", Default::F64(1.0), "fraction", "load used until the first load message"),
-    spec("frame_id", Default::Str("operator_floor"), "", "header frame_id of the outputs"),
-    spec("hardware_id", Default::Str("MR-73"), "", "diagnostic hardware_id"),
-    spec("use_sim_time", Default::Bool(false), "", "stamp outputs with /clock (rosgraph_msgs/msg/Clock) time"),
-    spec("advice_min_speed_m_per_s", Default::F64(30.0 / KMH_PER_M_PER_S), "m/s", "speed advice: lowest speed of the range searched (default 30 km/h)"),
-    spec("advice_max_speed_m_per_s", Default::F64(80.0 / KMH_PER_M_PER_S), "m/s", "speed advice: highest speed of the range searched (default 80 km/h; at most the model's operation.max_speed_m_per_s)"),
-    spec("advice_step_m_per_s", Default::F64(0.5 / KMH_PER_M_PER_S), "m/s", "speed advice: sweep step (default 0.5 km/h; at most 1000 speeds, each one evaluation at every load change)"),
-    spec("advice_band_tolerance", Default::F64(0.1), "fraction", "speed advice: the band keeps speeds whose predicted rms is at most (1 + this) x the lowest"),
-    spec("resonance_margin", Default::F64(0.05), "fraction", "resonance warning when k*f_w is within this relative margin of a lightly damped mode (0 <= margin < 1)"),
-    spec("resonance_harmonics", Default::Int(2), "", "wheel harmonics k = 1..N checked by the resonance warning (1..20)"),
-    spec("exposure_shift_start", Default::Str("04:00"), "", "local time HH:MM at which the daily exposure A(8) starts again (a new shift)"),
-    spec("exposure_utc_offset_s", Default::F64(0.0), "s", "local time minus UTC for exposure_shift_start (e.g. -18000 for UTC-5; within +-14 h)"),
-    spec("exposure_max_interval_s", Default::F64(60.0), "s", "longest interval between two evaluations the daily exposure adds; a longer one (a /clock jump, a gap) adds nothing and WARNs (at least 2 evaluation periods)"),
-    spec("exposure_caution_lower_m_per_s2", Default::F64(HGCZ_LOWER_8H_M_PER_S2), "m/s^2", "ISO 2631-1 Annex B health guidance caution zone (8 h), lower bound"),
-    spec("exposure_caution_upper_m_per_s2", Default::F64(HGCZ_UPPER_8H_M_PER_S2), "m/s^2", "ISO 2631-1 Annex B health guidance caution zone (8 h), upper bound"),
-    spec("stdout_format", Default::Str("none"), "", "per-evaluation output on stdout: none, text (one readable line) or json (every published message); --demo defaults to text"),
-    spec("demo_profile", Default::Str(""), "", "--demo: speed/load profile CSV (time_s, speed_m_per_s, load_fraction); empty: config/demo_profile.csv"),
-    spec("demo_duration_s", Default::F64(0.0), "s", "--demo: play the profile in this long (time-scaled); 0: in real time"),
-    spec("demo_rate_hz", Default::F64(10.0), "Hz", "--demo: rate of the speed messages the node feeds itself"),
-    spec("demo_loop", Default::Bool(true), "", "--demo: start the profile again when it ends"),
-];
 
 /// Errors in the node's parameters; each names the parameter and the value.
 #[derive(Debug, thiserror::Error)]
@@ -545,7 +451,7 @@ fn demo_settings(v: &Values) -> Result<DemoSettings, SettingsError> {
     let profile = v.string("demo_profile")?;
     let duration_name = "demo_duration_s";
     let duration = v.non_negative(duration_name)?;
-    let shortest = crate::limits::node::MIN_DEMO_DURATION_S;
+    let shortest = crate::node_config::ranges::MIN_DEMO_DURATION_S;
     if duration > 0.0 && duration < shortest {
         let reason = format!("must be 0 (real time) or at least {shortest} s");
         return Err(invalid(duration_name, v.get(duration_name), &reason));
@@ -571,18 +477,6 @@ fn type_error(name: &str, expected: &'static str, value: &ParameterValue) -> Set
         name: name.to_string(),
         expected,
         value: show(value),
-    }
-}
-
-/// A parameter value as a user would write it.
-pub fn show(value: &ParameterValue) -> String {
-    match value {
-        ParameterValue::NotSet => "(not set)".into(),
-        ParameterValue::Boolean(b) => b.to_string(),
-        ParameterValue::Integer(i) => i.to_string(),
-        ParameterValue::Double(x) => format!("{x:?}"),
-        ParameterValue::String(s) => format!("{s:?}"),
-        other => format!("{other:?}"),
     }
 }
 
@@ -665,7 +559,7 @@ impl Values {
         if !x.is_finite() {
             return Err(invalid(name, value, "must be finite"));
         }
-        match crate::limits::node::range_of(name) {
+        match crate::node_config::ranges::range_of(name) {
             Some(range) if !range.contains(x) => {
                 Err(invalid(name, value, &format!("must be within {range}")))
             }
@@ -716,326 +610,5 @@ impl Values {
     }
 }
 
-fn spec_of(name: &str) -> Option<&'static ParamSpec> {
-    PARAMETERS.iter().find(|p| p.name == name)
-}
-
-/// The parameter table as text, for `--help`.
-pub fn parameter_help() -> String {
-    let mut out = String::new();
-    for p in PARAMETERS {
-        let default = match p.default {
-            Default::Str(s) => format!("{s:?}"),
-            Default::F64(x) => format!("{x}"),
-            Default::Bool(b) => b.to_string(),
-            Default::Int(i) => i.to_string(),
-        };
-        let unit = if p.unit.is_empty() {
-            String::new()
-        } else {
-            format!(" [{}]", p.unit)
-        };
-        out.push_str(&format!(
-            "  {} (default {default}{unit})\n      {}\n",
-            p.name, p.doc
-        ));
-    }
-    out
-}
-
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn parse(args: &[&str], demo: bool) -> Result<NodeSettings, SettingsError> {
-        let a = RosArgs::parse(args.iter().copied(), DEFAULT_NODE_NAME).expect("args parse");
-        NodeSettings::from_args(&a, demo)
-    }
-
-    fn ok(args: &[&str]) -> NodeSettings {
-        parse(args, false).unwrap_or_else(|e| panic!("{e}"))
-    }
-
-    struct TempFile(PathBuf);
-    impl TempFile {
-        fn new(tag: &str, text: &str) -> TempFile {
-            let path = std::env::temp_dir().join(format!(
-                "metro_ride_settings_{tag}_{}.yaml",
-                std::process::id()
-            ));
-            std::fs::write(&path, text).expect("write temp file");
-            TempFile(path)
-        }
-        fn path(&self) -> &str {
-            self.0.to_str().expect("utf-8 temp path")
-        }
-    }
-    impl Drop for TempFile {
-        fn drop(&mut self) {
-            let _ = std::fs::remove_file(&self.0);
-        }
-    }
-
-    #[test]
-    fn defaults() {
-        let s = ok(&[]);
-        assert_eq!(s.fully_qualified_name(), "/metro_ride");
-        assert_eq!(s.topics.speed, "/train/speed");
-        assert_eq!(s.topics.load, "/train/load");
-        assert_eq!(s.topics.clock, "/clock");
-        assert_eq!(s.topics.comfort, "/ride/comfort");
-        assert_eq!(s.topics.rms, "/ride/rms");
-        assert_eq!(s.topics.modes, "/ride/modes");
-        assert_eq!(s.topics.diagnostics, "/diagnostics");
-        assert_eq!(s.topics.advice, "/ride/advice");
-        assert_eq!(s.topics.exposure, "/ride/exposure");
-        // The advice defaults are the library's (30-80 km/h every 0.5 km/h, ...).
-        assert_eq!(s.advice, AdviceSettings::default());
-        assert_eq!(s.exposure.limits, ExposureLimits::default());
-        assert_eq!(
-            s.exposure.schedule,
-            ShiftSchedule::parse("04:00", 0.0).expect("04:00")
-        );
-        assert_eq!(s.timing.period, Duration::from_secs(1));
-        assert_eq!(s.timing.min_interval, Duration::from_millis(100));
-        assert_eq!(s.timing.stale_timeout, Duration::from_secs(3));
-        assert_eq!(s.config_path, None);
-        assert_eq!(s.initial_load_fraction, 1.0);
-        assert!(!s.use_sim_time);
-        assert_eq!(s.stdout_format, StdoutFormat::None);
-        assert_eq!(s.demo.duration, None);
-        assert!(s.demo.repeat);
-        assert_eq!(s.values.len(), PARAMETERS.len());
-        assert_eq!(
-            parse(&[], true).map(|s| s.stdout_format).ok(),
-            Some(StdoutFormat::Text)
-        );
-    }
-
-    #[test]
-    fn command_line_parameters() {
-        let s = ok(&[
-            "--ros-args",
-            "-p",
-            "evaluation_rate_hz:=2.0",
-            "-p",
-            "max_evaluation_rate_hz:=50",
-            "-p",
-            "stale_timeout_s:=2",
-            "-p",
-            "speed_topic:=/sim/speed",
-            "-p",
-            "use_sim_time:=true",
-            "-p",
-            "stdout_format:=json",
-            "-p",
-            "demo_duration_s:=4.5",
-        ]);
-        assert_eq!(s.timing.period, Duration::from_millis(500));
-        assert_eq!(s.timing.min_interval, Duration::from_millis(20));
-        assert_eq!(s.timing.stale_timeout, Duration::from_secs(2));
-        assert_eq!(s.topics.speed, "/sim/speed");
-        assert!(s.use_sim_time);
-        assert_eq!(s.stdout_format, StdoutFormat::Json);
-        assert_eq!(s.demo.duration, Some(Duration::from_secs_f64(4.5)));
-        assert_eq!(
-            s.values.get("evaluation_rate_hz"),
-            Some(&ParameterValue::Double(2.0))
-        );
-        // An explicit stdout_format beats the --demo default.
-        let d = parse(&["--ros-args", "-p", "stdout_format:=none"], true).expect("ok");
-        assert_eq!(d.stdout_format, StdoutFormat::None);
-    }
-
-    #[test]
-    fn params_file_both_layouts() {
-        let wildcard = TempFile::new(
-            "wild",
-            "/**:\n  ros__parameters:\n    load_topic: /car/load\n    evaluation_rate_hz: 4.0\n",
-        );
-        let s = ok(&["--ros-args", "--params-file", wildcard.path()]);
-        assert_eq!(s.topics.load, "/car/load");
-        assert_eq!(s.timing.period, Duration::from_millis(250));
-        let named = TempFile::new(
-            "named",
-            "/metro_ride:\n  ros__parameters:\n    comfort_topic: comfort\n    frame_id: cab\n",
-        );
-        let s = ok(&["--ros-args", "--params-file", named.path()]);
-        assert_eq!(s.topics.comfort, "/comfort");
-        assert_eq!(s.frame_id, "cab");
-        // -p beats the file.
-        let s = ok(&[
-            "--ros-args",
-            "--params-file",
-            named.path(),
-            "-p",
-            "frame_id:=floor",
-        ]);
-        assert_eq!(s.frame_id, "floor");
-        // A file keyed to another node name does not apply to a renamed node.
-        let s = ok(&[
-            "--ros-args",
-            "--params-file",
-            named.path(),
-            "-r",
-            "__node:=other",
-        ]);
-        assert_eq!(s.frame_id, "operator_floor");
-        assert_eq!(s.fully_qualified_name(), "/other");
-    }
-
-    #[test]
-    fn remaps_reach_the_topics() {
-        let s = ok(&[
-            "--ros-args",
-            "-r",
-            "__ns:=/car7",
-            "-r",
-            "__node:=ride",
-            "-r",
-            "/train/speed:=/odom/speed",
-            "-r",
-            "/ride/comfort:=comfort",
-            "-r",
-            "/clock:=/sim/clock",
-            "-p",
-            "rms_topic:=~/rms",
-            "-p",
-            "modes_topic:=modes",
-        ]);
-        assert_eq!(s.fully_qualified_name(), "/car7/ride");
-        assert_eq!(s.topics.speed, "/odom/speed");
-        assert_eq!(s.topics.load, "/train/load");
-        assert_eq!(s.topics.comfort, "/car7/comfort");
-        assert_eq!(s.topics.rms, "/car7/ride/rms");
-        assert_eq!(s.topics.modes, "/car7/modes");
-        assert_eq!(s.topics.clock, "/sim/clock");
-        let s = ok(&[
-            "--ros-args",
-            "-r",
-            "/ride/advice:=/car7/advice",
-            "-p",
-            "exposure_topic:=exposure",
-        ]);
-        assert_eq!(s.topics.advice, "/car7/advice");
-        assert_eq!(s.topics.exposure, "/exposure");
-    }
-
-    #[test]
-    fn advice_and_exposure_parameters() {
-        let s = ok(&[
-            "--ros-args",
-            "-p",
-            "advice_min_speed_m_per_s:=5",
-            "-p",
-            "advice_max_speed_m_per_s:=20.0",
-            "-p",
-            "advice_step_m_per_s:=0.25",
-            "-p",
-            "resonance_harmonics:=3",
-            "-p",
-            "resonance_margin:=0.08",
-            "-p",
-            "exposure_shift_start:=06:30",
-            "-p",
-            "exposure_utc_offset_s:=-18000",
-        ]);
-        assert_eq!((s.advice.from_m_per_s, s.advice.to_m_per_s), (5.0, 20.0));
-        assert_eq!((s.advice.step_m_per_s, s.advice.harmonics), (0.25, 3));
-        assert_eq!(s.advice.resonance_margin, 0.08);
-        assert_eq!(s.advice.speeds().len(), 61);
-        assert_eq!(s.exposure.schedule.start_s_of_day, 6.5 * 3600.0);
-        assert_eq!(s.exposure.schedule.utc_offset_s, -18000.0);
-        // The model's speed limit bounds the range.
-        assert!(s.check_against_model(25.0).is_ok());
-        let e = s.check_against_model(18.0).expect_err("20 > 18");
-        let msg = e.to_string();
-        assert!(
-            msg.contains("`advice_max_speed_m_per_s` = 20.0") && msg.contains("18"),
-            "{msg}"
-        );
-    }
-
-    #[test]
-    fn bad_values_name_the_parameter_and_value() {
-        let cases: [(&str, &str); 28] = [
-            ("evaluation_rate_hz:=0.0", "0.0"),
-            ("evaluation_rate_hz:=-1.0", "-1.0"),
-            ("evaluation_rate_hz:=.nan", "NaN"),
-            ("evaluation_rate_hz:=5000.0", "5000.0"),
-            ("evaluation_rate_hz:=fast", "\"fast\""),
-            ("max_evaluation_rate_hz:=0.5", "0.5"),
-            ("stale_timeout_s:=0", "0"),
-            ("speed_change_threshold_m_per_s:=-0.1", "-0.1"),
-            ("initial_load_fraction:=-1", "-1"),
-            ("use_sim_time:=1", "1"),
-            ("stdout_format:=xml", "\"xml\""),
-            ("speed_topic:=bad name", "\"bad name\""),
-            ("load_topic:=/a//b", "\"/a//b\""),
-            ("demo_rate_hz:=0.0", "0.0"),
-            ("advice_min_speed_m_per_s:=0.0", "0.0"),
-            ("advice_max_speed_m_per_s:=5.0", "5.0"),
-            ("advice_step_m_per_s:=-0.5", "-0.5"),
-            ("advice_step_m_per_s:=0.001", "0.001"),
-            ("advice_band_tolerance:=-0.1", "-0.1"),
-            ("resonance_margin:=1.5", "1.5"),
-            ("resonance_harmonics:=0", "0"),
-            ("resonance_harmonics:=2.0", "2.0"),
-            ("exposure_shift_start:=25:00", "\"25:00\""),
-            ("exposure_shift_start:=6h", "\"6h\""),
-            ("exposure_utc_offset_s:=90000", "90000"),
-            ("exposure_caution_lower_m_per_s2:=0", "0"),
-            ("exposure_caution_upper_m_per_s2:=0.3", "0.3"),
-            ("advice_topic:=bad name", "\"bad name\""),
-        ];
-        for (arg, value) in cases {
-            let name = arg.split(":=").next().unwrap_or_default();
-            match parse(&["--ros-args", "-p", arg], false) {
-                Err(e @ (SettingsError::Invalid { .. } | SettingsError::Type { .. })) => {
-                    let msg = e.to_string();
-                    assert!(msg.contains(&format!("`{name}`")), "{arg}: {msg}");
-                    assert!(msg.contains(value), "{arg}: {msg}");
-                }
-                other => panic!("{arg}: {other:?}"),
-            }
-        }
-    }
-
-    #[test]
-    fn unknown_parameters_are_refused() {
-        match parse(&["--ros-args", "-p", "evaluaton_rate_hz:=2.0"], false) {
-            Err(e @ SettingsError::Unknown { .. }) => {
-                let msg = e.to_string();
-                assert!(msg.contains("`evaluaton_rate_hz`") && msg.contains("evaluation_rate_hz"));
-            }
-            other => panic!("{other:?}"),
-        }
-    }
-
-    #[test]
-    fn config_node_yaml_holds_every_default() {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/config/node.yaml");
-        let a = RosArgs::parse(["--ros-args", "--params-file", path], DEFAULT_NODE_NAME)
-            .unwrap_or_else(|e| panic!("{e}"));
-        let given = a.parameters(DEFAULT_NAMESPACE);
-        for p in PARAMETERS {
-            if p.name == "stdout_format" {
-                // Left unset so that --demo defaults to text.
-                assert_eq!(given.get(p.name), None);
-                continue;
-            }
-            assert_eq!(given.get(p.name), Some(&p.default.to_value()), "{}", p.name);
-        }
-        assert_eq!(given.len(), PARAMETERS.len() - 1);
-        let demo = NodeSettings::from_args(&a, true).unwrap_or_else(|e| panic!("{e}"));
-        assert_eq!(demo.stdout_format, StdoutFormat::Text);
-    }
-
-    #[test]
-    fn help_lists_every_parameter() {
-        let help = parameter_help();
-        for p in PARAMETERS {
-            assert!(help.contains(p.name), "{}", p.name);
-        }
-    }
-}
+mod tests;
