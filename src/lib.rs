@@ -19,9 +19,12 @@
 //! - [`evaluate`]: the one pipeline, operating point → `RideReport`, used by everything below.
 //! - [`advice`] and [`exposure`]: the speed band with the lowest predicted rms (with resonance
 //!   warnings), and the operator's daily exposure A(8), both built on `evaluate`.
-//! - [`study`]: the parametric study of the thesis's chapter 5 and the optimal parameter sets.
+//! - [`study`]: the parametric study of the thesis's chapter 5 and the optimal parameter sets
+//!   (one table row per design parameter in `study::parameter`); it computes, nothing more.
 //! - [`thesis`] and [`validate`]: the thesis's numeric results (`config/thesis_results.yaml`,
 //!   their one source) and their comparison with the model, `docs/validation.md`.
+//! - [`study_report`]: the study's CSV, JSON, Markdown and SVG outputs, with the sec. 6.3
+//!   conclusions checked against it (`study_report::findings`); above `study` and `thesis`.
 //! - [`ros`]: the ROS 2 interface (messages from `msg/`, `--ros-args`) and the node; its
 //!   `ros::advisor` and `ros::dosimeter` turn each evaluation into `/ride/advice` and
 //!   `/ride/exposure` for the live node and bag replay alike; [`shutdown`] turns SIGINT/SIGTERM
@@ -58,6 +61,7 @@ pub mod replay;
 pub mod response;
 pub mod shutdown;
 pub mod study;
+pub mod study_report;
 pub mod thesis;
 pub mod validate;
 mod vector_width;

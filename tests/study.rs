@@ -9,11 +9,11 @@ use metro_ride::evaluate::{ModeSummary, OperatingPoint};
 use metro_ride::modal::ModalModel;
 use metro_ride::model::Model;
 use metro_ride::params::Config;
-use metro_ride::study::report::{self, findings};
 use metro_ride::study::{
     self, apply_factors, evaluate_config, moved_modes, Axis, Group, Measure, Parameter, Study,
     StudySettings, N_PARAMETER,
 };
+use metro_ride::study_report::{self, findings};
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::sync::OnceLock;
@@ -274,7 +274,7 @@ fn thesis_trends_are_checked_and_reported() {
     // Reported, not forced: print the two trends the issue names.
     let change = |p: Parameter| {
         let c = s.design_case(p, 0.8).expect("case");
-        report::change_percent(s, c, Axis::Vertical, Measure::Weighted)
+        study_report::change_percent(s, c, Axis::Vertical, Measure::Weighted)
     };
     println!(
         "softer elastomeric springs (80 %): weighted vertical {:+.1} %; softer tyres (80 %): {:+.1} %",
@@ -287,7 +287,7 @@ fn thesis_trends_are_checked_and_reported() {
 fn outputs_are_written() {
     let s = study();
     let dir = std::env::temp_dir().join(format!("metro_ride_study_{}", std::process::id()));
-    let files = report::write_all(s, &dir).expect("writes");
+    let files = study_report::write_all(s, &dir).expect("writes");
     let names: Vec<String> = files
         .iter()
         .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))

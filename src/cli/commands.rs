@@ -12,7 +12,7 @@ use crate::model::{car_floor_point, dof_output, Dof, DofVector, Side, Wheel, N_W
 use crate::params::{Config, ConfigError};
 use crate::plot::{line_plot, Figure, Markers, PlotError, Series};
 use crate::response::Output;
-use crate::study::report::ReportError;
+use crate::study_report::ReportError;
 use crate::study::{Objective, StudyError, StudySettings};
 use num_complex::Complex64;
 use std::fmt::Write as _;
@@ -856,7 +856,7 @@ fn study(
     let start = std::time::Instant::now();
     let result = crate::study::run(&nominal, &settings, &bar)?;
     bar.finish_and_clear();
-    let files = crate::study::report::write_all(&result, out)?;
+    let files = crate::study_report::write_all(&result, out)?;
     let total = start.elapsed().as_secs_f64();
     let mut text = format!(
         "Parametric study: {} cases, {} evaluations, {:.2} s computing, {:.2} s with the outputs ({} threads)\n",

@@ -1,5 +1,7 @@
-//! The parametric sensitivity analysis of the thesis's chapter 5, the optimal parameter set of
-//! sec. 5.4, and a continuous optimiser over the same ±20 % box.
+//! The parametric study itself: the sensitivity analysis of the thesis's chapter 5, the optimal
+//! parameter set of sec. 5.4, and a continuous optimiser over the same ±20 % box. It computes
+//! and returns a [`Study`]; writing it out is [`crate::study_report`]'s job, and comparing it
+//! with the thesis's numbers is [`crate::validate`]'s. This module knows nothing of either.
 //!
 //! A study *case* is a named transformation of the nominal [`Config`] plus an operating point:
 //! - operating parameters (secs. 5.3.1-5.3.2): speed 45 / 60 / 75 km/h at 100 % load, load
@@ -7,20 +9,23 @@
 //! - design parameters (secs. 5.3.3-5.3.16): one [`Parameter`] at 80 / 100 / 120 % of nominal,
 //!   one at a time, at 60 km/h and 100 % load.
 //!
-//! Each case changes exactly one configuration field ([`Parameter::config_path`]), on a clone of
-//! the nominal configuration; `tests/study.rs` compares the two configurations leaf by leaf.
+//! [`parameter`] describes what a case varies (one table row per design parameter). Each case
+//! changes exactly one configuration field ([`Parameter::config_path`]), on a clone of the
+//! nominal configuration; `tests/study.rs` compares the two configurations leaf by leaf.
 //! Every case builds its own [`Evaluator`] (model, 46-state eigen-decomposition and frequency
-//! grid, ~10 ms) and the cases run in parallel on rayon's pool. For each case we keep the
-//! overall, weighted and band rms of the three axes (track, wheel and total parts), the
-//! objective, the modes, and the modes whose natural frequency moved by more than 1 % against
-//! the nominal design (compared by index, both sorted by frequency).
+//! grid) and the cases run in parallel on rayon's pool. For each case we keep the overall,
+//! weighted and band rms of the three axes (track, wheel and total parts), the objective, the
+//! modes, and the modes whose natural frequency moved by more than 1 % against the nominal
+//! design (compared by index, both sorted by frequency).
 //!
 //! [`run`] does the whole study: cases, the discrete optimum (best of 80 / 100 / 120 % per
 //! parameter, [`optimise::discrete_optimum`]) and the continuous optimum
-//! ([`optimise::pattern_search`]); [`report`] writes the CSV, JSON, Markdown and SVG outputs.
+//! ([`optimise::pattern_search`]). docs/study.md describes the study and its results.
 
 pub mod optimise;
-pub mod report;
+pub mod parameter;
+
+pub use parameter::{apply_factors, Group, Parameter, N_PARAMETER};
 
 use crate::comfort::metrics::{PITCH_COMFORT_FACTOR_M_PER_RAD, ROLL_COMFORT_FACTOR_M_PER_RAD};
 use crate::evaluate::{AxisMetrics, EvaluateError, Evaluator, ModeSummary, OperatingPoint};
@@ -49,198 +54,6 @@ pub enum StudyError {
     },
     #[error("study settings: {0}")]
     Settings(String),
-}
-
-/// The configuration field of a [`Parameter`]: `field!([] c, p)` reads it,
-/// `field!([&mut] c, p)` borrows it mutably.
-macro_rules! field {
-    ([$($borrow:tt)*] $c:expr, $p:expr) => {
-        match $p {
-            Parameter::CarMass => $($borrow)* $c.vehicle.car_body.mass_kg,
-            Parameter::CarRollInertia => $($borrow)* $c.vehicle.car_body.roll_inertia_kg_m2,
-            Parameter::CarPitchInertia => $($borrow)* $c.vehicle.car_body.pitch_inertia_kg_m2,
-            Parameter::SpringStiffness => $($borrow)* $c.vehicle.elastomeric_spring.stiffness_n_per_m,
-            Parameter::SpringDamping => $($borrow)* $c.vehicle.elastomeric_spring.damping_n_s_per_m,
-            Parameter::BogieMass => $($borrow)* $c.vehicle.bogie.mass_kg,
-            Parameter::BogieRollInertia => $($borrow)* $c.vehicle.bogie.roll_inertia_kg_m2,
-            Parameter::BogiePitchInertia => $($borrow)* $c.vehicle.bogie.pitch_inertia_kg_m2,
-            Parameter::RubberMountStiffness => $($borrow)* $c.vehicle.rubber_mount.stiffness_n_per_m,
-            Parameter::RubberMountDamping => $($borrow)* $c.vehicle.rubber_mount.damping_n_s_per_m,
-            Parameter::AxleMass => $($borrow)* $c.vehicle.axle.mass_kg,
-            Parameter::AxleRollInertia => $($borrow)* $c.vehicle.axle.roll_inertia_kg_m2,
-            Parameter::TyreStiffness => $($borrow)* $c.vehicle.tyre.stiffness_n_per_m,
-            Parameter::TyreDamping => $($borrow)* $c.vehicle.tyre.damping_n_s_per_m,
-        }
-    };
-}
-
-/// The 14 design parameters of secs. 5.3.3-5.3.16, in the thesis's order.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Parameter {
-    CarMass,
-    CarRollInertia,
-    CarPitchInertia,
-    SpringStiffness,
-    SpringDamping,
-    BogieMass,
-    BogieRollInertia,
-    BogiePitchInertia,
-    RubberMountStiffness,
-    RubberMountDamping,
-    AxleMass,
-    AxleRollInertia,
-    TyreStiffness,
-    TyreDamping,
-}
-
-/// Number of design parameters.
-pub const N_PARAMETER: usize = 14;
-
-impl Parameter {
-    pub const ALL: [Parameter; N_PARAMETER] = [
-        Parameter::CarMass,
-        Parameter::CarRollInertia,
-        Parameter::CarPitchInertia,
-        Parameter::SpringStiffness,
-        Parameter::SpringDamping,
-        Parameter::BogieMass,
-        Parameter::BogieRollInertia,
-        Parameter::BogiePitchInertia,
-        Parameter::RubberMountStiffness,
-        Parameter::RubberMountDamping,
-        Parameter::AxleMass,
-        Parameter::AxleRollInertia,
-        Parameter::TyreStiffness,
-        Parameter::TyreDamping,
-    ];
-
-    pub fn index(self) -> usize {
-        self as usize
-    }
-
-    /// Snake-case key, used in file names and tables.
-    pub fn key(self) -> &'static str {
-        match self {
-            Parameter::CarMass => "car_mass",
-            Parameter::CarRollInertia => "car_roll_inertia",
-            Parameter::CarPitchInertia => "car_pitch_inertia",
-            Parameter::SpringStiffness => "spring_stiffness",
-            Parameter::SpringDamping => "spring_damping",
-            Parameter::BogieMass => "bogie_mass",
-            Parameter::BogieRollInertia => "bogie_roll_inertia",
-            Parameter::BogiePitchInertia => "bogie_pitch_inertia",
-            Parameter::RubberMountStiffness => "rubber_mount_stiffness",
-            Parameter::RubberMountDamping => "rubber_mount_damping",
-            Parameter::AxleMass => "axle_mass",
-            Parameter::AxleRollInertia => "axle_roll_inertia",
-            Parameter::TyreStiffness => "tyre_stiffness",
-            Parameter::TyreDamping => "tyre_damping",
-        }
-    }
-
-    /// The thesis's name of the parameter.
-    pub fn name(self) -> &'static str {
-        match self {
-            Parameter::CarMass => "car mass",
-            Parameter::CarRollInertia => "car roll inertia",
-            Parameter::CarPitchInertia => "car pitch inertia",
-            Parameter::SpringStiffness => "elastomeric spring stiffness",
-            Parameter::SpringDamping => "elastomeric spring damping",
-            Parameter::BogieMass => "bogie mass",
-            Parameter::BogieRollInertia => "bogie roll inertia",
-            Parameter::BogiePitchInertia => "bogie pitch inertia",
-            Parameter::RubberMountStiffness => "rubber mount stiffness",
-            Parameter::RubberMountDamping => "rubber mount damping",
-            Parameter::AxleMass => "axle mass",
-            Parameter::AxleRollInertia => "axle roll inertia",
-            Parameter::TyreStiffness => "tyre stiffness",
-            Parameter::TyreDamping => "tyre damping",
-        }
-    }
-
-    /// The thesis section (5.3.3-5.3.16); the figure is 5.(n) with n = index + 3.
-    pub fn section(self) -> String {
-        format!("5.3.{}", self.index() + 3)
-    }
-
-    /// The thesis figure showing this parameter (Figs. 5.3-5.16).
-    pub fn figure(self) -> String {
-        format!("5.{}", self.index() + 3)
-    }
-
-    /// The one configuration field (YAML path) the parameter scales.
-    ///
-    /// Rubber-mount and tyre stiffness and damping are the vertical elements (k_r, c_r, k_t,
-    /// c_t): the radial/lateral ones stay nominal, so that a case changes one field only.
-    /// Car mass is the car-body mass at the reference load; its inertias are separate
-    /// parameters and stay nominal.
-    pub fn config_path(self) -> &'static str {
-        match self {
-            Parameter::CarMass => "vehicle.car_body.mass_kg",
-            Parameter::CarRollInertia => "vehicle.car_body.roll_inertia_kg_m2",
-            Parameter::CarPitchInertia => "vehicle.car_body.pitch_inertia_kg_m2",
-            Parameter::SpringStiffness => "vehicle.elastomeric_spring.stiffness_n_per_m",
-            Parameter::SpringDamping => "vehicle.elastomeric_spring.damping_n_s_per_m",
-            Parameter::BogieMass => "vehicle.bogie.mass_kg",
-            Parameter::BogieRollInertia => "vehicle.bogie.roll_inertia_kg_m2",
-            Parameter::BogiePitchInertia => "vehicle.bogie.pitch_inertia_kg_m2",
-            Parameter::RubberMountStiffness => "vehicle.rubber_mount.stiffness_n_per_m",
-            Parameter::RubberMountDamping => "vehicle.rubber_mount.damping_n_s_per_m",
-            Parameter::AxleMass => "vehicle.axle.mass_kg",
-            Parameter::AxleRollInertia => "vehicle.axle.roll_inertia_kg_m2",
-            Parameter::TyreStiffness => "vehicle.tyre.stiffness_n_per_m",
-            Parameter::TyreDamping => "vehicle.tyre.damping_n_s_per_m",
-        }
-    }
-
-    /// SI unit of the field.
-    pub fn unit(self) -> &'static str {
-        match self {
-            Parameter::CarMass | Parameter::BogieMass | Parameter::AxleMass => "kg",
-            Parameter::CarRollInertia
-            | Parameter::CarPitchInertia
-            | Parameter::BogieRollInertia
-            | Parameter::BogiePitchInertia
-            | Parameter::AxleRollInertia => "kg·m²",
-            Parameter::SpringStiffness
-            | Parameter::RubberMountStiffness
-            | Parameter::TyreStiffness => "N/m",
-            Parameter::SpringDamping | Parameter::RubberMountDamping | Parameter::TyreDamping => {
-                "N·s/m"
-            }
-        }
-    }
-
-    /// The field this parameter scales.
-    pub fn value_mut(self, c: &mut Config) -> &mut f64 {
-        field!([&mut] c, self)
-    }
-
-    /// The field's value in `c`.
-    pub fn value(self, c: &Config) -> f64 {
-        field!([] c, self)
-    }
-
-    /// A clone of `nominal` with this one field multiplied by `factor`.
-    pub fn scaled(self, nominal: &Config, factor: f64) -> Config {
-        let mut c = nominal.clone();
-        *self.value_mut(&mut c) *= factor;
-        c
-    }
-}
-
-/// The nominal configuration with every parameter scaled by its factor
-/// (`factors[p.index()]`); a factor of exactly 1 leaves the field bit-identical.
-pub fn apply_factors(nominal: &Config, factors: &[f64; N_PARAMETER]) -> Config {
-    let mut c = nominal.clone();
-    for p in Parameter::ALL {
-        let f = factors[p.index()];
-        if f != 1.0 {
-            *p.value_mut(&mut c) *= f;
-        }
-    }
-    c
 }
 
 /// The three axes of the performance measures.
@@ -378,52 +191,6 @@ impl Objective {
                 "J = √(a_wz² + (0.63·a_wθ)² + (0.40·a_wφ)²) (m/s²; ISO 2631-1 point vibration total value)"
             }
             Objective::WeightedVertical => "J = a_wz (m/s²; Wk-weighted vertical rms)",
-        }
-    }
-}
-
-/// What a case varies.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Group {
-    /// Sec. 5.3.1, Fig. 5.1.
-    Speed,
-    /// Sec. 5.3.2, Fig. 5.2.
-    Load,
-    /// Secs. 5.3.3-5.3.16, Figs. 5.3-5.16.
-    Design(Parameter),
-}
-
-impl Group {
-    pub fn key(self) -> &'static str {
-        match self {
-            Group::Speed => "speed",
-            Group::Load => "load",
-            Group::Design(p) => p.key(),
-        }
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Group::Speed => "speed",
-            Group::Load => "passenger load",
-            Group::Design(p) => p.name(),
-        }
-    }
-
-    pub fn section(self) -> String {
-        match self {
-            Group::Speed => "5.3.1".into(),
-            Group::Load => "5.3.2".into(),
-            Group::Design(p) => p.section(),
-        }
-    }
-
-    pub fn figure(self) -> String {
-        match self {
-            Group::Speed => "5.1".into(),
-            Group::Load => "5.2".into(),
-            Group::Design(p) => p.figure(),
         }
     }
 }

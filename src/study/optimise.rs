@@ -46,7 +46,7 @@ use serde::Serialize;
 /// Settings of the continuous optimiser.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PatternSearchSettings {
-    /// Hard cap on evaluations (each ~10 ms: model, eigen-decomposition, grid, response).
+    /// Hard cap on evaluations (each builds a model, its eigen-decomposition, grid and response).
     pub max_evaluations: usize,
     /// First step h in factor units (0.1 = 10 % of nominal).
     pub initial_step: f64,
