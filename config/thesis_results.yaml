@@ -2,9 +2,9 @@
 # its section, table or figure and, for a qualitative verdict, the thesis's own wording.
 #
 # This file is the one source of these facts: `metro_ride validate` (src/validate/) compares every
-# entry with the model and writes docs/validation.md, the study's summary (src/study/report.rs)
+# entry with the model and writes docs/validation.md, the study's summary (src/study_report/)
 # takes its sec. 6.3 wording and Fig. 5.17 reductions from here, and a unit test checks that
-# src/modal.rs's THESIS_TABLE_4_3 holds the same numbers as `table_4_3` below.
+# src/modal/mod.rs's THESIS_TABLE_4_3 holds the same numbers as `table_4_3` below.
 #
 # The thesis text carries no numbers for Figs. 5.1-5.17 beyond the ones quoted in its prose (the
 # bar charts are not in the text), so the speed and load results are directions, and the design
