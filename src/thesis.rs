@@ -3,8 +3,8 @@
 //! secs. 5.3.1-5.3.2, the claims of secs. 5.3.3-5.3.16, the optimal set's reductions (sec. 5.4)
 //! and the conclusions and recommendations of sec. 6.3, each with its section and wording.
 //!
-//! That file is the one place these facts live: [`crate::validate`] compares every entry with the
-//! model and [`crate::study_report`] quotes the sec. 6.3 conclusions and the Fig. 5.17
+//! That file is the one place these facts live: `validate` compares every entry with the
+//! model and `study_report` quotes the sec. 6.3 conclusions and the Fig. 5.17
 //! reductions from it. Parsing checks what the types cannot (a claim's value is present when its
 //! kind needs one, levels are 80 or 120 %, families exist), so the comparisons never meet a
 //! malformed entry.

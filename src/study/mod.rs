@@ -1,7 +1,7 @@
 //! The parametric study itself: the sensitivity analysis of the thesis's chapter 5, the optimal
 //! parameter set of sec. 5.4, and a continuous optimiser over the same ±20 % box. It computes
-//! and returns a [`Study`]; writing it out is [`crate::study_report`]'s job, and comparing it
-//! with the thesis's numbers is [`crate::validate`]'s. This module knows nothing of either.
+//! and returns a [`Study`]; writing it out is the job of `study_report`, and comparing it with
+//! the thesis's numbers that of `validate`, both layers above this one.
 //!
 //! A study *case* is a named transformation of the nominal [`Config`] plus an operating point:
 //! - operating parameters (secs. 5.3.1-5.3.2): speed 45 / 60 / 75 km/h at 100 % load, load
