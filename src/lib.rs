@@ -22,10 +22,12 @@
 //! - [`evaluate`]: the one pipeline, operating point → `RideReport`, used by everything above.
 //! - [`advice`] and [`exposure`]: the speed band with the lowest predicted rms (with resonance
 //!   warnings), and the operator's daily exposure A(8).
-//! - [`study`]: the parametric study of the thesis's chapter 5 and the optimal parameter sets.
+//! - [`study`]: the parametric study of the thesis's chapter 5 and the optimal parameter sets
+//!   (one table row per design parameter in `study::parameter`); it computes, nothing more.
 //! - [`thesis`]: the thesis's numeric results (`config/thesis_results.yaml`, their one source).
 //! - [`validate`] and [`study_report`]: the model against every thesis number
-//!   (`docs/validation.md`), and the study's findings and report (`docs/study.md`).
+//!   (`docs/validation.md`); the study's CSV, JSON, Markdown and SVG outputs with the sec. 6.3
+//!   conclusions checked against it (`study_report::findings`).
 //! - [`msg`]: the ROS 2 message types, generated from `msg/` (fields, constants, schema text,
 //!   type hash).
 //! - [`bag`]: rosbag2 MCAP bags: recording, reading (damaged files too), recovery.
@@ -63,6 +65,7 @@ pub mod replay;
 pub mod response;
 pub mod shutdown;
 pub mod study;
+pub mod study_report;
 pub mod thesis;
 pub mod units;
 pub mod validate;

@@ -30,8 +30,8 @@ use crate::advice::{AdviceError, AdviceSettings};
 use crate::evaluate::{EvaluateError, Evaluator, OperatingPoint};
 use crate::params::{Config, ConfigError};
 use crate::plot::PlotError;
-use crate::study::report::ReportError;
 use crate::study::StudyError;
+use crate::study_report::ReportError;
 use crate::units::KMH_PER_M_PER_S;
 
 /// Why a command failed; the binary prints it as one line.

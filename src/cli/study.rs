@@ -1,5 +1,5 @@
 //! `metro_ride study`: the parametric sensitivity study of the thesis's chapter 5
-//! ([`crate::study`]), its output files ([`crate::study::report`]) and a summary of the nominal
+//! ([`crate::study`]), its output files ([`crate::study_report`]) and a summary of the nominal
 //! and optimal objectives on stdout; a progress bar on a terminal.
 
 use std::fmt::Write as _;
@@ -45,7 +45,7 @@ pub fn run(
     let start = std::time::Instant::now();
     let result = crate::study::run(&nominal, &settings, &bar)?;
     bar.finish_and_clear();
-    let files = crate::study::report::write_all(&result, out)?;
+    let files = crate::study_report::write_all(&result, out)?;
     let total = start.elapsed().as_secs_f64();
     let mut text = format!(
         "Parametric study: {} cases, {} evaluations, {:.2} s computing, {:.2} s with the outputs ({} threads)\n",
