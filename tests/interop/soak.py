@@ -31,10 +31,12 @@ What it does:
 Figures printed at the end:
 
 * RSS after warm-up (the first sample at or after t0 + ``--warmup-s``), RSS at the end (the
-  last sample before the feed stopped), growth (end - after warm-up), peak (VmHWM), and the
-  slope of a least-squares line through the samples after warm-up;
+  last sample before the feed stopped), growth (end - after warm-up), peak (VmHWM), the
+  slope of a least-squares line through the samples after warm-up (a single allocator step
+  makes it large on a short run: read it with the list of RSS changes printed after it);
 * samples sent and garbage sent per topic, and the achieved rates (sent / time from the first
-  to the last write), with the largest lag of a write behind its schedule;
+  to the last write), with the largest lag of a write behind its schedule and the number of
+  writes more than 5 ms late (on a busy machine the loop catches up in batches);
 * comfort messages received, and the speed-to-comfort delay.
 
 The delay, precisely. A *step* is the first valid speed sample of a new level (it moves the
@@ -83,6 +85,7 @@ MAX_LOAD = 1.5
 SPEED_THRESHOLD = 0.25
 LOAD_THRESHOLD = 0.02
 
+LATE_S = 0.005
 SPEED_JITTER = 0.05
 LOAD_JITTER = 0.005
 
@@ -275,6 +278,7 @@ def run(a: argparse.Namespace) -> int:
         sent = {"speed": 0, "load": 0}
         garbage = {"speed": 0, "load": 0}
         max_lag = 0.0
+        late = 0  # writes more than LATE_S behind their schedule
         rss: list[tuple[float, int, int]] = []
         alive = True
         valid_i = 0
@@ -328,6 +332,7 @@ def run(a: argparse.Namespace) -> int:
                     valid_i += 1
                 sent["speed"] += 1
                 max_lag = max(max_lag, t_pub - due)
+                late += t_pub - due > LATE_S
                 k_speed += 1
                 first_write = first_write or t_pub
                 last_write = t_pub
@@ -342,6 +347,7 @@ def run(a: argparse.Namespace) -> int:
                 load_w.write(rt.Float64(data=v))
                 sent["load"] += 1
                 max_lag = max(max_lag, t_pub - due)
+                late += t_pub - due > LATE_S
                 k_load += 1
                 last_write = t_pub
             now = time.monotonic()
@@ -383,7 +389,8 @@ def run(a: argparse.Namespace) -> int:
         print(f"  /train/{topic}: sent {n} ({garbage[topic]} garbage, "
               f"{garbage[topic] / max(n, 1):.1%}), achieved {n / feed_s:.1f} Hz "
               f"(target {hz:g})")
-    print(f"  largest lag of a write behind its schedule: {ms(max_lag)}")
+    print(f"  largest lag of a write behind its schedule: {ms(max_lag)}; writes more than "
+          f"{ms(LATE_S)} late: {late} of {sent['speed'] + sent['load']}")
     after = next((s for s in rss if s[0] >= a.warmup_s), None)
     ok = alive
     if after is None or not rss:
@@ -401,6 +408,11 @@ def run(a: argparse.Namespace) -> int:
         if slope is not None:
             print(f"  least-squares slope after warm-up: {slope:+.1f} kB/min "
                   f"over {sum(1 for s in rss if s[0] >= a.warmup_s)} samples")
+        rises = [(t, r - prev) for (_, prev, _), (t, r, _) in zip(rss, rss[1:])
+                 if t >= a.warmup_s and r != prev]
+        shown = ", ".join(f"{d:+d} kB at {t:.0f} s" for t, d in rises[:10])
+        print(f"  RSS changes after warm-up: {len(rises)}" + (f" ({shown}"
+              + (", ..." if len(rises) > 10 else "") + ")" if rises else ""))
         ok = ok and growth < MB
     print(f"  /ride/comfort messages: {comfort_n} ({unmatched} at a speed not from the feed)")
     steps = len(delays) + len(pending)
