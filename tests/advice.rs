@@ -3,9 +3,10 @@
 //! margin around v*; the band is the warning-free neighbourhood of the lowest predicted rms.
 
 use metro_ride::advice::{advise, advise_at, resonance_at, AdviceSettings};
+use metro_ride::engine::convert;
 use metro_ride::evaluate::{Evaluator, OperatingPoint};
 use metro_ride::modal::{Family, Mode};
-use metro_ride::msg::{Header, RideAdvice};
+use metro_ride::msg::Header;
 use metro_ride::params::Config;
 use std::f64::consts::PI;
 
@@ -80,7 +81,7 @@ fn band_excludes_the_bogie_vertical_resonance_and_the_warning_fires_around_it() 
             && s.harmonic == 1
             && (s.speed_m_per_s - v_star).abs() < 1e-9));
         // The message carries it.
-        let msg = RideAdvice::from_advice(Header::default(), &advice);
+        let msg = convert::advice(Header::default(), &advice);
         assert!(msg.resonance_warning);
         assert_eq!(msg.excited_mode_number as usize, number);
         assert_eq!(msg.excited_mode.label, mode.label);

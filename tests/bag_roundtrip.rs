@@ -14,7 +14,6 @@ use metro_ride::bag::metadata::{BagInfo, Durability};
 use metro_ride::bag::{
     read_float64_topics, read_messages, BagError, BagReader, BagWriter, RawMessage,
 };
-use metro_ride::msg::definition as msgdef;
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("metro_ride_bag_{name}_{}", std::process::id()));
@@ -167,7 +166,9 @@ fn the_mcap_file_is_ros2_profile_with_schemas_from_the_msg_files() {
     assert_eq!(summary.schemas.len(), 6, "one schema per type");
     for schema in summary.schemas.values() {
         assert_eq!(schema.encoding, "ros2msg");
-        let text = msgdef::full_definition(&schema.name).expect("shipped type");
+        let text = metro_ride::msg::lookup(&schema.name)
+            .expect("shipped type")
+            .full_definition;
         assert_eq!(schema.data.as_ref(), text.as_bytes(), "{}", schema.name);
     }
     for channel in summary.channels.values() {

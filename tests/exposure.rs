@@ -1,6 +1,7 @@
 //! The A(8) daily exposure: energy-equivalent accumulation over changing operating points,
 //! the ISO 2631-1 caution zone and the EU action and limit values, resets at the shift start.
 
+use metro_ride::engine::convert;
 use metro_ride::exposure::{
     eu_level, health_zone, EuLevel, ExposureLimits, ExposureMeter, HealthZone, ShiftExposure,
     ShiftSchedule, EU_ACTION_VALUE_M_PER_S2, EU_LIMIT_VALUE_M_PER_S2, HGCZ_LOWER_8H_M_PER_S2,
@@ -153,7 +154,7 @@ fn message_carries_the_status() {
     let mut m = ExposureMeter::default();
     m.add(0.626, 8.0 * HOUR).expect("add");
     let status = m.status(0.626);
-    let msg = RideExposure::from_status(Header::default(), Time::new(100, 0), &status, 0.626);
+    let msg = convert::exposure(Header::default(), Time::new(100, 0), &status, 0.626);
     assert!(close(msg.a8, 0.626));
     assert_eq!(msg.health_zone, RideExposure::IN_CAUTION_ZONE);
     assert_eq!(msg.eu_level, RideExposure::ACTION_VALUE_REACHED);
@@ -166,6 +167,6 @@ fn message_carries_the_status() {
     assert!(msg.time_to_limit_value > 0.0);
     assert_eq!(msg.axes, "z (Wk, k = 1)");
     let idle = ExposureMeter::default().status(0.0);
-    let msg = RideExposure::from_status(Header::default(), Time::new(0, 0), &idle, 0.0);
+    let msg = convert::exposure(Header::default(), Time::new(0, 0), &idle, 0.0);
     assert_eq!(msg.time_to_action_value, -1.0);
 }

@@ -7,7 +7,7 @@
 //! speed and load topics, [`read::read_messages`] for everything, e.g. `replay --check` comparing
 //! recorded outputs decoded with [`crate::msg::from_cdr`], in [`crate::replay::check()`]). [`metadata`] holds the rosbag2
 //! `metadata.yaml` layout and QoS profiles both sides share. Schemas come from the `.msg` files
-//! under `msg/` through [`crate::msg::definition::full_definition`], never retyped.
+//! under `msg/` through [`crate::msg::RosMessage::FULL_DEFINITION`], never retyped.
 //!
 //! A bag directory looks like this:
 //! ```text
@@ -30,8 +30,6 @@ pub mod recover;
 use std::fmt;
 use std::io;
 use std::path::PathBuf;
-
-use crate::msg::definition::MsgDefError;
 
 pub use metadata::Qos;
 pub use read::{read_float64_topics, read_messages, BagReader, InputLog, InputSample, RawMessage};
@@ -95,15 +93,6 @@ pub enum BagError {
         path: PathBuf,
         /// The error that stopped it.
         first_error: String,
-    },
-    /// The `.msg` definition of a type is missing or invalid.
-    #[error("no schema for {type_name}: {source}")]
-    Schema {
-        /// The ROS type.
-        type_name: &'static str,
-        /// Why.
-        #[source]
-        source: MsgDefError,
     },
     /// A topic was added twice with different types.
     #[error("topic {topic} is already recorded as {existing}; cannot add it as {requested}")]

@@ -3,7 +3,7 @@
 //! How it fits: the node (and `metro_ride replay` when it writes its outputs) creates one
 //! [`BagWriter`] per recording, registers each topic once with [`BagWriter::add_topic`] (one
 //! `ros2msg` schema per type, taken from the `.msg` files via
-//! [`crate::msg::RosMessage::full_definition`], and one `cdr` channel per topic with
+//! [`crate::msg::RosMessage::FULL_DEFINITION`], and one `cdr` channel per topic with
 //! rosbag2's `offered_qos_profiles` / `topic_type_hash` metadata), then calls
 //! [`BagWriter::write`] for every message it receives (log time = receive time) or publishes
 //! (publish time = the header stamp), [`BagWriter::flush_if_due`] from a timer, and
@@ -175,12 +175,7 @@ impl BagWriter {
         let qos_yaml = qos
             .offered_profiles_yaml()
             .map_err(|e| self.metadata_text_error(e))?;
-        let schema = || {
-            T::full_definition().map_err(|source| BagError::Schema {
-                type_name: T::TYPE_NAME,
-                source,
-            })
-        };
+        let schema = || Ok(T::FULL_DEFINITION.to_string());
         let index = self.register(topic, T::TYPE_NAME, schema, vec![qos], qos_yaml)?;
         Ok(Topic {
             index,

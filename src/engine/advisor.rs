@@ -86,7 +86,7 @@ impl Advisor {
 /// from the report (kept in `advice.now`), the band from the sweep.
 pub fn message_of(advice: &mut Advice, report: &RideReport, header: Header) -> RideAdvice {
     advice.now = Some(advice.now_of(report));
-    RideAdvice::from_advice(header, advice)
+    crate::engine::convert::advice(header, advice)
 }
 
 /// The settings a recorded message was made with, as far as it says: the range, band tolerance
@@ -136,7 +136,10 @@ mod tests {
             assert_eq!(advisor.runs(), [1, 1, 2, 2][i], "point {i}");
             let mut fresh = Evaluator::new(Config::mr73()).expect("evaluator");
             let want = advise_at(&mut fresh, p, &settings).expect("advise_at");
-            assert_eq!(msg, RideAdvice::from_advice(Header::default(), &want));
+            assert_eq!(
+                msg,
+                crate::engine::convert::advice(Header::default(), &want)
+            );
             // What `replay --check` rebuilds from the message alone.
             assert_eq!(settings_of(&msg, &AdviceSettings::default()), settings);
             last = Some(msg);

@@ -1,5 +1,6 @@
 //! Library results → ROS messages: [`RideReport`] → [`RideComfort`] and [`RideRms`], modes →
-//! [`RideModes`], and the node's health → a `/diagnostics` [`DiagnosticArray`].
+//! [`RideModes`], an [`Advice`] → [`RideAdvice`], an exposure snapshot → [`RideExposure`], and
+//! the node's health → a `/diagnostics` [`DiagnosticArray`].
 //!
 //! How it fits: the node evaluates with [`crate::evaluate::Evaluator`] and converts here, so
 //! every published number is the library's number, unchanged (tests compare field by field).
@@ -10,13 +11,15 @@ use std::time::Duration;
 
 use ros2_client::builtin_interfaces::Time;
 
+use crate::advice::Advice;
 use crate::evaluate::{AxisMetrics, RideReport};
+use crate::exposure::ExposureStatus;
 use crate::modal::Mode as ModalMode;
 
 use crate::engine::input::{InputState, Rejection};
 use crate::msg::{
-    AxisRms, DiagnosticArray, DiagnosticStatus, Header, KeyValue, Mode, RideComfort, RideModes,
-    RideRms,
+    AxisRms, DiagnosticArray, DiagnosticStatus, Header, KeyValue, Mode, RideAdvice, RideComfort,
+    RideExposure, RideModes, RideRms,
 };
 
 /// A header with `stamp` and `frame_id`.
@@ -166,7 +169,6 @@ fn stale_text(s: &Stale<'_>) -> String {
     }
 }
 
-/// A key/value pair.
 /// The diagnostic values the node and bag replay share: operating point, input counts and
 /// staleness, evaluations, and the latest result.
 pub fn input_values(
@@ -201,10 +203,82 @@ pub fn input_values(
     v
 }
 
+/// A key/value pair.
 pub fn key_value(key: &str, value: impl ToString) -> KeyValue {
     KeyValue {
         key: key.to_string(),
         value: value.to_string(),
+    }
+}
+
+/// The `/ride/advice` message of `advice` (its `now` part fills the current-speed fields;
+/// without it they are zero and no warning is raised).
+pub fn advice(header: Header, advice: &Advice) -> RideAdvice {
+    let s = &advice.settings;
+    let mut msg = RideAdvice {
+        header,
+        load_fraction: advice.load_fraction,
+        range_min_speed: s.from_m_per_s,
+        range_max_speed: s.to_m_per_s,
+        band_min_speed: advice.band_min_m_per_s,
+        band_max_speed: advice.band_max_m_per_s,
+        best_speed: advice.best.speed_m_per_s,
+        predicted_weighted_rms_best: advice.best.weighted_vertical_rms,
+        predicted_weighted_rms_band_max: advice.band_max_rms,
+        band_tolerance: s.band_tolerance,
+        band_warning_free: advice.warning_free,
+        resonance_margin: s.resonance_margin,
+        ..RideAdvice::default()
+    };
+    if let Some(now) = &advice.now {
+        msg.current_speed = now.speed_m_per_s;
+        msg.predicted_weighted_rms_now = now.weighted_vertical_rms;
+        msg.in_band = now.in_band;
+        msg.wheel_frequency = now.wheel_frequency_hz;
+        if let Some(r) = &now.resonance {
+            msg.resonance_warning = true;
+            msg.excited_mode = Mode {
+                label: r.label.clone(),
+                natural_frequency: r.natural_frequency_hz,
+                damped_frequency: r.natural_frequency_hz
+                    * (1.0 - r.damping_ratio * r.damping_ratio).max(0.0).sqrt(),
+                damping_ratio: r.damping_ratio,
+            };
+            msg.excited_mode_number = u32::try_from(r.mode).unwrap_or(u32::MAX);
+            msg.excited_harmonic = u32::try_from(r.harmonic).unwrap_or(u32::MAX);
+            msg.excitation_frequency = r.excitation_hz;
+        }
+    }
+    msg
+}
+
+/// The axes the health value of `/ride/exposure` includes (its `axes` field).
+pub const EXPOSURE_AXES: &str = "z (Wk, k = 1)";
+
+/// The `/ride/exposure` message of an exposure snapshot taken at the current rms
+/// `current_weighted_rms`.
+pub fn exposure(
+    header: Header,
+    period_start: Time,
+    status: &ExposureStatus,
+    current_weighted_rms: f64,
+) -> RideExposure {
+    RideExposure {
+        header,
+        period_start,
+        exposure_duration: status.duration_s,
+        current_weighted_rms,
+        equivalent_weighted_rms: status.equivalent_rms,
+        a8: status.a8,
+        health_zone: status.health_zone.code(),
+        caution_zone_lower: status.limits.caution_lower,
+        caution_zone_upper: status.limits.caution_upper,
+        eu_level: status.eu_level.code(),
+        eu_action_value: status.limits.action_value,
+        eu_limit_value: status.limits.limit_value,
+        time_to_action_value: status.time_to_action_s.unwrap_or(-1.0),
+        time_to_limit_value: status.time_to_limit_s.unwrap_or(-1.0),
+        axes: EXPOSURE_AXES.to_string(),
     }
 }
 

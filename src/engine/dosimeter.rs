@@ -39,6 +39,7 @@ use crate::evaluate::RideReport;
 use crate::exposure::REFERENCE_DURATION_S;
 use crate::exposure::{ExposureError, ExposureLimits, ExposureMeter, ShiftExposure};
 
+use crate::engine::convert;
 use crate::msg::{Header, RideExposure};
 use crate::node_config::settings::ExposureSettings;
 
@@ -151,7 +152,7 @@ impl Dosimeter {
         };
         self.last = Some(Held { stamp_ns: t, a_w });
         let status = self.exposure.meter.status(a_w);
-        let message = RideExposure::from_status(header, self.period_start, &status, a_w);
+        let message = convert::exposure(header, self.period_start, &status, a_w);
         Ok(Update { message, interval })
     }
 
@@ -217,7 +218,7 @@ pub fn expected_after(
     let mut meter = ExposureMeter::with_dose(limits, dose, duration)?;
     meter.add(prev.current_weighted_rms, counted)?;
     let status = meter.status(next.current_weighted_rms);
-    Ok(RideExposure::from_status(
+    Ok(convert::exposure(
         next.header.clone(),
         next.period_start,
         &status,

@@ -394,7 +394,7 @@ fn advice_excludes_the_resonance_speed_and_is_swept_only_on_load_change() {
         load_fraction: 0.4,
     };
     let want = crate::advice::advise_at(&mut fresh, op, &settings).expect("advise");
-    assert_eq!(*last, RideAdvice::from_advice(last.header.clone(), &want));
+    assert_eq!(*last, convert::advice(last.header.clone(), &want));
 }
 
 /// Runs `steps` of (sim time after DAY_NS, speed) at 1.2 s intervals of process time; the
