@@ -1,4 +1,4 @@
-"""The repo's .msg definitions parsed by rosbags' parser (independent of src/ros/msgdef.rs).
+"""The repo's .msg definitions parsed by rosbags' parser (independent of build/msgdef.rs).
 
 Pure rosbags, no DDS: used by :mod:`ros_types` (Cyclone DDS classes) and by
 ``fastdds/msg2idl.py`` (IDL and C++ JSON printers for the Fast DDS peer).

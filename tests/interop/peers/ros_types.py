@@ -4,7 +4,7 @@ The ``.msg`` files under ``msg/`` are the single source of truth for the wire fo
 ``msg/msg/*.msg`` is our package ``ride_msgs``; ``msg/deps/<pkg>/msg/*.msg`` are copies of the
 public ROS 2 definitions we use (std_msgs, builtin_interfaces, diagnostic_msgs, rosgraph_msgs).
 They are parsed here with rosbags' parser (``rosbags.typesys.get_types_from_msg``), which is
-independent of the crate's own parser (src/ros/msgdef.rs), so a test that passes through both
+independent of the crate's own parser (build/msgdef.rs), so a test that passes through both
 checks one against the other.
 
 For every message ``pkg/msg/T`` this module provides:

@@ -4,7 +4,7 @@
     msg2idl.py OUT_DIR
 
 writes, from the definitions parsed by rosbags' parser (tests/interop/peers/msg_defs.py; independent
-of the crate's own parser in src/ros/msgdef.rs), never from a hand-copied list:
+of the crate's own parser in build/msgdef.rs), never from a hand-copied list:
 
 * ``OUT_DIR/ride_types.idl``: one ``struct T_`` per message in ``module pkg { module msg {
   module dds_ {`` (ROS 2's DDS type-name mangling ``pkg::msg::dds_::T_``), in dependency order,
