@@ -5,7 +5,7 @@
 //! ([`record::BagWriter`]: one `.mcap` file with profile `ros2` plus `metadata.yaml`, rosbag2
 //! version 9); replay reads its inputs through [`read`] ([`read::read_float64_topics`] for the
 //! speed and load topics, [`read::read_messages`] for everything, e.g. `replay --check` comparing
-//! recorded outputs decoded with [`crate::msg::from_cdr`], in [`crate::replay::check()`]). [`metadata`] holds the rosbag2
+//! recorded outputs decoded with [`crate::msg::from_cdr`]). [`metadata`] holds the rosbag2
 //! `metadata.yaml` layout and QoS profiles both sides share. Schemas come from the `.msg` files
 //! under `msg/` through [`crate::msg::RosMessage::FULL_DEFINITION`], never retyped.
 //!

@@ -4,10 +4,10 @@
 //! definitions in `msg/deps/`), so the files are the one source of the wire format.
 //!
 //! How it fits: this is the lowest layer on the ROS side and imports nothing else from the
-//! crate. `crate::dds` creates its publishers and subscriptions with these types
-//! (`impl ros2_client::Message`); `crate::bag` records them to MCAP with
-//! [`RosMessage::FULL_DEFINITION`] as the `ros2msg` schema (`docs/bags.md`) and [`to_cdr`] as the
-//! payload; `crate::engine::convert` fills them from the library's results.
+//! crate. The node's DDS runtime (`dds`) creates its publishers and subscriptions with these
+//! types (`impl ros2_client::Message`); the bag layer (`bag`) records them to MCAP with
+//! [`RosMessage::FULL_DEFINITION`] as the `ros2msg` schema (`docs/bags.md`) and [`to_cdr`] as
+//! the payload; the engine (`engine::convert`) fills them from the library's results.
 //!
 //! `build.rs` (with `build/msgdef.rs` and `build/rustgen.rs`) writes, for every `.msg` file, a
 //! struct whose fields are the `.msg` fields in order (serde serialises fields in declaration
