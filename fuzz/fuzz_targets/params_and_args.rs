@@ -3,7 +3,8 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use metro_ride::node_config::args::{parse_params_yaml, RosArgs};
+use metro_ride::node_config::args::RosArgs;
+use metro_ride::node_config::params_file::parse_params_yaml;
 use metro_ride::node_config::settings::NodeSettings;
 
 fuzz_target!(|data: &[u8]| {
