@@ -1,8 +1,8 @@
 //! The examples of issue 23 (an adversarial probe), each a test: numbers that allocate or
 //! overflow, unbounded reads, replay gaps, clocks, and the smaller ones. Processes run with a
-//! generous timeout that turns a hang into a failure; every `metro_ride_node` runs through
-//! `tests/interop/peers/netns.sh` (a private network namespace holding only `lo`), and the refusals
-//! tested here stop it before any DDS traffic anyway.
+//! generous timeout that turns a hang into a failure and under a 2 GiB address-space limit;
+//! every `metro_ride_node` runs through `tests/interop/peers/netns.sh` (a private network
+//! namespace holding only `lo`), and the refusals tested here stop it before any DDS traffic.
 
 use std::collections::BTreeMap;
 use std::io::Read;
@@ -26,6 +26,18 @@ use ros2_client::ParameterValue;
 
 /// Longer than any of these runs takes; only a hang reaches it.
 const TIMEOUT: Duration = Duration::from_secs(60);
+
+/// The address-space limit every process of these tests runs under (KiB, `ulimit -v`): 2 GiB,
+/// the budget issue 23 states for a bad input.
+const ADDRESS_SPACE_KIB: u64 = 2 << 20;
+
+/// `program ARGS` under [`ADDRESS_SPACE_KIB`], through the shell's `ulimit -v`.
+fn limited(program: impl AsRef<std::ffi::OsStr>) -> Command {
+    let mut c = Command::new("sh");
+    c.args(["-c", &format!(r#"ulimit -v {ADDRESS_SPACE_KIB} && exec "$0" "$@""#)])
+        .arg(program);
+    c
+}
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -79,14 +91,14 @@ fn run(mut cmd: Command) -> (Option<i32>, String, String) {
 }
 
 fn cli(args: &[&str]) -> (Option<i32>, String, String) {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_metro_ride"));
+    let mut c = limited(env!("CARGO_BIN_EXE_metro_ride"));
     c.args(args);
     run(c)
 }
 
 /// `metro_ride_node ARGS` inside the lo-only namespace.
 fn node(args: &[&str]) -> (Option<i32>, String, String) {
-    let mut c = Command::new(root().join("tests/interop/peers/netns.sh"));
+    let mut c = limited(root().join("tests/interop/peers/netns.sh"));
     c.arg(env!("CARGO_BIN_EXE_metro_ride_node")).args(args);
     run(c)
 }
