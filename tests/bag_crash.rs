@@ -129,3 +129,22 @@ fn sigterm_finishes_the_bag() {
     assert_eq!(log.samples.len(), last);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A fuzzer-found file (`fuzz/`, target `bag_reader`): an uncompressed chunk with CRC 0 (not
+/// checked) whose inner record claims more bytes than the chunk holds. The `mcap` reader would
+/// subtract past zero; the bag reader must stop at that chunk with a damage naming why.
+#[test]
+fn a_record_running_past_its_chunk_is_damage_not_an_overflow() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/fuzz/bag_reader_chunk_record_overrun.mcap");
+    let bytes = std::fs::read(&path).expect("fixture");
+    let why = match BagReader::from_bytes("overrun.mcap", bytes) {
+        Err(e) => e.to_string(),
+        Ok(reader) => reader
+            .into_messages()
+            .find_map(|m| m.err())
+            .map(|e| e.to_string())
+            .unwrap_or_default(),
+    };
+    assert!(why.contains("runs past the chunk's end"), "{why:?}");
+}

@@ -34,8 +34,11 @@ const ADDRESS_SPACE_KIB: u64 = 2 << 20;
 /// `program ARGS` under [`ADDRESS_SPACE_KIB`], through the shell's `ulimit -v`.
 fn limited(program: impl AsRef<std::ffi::OsStr>) -> Command {
     let mut c = Command::new("sh");
-    c.args(["-c", &format!(r#"ulimit -v {ADDRESS_SPACE_KIB} && exec "$0" "$@""#)])
-        .arg(program);
+    c.args([
+        "-c",
+        &format!(r#"ulimit -v {ADDRESS_SPACE_KIB} && exec "$0" "$@""#),
+    ])
+    .arg(program);
     c
 }
 

@@ -7,8 +7,8 @@ use std::sync::Arc;
 use mcap::records::{op, Record};
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
-use super::records::{damage, parse};
-use super::{ChannelInfo, ChunkSpan, RawMessage, MAX_CHUNK_BYTES, MAX_CHUNK_RATIO};
+use super::records::{chunk_records_fit, damage, parse};
+use super::{ChannelInfo, ChunkSpan, RawMessage, MAX_CHUNK_BYTES, MAX_CHUNK_RATIO, PREFIX};
 use crate::bag::Damage;
 
 #[derive(Debug)]
@@ -110,6 +110,12 @@ pub(super) fn decode_chunk(
             "no chunk record where the chunk index points",
         ));
     };
+    if !chunk_records_fit(rest.get(PREFIX..).unwrap_or_default()) {
+        return Err(damage(
+            start,
+            "chunk unusable: a record inside it runs past the chunk's end",
+        ));
+    }
     let mut reader = LinearReader::new_with_options(
         LinearReaderOptions::default()
             .with_skip_start_magic(true)

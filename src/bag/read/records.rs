@@ -102,6 +102,30 @@ pub(super) fn lengths_fit(opcode: u8, mut b: &[u8]) -> bool {
     fits.is_some()
 }
 
+/// Whether the records of an uncompressed chunk (its `body`, after opcode and length) each end
+/// inside the chunk's records field. The `mcap` reader subtracts a record's length from what
+/// is left of the chunk unchecked, so a record that overruns it must not reach the reader.
+/// Compressed chunks are bounded by their decompressed size instead.
+pub(super) fn chunk_records_fit(body: &[u8]) -> bool {
+    let fits = || {
+        let mut b = body;
+        skip(&mut b, 28)?;
+        let compression = take_prefixed(&mut b)?;
+        if !compression.is_empty() {
+            return Some(());
+        }
+        let len = usize::try_from(u64_at(b, 0)?).ok()?;
+        let records = b.get(8..8usize.checked_add(len)?)?;
+        let mut pos = 0;
+        while pos < records.len() {
+            let record_len = usize::try_from(u64_at(records, pos + 1)?).ok()?;
+            pos = pos.checked_add(PREFIX)?.checked_add(record_len)?;
+        }
+        (pos == records.len()).then_some(())
+    };
+    fits().is_some()
+}
+
 pub(super) fn parse(opcode: u8, body: &[u8]) -> Result<Record<'_>, String> {
     if !lengths_fit(opcode, body) {
         return Err(format!(
