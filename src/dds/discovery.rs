@@ -23,7 +23,34 @@ use std::net::Ipv4Addr;
 
 use ros2_client::dds::rustdds::{dds::CreateError, DomainParticipant, DomainParticipantBuilder};
 
-use crate::dds::port_guard::PortGuard;
+use crate::dds::port_guard::{owns_udp_port, well_known_ports, PortGuard};
+
+/// How often the participant is built again when RustDDS ended up without its user port.
+const PARTICIPANT_TRIES: u32 = 20;
+
+/// The pause between those tries: an exiting process closes its sockets within milliseconds.
+const PARTICIPANT_RETRY_PAUSE: std::time::Duration = std::time::Duration::from_millis(50);
+
+/// Why the node's DDS participant could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum ParticipantError {
+    /// RustDDS refused.
+    #[error("{0}")]
+    Create(#[from] CreateError),
+    /// Every try ended on an id whose user port another process held.
+    #[error(
+        "participant id {participant_id}: user-traffic port {port} is held by another process \
+         after {tries} tries (peers would send to that port and never reach the node)"
+    )]
+    UserPortTaken {
+        /// RustDDS's participant id of the last try.
+        participant_id: u16,
+        /// Its well-known user-traffic port.
+        port: u16,
+        /// How many participants were built.
+        tries: u32,
+    },
+}
 
 /// Highest domain id whose RTPS ports fit in 16 bits.
 pub const MAX_DOMAIN_ID: u16 = 232;
@@ -81,9 +108,34 @@ impl Discovery {
     }
 
     /// The RustDDS participant for these settings, on a participant id whose SPDP and
-    /// user-traffic ports are both its own ([`PortGuard`]: RustDDS announces the id's
-    /// well-known user port even when another process holds it).
-    pub fn participant(&self) -> Result<DomainParticipant, CreateError> {
+    /// user-traffic ports are both its own: RustDDS announces the id's well-known user port
+    /// even when another process holds it. [`PortGuard`] steers RustDDS's scan, and a
+    /// participant that still ended up without its user port (a process exiting meanwhile) is
+    /// dropped and built again.
+    pub fn participant(&self) -> Result<DomainParticipant, ParticipantError> {
+        let mut last_taken = None;
+        for _ in 0..PARTICIPANT_TRIES {
+            let participant = self.build_participant()?;
+            let id = participant.participant_id();
+            let Some((_, port)) = well_known_ports(self.domain_id, id) else {
+                return Ok(participant);
+            };
+            if owns_udp_port(port) != Some(false) {
+                return Ok(participant);
+            }
+            last_taken = Some((id, port));
+            drop(participant);
+            std::thread::sleep(PARTICIPANT_RETRY_PAUSE);
+        }
+        let (participant_id, port) = last_taken.unwrap_or_default();
+        Err(ParticipantError::UserPortTaken {
+            participant_id,
+            port,
+            tries: PARTICIPANT_TRIES,
+        })
+    }
+
+    fn build_participant(&self) -> Result<DomainParticipant, CreateError> {
         let guard = PortGuard::reserve(self.domain_id);
         let builder = DomainParticipantBuilder::new(self.domain_id);
         let participant = match self.range {

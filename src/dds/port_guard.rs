@@ -12,8 +12,11 @@
 //! How it fits: [`Discovery::participant`](crate::dds::discovery::Discovery::participant)
 //! holds a [`PortGuard`] while RustDDS builds the participant. The guard binds the SPDP port of every id whose user port is taken,
 //! so RustDDS's scan skips those ids and stops at the first id with both ports free, and it
-//! releases them once the participant exists. A race with a process binding in between is
-//! still possible, but the window shrinks from "while the peers start" to microseconds.
+//! releases them once the participant exists. A race remains: a process that is exiting
+//! (the previous test's peer, a node being restarted) frees its SPDP port before its user
+//! port, so RustDDS can take an id the guard saw as busy and then find its user port still
+//! held. [`owns_udp_port`] detects that after the build, and the participant is built again
+//! (`Discovery::participant` in the discovery module).
 
 use std::net::{Ipv4Addr, UdpSocket};
 
@@ -58,6 +61,50 @@ impl PortGuard {
     }
 }
 
+/// Whether this process holds a UDP socket bound to `port` (IPv4 or IPv6), read from
+/// `/proc/self/net/udp{,6}` and the socket inodes of `/proc/self/fd`. `None` when `/proc` cannot
+/// tell (not Linux, or not mounted): the caller then trusts RustDDS's choice.
+pub fn owns_udp_port(port: u16) -> Option<bool> {
+    let bound: Vec<u64> = ["/proc/self/net/udp", "/proc/self/net/udp6"]
+        .iter()
+        .filter_map(|table| std::fs::read_to_string(table).ok())
+        .flat_map(|text| socket_inodes_on_port(&text, port))
+        .collect();
+    let ours = std::fs::read_dir("/proc/self/fd").ok()?;
+    let owned = ours.filter_map(Result::ok).any(|fd| {
+        std::fs::read_link(fd.path()).is_ok_and(|target| {
+            let target = target.to_string_lossy();
+            socket_inode(&target).is_some_and(|inode| bound.contains(&inode))
+        })
+    });
+    Some(owned)
+}
+
+/// The inodes of the sockets whose local port is `port` in a `/proc/net/udp` table (columns:
+/// `sl local_address rem_address st tx_queue:rx_queue tr:tm->when retrnsmt uid timeout inode`,
+/// the local address as `HEXADDR:HEXPORT`).
+fn socket_inodes_on_port(table: &str, port: u16) -> Vec<u64> {
+    table
+        .lines()
+        .skip(1)
+        .filter_map(|line| {
+            let columns: Vec<&str> = line.split_whitespace().collect();
+            let local_port = columns.get(1)?.rsplit_once(':')?.1;
+            let matches = u16::from_str_radix(local_port, 16).ok()? == port;
+            matches.then(|| columns.get(9)?.parse().ok()).flatten()
+        })
+        .collect()
+}
+
+/// The inode of a `/proc/self/fd` link target `socket:[inode]`.
+fn socket_inode(link_target: &str) -> Option<u64> {
+    link_target
+        .strip_prefix("socket:[")?
+        .strip_suffix(']')?
+        .parse()
+        .ok()
+}
+
 /// Binds the port on every interface, as RustDDS's unicast listeners do.
 fn bind(port: u16) -> std::io::Result<UdpSocket> {
     UdpSocket::bind((Ipv4Addr::UNSPECIFIED, port))
@@ -93,5 +140,28 @@ mod tests {
         );
         drop(guard);
         assert!(bind(spdp0).is_ok(), "and released with the guard");
+    }
+
+    #[test]
+    fn a_port_is_ours_only_while_this_process_holds_it() {
+        // Domain 231's ports lie above the ephemeral range too, and no other test uses them.
+        let (spdp, _) = well_known_ports(231, 0).unwrap();
+        assert_eq!(owns_udp_port(spdp), Some(false));
+        let socket = bind(spdp).unwrap();
+        assert_eq!(owns_udp_port(spdp), Some(true));
+        drop(socket);
+        assert_eq!(owns_udp_port(spdp), Some(false));
+    }
+
+    #[test]
+    fn the_proc_table_is_read_by_its_columns() {
+        let table = "  sl  local_address rem_address   st tx_queue rx_queue tr tm->when retrnsmt   uid  timeout inode ref pointer drops\n\
+            \x20 1: 00000000:3753 00000000:0000 07 00000000:00000000 00:00000000 00000000     0        0 4242 2 0000000000000000 0\n\
+            \x20 2: 0100007F:3752 00000000:0000 07 00000000:00000000 00:00000000 00000000     0        0 777 2 0000000000000000 0\n";
+        assert_eq!(socket_inodes_on_port(table, 0x3753), vec![4242]);
+        assert_eq!(socket_inodes_on_port(table, 14162), vec![777]);
+        assert!(socket_inodes_on_port(table, 14164).is_empty());
+        assert_eq!(socket_inode("socket:[4242]"), Some(4242));
+        assert_eq!(socket_inode("pipe:[4242]"), None);
     }
 }
