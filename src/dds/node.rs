@@ -19,6 +19,8 @@ use std::time::{Duration, Instant};
 
 use futures::{pin_mut, Stream, StreamExt};
 use ros2_client::builtin_interfaces::Time;
+use ros2_client::dds::rustdds::{dds::CreateError, Topic, TopicKind};
+use ros2_client::log::Log;
 use ros2_client::{
     Context, MessageInfo, Name, Node, NodeName, NodeOptions, ParameterValue, Publisher, QosProfile,
     Subscription,
@@ -36,8 +38,8 @@ use crate::engine::logging::NodeLog;
 use crate::engine::outputs::{Fanout, Message, OutputError, Outputs, Record};
 use crate::engine::Engine;
 use crate::msg::{
-    message_type_name, Clock, DiagnosticArray, Float64, RideAdvice, RideComfort, RideExposure,
-    RideModes, RideRms, RosMessage,
+    dds_type_name, message_type_name, Clock, DiagnosticArray, Float64, RideAdvice, RideComfort,
+    RideExposure, RideModes, RideRms, RosMessage,
 };
 use crate::node_config::qos;
 use crate::node_config::settings::NodeSettings;
@@ -129,13 +131,13 @@ pub async fn run(
     let (evaluator, initial) = build_evaluator(&settings, &log)?;
     let context = context(&discovery)?;
     let mut node = create_node(&context, &settings)?;
-    log.attach(node.logging_handle());
+    log.attach(rosout_publisher(&context, &mut node)?);
     let mut demo = player
         .map(|player| DemoSide::new(&discovery, &settings, player))
         .transpose()?;
     let feed = demo.as_mut().and_then(|d| d.feed.take());
     let io = Io::new(&mut node, &settings, feed)?;
-    let outputs = fanout(&mut node, &settings, extra)?;
+    let outputs = fanout(&context, &mut node, &settings, extra)?;
     spawn_spinner(&mut node)?;
     let demo_text = io.demo.as_ref().map(|d| d.describe(&settings));
     let mut engine = Engine::new(settings, evaluator, initial, log, outputs)?;
@@ -239,7 +241,8 @@ fn context(d: &Discovery) -> Result<Context, NodeError> {
     Context::from_domain_participant(participant).map_err(|e| dds_error("ROS context", e))
 }
 
-/// The node, with its parameters declared (read-only while it runs) and `/rosout` on.
+/// The node, with its parameters declared (read-only while it runs). Its `/rosout` writer is
+/// [`rosout_publisher`], not ros2-client's: that one has no resource limit.
 fn create_node(context: &Context, s: &NodeSettings) -> Result<Node, NodeError> {
     let name = NodeName::new(&s.namespace, &s.node_name)
         .map_err(|e| dds_error(format!("node name {}", s.fully_qualified_name()), e))?;
@@ -252,7 +255,7 @@ fn create_node(context: &Context, s: &NodeSettings) -> Result<Node, NodeError> {
         None => Err(format!("unknown parameter {name}")),
     };
     let mut options = NodeOptions::new()
-        .enable_rosout(true)
+        .enable_rosout(false)
         .start_parameter_services(true)
         .parameter_validator(Box::new(read_only));
     for (k, v) in &s.values {
@@ -291,6 +294,61 @@ fn publisher<T: RosMessage + Serialize>(
         .map_err(|e| dds_error(format!("publisher {name}"), e))
 }
 
+/// A transient-local publisher, on a topic whose QoS carries the resource limit that bounds
+/// the writer's history ([`qos::durable_topic`]).
+fn durable_publisher<T: RosMessage + Serialize>(
+    context: &Context,
+    node: &mut Node,
+    s: &NodeSettings,
+    name: &str,
+    qos: QosProfile,
+) -> Result<Publisher<T>, NodeError> {
+    let parsed = Name::parse(name).map_err(|e| dds_error(format!("topic {name}"), e))?;
+    let node_name = NodeName::new(&s.namespace, &s.node_name)
+        .map_err(|e| dds_error(format!("node name {}", s.fully_qualified_name()), e))?;
+    let t = durable_topic(
+        context,
+        parsed.to_dds_name("rt", &node_name, ""),
+        dds_type_name::<T>(),
+        &qos,
+    )
+    .map_err(|e| dds_error(format!("topic {name}"), e))?;
+    node.create_publisher(&t, Some(qos))
+        .map_err(|e| dds_error(format!("publisher {name}"), e))
+}
+
+/// The node's `/rosout` publisher (`rcl_interfaces/msg/Log`).
+fn rosout_publisher(context: &Context, node: &mut Node) -> Result<Publisher<Log>, NodeError> {
+    let qos = qos::rosout();
+    let t = durable_topic(
+        context,
+        ROSOUT_DDS_TOPIC.to_owned(),
+        ROSOUT_DDS_TYPE.to_owned(),
+        &qos,
+    )
+    .map_err(|e| dds_error("topic /rosout", e))?;
+    node.create_publisher(&t, Some(qos))
+        .map_err(|e| dds_error("publisher /rosout", e))
+}
+
+/// `/rosout` and its type as DDS names.
+const ROSOUT_DDS_TOPIC: &str = "rt/rosout";
+const ROSOUT_DDS_TYPE: &str = "rcl_interfaces::msg::dds_::Log_";
+
+fn durable_topic(
+    context: &Context,
+    dds_name: String,
+    dds_type: String,
+    qos: &QosProfile,
+) -> Result<Topic, CreateError> {
+    context.domain_participant().create_topic(
+        dds_name,
+        dds_type,
+        &qos::durable_topic(qos),
+        TopicKind::NoKey,
+    )
+}
+
 fn subscription<T: RosMessage + 'static>(
     node: &mut Node,
     name: &str,
@@ -303,12 +361,13 @@ fn subscription<T: RosMessage + 'static>(
 
 /// The DDS sink, then the terminal, then the extra sinks.
 fn fanout(
+    context: &Context,
     node: &mut Node,
     s: &NodeSettings,
     extra: Vec<Box<dyn Outputs>>,
 ) -> Result<Fanout, NodeError> {
     let mut f = Fanout::new();
-    f.push(Box::new(DdsOutputs::new(node, s)?));
+    f.push(Box::new(DdsOutputs::new(context, node, s)?));
     f.push(Box::new(crate::engine::console::Console::stdout(
         s.stdout_format,
     )));
@@ -331,14 +390,14 @@ struct DdsOutputs {
 }
 
 impl DdsOutputs {
-    fn new(node: &mut Node, s: &NodeSettings) -> Result<DdsOutputs, NodeError> {
+    fn new(context: &Context, node: &mut Node, s: &NodeSettings) -> Result<DdsOutputs, NodeError> {
         let t = &s.topics;
         Ok(DdsOutputs {
             comfort: publisher(node, &t.comfort, qos::output())?,
             rms: publisher(node, &t.rms, qos::output())?,
             advice: publisher(node, &t.advice, qos::output())?,
             exposure: publisher(node, &t.exposure, qos::output())?,
-            modes: publisher(node, &t.modes, qos::latched())?,
+            modes: durable_publisher(context, node, s, &t.modes, qos::latched())?,
             diagnostics: publisher(node, &t.diagnostics, qos::output())?,
         })
     }

@@ -1,6 +1,6 @@
 //! The node's log: every line goes to stderr in rclcpp's console format and to `/rosout`
-//! (`rcl_interfaces/msg/Log`, through ros2-client's rosout writer, stamped with the node's
-//! time), plus [`Throttle`] to keep a flood of bad input from flooding the log.
+//! (`rcl_interfaces/msg/Log`, through the node's own `/rosout` publisher, stamped with the
+//! node's time), plus [`Throttle`] to keep a flood of bad input from flooding the log.
 //!
 //! How it fits: the node logs start-up (settings, discovery, topics), load changes, rejected
 //! inputs (throttled), staleness changes, failures and shutdown. stdout stays free for the
@@ -11,8 +11,8 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use ros2_client::builtin_interfaces::Time;
-use ros2_client::log::LogLevel;
-use ros2_client::rosout::{NodeLoggingHandle, RosoutRaw};
+use ros2_client::log::{Log, LogLevel};
+use ros2_client::Publisher;
 
 /// Severity of a log line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -50,7 +50,7 @@ impl Level {
 /// Writes to stderr and, once the node exists, to `/rosout`.
 pub struct NodeLog {
     name: String,
-    rosout: Option<NodeLoggingHandle>,
+    rosout: Option<Publisher<Log>>,
     stderr: bool,
     /// Every line, kept for a test (see [`NodeLog::capturing`]).
     capture: Option<Arc<Mutex<Vec<String>>>>,
@@ -88,8 +88,8 @@ impl NodeLog {
     }
 
     /// Also publishes to `/rosout` from now on.
-    pub fn attach(&mut self, handle: NodeLoggingHandle) {
-        self.rosout = Some(handle);
+    pub fn attach(&mut self, rosout: Publisher<Log>) {
+        self.rosout = Some(rosout);
     }
 
     /// Logs `msg` at `level`, stamped `stamp`.
@@ -107,16 +107,17 @@ impl NodeLog {
         if self.stderr {
             let _ = std::io::stderr().write_all(line.as_bytes());
         }
-        if let Some(h) = &self.rosout {
-            h.rosout_raw(
+        if let Some(rosout) = &self.rosout {
+            // A full send window (a stuck reader) drops the record; stderr has the line.
+            let _ = rosout.publish(Log {
                 stamp,
-                level.ros(),
-                &self.name,
-                msg,
-                file!(),
-                "metro_ride_node",
-                line!(),
-            );
+                level: level.ros() as u8,
+                name: self.name.clone(),
+                msg: msg.to_owned(),
+                file: file!().to_owned(),
+                function: "metro_ride_node".to_owned(),
+                line: line!(),
+            });
         }
     }
 

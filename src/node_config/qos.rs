@@ -10,7 +10,8 @@
 //! | speed, load (subscriptions) | best effort | volatile | keep last 100 |
 //! | `/clock` (subscription, with `use_sim_time`) | best effort | volatile | keep last 1 |
 //! | `/ride/comfort`, `/ride/rms`, `/ride/advice`, `/ride/exposure`, `/diagnostics` | reliable | volatile | keep last 10 |
-//! | `/ride/modes` | reliable | transient local | keep last 1 |
+//! | `/ride/modes` | reliable | transient local | keep last 1, at most [`DURABLE_MAX_SAMPLES`] retained |
+//! | `/rosout` | reliable | transient local | keep last 1, lifespan 10 s, at most [`DURABLE_MAX_SAMPLES`] retained |
 //! | `--demo` feed of speed and load (publishers) | reliable | volatile | keep last 10 |
 //!
 //! Best-effort readers match both reliable and best-effort writers (`ros2 topic pub` is
@@ -20,11 +21,18 @@
 //! `evaluation_rate_hz` period), like comfort and rms, so they share their profile: a late
 //! joiner gets the current values within one period without a latched writer, and the profile
 //! is what `ros2 topic echo` and rclcpp subscribers request.
+//! RustDDS (0.15) keeps every sample of a transient-local writer that no reader has
+//! acknowledged, whatever its keep-last depth, up to 8192 samples; with nobody listening
+//! `/rosout` grew the node by about 70 kB a minute (docs/node.md, "Soak"). The resource limit
+//! of [`durable_topic`] is what bounds a durable writer: RustDDS cuts its history to
+//! `max_samples` every 6 s, and uses the same number as its reliable send window.
 //! A reliable writer whose send window is full (a stuck reliable reader) waits at most
 //! [`WHEN_FULL_WAIT`] and then drops the sample with an error, so the node never stalls.
 
 use std::time::Duration;
 
+use ros2_client::dds::rustdds::policy::ResourceLimits;
+use ros2_client::dds::rustdds::{QosPolicies, QosPolicyBuilder};
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
 use ros2_client::QosProfile;
 
@@ -72,6 +80,37 @@ pub fn latched() -> QosProfile {
     output()
         .durability(Durability::TransientLocal)
         .history(keep_last(1))
+}
+
+/// `/rosout`: ros2-client's profile for it (rcl's, at depth 1).
+pub fn rosout() -> QosProfile {
+    QosProfile {
+        reliability: Reliability::Reliable {
+            when_full: WhenFull::Fail,
+        },
+        lifespan: Some(ROSOUT_LIFESPAN),
+        ..latched()
+    }
+}
+
+/// How long a `/rosout` record stays valid (rcl's value).
+pub const ROSOUT_LIFESPAN: Duration = Duration::from_secs(10);
+
+/// Most samples a transient-local writer retains, and its reliable send window: room for the
+/// start-up burst of log lines.
+pub const DURABLE_MAX_SAMPLES: i32 = 64;
+
+/// The RustDDS topic QoS for a transient-local endpoint of profile `profile`: the profile
+/// with [`DURABLE_MAX_SAMPLES`] as resource limit (a writer takes its topic's limit).
+pub fn durable_topic(profile: &QosProfile) -> QosPolicies {
+    let limits = QosPolicyBuilder::new()
+        .resource_limits(ResourceLimits {
+            max_samples: DURABLE_MAX_SAMPLES,
+            max_instances: 1,
+            max_samples_per_instance: DURABLE_MAX_SAMPLES,
+        })
+        .build();
+    QosPolicies::from(profile).modify_by(&limits)
 }
 
 /// The `--demo` feed publishers (what `ros2 topic pub` offers).

@@ -224,6 +224,26 @@ def test_node_is_reachable_when_another_process_holds_its_first_user_port(
             assert len(sub.json_lines()) == 3
 
 
+def test_rosout_reaches_a_late_transient_local_reader(peer, bin_dir):
+    """The node's own /rosout writer (rcl_interfaces/msg/Log, reliable, transient local: the
+    profile rcl uses, and the one that carries the resource limit that keeps RustDDS from
+    retaining every record, docs/node.md "Soak"): a reader that joins after start-up gets the
+    latest records, named after the node, at the level they were logged, and the new ones."""
+    Log = rt.from_jazzy_store("rcl_interfaces/msg/Log")
+    with Proc(node_argv(bin_dir, "stale_timeout_s:=1.0"), lifetime=60) as node:
+        node.wait_stderr("speed advice for load", timeout=30)
+        rosout = peer.reader("/rosout", Log, qos=transient_local(100))
+        got = wait_for(rosout, lambda s: any(x.level == Log.WARN for x in s), timeout=20)
+    assert all(x.name == "metro_ride" for x in got), {x.name for x in got}
+    # Before the reader joined: the last start-up line (RustDDS keeps at most 64 records, so
+    # the first lines may be gone); after: the stale warning, logged 1 s after start.
+    assert any(x.msg.startswith("speed advice for load 1.000") and x.level == Log.INFO
+               for x in got), [x.msg for x in got]
+    stale = [x for x in got if x.level == Log.WARN]
+    assert "stale" in stale[0].msg, stale[0].msg
+    assert len(got) <= 64 + len(stale), len(got)
+
+
 def rss_kib(pid: int) -> int:
     for line in Path(f"/proc/{pid}/status").read_text().splitlines():
         if line.startswith("VmRSS:"):

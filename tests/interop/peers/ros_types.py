@@ -119,6 +119,16 @@ for _name, _cls in TYPES.items():
 del _name, _cls, _short, _consts, _fields
 
 
+def from_jazzy_store(name: str) -> type:
+    """A class for a public ROS 2 type we have no .msg copy of (``rcl_interfaces/msg/Log``),
+    from rosbags' own Jazzy definitions, for peers that only read it."""
+    if name not in TYPES:
+        from rosbags.typesys import Stores, get_typestore
+        consts, fields = get_typestore(Stores.ROS2_JAZZY).fielddefs[name]
+        TYPES[name] = _make_class(name, consts, fields)
+    return TYPES[name]
+
+
 def get(name: str) -> type:
     """Class by full ROS name (``pkg/msg/T`` or ``pkg/T``) or short name (``RideComfort``)."""
     if name in TYPES:
