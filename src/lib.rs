@@ -22,6 +22,9 @@
 //! - [`evaluate`]: the one pipeline, operating point → `RideReport`, used by everything above.
 //! - [`advice`] and [`exposure`]: the speed band with the lowest predicted rms (with resonance
 //!   warnings), and the operator's daily exposure A(8).
+//! - [`synthetic`]: synthetic measured IMU records from the model: the track part as a
+//!   Gaussian process with the predicted PSD, the wheel lines with drifting wheel angles, over a
+//!   speed/load history (gravity and angular rates as an IMU measures them).
 //! - [`study`]: the parametric study of the thesis's chapter 5 and the optimal parameter sets
 //!   (one table row per design parameter in `study::parameter`); it computes, nothing more.
 //! - [`thesis`]: the thesis's numeric results (`config/thesis_results.yaml`, their one source).
@@ -66,6 +69,7 @@ pub mod response;
 pub mod shutdown;
 pub mod study;
 pub mod study_report;
+pub mod synthetic;
 pub mod thesis;
 pub mod units;
 pub mod validate;

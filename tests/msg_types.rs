@@ -12,7 +12,9 @@
 //! * [B] `ros2/rosbag2` (25304dd36e51cc0fbccf148fded2dd4ba5ccba35): the `topic_type_hash` of
 //!   `/rosout` in `rosbag2_cpp/test/rosbag2_cpp/bags/only_topics.mcap`, and
 //!   `type_description_hash` of `test_msgs/msg/Strings` in
-//!   `rosbag2_tests/resources/mcap/bag_with_topics_and_service_events/metadata.yaml`.
+//!   `rosbag2_tests/resources/mcap/bag_with_topics_and_service_events/metadata.yaml`;
+//! * [H] computed with the `rosbags` package (0.11.9, tests/interop/requirements.txt) from its
+//!   own ROS 2 Jazzy definitions: `get_typestore(Stores.ROS2_JAZZY).hash_rihs01(name)`.
 
 #[path = "../build/msgdef.rs"]
 #[allow(dead_code)]
@@ -144,7 +146,7 @@ fn rihs01_of_public_types_matches_the_published_hashes() {
 
 #[test]
 fn shipped_ros2_types_have_their_published_jazzy_hashes() {
-    // All from [J].
+    // From [J], except where marked.
     let published = [
         (
             <Time as RosMessage>::TYPE_HASH,
@@ -173,6 +175,19 @@ fn shipped_ros2_types_have_their_published_jazzy_hashes() {
         (
             DiagnosticArray::TYPE_HASH,
             "RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e",
+        ),
+        // [H]: the IMU input and what it nests.
+        (
+            Imu::TYPE_HASH,
+            "RIHS01_7d9a00ff131080897a5ec7e26e315954b8eae3353c3f995c55faf71574000b5b",
+        ),
+        (
+            Quaternion::TYPE_HASH,
+            "RIHS01_8a765f66778c8ff7c8ab94afcc590a2ed5325a1d9a076ffff38fbce36f458684",
+        ),
+        (
+            Vector3::TYPE_HASH,
+            "RIHS01_cc12fe83e4c02719f1ce8070bfd14aecd40f75a96696a67a2a1f37f7dbb0765d",
         ),
     ];
     for (ours, want) in published {

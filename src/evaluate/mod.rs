@@ -140,6 +140,20 @@ impl Evaluator {
         &self.wheels
     }
 
+    /// The track spectrum of the configuration (built once).
+    pub fn track(&self) -> &TrackSpectrum {
+        &self.track
+    }
+
+    /// The speed the track part is evaluated at: v, or 0 with the track switched off.
+    pub fn track_speed(&self, speed_m_per_s: f64) -> f64 {
+        if self.config.track.enabled {
+            speed_m_per_s
+        } else {
+            0.0
+        }
+    }
+
     /// Checks an operating point against the configured limits.
     pub fn check(&self, op: OperatingPoint) -> Result<(), EvaluateError> {
         let max = self.config.operation.max_speed_m_per_s;

@@ -18,6 +18,7 @@
 //! transfer functions computed on first use) serve the PSD plots, measured tracks and the tests.
 
 mod delay_classes;
+mod gains;
 pub mod grid;
 mod wheel_projection;
 
@@ -29,6 +30,7 @@ use crate::model::{car_floor_point, dof_output, AxleId, Dof, Side, Wheel, N_WHEE
 use crate::params::WeightingScheme;
 use crate::params::{Analysis, Config, WheelPhases};
 use delay_classes::{DelayClassSums, OutputInput, SharedWeights, N_METRIC};
+pub use gains::{TrackGains, WheelLineTerms};
 use grid::FrequencyGrid;
 use num_complex::Complex64;
 use std::f64::consts::PI;
@@ -431,13 +433,8 @@ impl ResponseModel {
             worst_case: std::array::from_fn(|_| Vec::with_capacity(lines.len())),
         };
         for line in lines {
-            let w2 = (2.0 * PI * line.freq_hz).powi(2);
-            for o in 0..N_OUTPUT {
-                let road = self.modal.road_frf(&self.outputs[o], line.freq_hz);
-                let force = self.modal.tyre_force_frf(&self.outputs[o], line.freq_hz);
-                let each: [Complex64; N_WHEEL] = std::array::from_fn(|j| {
-                    road[j] * line.displacement_m[j] + force[j] * line.force_n[j]
-                });
+            for o in Output::ALL {
+                let each = self.line_response(o, line);
                 let amplitude = match phases {
                     WheelPhases::Independent => {
                         each.iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt()
@@ -447,13 +444,14 @@ impl ResponseModel {
                     }
                 };
                 let bound: f64 = each.iter().map(|x| x.norm()).sum();
+                let o = o.index();
                 out.chosen[o].push(Line {
                     freq_hz: line.freq_hz,
-                    amplitude: w2 * amplitude,
+                    amplitude,
                 });
                 out.worst_case[o].push(Line {
                     freq_hz: line.freq_hz,
-                    amplitude: w2 * bound,
+                    amplitude: bound,
                 });
             }
         }

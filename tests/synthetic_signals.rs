@@ -1,0 +1,295 @@
+//! Synthetic IMU records against the prediction they are made from: the weighted mean squares
+//! of a record, computed from the record alone (FFT, the ISO weighting applied per bin), within
+//! a sampling tolerance derived from the process's statistics; the wheel lines' mean square of
+//! a long record; a defect's line ratio; the record's own consistency (gravity, rates).
+//!
+//! Tolerances (docs/synthetic.md "Tolerance"): the estimate m̂ of a mean square over a record
+//! of length T has, for the Gaussian track part, Var(m̂) = ∫(W²S)² df / T = E²/(B_eff·T) with
+//! B_eff = (∫W²S df)²/∫(W²S)² df (each Fourier line's power is exponential, variance = mean²);
+//! the track×line cross term adds Σ_l A_l²·W²S(f_l)/T; the lines' own cross terms between
+//! wheels add Σ_k Σ_{j<l} |c_jk|²|c_lk|²·sinc²(Δω_jl·T/2)/2 (start angles uniform). The bound is
+//! 3σ of their sum: ~99.7 % if m̂ is near normal (it is a sum of thousands of independent
+//! terms), and never less than 89 % (Chebyshev) whatever its distribution.
+
+use metro_ride::comfort::Weighting;
+use metro_ride::evaluate::{Evaluator, OperatingPoint};
+use metro_ride::model::N_WHEEL;
+use metro_ride::params::Config;
+use metro_ride::response::Output;
+use metro_ride::synthetic::{
+    generate, Defect, History, Record, SynthSpec, CHANNELS, STANDARD_GRAVITY_M_PER_S2,
+};
+use metro_ride::units::KMH_PER_M_PER_S;
+use num_complex::Complex64;
+use rustfft::FftPlanner;
+use std::f64::consts::PI;
+
+/// Record length of the 45/60/75 km/h checks (s): half an hour, so that the wheel pairs' cross
+/// terms (which shrink as 1/(Δω·T)) are a few per cent.
+const DURATION_S: f64 = 1800.0;
+/// Record length of the wheel-line checks (s): the "long record" of the drift model.
+const LONG_S: f64 = 3600.0;
+
+fn op(speed_kmh: f64) -> OperatingPoint {
+    OperatingPoint {
+        speed_m_per_s: speed_kmh / KMH_PER_M_PER_S,
+        load_fraction: 1.0,
+    }
+}
+
+fn record(config: &Config, op: OperatingPoint, duration_s: f64, seed: u64) -> Record {
+    let mut evaluator = Evaluator::new(config.clone()).expect("evaluator");
+    let spec = SynthSpec {
+        seed,
+        ..SynthSpec::default()
+    };
+    let history = History::constant(op, duration_s).expect("history");
+    generate(&mut evaluator, &history, &spec).expect("synthesis")
+}
+
+/// A channel's one-sided power per FFT bin, as acceleration ((m/s²)² or (rad/s²)²): the rate
+/// channels are differentiated by ×ω² per bin. Bin k (0 < k < N/2) holds 2|Y_k|²/N².
+fn bin_powers(record: &Record, c: usize) -> (f64, Vec<f64>) {
+    let samples = match c {
+        0 => &record.vertical_m_per_s2,
+        1 => &record.roll_rate_rad_per_s,
+        _ => &record.pitch_rate_rad_per_s,
+    };
+    let n = samples.len();
+    let mut y: Vec<Complex64> = samples.iter().map(|&x| Complex64::new(x, 0.0)).collect();
+    FftPlanner::<f64>::new().plan_fft_forward(n).process(&mut y);
+    let df = record.rate_hz / n as f64;
+    let powers = (0..n.div_ceil(2))
+        .map(|k| {
+            let f = k as f64 * df;
+            let w2 = if c == 0 { 1.0 } else { (2.0 * PI * f).powi(2) };
+            if k == 0 {
+                0.0
+            } else {
+                2.0 * y[k].norm_sqr() / (n * n) as f64 * w2
+            }
+        })
+        .collect();
+    (df, powers)
+}
+
+/// Σ |W(f_k)|²·P_k over the bins in [lo, hi]: the record's weighted mean square in the band.
+fn weighted_mean_square(record: &Record, c: usize, weighting: Weighting, lo: f64, hi: f64) -> f64 {
+    let (df, powers) = bin_powers(record, c);
+    powers
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| (lo..=hi).contains(&(*k as f64 * df)))
+        .map(|(k, p)| weighting.squared(k as f64 * df) * p)
+        .sum()
+}
+
+/// What the model predicts for one channel, with the statistics of the tolerance.
+struct Expected {
+    /// Weighted mean square, track + wheels (the report's total²).
+    mean_square: f64,
+    /// 1σ of a record's estimate of it.
+    sigma: f64,
+    b_eff_hz: f64,
+}
+
+/// Trapezoid ∫ y df on the prediction's grid within [lo, hi].
+fn integrate(grid: &[f64], y: &[f64], lo: f64, hi: f64) -> f64 {
+    grid.windows(2)
+        .zip(y.windows(2))
+        .filter(|(f, _)| f[0] >= lo && f[1] <= hi)
+        .map(|(f, y)| 0.5 * (y[0] + y[1]) * (f[1] - f[0]))
+        .sum()
+}
+
+fn expected(config: &Config, op: OperatingPoint, record: &Record, c: usize, t: f64) -> Expected {
+    let mut evaluator = Evaluator::new(config.clone()).expect("evaluator");
+    let report = evaluator.evaluate(op).expect("report");
+    let axis = [report.vertical, report.roll, report.pitch][c];
+    let spectra = evaluator.spectra(op).expect("spectra");
+    let output = CHANNELS[c];
+    let weighting = output.weighting(config.analysis.weighting);
+    let (lo, hi) = (config.analysis.band_low_hz, config.analysis.band_high_hz);
+    let grid = &spectra.grid_hz;
+    let ws: Vec<f64> = grid
+        .iter()
+        .zip(&spectra.track_psd[output.index()])
+        .map(|(&f, &s)| weighting.squared(f) * s)
+        .collect();
+    let track_ms = integrate(grid, &ws, lo, hi);
+    let squared: Vec<f64> = ws.iter().map(|x| x * x).collect();
+    let track_var = integrate(grid, &squared, lo, hi) / t;
+    let psd_at = |f: f64| {
+        let i = grid.partition_point(|&g| g < f).clamp(1, grid.len() - 1);
+        let u = (f - grid[i - 1]) / (grid[i] - grid[i - 1]);
+        (1.0 - u) * ws[i - 1] + u * ws[i]
+    };
+    let mut cross_var = 0.0;
+    let mut lines_var = 0.0;
+    let lines = evaluator.wheels().lines(op.speed_m_per_s, hi);
+    let response = evaluator
+        .response_model(op.load_fraction)
+        .expect("response");
+    let terms = response.wheel_line_terms(&lines, &[output]);
+    let f_w = op.speed_m_per_s / (2.0 * PI * config.vehicle.tyre.radius_m);
+    for term in terms[0].iter().filter(|l| (lo..=hi).contains(&l.freq_hz)) {
+        let w2 = weighting.squared(term.freq_hz);
+        let c2: Vec<f64> = term.each_wheel.iter().map(|x| x.norm_sqr() * w2).collect();
+        cross_var += c2.iter().sum::<f64>() * psd_at(term.freq_hz) / t;
+        for j in 0..N_WHEEL {
+            for l in j + 1..N_WHEEL {
+                let rate = |e: f64| 2.0 * PI * term.harmonic as f64 * f_w / (1.0 + e);
+                let dw = rate(record.drift.radius_offset[j]) - rate(record.drift.radius_offset[l]);
+                let x = 0.5 * dw * t;
+                let sinc = if x == 0.0 { 1.0 } else { x.sin() / x };
+                lines_var += c2[j] * c2[l] * sinc * sinc / 2.0;
+            }
+        }
+    }
+    let mean_square = axis.weighted.total.powi(2);
+    eprintln!(
+        "  σ/E: track {:.4} cross {:.4} lines {:.4}",
+        track_var.sqrt() / mean_square,
+        cross_var.sqrt() / mean_square,
+        lines_var.sqrt() / mean_square
+    );
+    Expected {
+        mean_square,
+        sigma: (track_var + cross_var + lines_var).sqrt(),
+        b_eff_hz: track_ms * track_ms / (track_var * t),
+    }
+}
+
+fn check_channels(config: &Config, speed_kmh: f64, seed: u64, duration_s: f64) {
+    let op = op(speed_kmh);
+    let rec = record(config, op, duration_s, seed);
+    let (lo, hi) = (config.analysis.band_low_hz, config.analysis.band_high_hz);
+    for c in 0..3 {
+        let weighting = CHANNELS[c].weighting(config.analysis.weighting);
+        let measured = weighted_mean_square(&rec, c, weighting, lo, hi);
+        let e = expected(config, op, &rec, c, duration_s);
+        let deviation = (measured - e.mean_square) / e.mean_square;
+        let bound = 3.0 * e.sigma / e.mean_square;
+        eprintln!(
+            "{speed_kmh} km/h {}: measured rms {:.5}, predicted {:.5}, ms deviation {:+.4} (3σ {:.4}, B_eff {:.2} Hz)",
+            CHANNELS[c].name(),
+            measured.sqrt(),
+            e.mean_square.sqrt(),
+            deviation,
+            bound,
+            e.b_eff_hz
+        );
+        assert!(
+            deviation.abs() <= bound,
+            "{speed_kmh} km/h, {}: mean square {measured} against {} (deviation {deviation:+.4}, 3σ {bound:.4})",
+            CHANNELS[c].name(),
+            e.mean_square
+        );
+    }
+}
+
+#[test]
+fn weighted_mean_squares_at_45_60_75_kmh_are_the_predicted_within_3_sigma() {
+    let config = Config::mr73();
+    for (speed, seed) in [(45.0, 45), (60.0, 60), (75.0, 75)] {
+        check_channels(&config, speed, seed, DURATION_S);
+    }
+}
+
+#[test]
+fn wheel_lines_of_a_long_record_have_the_independent_angle_mean_square() {
+    let mut config = Config::mr73();
+    config.track.enabled = false;
+    check_channels(&config, 60.0, 7, LONG_S);
+}
+
+/// Mean square of the vertical channel in the bins within `half_width_hz` of `f_hz`.
+fn line_power(record: &Record, f_hz: f64, half_width_hz: f64) -> f64 {
+    let (df, powers) = bin_powers(record, 0);
+    powers
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| (*k as f64 * df - f_hz).abs() <= half_width_hz)
+        .map(|(_, p)| p)
+        .sum()
+}
+
+#[test]
+fn a_defect_raises_the_k1_and_k2_lines_by_the_predicted_factor() {
+    let mut healthy = Config::mr73();
+    healthy.track.enabled = false;
+    let defect = Defect {
+        wheel: 0,
+        oor_factor: 4.0,
+    };
+    let worn = defect.apply(&healthy).expect("defect");
+    let op = op(60.0);
+    let f_w = op.speed_m_per_s / (2.0 * PI * healthy.vehicle.tyre.radius_m);
+    let (a, b) = (
+        record(&healthy, op, LONG_S, 3),
+        record(&worn, op, LONG_S, 3),
+    );
+    let line = |config: &Config, k: usize| {
+        let spectra = Evaluator::new(config.clone())
+            .expect("evaluator")
+            .spectra(op)
+            .expect("spectra");
+        spectra.wheel_lines[Output::OperatorVertical.index()][k - 1].amplitude
+    };
+    for k in [1usize, 2] {
+        let predicted = (line(&worn, k) / line(&healthy, k)).powi(2);
+        // The drifted lines sit within k·f_w·4σ(Δr/r) of k·f_w; ±0.3 Hz holds them and their
+        // leakage, and no other harmonic (f_w ≈ 5.9 Hz apart).
+        let measured = line_power(&b, k as f64 * f_w, 0.3) / line_power(&a, k as f64 * f_w, 0.3);
+        let tolerance = 3.0 * (line_sigma(&healthy, op, &a, k) + line_sigma(&worn, op, &b, k));
+        eprintln!("k = {k}: ratio measured {measured:.4}, predicted {predicted:.4}, tolerance {tolerance:.4}");
+        assert!(predicted > 2.0, "the defect raises line {k}: {predicted}");
+        assert!(
+            (measured / predicted - 1.0).abs() <= tolerance,
+            "k = {k}: ratio {measured} against {predicted} (tolerance {tolerance})"
+        );
+    }
+}
+
+/// Relative 1σ of line k's mean square in `record` from the wheels' cross terms (module doc).
+fn line_sigma(config: &Config, op: OperatingPoint, record: &Record, k: usize) -> f64 {
+    let mut evaluator = Evaluator::new(config.clone()).expect("evaluator");
+    let lines = evaluator
+        .wheels()
+        .lines(op.speed_m_per_s, config.analysis.band_high_hz);
+    let terms = evaluator
+        .response_model(op.load_fraction)
+        .expect("response")
+        .wheel_line_terms(&lines, &[Output::OperatorVertical]);
+    let term = &terms[0][k - 1];
+    let f_w = op.speed_m_per_s / (2.0 * PI * config.vehicle.tyre.radius_m);
+    let c2: Vec<f64> = term.each_wheel.iter().map(|x| x.norm_sqr()).collect();
+    let mut var = 0.0;
+    for j in 0..N_WHEEL {
+        for l in j + 1..N_WHEEL {
+            let rate = |e: f64| 2.0 * PI * k as f64 * f_w / (1.0 + e);
+            let x = 0.5
+                * (rate(record.drift.radius_offset[j]) - rate(record.drift.radius_offset[l]))
+                * LONG_S;
+            let sinc = x.sin() / x;
+            var += c2[j] * c2[l] * sinc * sinc / 2.0;
+        }
+    }
+    var.sqrt() / (c2.iter().sum::<f64>() / 2.0)
+}
+
+#[test]
+fn the_vertical_channel_carries_gravity_and_the_rates_integrate_the_accelerations() {
+    let config = Config::mr73();
+    let rec = record(&config, op(60.0), 60.0, 1);
+    let mean = rec.vertical_m_per_s2.iter().sum::<f64>() / rec.len() as f64;
+    // The dynamic part has no DC line (k = 0 is never drawn) and the lines average out to
+    // |c|/(ω·T) ≲ 1e-4 m/s² over a minute: the mean is g to that.
+    assert!(
+        (mean - STANDARD_GRAVITY_M_PER_S2).abs() < 1e-3,
+        "mean {mean}"
+    );
+    let means = [&rec.roll_rate_rad_per_s, &rec.pitch_rate_rad_per_s]
+        .map(|x| x.iter().sum::<f64>() / x.len() as f64);
+    assert!(means.iter().all(|m| m.abs() < 1e-4), "rate means {means:?}");
+}
