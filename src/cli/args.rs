@@ -295,11 +295,54 @@ pub enum Command {
         #[command(flatten)]
         model: ModelChoice,
     },
+    /// Write a synthetic measured record to a rosbag2 MCAP bag: the floor IMU behind the operator
+    /// as the model predicts it (sensor_msgs/msg/Imu on /ride/measured/imu) with /train/speed and
+    /// /train/load, a complete input for `replay` and the node (see docs/synthetic.md).
+    Synth(SynthArgs),
     /// Bag tools (see docs/bags.md).
     Bag {
         #[command(subcommand)]
         command: BagCommand,
     },
+}
+
+/// The arguments of `metro_ride synth`.
+#[derive(Debug, Args)]
+pub struct SynthArgs {
+    #[command(flatten)]
+    pub common: Common,
+    #[command(flatten)]
+    pub speed: Speed,
+    /// Length of the first (or only) stretch at --speed-kmh (s).
+    #[arg(long, default_value_t = 600.0)]
+    pub duration: f64,
+    /// Further stretches, in order, each KMH:SECONDS at the same load (e.g. --then 45:120).
+    #[arg(long, value_name = "KMH:SECONDS")]
+    pub then: Vec<String>,
+    /// IMU sample rate (Hz).
+    #[arg(long, default_value_t = 200.0)]
+    pub rate: f64,
+    /// Rate of the /train/speed and /train/load messages (Hz).
+    #[arg(long, default_value_t = 5.0)]
+    pub input_rate: f64,
+    /// The new bag directory to write.
+    #[arg(long, value_name = "BAG")]
+    pub out: PathBuf,
+    /// Seed of the random stream: the same seed gives the same samples.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Make one wheel out of round: its number 1-8 (axle 1 left, axle 1 right, ..., axle 4 right).
+    #[arg(long, value_name = "WHEEL")]
+    pub defect_wheel: Option<usize>,
+    /// The factor on that wheel's out-of-roundness (wheels.oor_m).
+    #[arg(long, default_value_t = 4.0, requires = "defect_wheel")]
+    pub defect_factor: f64,
+    /// σ of the tyres' relative rolling-radius offsets Δr/r (the wheel angles' drift).
+    #[arg(long, default_value_t = 0.004)]
+    pub radius_spread: f64,
+    /// Time of the first sample, header.stamp and log time (s since the Unix epoch).
+    #[arg(long, default_value_t = 1_767_225_600.0)]
+    pub start_time: f64,
 }
 
 /// The subcommands of `metro_ride bag`.

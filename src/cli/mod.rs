@@ -20,6 +20,7 @@ pub mod replay;
 pub mod rms;
 pub mod study;
 pub mod sweep;
+pub mod synth;
 pub mod validate;
 
 use std::io::Write as _;
@@ -64,6 +65,8 @@ pub enum CliError {
     Replay(#[from] crate::replay::ReplayError),
     #[error(transparent)]
     Bag(#[from] crate::bag::BagError),
+    #[error(transparent)]
+    Synth(#[from] crate::synthetic::SynthError),
     /// `replay --check` found deviations (already printed).
     #[error("{0}")]
     CheckFailed(String),
@@ -182,6 +185,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             };
             advise::run(&common, &settings, speed_kmh, format)
         }
+        Command::Synth(args) => synth::run(&args),
         Command::Bag {
             command: args::BagCommand::Recover { damaged, out_dir },
         } => bag::recover(&damaged, &out_dir),

@@ -1,0 +1,231 @@
+//! `metro_ride synth`: a synthetic measured record ([`crate::synthetic`]) written to a rosbag2
+//! MCAP bag with the crate's [`BagWriter`], as the car's floor IMU and the train's inputs would
+//! be recorded: `/ride/measured/imu` (`sensor_msgs/msg/Imu`) at `--rate`, `/train/speed` (m/s)
+//! and `/train/load` (`std_msgs/msg/Float64`) at `--input-rate`, every message's log time its
+//! sample time. km/h only in the arguments.
+//!
+//! The IMU message: `linear_acceleration.z` is the vertical specific force (gravity included),
+//! `angular_velocity.x/y` the roll and pitch rates. The orientation is not estimated, so
+//! `orientation_covariance[0] = −1` (Imu.msg: "no estimate"). The absent axes (acceleration
+//! x and y, yaw rate z) cannot be flagged that way: element 0 = −1 disregards the whole
+//! vector, which would drop the vertical (or the roll rate) too. They are sent as 0 with the
+//! variance [`ABSENT_AXIS_VARIANCE`] on their diagonal, "no information" to any estimator,
+//! while the synthesised axes carry variance 0 (the synthetic value has no measurement error).
+
+use std::path::Path;
+
+use ros2_client::builtin_interfaces::Time;
+
+use super::args::SynthArgs;
+use super::{load_config, print, speed_m_per_s, usage, CliError};
+use crate::bag::metadata::Qos;
+use crate::bag::record::{BagWriter, Topic};
+use crate::evaluate::{Evaluator, OperatingPoint};
+use crate::msg::{Float64, Header, Imu, Quaternion, Vector3};
+use crate::node_config::qos;
+use crate::synthetic::{generate, Defect, History, Record, Segment, SynthSpec};
+use crate::units::KMH_PER_M_PER_S;
+
+/// The variance of an axis the record does not hold ((m/s²)² or (rad/s)²): σ = 10⁶ units, far
+/// beyond any physical value, so the axis gets no weight.
+pub const ABSENT_AXIS_VARIANCE: f64 = 1.0e12;
+
+/// The frame of the IMU's messages: the operator's floor point.
+pub const IMU_FRAME: &str = "operator_floor";
+
+/// The topics written.
+pub const IMU_TOPIC: &str = "/ride/measured/imu";
+pub const SPEED_TOPIC: &str = "/train/speed";
+pub const LOAD_TOPIC: &str = "/train/load";
+
+/// Depth the IMU topic is offered with (issue 19: best effort, keep last 1000).
+const IMU_DEPTH: u32 = 1000;
+
+/// Runs `metro_ride synth`.
+pub fn run(args: &SynthArgs) -> Result<(), CliError> {
+    let config = args
+        .common
+        .model
+        .apply(load_config(args.common.config.as_deref())?);
+    let config = match args.defect_wheel {
+        Some(w) if (1..=8).contains(&w) => Defect {
+            wheel: w - 1,
+            oor_factor: args.defect_factor,
+        }
+        .apply(&config)?,
+        Some(w) => return Err(usage(format!("--defect-wheel = {w}: must be 1-8"))),
+        None => config,
+    };
+    let history = history(args)?;
+    let spec = SynthSpec {
+        rate_hz: args.rate,
+        seed: args.seed,
+        radius_spread: args.radius_spread,
+        ..SynthSpec::default()
+    };
+    if !(args.input_rate > 0.0 && args.input_rate <= args.rate) {
+        return Err(usage(format!(
+            "--input-rate = {}: must be above 0 and at most --rate ({})",
+            args.input_rate, args.rate
+        )));
+    }
+    let start_ns = start_time_ns(args.start_time)?;
+    let mut evaluator = Evaluator::new(config)?;
+    let record = generate(&mut evaluator, &history, &spec)?;
+    let counts = write_bag(&args.out, &record, &history, args.input_rate, start_ns)?;
+    print(&format!(
+        "wrote {} IMU samples ({:.1} s at {} Hz, {} segment(s), seed {}) and {} speed/load pairs to {}\n",
+        counts.imu,
+        history.duration_s(),
+        args.rate,
+        history.segments().len(),
+        args.seed,
+        counts.inputs,
+        args.out.display()
+    ));
+    Ok(())
+}
+
+/// The first stretch from --speed-kmh/--duration/--load, then each --then KMH:SECONDS.
+fn history(args: &SynthArgs) -> Result<History, CliError> {
+    let load_fraction = args.common.load;
+    let mut segments = vec![Segment {
+        duration_s: args.duration,
+        operating_point: OperatingPoint {
+            speed_m_per_s: speed_m_per_s(&args.speed)?,
+            load_fraction,
+        },
+    }];
+    for text in &args.then {
+        let bad = || usage(format!("--then {text}: expected KMH:SECONDS, e.g. 45:120"));
+        let (kmh, seconds) = text.split_once(':').ok_or_else(bad)?;
+        let kmh: f64 = kmh.trim().parse().map_err(|_| bad())?;
+        let seconds: f64 = seconds.trim().parse().map_err(|_| bad())?;
+        segments.push(Segment {
+            duration_s: seconds,
+            operating_point: OperatingPoint {
+                speed_m_per_s: kmh / KMH_PER_M_PER_S,
+                load_fraction,
+            },
+        });
+    }
+    Ok(History::new(segments)?)
+}
+
+/// --start-time in ns; within what a ROS Time's int32 seconds hold.
+fn start_time_ns(start_s: f64) -> Result<u64, CliError> {
+    if !(start_s.is_finite() && (0.0..=2.0e9).contains(&start_s)) {
+        return Err(usage(format!(
+            "--start-time = {start_s}: must be within [0, 2e9] s"
+        )));
+    }
+    Ok((start_s * 1e9).round() as u64)
+}
+
+struct Written {
+    imu: u64,
+    inputs: u64,
+}
+
+/// The topics and their writers.
+struct Topics {
+    imu: Topic<Imu>,
+    speed: Topic<Float64>,
+    load: Topic<Float64>,
+}
+
+fn write_bag(
+    out: &Path,
+    record: &Record,
+    history: &History,
+    input_rate_hz: f64,
+    start_ns: u64,
+) -> Result<Written, CliError> {
+    let mut w = BagWriter::create(out)?;
+    let input_qos = qos::bag_qos(&qos::input());
+    let topics = Topics {
+        imu: w.add_topic(
+            IMU_TOPIC,
+            Qos {
+                depth: IMU_DEPTH,
+                ..Qos::sensor_data()
+            },
+        )?,
+        speed: w.add_topic(SPEED_TOPIC, input_qos)?,
+        load: w.add_topic(LOAD_TOPIC, input_qos)?,
+    };
+    let mut written = Written { imu: 0, inputs: 0 };
+    let input_period_s = 1.0 / input_rate_hz;
+    let mut next_input = 0u64;
+    for i in 0..record.len() {
+        let t = record.time_s(i);
+        while next_input as f64 * input_period_s <= t {
+            let t_in = next_input as f64 * input_period_s;
+            let at = start_ns + (t_in * 1e9).round() as u64;
+            let op = history.operating_point_at(t_in);
+            w.write(
+                topics.speed,
+                at,
+                at,
+                &Float64 {
+                    data: op.speed_m_per_s,
+                },
+            )?;
+            w.write(
+                topics.load,
+                at,
+                at,
+                &Float64 {
+                    data: op.load_fraction,
+                },
+            )?;
+            written.inputs += 1;
+            next_input += 1;
+        }
+        let at = start_ns + (t * 1e9).round() as u64;
+        w.write(topics.imu, at, at, &imu_message(record, i, at))?;
+        written.imu += 1;
+    }
+    w.finish()?;
+    Ok(written)
+}
+
+/// Sample `i` of `record` as the IMU sends it, stamped `stamp_ns`.
+pub fn imu_message(record: &Record, i: usize, stamp_ns: u64) -> Imu {
+    let mut orientation_covariance = [0.0; 9];
+    orientation_covariance[0] = -1.0;
+    Imu {
+        header: Header {
+            stamp: Time::from_nanos(stamp_ns as i64),
+            frame_id: IMU_FRAME.to_string(),
+        },
+        orientation: Quaternion {
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+            w: 1.0,
+        },
+        orientation_covariance,
+        angular_velocity: Vector3 {
+            x: record.roll_rate_rad_per_s[i],
+            y: record.pitch_rate_rad_per_s[i],
+            z: 0.0,
+        },
+        angular_velocity_covariance: diagonal([0.0, 0.0, ABSENT_AXIS_VARIANCE]),
+        linear_acceleration: Vector3 {
+            x: 0.0,
+            y: 0.0,
+            z: record.vertical_m_per_s2[i],
+        },
+        linear_acceleration_covariance: diagonal([ABSENT_AXIS_VARIANCE, ABSENT_AXIS_VARIANCE, 0.0]),
+    }
+}
+
+/// A row-major 3×3 covariance with `d` on its diagonal.
+fn diagonal(d: [f64; 3]) -> [f64; 9] {
+    let mut m = [0.0; 9];
+    for (k, v) in d.into_iter().enumerate() {
+        m[4 * k] = v;
+    }
+    m
+}

@@ -1,0 +1,164 @@
+//! `metro_ride synth` end to end: the bag reads back with the crate's reader, every IMU sample
+//! is the library's record for the same seed (bit for bit: CDR carries f64 unchanged), the
+//! stamps are the sample times, and the inputs follow the speed/load history.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use metro_ride::bag::read_messages;
+use metro_ride::evaluate::{Evaluator, OperatingPoint};
+use metro_ride::msg::{from_cdr, Float64, Imu, RosMessage};
+use metro_ride::params::Config;
+use metro_ride::synthetic::{generate, History, Segment, SynthSpec};
+use metro_ride::units::KMH_PER_M_PER_S;
+
+const START_NS: u64 = 1_767_225_600_000_000_000;
+
+fn out_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("metro_ride_synth_{name}_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn synth(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_metro_ride"))
+        .arg("synth")
+        .args(args)
+        .output()
+        .expect("run metro_ride")
+}
+
+struct Read {
+    imu: Vec<(u64, Imu)>,
+    speed: Vec<(u64, f64)>,
+    load: Vec<(u64, f64)>,
+}
+
+fn read(dir: &PathBuf) -> Read {
+    let mut out = Read {
+        imu: Vec::new(),
+        speed: Vec::new(),
+        load: Vec::new(),
+    };
+    for m in read_messages(dir) {
+        let m = m.unwrap_or_else(|e| panic!("{e}"));
+        match m.topic() {
+            "/ride/measured/imu" => {
+                assert_eq!(m.schema_name(), Imu::TYPE_NAME);
+                assert_eq!(m.channel.schema_text, Imu::FULL_DEFINITION);
+                let imu: Imu = from_cdr(&m.data).expect("Imu CDR");
+                assert_eq!(m.publish_time_ns, m.log_time_ns);
+                out.imu.push((m.log_time_ns, imu));
+            }
+            "/train/speed" => out.speed.push((
+                m.log_time_ns,
+                from_cdr::<Float64>(&m.data).expect("cdr").data,
+            )),
+            "/train/load" => out.load.push((
+                m.log_time_ns,
+                from_cdr::<Float64>(&m.data).expect("cdr").data,
+            )),
+            other => panic!("unexpected topic {other}"),
+        }
+    }
+    out
+}
+
+#[test]
+fn the_bag_holds_the_librarys_record_with_its_stamps_and_inputs() {
+    let dir = out_dir("constant");
+    let dir_text = dir.to_string_lossy().to_string();
+    let run = synth(&[
+        "--speed-kmh",
+        "60",
+        "--duration",
+        "20",
+        "--rate",
+        "200",
+        "--load",
+        "0.5",
+        "--seed",
+        "5",
+        "--then",
+        "45:10",
+        "--out",
+        &dir_text,
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let bag = read(&dir);
+    let v1 = 60.0 / KMH_PER_M_PER_S;
+    let v2 = 45.0 / KMH_PER_M_PER_S;
+    let history = History::new(vec![
+        Segment {
+            duration_s: 20.0,
+            operating_point: OperatingPoint {
+                speed_m_per_s: v1,
+                load_fraction: 0.5,
+            },
+        },
+        Segment {
+            duration_s: 10.0,
+            operating_point: OperatingPoint {
+                speed_m_per_s: v2,
+                load_fraction: 0.5,
+            },
+        },
+    ])
+    .expect("history");
+    let spec = SynthSpec {
+        seed: 5,
+        ..SynthSpec::default()
+    };
+    let mut evaluator = Evaluator::new(Config::mr73()).expect("evaluator");
+    let record = generate(&mut evaluator, &history, &spec).expect("record");
+    assert_eq!(bag.imu.len(), 6000);
+    assert_eq!(record.len(), 6000);
+    for (i, (t, imu)) in bag.imu.iter().enumerate() {
+        // 200 Hz: every sample time is a whole 5 ms.
+        assert_eq!(*t, START_NS + 5_000_000 * i as u64);
+        assert_eq!(imu.linear_acceleration.z, record.vertical_m_per_s2[i]);
+        assert_eq!(imu.angular_velocity.x, record.roll_rate_rad_per_s[i]);
+        assert_eq!(imu.angular_velocity.y, record.pitch_rate_rad_per_s[i]);
+        assert_eq!(imu.orientation_covariance[0], -1.0);
+        assert!(imu.linear_acceleration_covariance[0] > 0.0);
+        assert_eq!(imu.header.frame_id, "operator_floor");
+    }
+    // 5 Hz for 30 s; each input at its time carries the stretch it falls in.
+    assert_eq!(bag.speed.len(), 150);
+    assert_eq!(bag.load.len(), 150);
+    for (t, v) in &bag.speed {
+        let s = (t - START_NS) as f64 * 1e-9;
+        assert_eq!(*v, if s < 20.0 { v1 } else { v2 }, "speed at {s} s");
+    }
+    assert!(bag.load.iter().all(|(_, l)| *l == 0.5));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_arguments_are_refused_with_the_value() {
+    let dir = out_dir("bad");
+    let dir_text = dir.to_string_lossy().to_string();
+    for (args, says) in [
+        (
+            vec!["--speed-kmh", "60", "--defect-wheel", "0"],
+            "--defect-wheel = 0",
+        ),
+        (vec!["--speed-kmh", "60", "--rate", "5"], "rate_hz = 5"),
+        (vec!["--speed-kmh", "60", "--then", "45"], "--then 45"),
+        (
+            vec!["--speed-kmh", "60", "--duration=-3"],
+            "duration_s = -3",
+        ),
+    ] {
+        let mut all = args.clone();
+        all.extend(["--out", &dir_text]);
+        let run = synth(&all);
+        assert_eq!(run.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+}
