@@ -164,15 +164,15 @@ fn check_channels(config: &Config, speed_kmh: f64, seed: u64, duration_s: f64) {
     let op = op(speed_kmh);
     let rec = record(config, op, duration_s, seed);
     let (lo, hi) = (config.analysis.band_low_hz, config.analysis.band_high_hz);
-    for c in 0..3 {
-        let weighting = CHANNELS[c].weighting(config.analysis.weighting);
+    for (c, output) in CHANNELS.iter().enumerate() {
+        let weighting = output.weighting(config.analysis.weighting);
         let measured = weighted_mean_square(&rec, c, weighting, lo, hi);
         let e = expected(config, op, &rec, c, duration_s);
         let deviation = (measured - e.mean_square) / e.mean_square;
         let bound = 3.0 * e.sigma / e.mean_square;
         eprintln!(
             "{speed_kmh} km/h {}: measured rms {:.5}, predicted {:.5}, ms deviation {:+.4} (3σ {:.4}, B_eff {:.2} Hz)",
-            CHANNELS[c].name(),
+            output.name(),
             measured.sqrt(),
             e.mean_square.sqrt(),
             deviation,
@@ -182,7 +182,7 @@ fn check_channels(config: &Config, speed_kmh: f64, seed: u64, duration_s: f64) {
         assert!(
             deviation.abs() <= bound,
             "{speed_kmh} km/h, {}: mean square {measured} against {} (deviation {deviation:+.4}, 3σ {bound:.4})",
-            CHANNELS[c].name(),
+            output.name(),
             e.mean_square
         );
     }

@@ -13,8 +13,8 @@
 //!   IMU measures rates, so each Fourier component of the acceleration is divided by iω
 //!   (exact integration, no drift, no constant of integration).
 //!
-//! Parts: [`track`] synthesises the Gaussian track part by inverse FFT of random Fourier
-//! coefficients drawn through the model's transfer functions; [`wheels`] the wheel lines with
+//! Parts: `track` synthesises the Gaussian track part by inverse FFT of random Fourier
+//! coefficients drawn through the model's transfer functions; `wheels` the wheel lines with
 //! each wheel's angle drifting by its own rolling radius. A speed/load [`History`] is a list of
 //! constant [`Segment`]s, each synthesised at its own operating point and joined by a
 //! cross-fade ([`SynthSpec::crossfade_s`]).
