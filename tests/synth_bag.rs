@@ -162,3 +162,58 @@ fn bad_arguments_are_refused_with_the_value() {
         assert!(err.contains(says), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn a_bags_inputs_give_the_history_on_their_own_timeline() {
+    let source = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/station_stop");
+    let inputs = metro_ride::bag::read_float64_topics(&source, &["/train/speed", "/train/load"])
+        .expect("inputs");
+    let first_load = inputs
+        .samples
+        .iter()
+        .find(|s| s.topic_index == 1)
+        .expect("a load sample");
+    let first_speed = inputs
+        .samples
+        .iter()
+        .find(|s| s.topic_index == 0)
+        .expect("a speed sample");
+    // The history starts when both inputs are known, and ends at the last input.
+    let origin = first_load.log_time_ns.max(first_speed.log_time_ns);
+    let last = inputs.samples.last().expect("samples").log_time_ns;
+    let dir = out_dir("from_bag");
+    let run = synth(&[
+        "--inputs-from",
+        &source.to_string_lossy(),
+        "--segment",
+        "5",
+        "--out",
+        &dir.to_string_lossy(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let bag = read(&dir);
+    let expected = ((last - origin) as f64 * 1e-9 * 200.0).round() as usize;
+    assert_eq!(bag.imu.len(), expected);
+    assert_eq!(bag.imu[0].0, origin);
+    let loads: Vec<f64> = inputs
+        .samples
+        .iter()
+        .filter(|s| s.topic_index == 1)
+        .map(|s| s.value)
+        .collect();
+    assert!(bag.load.iter().all(|(_, l)| loads.contains(l)));
+    let speeds: Vec<f64> = bag.speed.iter().map(|(_, v)| *v).collect();
+    // station_stop brakes from 15 m/s, stands, and accelerates back: the stretches' means
+    // cover that range and include the stop (to the round-off of a 50-term time mean, 1e-12).
+    let eps = 1e-12;
+    assert!(speeds.iter().any(|&v| v.abs() < eps), "{speeds:?}");
+    assert!(
+        speeds.iter().all(|&v| (-eps..=15.0 + eps).contains(&v)),
+        "{speeds:?}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

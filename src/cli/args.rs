@@ -319,6 +319,19 @@ pub struct SynthArgs {
     /// Further stretches, in order, each KMH:SECONDS at the same load (e.g. --then 45:120).
     #[arg(long, value_name = "KMH:SECONDS")]
     pub then: Vec<String>,
+    /// Take the speed/load history from this bag's inputs instead (std_msgs/Float64 on
+    /// --speed-topic, m/s, and --load-topic), cut into stretches of --segment seconds.
+    #[arg(long, value_name = "BAG", conflicts_with_all = ["then", "speed_kmh", "speed_m_per_s"])]
+    pub inputs_from: Option<PathBuf>,
+    /// Stretch length for --inputs-from (s): each at the mean speed over it.
+    #[arg(long, default_value_t = 10.0)]
+    pub segment: f64,
+    /// Speed topic of --inputs-from.
+    #[arg(long, default_value = "/train/speed")]
+    pub speed_topic: String,
+    /// Load topic of --inputs-from.
+    #[arg(long, default_value = "/train/load")]
+    pub load_topic: String,
     /// IMU sample rate (Hz).
     #[arg(long, default_value_t = 200.0)]
     pub rate: f64,
@@ -340,7 +353,8 @@ pub struct SynthArgs {
     /// σ of the tyres' relative rolling-radius offsets Δr/r (the wheel angles' drift).
     #[arg(long, default_value_t = 0.004)]
     pub radius_spread: f64,
-    /// Time of the first sample, header.stamp and log time (s since the Unix epoch).
+    /// Time of the first sample, header.stamp and log time (s since the Unix epoch); with
+    /// --inputs-from, the bag's first input time.
     #[arg(long, default_value_t = 1_767_225_600.0)]
     pub start_time: f64,
 }

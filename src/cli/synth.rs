@@ -2,7 +2,9 @@
 //! MCAP bag with the crate's [`BagWriter`], as the car's floor IMU and the train's inputs would
 //! be recorded: `/ride/measured/imu` (`sensor_msgs/msg/Imu`) at `--rate`, `/train/speed` (m/s)
 //! and `/train/load` (`std_msgs/msg/Float64`) at `--input-rate`, every message's log time its
-//! sample time. km/h only in the arguments.
+//! sample time. km/h only in the arguments. The history is `--speed-kmh`/`--duration` and the
+//! `--then` stretches, or a bag's recorded inputs (`--inputs-from`); the inputs written are the
+//! history's (for a bag: each stretch's mean speed), what the record was made from.
 //!
 //! The IMU message: `linear_acceleration.z` is the vertical specific force (gravity included),
 //! `angular_velocity.x/y` the roll and pitch rates. The orientation is not estimated, so
@@ -23,7 +25,7 @@ use crate::bag::record::{BagWriter, Topic};
 use crate::evaluate::{Evaluator, OperatingPoint};
 use crate::msg::{Float64, Header, Imu, Quaternion, Vector3};
 use crate::node_config::qos;
-use crate::synthetic::{generate, Defect, History, Record, Segment, SynthSpec};
+use crate::synthetic::{generate, Defect, History, Record, Segment, SynthSpec, TimedPoint};
 use crate::units::KMH_PER_M_PER_S;
 
 /// The variance of an axis the record does not hold ((m/s²)² or (rad/s)²): σ = 10⁶ units, far
@@ -56,7 +58,10 @@ pub fn run(args: &SynthArgs) -> Result<(), CliError> {
         Some(w) => return Err(usage(format!("--defect-wheel = {w}: must be 1-8"))),
         None => config,
     };
-    let history = history(args)?;
+    let (history, start_ns) = match &args.inputs_from {
+        Some(bag) => bag_history(bag, args)?,
+        None => (history(args)?, start_time_ns(args.start_time)?),
+    };
     let spec = SynthSpec {
         rate_hz: args.rate,
         seed: args.seed,
@@ -69,7 +74,6 @@ pub fn run(args: &SynthArgs) -> Result<(), CliError> {
             args.input_rate, args.rate
         )));
     }
-    let start_ns = start_time_ns(args.start_time)?;
     let mut evaluator = Evaluator::new(config)?;
     let record = generate(&mut evaluator, &history, &spec)?;
     let counts = write_bag(&args.out, &record, &history, args.input_rate, start_ns)?;
@@ -110,6 +114,43 @@ fn history(args: &SynthArgs) -> Result<History, CliError> {
         });
     }
     Ok(History::new(segments)?)
+}
+
+/// The history of a bag's speed and load inputs (both held from the time both are known),
+/// and the log time of its first input (ns).
+fn bag_history(bag: &Path, args: &SynthArgs) -> Result<(History, u64), CliError> {
+    let topics = [args.speed_topic.as_str(), args.load_topic.as_str()];
+    let log = crate::bag::read_float64_topics(bag, &topics)?;
+    let (mut speed, mut load) = (None, None);
+    let mut series = Vec::new();
+    let mut origin_ns = None;
+    for s in &log.samples {
+        match s.topic_index {
+            0 => speed = Some(s.value),
+            _ => load = Some(s.value),
+        }
+        if let (Some(speed_m_per_s), Some(load_fraction)) = (speed, load) {
+            let origin = *origin_ns.get_or_insert(s.log_time_ns);
+            series.push(TimedPoint {
+                time_s: (s.log_time_ns - origin) as f64 * 1e-9,
+                operating_point: OperatingPoint {
+                    speed_m_per_s,
+                    load_fraction,
+                },
+            });
+        }
+    }
+    let end_s = series.last().map_or(0.0, |p| p.time_s);
+    if !(end_s > 0.0) {
+        return Err(usage(format!(
+            "{}: no stretch with both {} and {} (need two or more samples after both are known)",
+            bag.display(),
+            topics[0],
+            topics[1]
+        )));
+    }
+    let history = History::from_series(&series, end_s, args.segment)?;
+    Ok((history, origin_ns.unwrap_or(0)))
 }
 
 /// --start-time in ns; within what a ROS Time's int32 seconds hold.

@@ -19,10 +19,11 @@
 //! constant [`Segment`]s, each synthesised at its own operating point and joined by a
 //! cross-fade ([`SynthSpec::crossfade_s`]).
 
+mod history;
 mod track;
 mod wheels;
 
-use crate::evaluate::{EvaluateError, Evaluator, OperatingPoint};
+use crate::evaluate::{EvaluateError, Evaluator};
 use crate::limits::{Range, RangeError};
 use crate::model::N_WHEEL;
 use crate::params::Config;
@@ -30,6 +31,7 @@ use crate::response::Output;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+pub use history::{History, Segment, TimedPoint};
 pub use wheels::WheelDrift;
 
 /// Standard gravity (m/s², CGPM 1901), which an accelerometer at rest reads on its up axis.
@@ -60,6 +62,8 @@ pub enum SynthError {
     Evaluate(#[from] EvaluateError),
     #[error("history: no segment given")]
     EmptyHistory,
+    #[error("speed/load series: sample {index} at {time_s} s comes before the one preceding it")]
+    SeriesOrder { index: usize, time_s: f64 },
     #[error("defect wheel = {0}: must be a wheel index in [0, 7] (axle 1 left, axle 1 right, …)")]
     DefectWheel(usize),
 }
@@ -97,62 +101,6 @@ impl SynthSpec {
         RADIUS_SPREAD.check("radius_spread", self.radius_spread)?;
         CROSSFADE_S.check("crossfade_s", self.crossfade_s)?;
         Ok(())
-    }
-}
-
-/// A stretch at one constant operating point.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Segment {
-    pub duration_s: f64,
-    pub operating_point: OperatingPoint,
-}
-
-/// A speed/load history: constant segments one after the other from t = 0.
-#[derive(Debug, Clone, PartialEq)]
-pub struct History {
-    segments: Vec<Segment>,
-}
-
-impl History {
-    /// Checks every duration; the operating points are checked against the configuration
-    /// when synthesised.
-    pub fn new(segments: Vec<Segment>) -> Result<History, SynthError> {
-        if segments.is_empty() {
-            return Err(SynthError::EmptyHistory);
-        }
-        for (i, s) in segments.iter().enumerate() {
-            DURATION_S.check(&format!("segments[{i}].duration_s"), s.duration_s)?;
-        }
-        Ok(History { segments })
-    }
-
-    /// One segment of `duration_s` at `op`.
-    pub fn constant(op: OperatingPoint, duration_s: f64) -> Result<History, SynthError> {
-        History::new(vec![Segment {
-            duration_s,
-            operating_point: op,
-        }])
-    }
-
-    pub fn segments(&self) -> &[Segment] {
-        &self.segments
-    }
-
-    /// Total duration (s).
-    pub fn duration_s(&self) -> f64 {
-        self.segments.iter().map(|s| s.duration_s).sum()
-    }
-
-    /// The operating point at time `t_s` (the last segment's beyond the end).
-    pub fn operating_point_at(&self, t_s: f64) -> OperatingPoint {
-        let mut end = 0.0;
-        for s in &self.segments {
-            end += s.duration_s;
-            if t_s < end {
-                return s.operating_point;
-            }
-        }
-        self.segments[self.segments.len() - 1].operating_point
     }
 }
 
@@ -213,8 +161,8 @@ impl Record {
 fn segment_samples(history: &History, rate_hz: f64) -> Result<Vec<usize>, SynthError> {
     let mut end_s = 0.0;
     let mut start = 0usize;
-    let mut counts = Vec::with_capacity(history.segments.len());
-    for s in &history.segments {
+    let mut counts = Vec::with_capacity(history.segments().len());
+    for s in history.segments() {
         end_s += s.duration_s;
         let end = (end_s * rate_hz).round() as usize;
         counts.push(end.saturating_sub(start));
@@ -238,11 +186,11 @@ pub fn generate(
     spec: &SynthSpec,
 ) -> Result<Record, SynthError> {
     spec.check()?;
-    for s in &history.segments {
+    for s in history.segments() {
         evaluator.check(s.operating_point)?;
     }
     let counts = segment_samples(history, spec.rate_hz)?;
-    let bands = evaluator.response_model(history.segments[0].operating_point.load_fraction)?;
+    let bands = evaluator.response_model(history.segments()[0].operating_point.load_fraction)?;
     let band = track::SynthBand {
         low_hz: bands.bands.overall.lo_hz,
         high_hz: bands.bands.highest_hz().min(0.5 * spec.rate_hz),
@@ -255,7 +203,7 @@ pub fn generate(
         .min(counts.iter().map(|&n| n / 2).min().unwrap_or(0));
     let mut start = 0;
     let mut previous: Option<track::Periodic> = None;
-    for (segment, &n) in history.segments.iter().zip(&counts) {
+    for (segment, &n) in history.segments().iter().zip(&counts) {
         let part = track::synthesise(
             evaluator,
             segment.operating_point,

@@ -115,3 +115,29 @@ fn a_defect_scales_that_wheels_out_of_roundness_only() {
         assert_eq!(worn.wheels.oor_m[j], factor * config.wheels.oor_m[j]);
     }
 }
+
+#[test]
+fn a_series_is_cut_into_stretches_at_the_mean_speed_and_the_starting_load() {
+    let point = |time_s, v, l| TimedPoint {
+        time_s,
+        operating_point: op(v, l),
+    };
+    let series = [
+        point(0.0, 10.0, 0.5),
+        point(5.0, 20.0, 0.5),
+        point(12.0, 0.0, 1.0),
+    ];
+    let history = History::from_series(&series, 20.0, 10.0).expect("history");
+    // [0, 10): 10 m/s for 5 s, 20 m/s for 5 s; [10, 20): 20 m/s for 2 s, 0 for 8 s, and the
+    // load held at t = 10 is still 0.5.
+    let want = [(10.0, op(15.0, 0.5)), (10.0, op(4.0, 0.5))];
+    assert_eq!(history.segments().len(), 2);
+    for (s, (d, p)) in history.segments().iter().zip(want) {
+        assert!((s.duration_s - d).abs() < 1e-12);
+        assert!((s.operating_point.speed_m_per_s - p.speed_m_per_s).abs() < 1e-12);
+        assert_eq!(s.operating_point.load_fraction, p.load_fraction);
+    }
+    let backwards = [point(3.0, 1.0, 0.5), point(2.0, 1.0, 0.5)];
+    let err = History::from_series(&backwards, 10.0, 5.0).expect_err("out of order");
+    assert!(err.to_string().contains("sample 1 at 2 s"), "{err}");
+}
