@@ -6,42 +6,24 @@
 //! `--then` stretches, or a bag's recorded inputs (`--inputs-from`); the inputs written are the
 //! history's (for a bag: each stretch's mean speed), what the record was made from.
 //!
-//! The IMU message: `linear_acceleration.z` is the vertical specific force (gravity included),
-//! `angular_velocity.x/y` the roll and pitch rates. The orientation is not estimated, so
-//! `orientation_covariance[0] = −1` (Imu.msg: "no estimate"). The absent axes (acceleration
-//! x and y, yaw rate z) cannot be flagged that way: element 0 = −1 disregards the whole
-//! vector, which would drop the vertical (or the roll rate) too. They are sent as 0 with the
-//! variance [`ABSENT_AXIS_VARIANCE`] on their diagonal, "no information" to any estimator,
-//! while the synthesised axes carry variance 0 (the synthetic value has no measurement error).
+//! The IMU messages are [`crate::engine::synthetic_imu::imu_message`]'s (absent axes and
+//! orientation flagged there).
 
 use std::path::Path;
 
-use ros2_client::builtin_interfaces::Time;
-
 use super::args::SynthArgs;
 use super::{load_config, print, speed_m_per_s, usage, CliError};
-use crate::bag::metadata::Qos;
 use crate::bag::record::{BagWriter, Topic};
+use crate::engine::synthetic_imu::{imu_message, IMU_TOPIC};
 use crate::evaluate::{Evaluator, OperatingPoint};
-use crate::msg::{Float64, Header, Imu, Quaternion, Vector3};
+use crate::msg::{Float64, Imu};
 use crate::node_config::qos;
 use crate::synthetic::{generate, Defect, History, Record, Segment, SynthSpec, TimedPoint};
 use crate::units::KMH_PER_M_PER_S;
 
-/// The variance of an axis the record does not hold ((m/s²)² or (rad/s)²): σ = 10⁶ units, far
-/// beyond any physical value, so the axis gets no weight.
-pub const ABSENT_AXIS_VARIANCE: f64 = 1.0e12;
-
-/// The frame of the IMU's messages: the operator's floor point.
-pub const IMU_FRAME: &str = "operator_floor";
-
-/// The topics written.
-pub const IMU_TOPIC: &str = "/ride/measured/imu";
+/// The input topics written (the node's defaults).
 pub const SPEED_TOPIC: &str = "/train/speed";
 pub const LOAD_TOPIC: &str = "/train/load";
-
-/// Depth the IMU topic is offered with (issue 19: best effort, keep last 1000).
-const IMU_DEPTH: u32 = 1000;
 
 /// Runs `metro_ride synth`.
 pub fn run(args: &SynthArgs) -> Result<(), CliError> {
@@ -185,13 +167,7 @@ fn write_bag(
     let mut w = BagWriter::create(out)?;
     let input_qos = qos::bag_qos(&qos::input());
     let topics = Topics {
-        imu: w.add_topic(
-            IMU_TOPIC,
-            Qos {
-                depth: IMU_DEPTH,
-                ..Qos::sensor_data()
-            },
-        )?,
+        imu: w.add_topic(IMU_TOPIC, qos::bag_qos(&qos::imu_feed()))?,
         speed: w.add_topic(SPEED_TOPIC, input_qos)?,
         load: w.add_topic(LOAD_TOPIC, input_qos)?,
     };
@@ -229,44 +205,4 @@ fn write_bag(
     }
     w.finish()?;
     Ok(written)
-}
-
-/// Sample `i` of `record` as the IMU sends it, stamped `stamp_ns`.
-pub fn imu_message(record: &Record, i: usize, stamp_ns: u64) -> Imu {
-    let mut orientation_covariance = [0.0; 9];
-    orientation_covariance[0] = -1.0;
-    Imu {
-        header: Header {
-            stamp: Time::from_nanos(stamp_ns as i64),
-            frame_id: IMU_FRAME.to_string(),
-        },
-        orientation: Quaternion {
-            x: 0.0,
-            y: 0.0,
-            z: 0.0,
-            w: 1.0,
-        },
-        orientation_covariance,
-        angular_velocity: Vector3 {
-            x: record.roll_rate_rad_per_s[i],
-            y: record.pitch_rate_rad_per_s[i],
-            z: 0.0,
-        },
-        angular_velocity_covariance: diagonal([0.0, 0.0, ABSENT_AXIS_VARIANCE]),
-        linear_acceleration: Vector3 {
-            x: 0.0,
-            y: 0.0,
-            z: record.vertical_m_per_s2[i],
-        },
-        linear_acceleration_covariance: diagonal([ABSENT_AXIS_VARIANCE, ABSENT_AXIS_VARIANCE, 0.0]),
-    }
-}
-
-/// A row-major 3×3 covariance with `d` on its diagonal.
-fn diagonal(d: [f64; 3]) -> [f64; 9] {
-    let mut m = [0.0; 9];
-    for (k, v) in d.into_iter().enumerate() {
-        m[4 * k] = v;
-    }
-    m
 }

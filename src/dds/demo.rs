@@ -9,12 +9,29 @@
 //! it). The values are not validated here: a profile with bad values is a test of the node's
 //! input checks.
 //!
+//! The demo also publishes a synthetic measured IMU ([`synthetic_imu`]): one record of the
+//! profile as played (wall time, looping with it), made at start-up from the node's model by
+//! [`crate::synthetic`] at [`DEMO_IMU_RATE_HZ`], so predicted and measured can be seen side by
+//! side. The profile is sampled every [`PROFILE_STEP_S`] of wall time and cut into stretches of
+//! [`DEMO_IMU_SEGMENT_S`] (`History::from_series`): an acceleration is a staircase of 5 s steps.
+//!
 //! CSV layout: a header `time_s,speed_m_per_s,load_fraction`, `#` comment lines, then rows with
 //! strictly increasing times. Speed is interpolated linearly between rows; load is a step (the
 //! value of the last row at or before the time), as passengers board at a station.
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;
+
+use crate::evaluate::{Evaluator, OperatingPoint};
+use crate::params::Config;
+use crate::synthetic::{generate, History, Record, SynthError, SynthSpec, TimedPoint};
+
+/// Sample rate of the demo's synthetic IMU (Hz).
+pub const DEMO_IMU_RATE_HZ: f64 = 200.0;
+/// Stretch length of the demo's synthetic record (s of wall time).
+pub const DEMO_IMU_SEGMENT_S: f64 = 5.0;
+/// Step at which the profile is sampled for the record's history (s of wall time).
+pub const PROFILE_STEP_S: f64 = 0.5;
 
 /// The bundled profile (accelerate 0 → 70 km/h, cruise, brake, stop, load change).
 pub const BUNDLED_PROFILE: &str = include_str!("../../config/demo_profile.csv");
@@ -182,6 +199,42 @@ impl Player {
     }
 }
 
+impl Player {
+    /// The profile as played, in wall time: stretches of [`DEMO_IMU_SEGMENT_S`] at the mean
+    /// speed of the profile sampled every [`PROFILE_STEP_S`].
+    pub fn history(&self) -> Result<History, SynthError> {
+        let wall_s = self.profile.duration_s() / self.scale;
+        let start = self.profile.rows.first().map_or(0.0, |r| r.time_s);
+        let steps = (wall_s / PROFILE_STEP_S).ceil() as usize;
+        let points: Vec<TimedPoint> = (0..=steps)
+            .map(|i| {
+                let time_s = (i as f64 * PROFILE_STEP_S).min(wall_s);
+                let (speed_m_per_s, load_fraction) =
+                    self.profile.sample(start + time_s * self.scale);
+                TimedPoint {
+                    time_s,
+                    operating_point: OperatingPoint {
+                        speed_m_per_s,
+                        load_fraction,
+                    },
+                }
+            })
+            .collect();
+        History::from_series(&points, wall_s, DEMO_IMU_SEGMENT_S)
+    }
+}
+
+/// The demo's synthetic IMU record of `player`'s profile with the model of `config` (seed 0).
+pub fn synthetic_imu(player: &Player, config: &Config) -> Result<Record, SynthError> {
+    let history = player.history()?;
+    let mut evaluator = Evaluator::new(config.clone())?;
+    let spec = SynthSpec {
+        rate_hz: DEMO_IMU_RATE_HZ,
+        ..SynthSpec::default()
+    };
+    generate(&mut evaluator, &history, &spec)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -266,5 +319,19 @@ mod tests {
             .expect_err("missing")
             .to_string()
             .contains("/nonexistent/p.csv"));
+    }
+
+    #[test]
+    fn the_bundled_profile_gives_a_synthetic_record_of_its_length() {
+        let player = Player::new(Profile::bundled().expect("profile"), None, true);
+        let record = synthetic_imu(&player, &Config::mr73()).expect("record");
+        let want = (player.profile().duration_s() * DEMO_IMU_RATE_HZ).round() as usize;
+        assert_eq!(record.len(), want);
+        // Standing for the first 6 s: the first 5 s stretch is gravity alone (no track part
+        // at v = 0, no wheel lines), exactly.
+        let g = crate::synthetic::STANDARD_GRAVITY_M_PER_S2;
+        let first = (DEMO_IMU_SEGMENT_S * DEMO_IMU_RATE_HZ) as usize;
+        assert!(record.vertical_m_per_s2[..first].iter().all(|&a| a == g));
+        assert!(record.vertical_m_per_s2[first..].iter().any(|&a| a != g));
     }
 }

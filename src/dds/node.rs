@@ -29,18 +29,20 @@ use crate::evaluate::{EvaluateError, Evaluator, OperatingPoint};
 use crate::params::{Config, ConfigError};
 use crate::shutdown::{Shutdown, StopSignal};
 
-use crate::dds::demo::{DemoError, Player, Profile};
+use crate::dds::demo::{synthetic_imu, DemoError, Player, Profile, DEMO_IMU_RATE_HZ};
 use crate::dds::discovery::Discovery;
 use crate::engine::input::InputKind;
 use crate::engine::logging::NodeLog;
 use crate::engine::outputs::{Fanout, Message, OutputError, Outputs, Record};
+use crate::engine::synthetic_imu::{imu_message, IMU_TOPIC};
 use crate::engine::Engine;
 use crate::msg::{
-    message_type_name, Clock, DiagnosticArray, Float64, RideAdvice, RideComfort, RideExposure,
+    message_type_name, Clock, DiagnosticArray, Float64, Imu, RideAdvice, RideComfort, RideExposure,
     RideModes, RideRms, RosMessage,
 };
 use crate::node_config::qos;
 use crate::node_config::settings::NodeSettings;
+use crate::synthetic::Record as SynthRecord;
 
 /// Errors that stop the node at start-up.
 #[derive(Debug, thiserror::Error)]
@@ -127,11 +129,14 @@ pub async fn run(
     // The demo profile is read first: a bad one fails before the model is built.
     let player = options.demo.then(|| demo_player(&settings)).transpose()?;
     let (evaluator, initial) = build_evaluator(&settings, &log)?;
+    let imu = player
+        .as_ref()
+        .map(|p| synthetic_imu(p, evaluator.config()).map_err(|e| e.to_string()));
     let context = context(&discovery)?;
     let mut node = create_node(&context, &settings)?;
     log.attach(node.logging_handle());
     let mut demo = player
-        .map(|player| DemoSide::new(&discovery, &settings, player))
+        .map(|player| DemoSide::new(&discovery, &settings, player, imu))
         .transpose()?;
     let feed = demo.as_mut().and_then(|d| d.feed.take());
     let io = Io::new(&mut node, &settings, feed)?;
@@ -159,7 +164,12 @@ struct DemoSide {
 }
 
 impl DemoSide {
-    fn new(discovery: &Discovery, s: &NodeSettings, player: Player) -> Result<DemoSide, NodeError> {
+    fn new(
+        discovery: &Discovery,
+        s: &NodeSettings,
+        player: Player,
+        imu: Option<Result<SynthRecord, String>>,
+    ) -> Result<DemoSide, NodeError> {
         let context = context(discovery)?;
         let base = format!("{}_demo", s.node_name);
         let name = NodeName::new(&s.namespace, &base)
@@ -170,7 +180,7 @@ impl DemoSide {
         let mut node = context
             .new_node(name, options)
             .map_err(|e| dds_error("demo node", e))?;
-        let feed = DemoFeed::new(&mut node, s, player)?;
+        let feed = DemoFeed::new(&mut node, s, player, imu)?;
         Ok(DemoSide {
             feed: Some(feed),
             _node: node,
@@ -378,14 +388,74 @@ struct DemoFeed {
     last_load: Option<(f64, Instant)>,
     interval: tokio::time::Interval,
     ended: bool,
+    /// The synthetic IMU, or why there is none.
+    imu: Result<ImuFeed, String>,
+}
+
+/// The demo's synthetic IMU publisher: the record's samples as their wall time comes.
+struct ImuFeed {
+    record: SynthRecord,
+    publisher: Publisher<Imu>,
+    /// Samples published since the start (loops included).
+    sent: u64,
+    /// Wall-clock time of sample 0 (ns since the epoch), the stamps' origin.
+    start_ns: u64,
+    repeat: bool,
+}
+
+/// Most IMU samples one wake-up publishes: a stalled loop skips ahead instead of bursting.
+const MAX_IMU_BURST: u64 = 1000;
+
+impl ImuFeed {
+    /// Publishes every sample due at `elapsed` since the start.
+    fn publish_due(&mut self, elapsed: Duration) -> Result<(), String> {
+        let total = self.record.len() as u64;
+        if total == 0 {
+            return Ok(());
+        }
+        let rate = self.record.rate_hz;
+        let mut due = (elapsed.as_secs_f64() * rate).floor() as u64 + 1;
+        if !self.repeat {
+            due = due.min(total);
+        }
+        self.sent = self.sent.max(due.saturating_sub(MAX_IMU_BURST));
+        while self.sent < due {
+            let i = (self.sent % total) as usize;
+            let stamp = self.start_ns + (self.sent as f64 * 1e9 / rate).round() as u64;
+            self.publisher
+                .publish(imu_message(&self.record, i, stamp))
+                .map_err(|e| format!("demo imu: {e}"))?;
+            self.sent += 1;
+        }
+        Ok(())
+    }
 }
 
 /// How often the demo republishes an unchanged load.
 const DEMO_LOAD_REPEAT: Duration = Duration::from_secs(1);
 
 impl DemoFeed {
-    fn new(node: &mut Node, s: &NodeSettings, player: Player) -> Result<DemoFeed, NodeError> {
+    fn new(
+        node: &mut Node,
+        s: &NodeSettings,
+        player: Player,
+        imu: Option<Result<SynthRecord, String>>,
+    ) -> Result<DemoFeed, NodeError> {
         let period = Duration::from_secs_f64(1.0 / s.demo.rate_hz);
+        let start_ns = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos() as u64);
+        let imu = match imu {
+            Some(Ok(record)) => Ok(ImuFeed {
+                record,
+                publisher: publisher(node, IMU_TOPIC, qos::imu_feed())?,
+                sent: 0,
+                start_ns,
+                repeat: s.demo.repeat,
+            }),
+            Some(Err(why)) => Err(why),
+            None => Err("not made".to_string()),
+        };
         let mut interval = tokio::time::interval(period);
         interval.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
         Ok(DemoFeed {
@@ -396,13 +466,20 @@ impl DemoFeed {
             last_load: None,
             interval,
             ended: false,
+            imu,
         })
     }
 
     /// One line for the start-up log.
     fn describe(&self, s: &NodeSettings) -> String {
+        let imu = match &self.imu {
+            Ok(_) => {
+                format!("; the synthetic measured IMU to {IMU_TOPIC} at {DEMO_IMU_RATE_HZ} Hz")
+            }
+            Err(why) => format!("; no synthetic IMU: {why}"),
+        };
         format!(
-            "demo: feeding a {:.0} s speed/load profile (x{:.2} speed-up{}) to {} and {} at {} Hz",
+            "demo: feeding a {:.0} s speed/load profile (x{:.2} speed-up{}) to {} and {} at {} Hz{imu}",
             self.player.profile().duration_s(),
             self.player.scale(),
             if s.demo.repeat { ", looping" } else { "" },
@@ -414,10 +491,11 @@ impl DemoFeed {
 
     /// Publishes the profile at `now`; errors are returned as text for the log.
     fn feed(&mut self, now: Instant) -> Result<(), String> {
-        let Some((v, l)) = self
-            .player
-            .sample(now.saturating_duration_since(self.started))
-        else {
+        let elapsed = now.saturating_duration_since(self.started);
+        if let Ok(imu) = &mut self.imu {
+            imu.publish_due(elapsed)?;
+        }
+        let Some((v, l)) = self.player.sample(elapsed) else {
             self.ended = true;
             return Ok(());
         };

@@ -30,6 +30,7 @@ pub mod input;
 pub mod logging;
 pub mod outputs;
 mod start_log;
+pub mod synthetic_imu;
 
 use std::time::{Duration, Instant};
 

@@ -12,6 +12,7 @@
 //! | `/ride/comfort`, `/ride/rms`, `/ride/advice`, `/ride/exposure`, `/diagnostics` | reliable | volatile | keep last 10 |
 //! | `/ride/modes` | reliable | transient local | keep last 1 |
 //! | `--demo` feed of speed and load (publishers) | reliable | volatile | keep last 10 |
+//! | `--demo` synthetic IMU on `/ride/measured/imu` (publisher; also `metro_ride synth`'s bag) | best effort | volatile | keep last 1000 |
 //!
 //! Best-effort readers match both reliable and best-effort writers (`ros2 topic pub` is
 //! reliable, sensor drivers are often best-effort). The input depth of 100 holds 100 ms of a
@@ -77,6 +78,18 @@ pub fn latched() -> QosProfile {
 /// The `--demo` feed publishers (what `ros2 topic pub` offers).
 pub fn demo_feed() -> QosProfile {
     output()
+}
+
+/// Depth of the synthetic IMU feed (issue 19: best effort, keep last 1000: 1 s at 1 kHz).
+pub const IMU_DEPTH: usize = 1000;
+
+/// The synthetic IMU publisher of `--demo` (and the offered QoS `metro_ride synth` records):
+/// a sensor stream, best effort.
+pub fn imu_feed() -> QosProfile {
+    QosProfile::publisher_default()
+        .reliability_best_effort()
+        .durability(Durability::Volatile)
+        .history(keep_last(IMU_DEPTH))
 }
 
 /// Whether the node reads or writes a topic.

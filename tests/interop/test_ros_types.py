@@ -24,6 +24,9 @@ EXPECTED = {
     "diagnostic_msgs/msg/DiagnosticArray",
     "diagnostic_msgs/msg/DiagnosticStatus",
     "diagnostic_msgs/msg/KeyValue",
+    "sensor_msgs/msg/Imu",
+    "geometry_msgs/msg/Quaternion",
+    "geometry_msgs/msg/Vector3",
 }
 
 CDR_LE = bytes([0, 1, 0, 0])
@@ -39,12 +42,13 @@ def test_dds_typename_and_field_order(name):
     cls = rt.TYPES[name]
     pkg, _, short = name.split("/")
     assert cls.__idl_typename__ == f"{pkg}::msg::dds_::{short}_"
-    # Field names in .msg order, read with a deliberately naive regex (a third opinion).
+    # Field names in .msg order, read with a deliberately naive regex (a third opinion); a
+    # field may carry a default value after its name (Quaternion's `float64 w 1`).
     text = rt.MSG_FILES[name].read_text()
     names = []
     for line in text.splitlines():
         line = line.split("#", 1)[0].strip()
-        m = re.match(r"^\S+\s+([a-z_][a-z0-9_]*)\s*$", line)
+        m = re.match(r"^\S+\s+([a-z_][a-z0-9_]*)(\s+\S+)?\s*$", line)
         if m and "=" not in line:
             names.append(m.group(1))
     assert list(cls.__annotations__) == names

@@ -1,0 +1,66 @@
+//! The synthetic IMU record ([`crate::synthetic`]) as `sensor_msgs/msg/Imu` messages, for
+//! `metro_ride synth` (a bag) and the node's `--demo` feed (published).
+//!
+//! `linear_acceleration.z` is the vertical specific force (gravity included),
+//! `angular_velocity.x/y` the roll and pitch rates. The orientation is not estimated, so
+//! `orientation_covariance[0] = −1` (Imu.msg: "no estimate") and `orientation` is the identity.
+//! The absent axes (acceleration x and y, yaw rate z) cannot be flagged that way: element 0 = −1
+//! disregards the whole vector, and element 0 is also the x variance, so it would drop the
+//! vertical (or the roll rate) too. They are sent as 0 with the variance
+//! [`ABSENT_AXIS_VARIANCE`] on their diagonal, "no information" to any estimator, while the
+//! synthesised axes carry variance 0 (the synthetic value has no measurement error).
+
+use ros2_client::builtin_interfaces::Time;
+
+use crate::msg::{Header, Imu, Quaternion, Vector3};
+use crate::synthetic::Record;
+
+/// The variance of an axis the record does not hold ((m/s²)² or (rad/s)²): σ = 10⁶ units, far
+/// beyond any physical value, so the axis gets no weight.
+pub const ABSENT_AXIS_VARIANCE: f64 = 1.0e12;
+
+/// The frame of the IMU's messages: the operator's floor point.
+pub const IMU_FRAME: &str = "operator_floor";
+
+/// The measured-IMU topic (issue 19's input).
+pub const IMU_TOPIC: &str = "/ride/measured/imu";
+
+/// Sample `i` of `record` as the IMU sends it, stamped `stamp_ns`.
+pub fn imu_message(record: &Record, i: usize, stamp_ns: u64) -> Imu {
+    let mut orientation_covariance = [0.0; 9];
+    orientation_covariance[0] = -1.0;
+    Imu {
+        header: Header {
+            stamp: Time::from_nanos(stamp_ns as i64),
+            frame_id: IMU_FRAME.to_string(),
+        },
+        orientation: Quaternion {
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+            w: 1.0,
+        },
+        orientation_covariance,
+        angular_velocity: Vector3 {
+            x: record.roll_rate_rad_per_s[i],
+            y: record.pitch_rate_rad_per_s[i],
+            z: 0.0,
+        },
+        angular_velocity_covariance: diagonal([0.0, 0.0, ABSENT_AXIS_VARIANCE]),
+        linear_acceleration: Vector3 {
+            x: 0.0,
+            y: 0.0,
+            z: record.vertical_m_per_s2[i],
+        },
+        linear_acceleration_covariance: diagonal([ABSENT_AXIS_VARIANCE, ABSENT_AXIS_VARIANCE, 0.0]),
+    }
+}
+
+/// A row-major 3×3 covariance with `d` on its diagonal.
+fn diagonal(d: [f64; 3]) -> [f64; 9] {
+    let mut m = [0.0; 9];
+    for (k, v) in d.into_iter().enumerate() {
+        m[4 * k] = v;
+    }
+    m
+}
