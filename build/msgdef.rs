@@ -110,6 +110,8 @@ pub struct Item {
     pub name: String,
     /// `Some(value text)` for a constant.
     pub constant: Option<String>,
+    /// `Some(value text)` for a field with a default value (`float64 w 1`).
+    pub default: Option<String>,
     /// The comment lines that document it: its own trailing comment, else the comment block
     /// above the run of lines it belongs to.
     pub doc: Vec<String>,
@@ -197,7 +199,7 @@ impl MsgDef {
             if !names.insert(item_name.to_string()) {
                 return Err(err(format!("`{item_name}` is defined twice")));
             }
-            let (constant, trailing) = if let Some(value) = after.strip_prefix('=') {
+            let (constant, default, trailing) = if let Some(value) = after.strip_prefix('=') {
                 if !is_constant_name(item_name) {
                     return Err(err(format!("constant `{item_name}` must be upper case")));
                 }
@@ -213,12 +215,14 @@ impl MsgDef {
                 if value.trim().is_empty() {
                     return Err(err(format!("constant `{item_name}` has no value")));
                 }
-                (Some(value.trim().to_string()), trailing)
+                (Some(value.trim().to_string()), None, trailing)
             } else {
                 if !is_field_name(item_name) {
                     return Err(err(format!("field name `{item_name}` must be lower case")));
                 }
-                (None, split_comment(after).1)
+                let (value, trailing) = split_comment(after);
+                let default = Some(value.trim()).filter(|v| !v.is_empty());
+                (None, default.map(str::to_string), trailing)
             };
             let trailing = trailing.trim_start_matches('#').trim();
             if !block.is_empty() {
@@ -239,6 +243,7 @@ impl MsgDef {
                 ty,
                 name: item_name.to_string(),
                 constant,
+                default,
                 doc,
             });
         }

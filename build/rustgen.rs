@@ -133,7 +133,11 @@ fn write_struct(out: &mut String, def: &MsgDef, traits: Traits) -> Result<(), St
     if traits.eq {
         derives.push("Eq");
     }
-    if !has_time {
+    // So do the structs with `.msg` default values (Quaternion's w = 1), so that
+    // `Default::default()` is what ROS initialises.
+    let has_defaults = def.fields().any(|f| f.default.is_some());
+    let custom_default = has_time || has_defaults;
+    if !custom_default {
         derives.push("Default");
     }
     derives.extend(["::serde::Serialize", "::serde::Deserialize"]);
@@ -161,13 +165,16 @@ fn write_struct(out: &mut String, def: &MsgDef, traits: Traits) -> Result<(), St
         out.push_str("}\n\n");
     }
 
-    if has_time {
+    if custom_default {
         let _ = writeln!(out, "impl Default for {} {{", def.name);
         out.push_str("    fn default() -> Self {\n        Self {\n");
         for f in def.fields() {
-            let value = match (&f.ty.base, f.ty.array) {
-                (Base::Msg(m), Array::Scalar) if m == TIME => format!("{TIME_RUST}::ZERO"),
-                (Base::Msg(m), Array::Fixed(n)) if m == TIME => format!("[{TIME_RUST}::ZERO; {n}]"),
+            let value = match (&f.ty.base, f.ty.array, &f.default) {
+                (Base::Msg(m), Array::Scalar, _) if m == TIME => format!("{TIME_RUST}::ZERO"),
+                (Base::Msg(m), Array::Fixed(n), _) if m == TIME => {
+                    format!("[{TIME_RUST}::ZERO; {n}]")
+                }
+                (_, _, Some(text)) => default_value(f, text, def)?,
                 _ => "::core::default::Default::default()".to_string(),
             };
             let _ = writeln!(out, "            {}: {value},", ident(&f.name));
@@ -176,6 +183,35 @@ fn write_struct(out: &mut String, def: &MsgDef, traits: Traits) -> Result<(), St
     }
     let _ = writeln!(out, "impl ::ros2_client::Message for {} {{}}\n", def.name);
     Ok(())
+}
+
+/// The Rust expression of a field's `.msg` default: primitive scalars only (the only kind the
+/// shipped files use); anything else is refused rather than silently zeroed.
+fn default_value(f: &Item, text: &str, def: &MsgDef) -> Result<String, String> {
+    let refuse = || {
+        format!(
+            "{}: default `{text}` of field `{}` ({}): only primitive scalar defaults are supported",
+            def.full_name, f.name, f.type_text
+        )
+    };
+    let (Base::Primitive(p), Array::Scalar) = (&f.ty.base, f.ty.array) else {
+        return Err(refuse());
+    };
+    match *p {
+        "float32" | "float64" => text
+            .parse::<f64>()
+            .map(|v| format!("{v:?}"))
+            .map_err(|_| refuse()),
+        "bool" => match text {
+            "true" | "True" | "1" => Ok("true".into()),
+            "false" | "False" | "0" => Ok("false".into()),
+            _ => Err(refuse()),
+        },
+        _ => text
+            .parse::<i128>()
+            .map(|v| v.to_string())
+            .map_err(|_| refuse()),
+    }
 }
 
 fn message_doc(def: &MsgDef) -> Vec<String> {
@@ -192,9 +228,10 @@ fn item_doc(item: &Item) -> Vec<String> {
     if !doc.is_empty() {
         doc.push(String::new());
     }
-    let declaration = match &item.constant {
-        Some(value) => format!("{} {}={value}", item.type_text, item.name),
-        None => format!("{} {}", item.type_text, item.name),
+    let declaration = match (&item.constant, &item.default) {
+        (Some(value), _) => format!("{} {}={value}", item.type_text, item.name),
+        (None, Some(value)) => format!("{} {} {value}", item.type_text, item.name),
+        (None, None) => format!("{} {}", item.type_text, item.name),
     };
     doc.push(format!("`.msg`: `{declaration}`"));
     doc

@@ -545,3 +545,13 @@ fn the_parser_places_comments_and_rejects_bad_lines() {
     let missing = msgdef::Registry::from_sources([("a", "A", "b/B x\n")]).expect_err("missing");
     assert!(missing.contains("b/msg/B"), "{missing}");
 }
+
+#[test]
+fn msg_default_values_are_the_rust_defaults() {
+    // geometry_msgs/Quaternion: `float64 x 0 … float64 w 1`, the identity, as ROS initialises it.
+    let q = Quaternion::default();
+    assert_eq!((q.x, q.y, q.z, q.w), (0.0, 0.0, 0.0, 1.0));
+    assert_eq!(Imu::default().orientation, q);
+    let v = Vector3::default();
+    assert_eq!((v.x, v.y, v.z), (0.0, 0.0, 0.0));
+}
