@@ -122,7 +122,8 @@ fn the_bag_holds_the_librarys_record_with_its_stamps_and_inputs() {
         assert_eq!(*t, START_NS + 5_000_000 * i as u64);
         assert_eq!(imu.linear_acceleration.z, record.vertical_m_per_s2[i]);
         assert_eq!(imu.angular_velocity.x, record.roll_rate_rad_per_s[i]);
-        assert_eq!(imu.angular_velocity.y, record.pitch_rate_rad_per_s[i]);
+        // Right-handed about +y (y left) is nose-down; the record's pitch is nose-up.
+        assert_eq!(imu.angular_velocity.y, -record.pitch_rate_rad_per_s[i]);
         assert_eq!(imu.orientation_covariance[0], -1.0);
         assert!(imu.linear_acceleration_covariance[0] > 0.0);
         assert_eq!(imu.header.frame_id, "operator_floor");

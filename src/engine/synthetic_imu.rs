@@ -1,8 +1,10 @@
 //! The synthetic IMU record ([`crate::synthetic`]) as `sensor_msgs/msg/Imu` messages, for
 //! `metro_ride synth` (a bag) and the node's `--demo` feed (published).
 //!
-//! `linear_acceleration.z` is the vertical specific force (gravity included),
-//! `angular_velocity.x/y` the roll and pitch rates. The orientation is not estimated, so
+//! Axes as REP-103 and the model (x forward, y left, z up): `linear_acceleration.z` is the
+//! vertical specific force (gravity included), `angular_velocity.x` the roll rate θ̇ (about +x,
+//! as the model's θ), `angular_velocity.y` = −φ̇, the model's pitch φ being nose-up while a
+//! right-handed rate about +y is nose-down. The orientation is not estimated, so
 //! `orientation_covariance[0] = −1` (Imu.msg: "no estimate") and `orientation` is the identity.
 //! The absent axes (acceleration x and y, yaw rate z) cannot be flagged that way: element 0 = −1
 //! disregards the whole vector, and element 0 is also the x variance, so it would drop the
@@ -43,7 +45,8 @@ pub fn imu_message(record: &Record, i: usize, stamp_ns: u64) -> Imu {
         orientation_covariance,
         angular_velocity: Vector3 {
             x: record.roll_rate_rad_per_s[i],
-            y: record.pitch_rate_rad_per_s[i],
+            // REP-103: a positive rate about +y (y left) is nose-down; the model's φ is nose-up.
+            y: -record.pitch_rate_rad_per_s[i],
             z: 0.0,
         },
         angular_velocity_covariance: diagonal([0.0, 0.0, ABSENT_AXIS_VARIANCE]),

@@ -132,9 +132,9 @@ pub struct Record {
     pub rate_hz: f64,
     /// Vertical specific force at the operator point, gravity included (m/s²).
     pub vertical_m_per_s2: Vec<f64>,
-    /// Car-body roll rate (rad/s).
+    /// Car-body roll rate θ̇ (rad/s, about +x as the model's θ).
     pub roll_rate_rad_per_s: Vec<f64>,
-    /// Car-body pitch rate (rad/s).
+    /// Car-body pitch rate φ̇ (rad/s, nose-up positive as the model's φ).
     pub pitch_rate_rad_per_s: Vec<f64>,
     /// Highest frequency synthesised (Hz): the analysis band's top, or below Nyquist.
     pub band_high_hz: f64,
