@@ -17,6 +17,9 @@
 //!   cross-spectra with axle delays) and wheel defects (out-of-roundness, unbalance) as lines,
 //!   with each wheel's own pattern for the independent-angle expectation and the worst case.
 //! - [`comfort`]: ISO 2631-1 weightings, band mean squares, comfort classes.
+//! - [`meter`]: the measured-vibration meter on plain accelerometer samples: the ISO 8041-1
+//!   weightings as digital filters at the sensor's rate, the stamps' time base, the ISO 2631-1
+//!   time-domain metrics per window, the measured comfort class by `comfort`'s rule.
 //! - [`response`]: the per-load cache of transfer functions on a mode-adapted grid; PSDs and
 //!   line amplitudes at the operator point and of the car body.
 //! - [`evaluate`]: the one pipeline, operating point → `RideReport`, used by everything above.
@@ -55,6 +58,7 @@ pub mod evaluate;
 pub mod excitation;
 pub mod exposure;
 pub mod limits;
+pub mod meter;
 pub mod modal;
 pub mod model;
 pub mod msg;

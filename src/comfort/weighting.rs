@@ -33,6 +33,8 @@ pub enum Weighting {
     We,
     /// Vertical vibration in rail vehicles (ISO 2631-4).
     Wb,
+    /// Motion sickness, vertical (ISO 2631-1 Annex D): the MSDV weighting.
+    Wf,
     /// Wk with its upward step Hs squared, as the thesis's eq. 5.11 prints it (not ISO).
     WkThesisEq511,
 }
@@ -66,7 +68,8 @@ struct Step {
 struct Params {
     f1: f64,
     f2: f64,
-    f3: f64,
+    /// `None` for Wf, whose a-v transition has no zero (f3 = ∞ in ISO 8041 Table 3).
+    f3: Option<f64>,
     f4: f64,
     q4: f64,
     step: Option<Step>,
@@ -78,11 +81,12 @@ const Q_BAND_LIMIT: f64 = FRAC_1_SQRT_2;
 
 impl Weighting {
     /// All weightings, e.g. for tables.
-    pub const ALL: [Weighting; 5] = [
+    pub const ALL: [Weighting; 6] = [
         Weighting::Wk,
         Weighting::Wd,
         Weighting::We,
         Weighting::Wb,
+        Weighting::Wf,
         Weighting::WkThesisEq511,
     ];
 
@@ -91,7 +95,7 @@ impl Weighting {
             Weighting::Wk | Weighting::WkThesisEq511 => Params {
                 f1: 0.4,
                 f2: 100.0,
-                f3: 12.5,
+                f3: Some(12.5),
                 f4: 12.5,
                 q4: 0.63,
                 step: Some(Step {
@@ -106,7 +110,7 @@ impl Weighting {
             Weighting::Wd => Params {
                 f1: 0.4,
                 f2: 100.0,
-                f3: 2.0,
+                f3: Some(2.0),
                 f4: 2.0,
                 q4: 0.63,
                 step: None,
@@ -115,7 +119,7 @@ impl Weighting {
             Weighting::We => Params {
                 f1: 0.4,
                 f2: 100.0,
-                f3: 1.0,
+                f3: Some(1.0),
                 f4: 1.0,
                 q4: 0.63,
                 step: None,
@@ -124,7 +128,7 @@ impl Weighting {
             Weighting::Wb => Params {
                 f1: 0.4,
                 f2: 100.0,
-                f3: 16.0,
+                f3: Some(16.0),
                 f4: 16.0,
                 q4: 0.55,
                 step: Some(Step {
@@ -136,6 +140,30 @@ impl Weighting {
                 }),
                 gain: 1.024,
             },
+            Weighting::Wf => Params {
+                f1: 0.08,
+                f2: 0.63,
+                f3: None,
+                f4: 0.25,
+                q4: 0.86,
+                step: Some(Step {
+                    f5: 0.0625,
+                    q5: 0.8,
+                    f6: 0.1,
+                    q6: 0.8,
+                    power: 1,
+                }),
+                gain: 1.0,
+            },
+        }
+    }
+
+    /// The band-limiting corners f1 (high pass) and f2 (low pass) of ISO 8041 Table 3.
+    pub fn band_limits(self) -> BandLimits {
+        let p = self.params();
+        BandLimits {
+            high_pass_hz: p.f1,
+            low_pass_hz: p.f2,
         }
     }
 
@@ -156,8 +184,7 @@ impl Weighting {
     pub fn sections(self) -> Sections {
         let p = self.params();
         let (w1, w2) = (TAU * p.f1, TAU * p.f2);
-        let (w3, w4) = (TAU * p.f3, TAU * p.f4);
-        let k = w4 * w4 / w3;
+        let w4 = TAU * p.f4;
         // Hs = (p² + pω5/Q5 + ω5²)/(p² + pω6/Q6 + ω6²): (ω5/ω6)² at DC, 1 at high f.
         let step = p.step.as_ref().map(|s| {
             let (w5, w6) = (TAU * s.f5, TAU * s.f6);
@@ -172,8 +199,7 @@ impl Weighting {
             [[1.0, 0.0, 0.0], [1.0, w1 / Q_BAND_LIMIT, w1 * w1]],
             // Hl = ω2²/(p² + pω2/Q2 + ω2²).
             [[0.0, 0.0, w2 * w2], [1.0, w2 / Q_BAND_LIMIT, w2 * w2]],
-            // Ht = (1 + p/ω3)/(1 + p/(Q4ω4) + p²/ω4²) = (ω4²/ω3)(p + ω3)/(p² + pω4/Q4 + ω4²).
-            [[0.0, k, k * w3], [1.0, w4 / p.q4, w4 * w4]],
+            [transition_numerator(p.f3, w4), [1.0, w4 / p.q4, w4 * w4]],
             step_section,
             // The squared Hs of eq. 5.11 is the same section twice.
             step_section,
@@ -187,6 +213,41 @@ impl Weighting {
     }
 }
 
+/// Numerator of Ht = (1 + p/ω3)/(1 + p/(Q4ω4) + p²/ω4²) = (ω4²/ω3)(p + ω3)/(p² + pω4/Q4 + ω4²);
+/// ω4² alone when f3 = ∞ (Wf).
+fn transition_numerator(f3: Option<f64>, w4: f64) -> [f64; 3] {
+    match f3 {
+        Some(f3) => {
+            let w3 = TAU * f3;
+            let k = w4 * w4 / w3;
+            [0.0, k, k * w3]
+        }
+        None => [0.0, 0.0, w4 * w4],
+    }
+}
+
+/// The band-limiting corners of a weighting, Hz.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BandLimits {
+    pub high_pass_hz: f64,
+    pub low_pass_hz: f64,
+}
+
+/// One analog quadratic section num(p)/den(p), coefficients [a2, a1, a0] of p², p, 1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Quadratic {
+    pub num: [f64; 3],
+    pub den: [f64; 3],
+}
+
+impl Quadratic {
+    /// |num(j2πf)/den(j2πf)|² at a finite frequency.
+    pub fn squared(&self, f_hz: f64) -> f64 {
+        let at = Scaled::new(TAU * f_hz.abs());
+        at.norm_sqr(self.num) / at.norm_sqr(self.den)
+    }
+}
+
 /// A weighting as quadratic sections num(p)/den(p) in p = jω, coefficients [a2, a1, a0].
 #[derive(Debug, Clone, Copy)]
 pub struct Sections {
@@ -197,6 +258,19 @@ pub struct Sections {
 }
 
 impl Sections {
+    /// The overall gain K of ISO 8041 Table 3.
+    pub fn gain(&self) -> f64 {
+        self.gain_sq.sqrt()
+    }
+
+    /// The sections in cascade order (band limits, a-v transition, upward step): the time-domain
+    /// meter discretises them one by one.
+    pub fn quadratics(&self) -> impl Iterator<Item = Quadratic> + '_ {
+        self.sections[..self.count]
+            .iter()
+            .map(|&[num, den]| Quadratic { num, den })
+    }
+
     /// |H(j2πf)|² as one ratio Π|num|²/Π|den|²: the metric weights need it on thousands of
     /// grid points per load, and this takes no square root and a single division.
     pub fn squared(&self, f_hz: f64) -> f64 {
@@ -333,6 +407,37 @@ mod tests {
             );
             assert!((Weighting::Wk.magnitude(f) - expected.sqrt()).abs() <= 1e-13);
         }
+    }
+
+    /// Wf (ISO 8041 Table 3: 0.08/0.63 Hz band limits, Ht without zero at f4 0.25 Hz Q4 0.86,
+    /// step 0.0625/0.1 Hz Q 0.8) against H(p) in complex arithmetic, and its sections' product.
+    #[test]
+    fn wf_matches_the_complex_transfer_function() {
+        use num_complex::Complex64;
+        let q1 = FRAC_1_SQRT_2;
+        let [w1, w2, w4, w5, w6] = [0.08, 0.63, 0.25, 0.0625, 0.1].map(|f| TAU * f);
+        let sections = Weighting::Wf.sections();
+        for f in [0.05, 0.1, 0.2, 0.4, 1.0, 3.0] {
+            let p = Complex64::new(0.0, TAU * f);
+            let hh = p * p / (p * p + p * w1 / q1 + w1 * w1);
+            let hl = w2 * w2 / (p * p + p * w2 / q1 + w2 * w2);
+            let ht = 1.0 / (1.0 + p / (0.86 * w4) + p * p / (w4 * w4));
+            let hs = (p * p + p * w5 / 0.8 + w5 * w5) / (p * p + p * w6 / 0.8 + w6 * w6);
+            let expected = (hh * hl * ht * hs).norm_sqr();
+            let got = Weighting::Wf.squared(f);
+            assert!(
+                (got - expected).abs() <= 1e-13 * expected,
+                "{f} Hz: {got} vs {expected}"
+            );
+            let product: f64 = sections.quadratics().map(|q| q.squared(f)).product();
+            let with_gain = product * sections.gain().powi(2);
+            assert!(
+                (with_gain - expected).abs() <= 1e-13 * expected,
+                "{f} Hz sections"
+            );
+        }
+        let limits = Weighting::Wf.band_limits();
+        assert_eq!((limits.high_pass_hz, limits.low_pass_hz), (0.08, 0.63));
     }
 
     /// |Hs(j2πf)| of Wk by hand, in real arithmetic: the ratio of the two quadratics'
