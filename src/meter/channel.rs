@@ -3,7 +3,7 @@
 //! The meter owns three: vertical (Wk, plus Wf for the MSDV) on the acceleration, roll and
 //! pitch (We) on the backward difference of the rates at the nominal period T. A channel
 //! takes, per accepted sample, the number of steps since the last one and this axis's value
-//! (`None` when absent or not finite). A missing value leaves a hole that the next valid value
+//! (`None` when absent; NaN, ∞ or beyond [`Quantity::limit`] is invalid). A missing value leaves a hole that the next valid value
 //! bridges by linear interpolation (the filters need every step; the bridged steps are not
 //! counted in any metric); a hole longer than the gap limit restarts the channel instead. A
 //! restart (first value, gap, rate change) seeds the filters at the value's steady state, so
@@ -24,11 +24,27 @@ pub enum Quantity {
     Rate,
 }
 
+/// Values beyond these are sensor faults, dropped like NaN: ≈ 100 g and ≈ 5700 °/s, beyond
+/// every accelerometer (±16 g) and gyroscope (±2000 °/s) used on a car floor, and far below
+/// where a square or fourth power overflows.
+pub const ACCELERATION_LIMIT_M_PER_S2: f64 = 1000.0;
+pub const RATE_LIMIT_RAD_PER_S: f64 = 100.0;
+
+impl Quantity {
+    /// The largest magnitude taken as a measurement.
+    pub fn limit(self) -> f64 {
+        match self {
+            Quantity::Acceleration => ACCELERATION_LIMIT_M_PER_S2,
+            Quantity::Rate => RATE_LIMIT_RAD_PER_S,
+        }
+    }
+}
+
 /// Counters of one axis over a window.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct AxisCounts {
-    /// NaN or infinite values dropped.
-    pub non_finite: u64,
+    /// NaN, infinite or out-of-range values dropped.
+    pub invalid: u64,
     /// Samples without this axis.
     pub absent: u64,
     /// Steps bridged by interpolation.
@@ -153,6 +169,21 @@ impl Channel {
         Ok(())
     }
 
+    /// The same run at a refined period: filters designed anew with their state kept (a
+    /// retune moves the rate by a fraction of a percent, so the state stays consistent).
+    pub fn retune(&mut self, period_s: f64, gap_limit_s: f64) -> Result<(), MeterError> {
+        let rate = 1.0 / period_s;
+        self.weighting.retune(rate)?;
+        if let Some(s) = &mut self.sickness {
+            let block = s.block as f64;
+            s.filter.retune(rate / block)?;
+        }
+        self.period_s = period_s;
+        self.gap_steps = (gap_limit_s / period_s).floor() as u64;
+        self.lines.retune(period_s);
+        Ok(())
+    }
+
     fn input_kind(&self) -> Input {
         match self.quantity {
             Quantity::Acceleration => Input::Acceleration,
@@ -181,8 +212,8 @@ impl Channel {
                 self.counts.absent += 1;
                 None
             }
-            Some(v) if !v.is_finite() => {
-                self.counts.non_finite += 1;
+            Some(v) if !(v.abs() <= self.quantity.limit()) => {
+                self.counts.invalid += 1;
                 None
             }
             Some(v) => Some(v),
@@ -196,7 +227,7 @@ impl Channel {
         match self.last_value {
             Some(last) if missing <= self.gap_steps => {
                 self.bridge(last, v, missing);
-                self.feed(v, last, true);
+                self.feed(v, true);
             }
             previous => {
                 if previous.is_some() {
@@ -223,20 +254,19 @@ impl Channel {
     }
 
     fn bridge(&mut self, from: f64, to: f64, missing: u64) {
-        let mut previous = from;
         for j in 1..=missing {
             let x = from + (to - from) * j as f64 / (missing + 1) as f64;
-            self.feed(x, previous, false);
-            previous = x;
+            self.feed(x, false);
         }
         self.counts.bridged += missing;
     }
 
+    /// One step's value (after the seed, so `last_value` holds the previous step's).
     #[inline]
-    fn feed(&mut self, x: f64, previous: f64, counted: bool) {
+    fn feed(&mut self, x: f64, counted: bool) {
         let input = match self.quantity {
             Quantity::Acceleration => x,
-            Quantity::Rate => (x - previous) / self.period_s,
+            Quantity::Rate => (x - self.last_value.unwrap_or(x)) / self.period_s,
         };
         self.last_value = Some(x);
         let a_w = self.weighting.process(input);

@@ -279,6 +279,14 @@ impl DigitalWeighting {
         })
     }
 
+    /// Designed anew at `rate_hz`, the running state kept.
+    pub fn retune(&mut self, rate_hz: f64) -> Result<(), MeterError> {
+        let state = std::mem::take(&mut self.state);
+        *self = DigitalWeighting::design(self.weighting, self.input, rate_hz)?;
+        self.state = state;
+        Ok(())
+    }
+
     pub fn weighting(&self) -> Weighting {
         self.weighting
     }

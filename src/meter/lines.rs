@@ -57,6 +57,13 @@ impl LineProbes {
         }
     }
 
+    /// A refined period: the turn per step anew, phases and sums kept.
+    pub fn retune(&mut self, period_s: f64) {
+        for p in &mut self.probes {
+            p.turn = Complex64::from_polar(1.0, -TAU * p.freq_hz * period_s);
+        }
+    }
+
     /// A step that is not counted (bridged or seed samples): the phase moves on.
     #[inline]
     pub fn skip(&mut self) {

@@ -97,6 +97,8 @@ pub struct StreamCounts {
     pub missing: u64,
     pub gaps: u64,
     pub rate_changes: u64,
+    /// Filters retuned to a re-measured period.
+    pub retunes: u64,
     pub unsupported_rates: u64,
 }
 
@@ -214,29 +216,33 @@ impl Meter {
 
     /// Takes one sample.
     pub fn push(&mut self, sample: Sample) -> Pushed {
-        let timing = self.time.check(sample.stamp_s);
-        match timing {
+        match self.time.check(sample.stamp_s) {
             Timing::Drop {
                 reason,
                 first_in_burst,
             } => {
                 self.count_drop(reason, first_in_burst);
-                return Pushed::Dropped {
+                Pushed::Dropped {
                     reason,
                     first_in_burst,
-                };
+                }
             }
             Timing::Learning => {
                 self.buffer.push(sample);
-                return Pushed::Buffered;
+                Pushed::Buffered
             }
             Timing::Learned { period_s } => {
                 self.buffer.push(sample);
-                return self.start(period_s);
+                self.start(period_s)
             }
             Timing::Advance { steps } => {
                 self.take(sample, steps);
-                return Pushed::Accepted { steps };
+                Pushed::Accepted { steps }
+            }
+            Timing::Retune { steps, period_s } => {
+                self.retune(period_s);
+                self.take(sample, steps);
+                Pushed::Accepted { steps }
             }
             Timing::Restart(restart) => self.restart(sample, restart),
         }
@@ -282,8 +288,11 @@ impl Meter {
         }
         self.time.rewind();
         for sample in std::mem::take(&mut self.buffer) {
-            if let Timing::Advance { steps } = self.time.check(sample.stamp_s) {
-                self.take(sample, steps);
+            match self.time.check(sample.stamp_s) {
+                Timing::Advance { steps } | Timing::Retune { steps, .. } => {
+                    self.take(sample, steps)
+                }
+                _ => {}
             }
         }
         Pushed::Started {
@@ -328,6 +337,19 @@ impl Meter {
         }
         self.take(sample, 1);
         Pushed::Restarted(restart)
+    }
+
+    /// The run's period re-measured: filters retuned in place (a design failure at a rate a
+    /// fraction of a percent from a working one cannot happen; if it did, the old design runs
+    /// on and the next measurement tries again).
+    fn retune(&mut self, period_s: f64) {
+        self.counts.retunes += 1;
+        let gap = self.config.stream.gap_limit_s;
+        if let Some(ch) = &mut self.channels {
+            for c in ch.all() {
+                let _ = c.retune(period_s, gap);
+            }
+        }
     }
 
     fn take(&mut self, sample: Sample, steps: u64) {

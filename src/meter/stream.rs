@@ -14,7 +14,11 @@
 //!   sample; consecutive drops form a burst, and the first drop of a burst says so, so a caller
 //!   can warn once per burst;
 //! - `rate_change_intervals` consecutive intervals off T by more than the tolerance are a rate
-//!   change: T becomes their median and the filters are designed anew and restarted.
+//!   change: T becomes their median and the filters are designed anew and restarted;
+//! - every [`RETUNE_STEPS`] steps of a run T is re-measured as the stamps' span over the steps
+//!   in it (jitter of ±j·T in the two end stamps gives ±2j/RETUNE_STEPS); off by more than
+//!   [`RETUNE_THRESHOLD`], the filters are retuned to it with their state kept. The start-up
+//!   median of a few jittered intervals is only roughly T; this makes it exact to 1e-4.
 
 use serde::{Deserialize, Serialize};
 
@@ -29,6 +33,12 @@ pub struct Sample {
     pub roll_rate_rad_per_s: Option<f64>,
     pub pitch_rate_rad_per_s: Option<f64>,
 }
+
+/// Steps between two measurements of the period in a run.
+pub const RETUNE_STEPS: u64 = 2000;
+/// Relative change of the measured period that retunes the filters: 0.1 % of rate moves the
+/// weighting's gain by at most 0.2 % (its slopes are at most 40 dB/decade).
+pub const RETUNE_THRESHOLD: f64 = 1e-3;
 
 /// How the intake treats the stamps.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -108,6 +118,8 @@ pub enum Timing {
     Learned { period_s: f64 },
     /// `steps` periods after the last accepted sample (1 regular, k > 1 with k − 1 missing).
     Advance { steps: u64 },
+    /// As `Advance`, and the period re-measured in the run is `period_s`: retune the filters.
+    Retune { steps: u64, period_s: f64 },
     /// A new run starts here.
     Restart(Restart),
     /// Not used; `first_in_burst` on the first of consecutive drops.
@@ -126,6 +138,14 @@ pub struct TimeBase {
     last_stamp_s: Option<f64>,
     intervals: Vec<f64>,
     in_burst: bool,
+    /// The stamp the run's period is measured from, and the steps since.
+    anchor: Option<Anchor>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Anchor {
+    stamp_s: f64,
+    steps: u64,
 }
 
 fn median(values: &mut [f64]) -> f64 {
@@ -146,6 +166,7 @@ impl TimeBase {
             last_stamp_s: None,
             intervals: Vec::new(),
             in_burst: false,
+            anchor: None,
         }
     }
 
@@ -157,6 +178,7 @@ impl TimeBase {
     pub fn rewind(&mut self) {
         self.last_stamp_s = None;
         self.intervals.clear();
+        self.anchor = None;
     }
 
     /// Classifies a stamp and, unless it is dropped, makes it the last accepted one.
@@ -179,19 +201,39 @@ impl TimeBase {
         let previous = self.last_stamp_s.replace(stamp_s);
         let Some(last) = previous else {
             return match self.period_s {
-                Some(_) => Timing::Advance { steps: 1 },
+                Some(_) => {
+                    self.anchor = Some(Anchor { stamp_s, steps: 0 });
+                    Timing::Advance { steps: 1 }
+                }
                 None => Timing::Learning,
             };
         };
         let dt = stamp_s - last;
         if dt > self.config.gap_limit_s {
             self.intervals.clear();
+            self.anchor = Some(Anchor { stamp_s, steps: 0 });
             return Timing::Restart(Restart::Gap { gap_s: dt });
         }
         match self.period_s {
             None => self.learn(dt),
-            Some(period) => self.advance(dt, period),
+            Some(period) => self.advance(dt, period, stamp_s),
         }
+    }
+
+    /// Counts `steps` into the run's span; every [`RETUNE_STEPS`] the period measured over it.
+    fn measure(&mut self, steps: u64, stamp_s: f64, period: f64) -> Option<f64> {
+        let anchor = self.anchor.get_or_insert(Anchor { stamp_s, steps: 0 });
+        anchor.steps += steps;
+        if anchor.steps < RETUNE_STEPS {
+            return None;
+        }
+        let measured = (stamp_s - anchor.stamp_s) / anchor.steps as f64;
+        *anchor = Anchor { stamp_s, steps: 0 };
+        let off = (measured / period - 1.0).abs() > RETUNE_THRESHOLD;
+        off.then(|| {
+            self.period_s = Some(measured);
+            measured
+        })
     }
 
     fn learn(&mut self, dt: f64) -> Timing {
@@ -205,24 +247,28 @@ impl TimeBase {
         Timing::Learned { period_s }
     }
 
-    fn advance(&mut self, dt: f64, period: f64) -> Timing {
+    fn advance(&mut self, dt: f64, period: f64, stamp_s: f64) -> Timing {
         let ratio = dt / period;
-        if (ratio - 1.0).abs() <= self.config.rate_tolerance {
+        let steps = if (ratio - 1.0).abs() <= self.config.rate_tolerance {
             self.intervals.clear();
-            return Timing::Advance { steps: 1 };
-        }
-        self.intervals.push(dt);
-        if self.intervals.len() >= self.config.rate_change_intervals {
-            let new_period = median(&mut self.intervals);
-            self.intervals.clear();
-            self.period_s = Some(new_period);
-            return Timing::Restart(Restart::RateChange {
-                from_hz: 1.0 / period,
-                to_hz: 1.0 / new_period,
-            });
-        }
-        Timing::Advance {
-            steps: ratio.round().max(1.0) as u64,
+            1
+        } else {
+            self.intervals.push(dt);
+            if self.intervals.len() >= self.config.rate_change_intervals {
+                let new_period = median(&mut self.intervals);
+                self.intervals.clear();
+                self.period_s = Some(new_period);
+                self.anchor = Some(Anchor { stamp_s, steps: 0 });
+                return Timing::Restart(Restart::RateChange {
+                    from_hz: 1.0 / period,
+                    to_hz: 1.0 / new_period,
+                });
+            }
+            ratio.round().max(1.0) as u64
+        };
+        match self.measure(steps, stamp_s, period) {
+            Some(period_s) => Timing::Retune { steps, period_s },
+            None => Timing::Advance { steps },
         }
     }
 }
