@@ -295,6 +295,20 @@ pub enum Command {
         #[command(flatten)]
         model: ModelChoice,
     },
+    /// The measured-vibration meter on a CSV of accelerometer samples, its window as JSON
+    /// (docs/meter.md). Columns stamp_s, vertical_m_per_s2, roll_rate_rad_per_s,
+    /// pitch_rate_rad_per_s (header row; an empty field is an absent axis).
+    #[command(name = "meter-csv", hide = true)]
+    MeterCsv {
+        /// The samples CSV.
+        csv: PathBuf,
+        /// The first SETTLE_S seconds are a separate window, reported as `settling`.
+        #[arg(long, default_value_t = 0.0)]
+        settle_s: f64,
+        /// Comma-separated frequencies (Hz) whose line mean squares the window reports.
+        #[arg(long, value_delimiter = ',')]
+        lines_hz: Vec<f64>,
+    },
     /// Bag tools (see docs/bags.md).
     Bag {
         #[command(subcommand)]

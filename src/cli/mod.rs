@@ -14,6 +14,7 @@ pub mod advise;
 pub mod args;
 pub mod bag;
 pub mod frf;
+pub mod meter_csv;
 pub mod modes;
 pub mod psd;
 pub mod replay;
@@ -64,6 +65,8 @@ pub enum CliError {
     Replay(#[from] crate::replay::ReplayError),
     #[error(transparent)]
     Bag(#[from] crate::bag::BagError),
+    #[error(transparent)]
+    Meter(#[from] crate::meter::MeterError),
     /// `replay --check` found deviations (already printed).
     #[error("{0}")]
     CheckFailed(String),
@@ -185,6 +188,11 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Bag {
             command: args::BagCommand::Recover { damaged, out_dir },
         } => bag::recover(&damaged, &out_dir),
+        Command::MeterCsv {
+            csv,
+            settle_s,
+            lines_hz,
+        } => meter_csv::run(&csv, settle_s, &lines_hz),
     }
 }
 

@@ -26,6 +26,8 @@ pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
 pub const MAX_PARAMS_FILE_BYTES: u64 = 1 << 20;
 /// Size cap of a measured track profile CSV (about 1.5 million rows of three numbers).
 pub const MAX_PROFILE_CSV_BYTES: u64 = 64 << 20;
+/// Size cap of an accelerometer samples CSV for `metro_ride meter-csv` (an hour at 1 kHz).
+pub const MAX_SAMPLES_CSV_BYTES: u64 = 256 << 20;
 /// Size cap of a `--demo` profile CSV.
 pub const MAX_DEMO_PROFILE_BYTES: u64 = 16 << 20;
 /// Size cap of a bag's `metadata.yaml`.
