@@ -72,9 +72,8 @@ fn parse(record: &csv::StringRecord, line: usize, path: &Path) -> Result<Sample,
             ))
         })
     };
-    let stamp_s = field(0, "stamp_s")?.ok_or_else(|| {
-        usage(format!("{}: line {line}: stamp_s is empty", path.display()))
-    })?;
+    let stamp_s = field(0, "stamp_s")?
+        .ok_or_else(|| usage(format!("{}: line {line}: stamp_s is empty", path.display())))?;
     Ok(Sample {
         stamp_s,
         vertical_m_per_s2: field(1, "vertical_m_per_s2")?,

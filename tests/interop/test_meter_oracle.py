@@ -40,6 +40,8 @@ import numpy as np
 import pytest
 from phonometry.vibration import human_vibration as hv
 
+pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
+
 G = 9.81
 RECORD_S = 160.0
 SETTLE_S = 60.0
