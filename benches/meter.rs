@@ -1,6 +1,7 @@
 //! Benchmarks of the measured-vibration meter: one axis's weighting + metrics (the target of
 //! issue 19 is ≥ 2 million samples/s per axis on one core), and the whole `Meter::push` of a
-//! three-axis sample (time base, three channels, no line probes and with six).
+//! three-axis sample (time base, three channels, no line probes and with six), and the cost of
+//! one filter design.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use metro_ride::comfort::weighting::Weighting;
@@ -83,9 +84,17 @@ fn whole_meter(c: &mut Criterion) {
     group.finish();
 }
 
+/// What a start, a rate change or a retune costs per filter.
+fn design(c: &mut Criterion) {
+    use metro_ride::meter::filter::{DigitalWeighting, Input};
+    c.bench_function("design Wk at 1 kHz", |b| {
+        b.iter(|| DigitalWeighting::design(Weighting::Wk, Input::Acceleration, black_box(RATE_HZ)))
+    });
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(20);
-    targets = one_axis, whole_meter
+    targets = one_axis, whole_meter, design
 }
 criterion_main!(benches);
