@@ -40,7 +40,7 @@ pub const RATE_RANGE_HZ: [f64; 2] = [1.0, 20_000.0];
 pub enum Input {
     /// An acceleration sampled at the rate (m/s² or rad/s²).
     Acceleration,
-    /// The backward difference (x[n] − x[n−1])/T of a sampled rate: the fit compensates its gain.
+    /// The backward difference `(x[n] − x[n−1])/T` of a sampled rate: the fit compensates its gain.
     DifferencedRate,
 }
 

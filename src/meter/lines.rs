@@ -1,7 +1,7 @@
 //! Mean squares of a weighted signal at chosen frequencies (the wheel's harmonics k·f_w).
 //!
 //! The hook the defect alarm needs: per requested frequency f, the window's DFT coefficient
-//! X = Σ a_w[n]·e^{−j2πf·t_n} over the counted samples, by a phasor that turns by e^{−j2πfT}
+//! `X = Σ a_w[n]·e^{−j2πf·t_n}` over the counted samples, by a phasor that turns by e^{−j2πfT}
 //! per step (a Goertzel-like cost of a few multiplications per sample) and is re-seeded from
 //! the absolute time after a restart, so a gap does not scramble the phase. A sinusoid
 //! A·sin(2πft) gives |X| → A·N/2, so the line's mean square is 2|X|²/N² (A²/2), with the
