@@ -64,7 +64,8 @@ fn rel(got: f64, expected: f64) -> f64 {
 #[test]
 fn sinusoids_at_third_octave_centres_give_w_a_over_root_two() {
     let a = 0.8;
-    for rate in [200.0, 1000.0] {
+    // 100 Hz: the guaranteed band ends at 40 Hz (0.8·Nyquist).
+    for rate in [100.0, 200.0, 1000.0] {
         for f in third_octave_centres(guaranteed_top_hz(rate)) {
             let r = settled_window(rate, f, a, 20.0, 50.0);
             let z = r.vertical.metrics.expect("vertical measured");

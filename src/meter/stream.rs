@@ -40,6 +40,9 @@ pub const RETUNE_STEPS: u64 = 2000;
 /// weighting's gain by at most 0.2 % (its slopes are at most 40 dB/decade).
 pub const RETUNE_THRESHOLD: f64 = 1e-3;
 
+/// Upper bound of `startup_intervals` and `rate_change_intervals`.
+pub const MAX_INTERVALS: usize = 10_000;
+
 /// How the intake treats the stamps.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct StreamConfig {
@@ -74,10 +77,11 @@ impl StreamConfig {
         if !(self.rate_tolerance > 0.0 && self.rate_tolerance < 0.5) {
             return Err(bad("rate_tolerance", self.rate_tolerance));
         }
-        if self.startup_intervals == 0 {
-            return Err(bad("startup_intervals", 0.0));
+        // Both are buffers' lengths: bounded so that settings cannot make them grow unchecked.
+        if !(1..=MAX_INTERVALS).contains(&self.startup_intervals) {
+            return Err(bad("startup_intervals", self.startup_intervals as f64));
         }
-        if self.rate_change_intervals < 2 {
+        if !(2..=MAX_INTERVALS).contains(&self.rate_change_intervals) {
             return Err(bad(
                 "rate_change_intervals",
                 self.rate_change_intervals as f64,
@@ -289,6 +293,45 @@ mod tests {
         // Stamps i·T differ from T by rounding only.
         assert!((period_s - period).abs() < 1e-12, "{period_s}");
         tb
+    }
+
+    #[test]
+    fn settings_out_of_range_are_errors_naming_the_field() {
+        let cases = [
+            (
+                "gap_limit_s",
+                StreamConfig {
+                    gap_limit_s: 0.0,
+                    ..Default::default()
+                },
+            ),
+            (
+                "rate_tolerance",
+                StreamConfig {
+                    rate_tolerance: 0.5,
+                    ..Default::default()
+                },
+            ),
+            (
+                "startup_intervals",
+                StreamConfig {
+                    startup_intervals: 0,
+                    ..Default::default()
+                },
+            ),
+            (
+                "rate_change_intervals",
+                StreamConfig {
+                    rate_change_intervals: 20_000,
+                    ..Default::default()
+                },
+            ),
+        ];
+        for (field, config) in cases {
+            let err = config.validate().unwrap_err();
+            assert!(err.to_string().contains(field), "{err}");
+        }
+        assert!(StreamConfig::default().validate().is_ok());
     }
 
     #[test]
