@@ -329,3 +329,54 @@ fn bag_recover_of_a_missing_bag_exits_1_naming_it() {
         "nothing written for a bag that cannot be read"
     );
 }
+
+/// `meter-csv` on a 30 s, 200 Hz record of a 4 Hz, 1 m/s² vertical sine on gravity (roll and
+/// pitch columns empty: absent): the window after 10 s of settling has the Wk-weighted rms
+/// |Wk(4 Hz)|/√2 within the filter's 2 % design bound at 200 Hz (docs/meter.md), and the
+/// rotational axes are absent.
+#[test]
+fn meter_csv_reports_the_window_as_json() {
+    let dir = scratch("meter_csv");
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("samples.csv");
+    let mut text =
+        String::from("stamp_s,vertical_m_per_s2,roll_rate_rad_per_s,pitch_rate_rad_per_s\n");
+    for i in 0..6000 {
+        let t = i as f64 / 200.0;
+        let a = 9.81 + (std::f64::consts::TAU * 4.0 * t).sin();
+        text += &format!("{t},{a},,\n");
+    }
+    std::fs::write(&csv, text).unwrap();
+    let out = metro_ride(&["meter-csv", csv.to_str().unwrap(), "--settle-s", "10"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+    let rms = v["window"]["vertical"]["metrics"]["weighted_rms"]
+        .as_f64()
+        .unwrap();
+    let expected = metro_ride::comfort::Weighting::Wk.magnitude(4.0) / 2f64.sqrt();
+    assert!((rms / expected - 1.0).abs() < 0.02, "{rms} vs {expected}");
+    assert!(v["window"]["roll"]["metrics"].is_null());
+    assert_eq!(v["window"]["roll"]["counts"]["absent"], 4000);
+    assert_eq!(v["settling"]["vertical"]["metrics"]["sample_count"], 1999);
+}
+
+/// A field that is no number is an error naming the file's line, the column and the text.
+#[test]
+fn meter_csv_names_the_bad_field() {
+    let dir = scratch("meter_csv_bad");
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("bad.csv");
+    let text = "stamp_s,vertical_m_per_s2,roll_rate_rad_per_s,pitch_rate_rad_per_s\n0,9.81,0,0\n0.005,9.8x,0,0\n";
+    std::fs::write(&csv, text).unwrap();
+    let out = metro_ride(&["meter-csv", csv.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("line 3: vertical_m_per_s2 is not a number: \"9.8x\""),
+        "{err}"
+    );
+}
