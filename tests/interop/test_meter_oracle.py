@@ -33,12 +33,24 @@ here run on the machine's 3.11 with numpy and scipy from requirements.txt).
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
-from phonometry.vibration import human_vibration as hv
+
+try:
+    from phonometry.vibration import human_vibration as hv
+except ImportError:
+    # Under CI (.ci/run installs it) a missing oracle is a failure, never a silent skip.
+    if os.environ.get("CI"):
+        raise
+    pytest.skip(
+        "phonometry missing: .venv/bin/pip install --no-deps --ignore-requires-python "
+        "-r tests/interop/requirements-no-deps.txt",
+        allow_module_level=True,
+    )
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
 
