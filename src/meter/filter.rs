@@ -213,7 +213,9 @@ fn fit_high_pass_gain(a: [f64; 3], points: &[(Phi, f64)]) -> Option<[f64; 3]> {
 }
 
 impl DigitalWeighting {
-    /// The weighting discretised at `rate_hz`, state at rest.
+    /// The weighting discretised at `rate_hz`, state at rest. Wk, We, Wd and Wb hold the design
+    /// bound at 100 Hz-1 kHz; Wf's sub-hertz poles need a rate of about 100 Hz or less (the
+    /// meter runs it on block means), far above it the fit can fail ([`MeterError::Design`]).
     pub fn design(weighting: Weighting, input: Input, rate_hz: f64) -> Result<Self, MeterError> {
         let [lo, hi] = RATE_RANGE_HZ;
         if !(rate_hz >= lo && rate_hz <= hi) {

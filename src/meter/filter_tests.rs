@@ -17,11 +17,12 @@ fn design_bound(rate_hz: f64) -> f64 {
     }
 }
 
-fn chains() -> [(Weighting, Input); 3] {
+fn chains() -> [(Weighting, Input); 4] {
     [
         (Weighting::Wk, Input::Acceleration),
         (Weighting::We, Input::Acceleration),
         (Weighting::We, Input::DifferencedRate),
+        (Weighting::Wd, Input::Acceleration),
     ]
 }
 
