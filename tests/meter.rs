@@ -499,3 +499,47 @@ fn unsupported_rate_is_reported_and_relearnt() {
     assert_eq!(r.stream.unsupported_rates, 2);
     assert!(r.vertical.metrics.is_none() && r.rate_hz.is_none());
 }
+
+/// MSDV of a 0.25 Hz vertical sine (Wf's pass band): |Wf(f)|·A/√2·√T over whole periods, to
+/// Wf's design bound (2 %, at its 100 Hz block rate) plus the block mean's loss (1e-5 at
+/// 0.25 Hz) and the whole-period rounding (1/n). Wf's slowest poles (0.0625-0.1 Hz, ζ 0.63)
+/// decay with 1/(ζω) ≈ 2.5 s: 80 s of settling leaves e^{-32}.
+#[test]
+fn msdv_of_a_slow_sinusoid() {
+    let (rate, f, a) = (1000.0, 0.25, 1.0);
+    let r = settled_window(rate, f, a, 80.0, 40.0);
+    let z = r.vertical.metrics.unwrap();
+    let msdv = z.msdv.expect("vertical has the MSDV");
+    let expected = Weighting::Wf.magnitude(f) * a / 2f64.sqrt() * z.duration_s.sqrt();
+    let e = rel(msdv, expected);
+    assert!(
+        e.abs() <= GAIN_BOUND_BELOW_1_KHZ + 1e-5 + 1.0 / z.sample_count as f64,
+        "{e}"
+    );
+    assert!(r.roll.metrics.unwrap().msdv.is_none());
+}
+
+/// A line probe across a gap: the phasor is reseeded from the stamp, so the samples after the
+/// gap add in phase with those before. 6.25 Hz and a 1.005 s gap: a probe that only turned
+/// one step would be a quarter turn off after it, and read about half the mean square. With
+/// the reseed it reads (|W|A)²/2 to the gain bound plus the leakage of two segments that are
+/// not whole periods (≤ 1/(2π·f·T_segment) ≈ 3e-3 relative): 1e-2.
+#[test]
+fn line_probe_keeps_its_phase_across_a_gap() {
+    let (rate, f, a) = (1000.0, 6.25, 1.0);
+    let mut m = meter();
+    m.set_line_frequencies(&[f]).unwrap();
+    push_all(
+        &mut m,
+        (0..20_000).map(|i| sine_sample(i as f64 / rate, a, f)),
+    );
+    m.close_window();
+    let measured = (20_000..30_000).chain(31_005..41_005);
+    push_all(&mut m, measured.map(|i| sine_sample(i as f64 / rate, a, f)));
+    let r = m.close_window();
+    assert_eq!(r.stream.gaps, 1);
+    let line = r.vertical.lines[0];
+    let expected = (Weighting::Wk.magnitude(f) * a).powi(2) / 2.0;
+    let e = rel(line.mean_square, expected);
+    assert!(e.abs() < 1e-2, "{} vs {expected}: {e}", line.mean_square);
+}
