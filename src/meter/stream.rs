@@ -14,7 +14,8 @@
 //!   sample; consecutive drops form a burst, and the first drop of a burst says so, so a caller
 //!   can warn once per burst;
 //! - `rate_change_intervals` consecutive intervals off T by more than the tolerance are a rate
-//!   change: T becomes their median and the filters are designed anew and restarted;
+//!   change: T becomes their median and the filters are designed anew and restarted (unless
+//!   the median is within the tolerance of T: that is jitter on both sides, not a new rate);
 //! - every [`RETUNE_STEPS`] steps of a run T is re-measured as the stamps' span over the steps
 //!   in it (jitter of ±j·T in the two end stamps gives ±2j/RETUNE_STEPS); off by more than
 //!   [`RETUNE_THRESHOLD`], the filters are retuned to it with their state kept. The start-up
@@ -261,6 +262,11 @@ impl TimeBase {
             if self.intervals.len() >= self.config.rate_change_intervals {
                 let new_period = median(&mut self.intervals);
                 self.intervals.clear();
+                // Heavy jitter on both sides of T is off-nominal interval by interval, but its
+                // median is T: no rate change (the re-measurement keeps T right).
+                if (new_period / period - 1.0).abs() <= self.config.rate_tolerance {
+                    return self.measured(ratio.round().max(1.0) as u64, stamp_s, period);
+                }
                 self.period_s = Some(new_period);
                 self.anchor = Some(Anchor { stamp_s, steps: 0 });
                 return Timing::Restart(Restart::RateChange {
@@ -270,6 +276,10 @@ impl TimeBase {
             }
             ratio.round().max(1.0) as u64
         };
+        self.measured(steps, stamp_s, period)
+    }
+
+    fn measured(&mut self, steps: u64, stamp_s: f64, period: f64) -> Timing {
         match self.measure(steps, stamp_s, period) {
             Some(period_s) => Timing::Retune { steps, period_s },
             None => Timing::Advance { steps },
@@ -369,6 +379,19 @@ mod tests {
                 ..
             }
         ));
+    }
+
+    /// Intervals alternating 0.6·T and 1.4·T are each off by 40 %, but their median is T:
+    /// no rate change however long it lasts, and the steps stay one each.
+    #[test]
+    fn jitter_on_both_sides_is_no_rate_change() {
+        let mut tb = learnt(0.01);
+        let mut t = 0.08;
+        for i in 0..100 {
+            t += if i % 2 == 0 { 0.006 } else { 0.014 };
+            assert_eq!(tb.check(t), Timing::Advance { steps: 1 }, "interval {i}");
+        }
+        assert!((tb.period_s().unwrap() - 0.01).abs() < 1e-12);
     }
 
     #[test]
