@@ -122,11 +122,15 @@ del _name, _cls, _short, _consts, _fields
 def from_jazzy_store(name: str) -> type:
     """A class for a public ROS 2 type we have no .msg copy of (``rcl_interfaces/msg/Log``),
     from rosbags' own Jazzy definitions, for peers that only read it."""
-    if name not in TYPES:
+    # Kept apart from TYPES, which is exactly the repo's .msg files (tests compare it with them).
+    if name not in _JAZZY_ONLY:
         from rosbags.typesys import Stores, get_typestore
         consts, fields = get_typestore(Stores.ROS2_JAZZY).fielddefs[name]
-        TYPES[name] = _make_class(name, consts, fields)
-    return TYPES[name]
+        _JAZZY_ONLY[name] = _make_class(name, consts, fields)
+    return _JAZZY_ONLY[name]
+
+
+_JAZZY_ONLY: dict[str, type] = {}
 
 
 def get(name: str) -> type:
