@@ -28,6 +28,9 @@
 //! - [`synthetic`]: synthetic measured IMU records from the model: the track part as a
 //!   Gaussian process with the predicted PSD, the wheel lines with drifting wheel angles, over a
 //!   speed/load history (gravity and angular rates as an IMU measures them).
+//! - [`compare`]: measured against predicted: the prediction integrated over the operating
+//!   points of a meter window (time-weighted mean squares), the ratio per axis, and the watch
+//!   that calls a lasting excess over the worst case a probable defect.
 //! - [`study`]: the parametric study of the thesis's chapter 5 and the optimal parameter sets
 //!   (one table row per design parameter in `study::parameter`); it computes, nothing more.
 //! - [`thesis`]: the thesis's numeric results (`config/thesis_results.yaml`, their one source).
@@ -55,6 +58,7 @@ pub mod advice;
 pub mod bag;
 pub mod cli;
 pub mod comfort;
+pub mod compare;
 pub mod dds;
 pub mod engine;
 pub mod evaluate;
