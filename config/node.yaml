@@ -16,6 +16,8 @@
     diagnostics_topic: /diagnostics      # out: diagnostic_msgs/msg/DiagnosticArray
     advice_topic: /ride/advice           # out: ride_msgs/msg/RideAdvice (speed advice, every evaluation)
     exposure_topic: /ride/exposure       # out: ride_msgs/msg/RideExposure (daily exposure A(8), every evaluation)
+    imu_topic: /ride/measured/imu        # in:  sensor_msgs/msg/Imu, floor accelerometer behind the operator (best effort)
+    measured_topic: /ride/measured       # out: ride_msgs/msg/RideMeasured, measured against predicted, per window
 
     # When to evaluate.
     evaluation_rate_hz: 1.0              # at least one evaluation per period, Hz
@@ -50,6 +52,14 @@
     exposure_max_interval_s: 60.0        # a longer interval between evaluations (a /clock jump) adds nothing and WARNs, s
     exposure_caution_lower_m_per_s2: 0.45  # ISO 2631-1 Annex B caution zone (8 h), lower bound, m/s^2
     exposure_caution_upper_m_per_s2: 0.9   # ... upper bound, m/s^2
+
+    # The node as a comfort meter (/ride/measured): ISO 2631-1 metrics of the IMU (ISO 8041-1
+    # weighting filters) per window, against the prediction for the operating points of the window.
+    measured_window_s: 10.0              # measurement window in the IMU's stamps, s
+    measured_margin: 0.25                # above (1 + this) x the predicted worst case is above the bound
+    measured_hold_s: 30.0                # above the bound this long: WARN, probable wheel or track defect, s
+    measured_harmonics: 4                # wheel harmonics k = 1..4 whose measured lines are checked (1..20)
+    imu_gap_limit_s: 0.25                # a longer hole in the IMU stamps restarts the filters, s
 
     # stdout_format: none                # none, text (one line per evaluation) or json (every published
                                          # message); left unset here so that --demo defaults to text

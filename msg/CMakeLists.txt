@@ -8,10 +8,12 @@ find_package(std_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/AxisRms.msg"
+  "msg/MeasuredAxis.msg"
   "msg/Mode.msg"
   "msg/RideAdvice.msg"
   "msg/RideComfort.msg"
   "msg/RideExposure.msg"
+  "msg/RideMeasured.msg"
   "msg/RideModes.msg"
   "msg/RideRms.msg"
   DEPENDENCIES std_msgs builtin_interfaces

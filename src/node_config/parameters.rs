@@ -63,6 +63,9 @@ const fn spec(
     }
 }
 
+/// The default floor-IMU topic (also what `metro_ride synth` records it on).
+pub const DEFAULT_IMU_TOPIC: &str = "/ride/measured/imu";
+
 /// Every parameter the node accepts; any other name is a start-up error.
 pub const PARAMETERS: &[ParamSpec] = &[
     spec("config_path", Default::Str(""), "", "model configuration YAML; empty: the built-in MR-73 config/mr73.yaml"),
@@ -74,6 +77,13 @@ pub const PARAMETERS: &[ParamSpec] = &[
     spec("diagnostics_topic", Default::Str("/diagnostics"), "", "output diagnostic_msgs/msg/DiagnosticArray"),
     spec("advice_topic", Default::Str("/ride/advice"), "", "output ride_msgs/msg/RideAdvice (speed advice, every evaluation)"),
     spec("exposure_topic", Default::Str("/ride/exposure"), "", "output ride_msgs/msg/RideExposure (daily exposure A(8), every evaluation)"),
+    spec("imu_topic", Default::Str(DEFAULT_IMU_TOPIC), "", "input sensor_msgs/msg/Imu, the car's floor accelerometer behind the operator (best effort)"),
+    spec("measured_topic", Default::Str("/ride/measured"), "", "output ride_msgs/msg/RideMeasured, measured against predicted, once per measurement window"),
+    spec("measured_window_s", Default::F64(10.0), "s", "measurement window of the IMU metrics (ISO 2631-1 a_w, MTVV, VDV, ...), in the IMU's stamps"),
+    spec("measured_margin", Default::F64(0.25), "fraction", "measured above (1 + this) x the predicted worst case counts as above the bound"),
+    spec("measured_hold_s", Default::F64(30.0), "s", "above the bound for this long: WARN, probable wheel or track defect"),
+    spec("measured_harmonics", Default::Int(4), "", "wheel harmonics k = 1..N whose measured line is compared with the bound (1..20)"),
+    spec("imu_gap_limit_s", Default::F64(0.25), "s", "a longer hole in the IMU stamps restarts the weighting filters (counted)"),
     spec("evaluation_rate_hz", Default::F64(1.0), "Hz", "periodic evaluation rate (at least one evaluation per period)"),
     spec("max_evaluation_rate_hz", Default::F64(10.0), "Hz", "cap on evaluations triggered by input changes (bursts are coalesced)"),
     spec("speed_change_threshold_m_per_s", Default::F64(0.25), "m/s", "speed change since the last evaluation that triggers a new one (0: any change)"),

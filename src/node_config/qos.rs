@@ -13,6 +13,8 @@
 //! | `/ride/modes` | reliable | transient local | keep last 1, at most [`DURABLE_MAX_SAMPLES`] retained |
 //! | `/rosout` | reliable | transient local | keep last 1, lifespan 10 s, at most [`DURABLE_MAX_SAMPLES`] retained |
 //! | `--demo` feed of speed and load (publishers) | reliable | volatile | keep last 10 |
+//! | the floor IMU (subscription; and the `--demo` IMU publisher) | best effort | volatile | keep last 1000 |
+//! | `/ride/measured` | reliable | volatile | keep last 10 |
 //! | `--demo` synthetic IMU on `/ride/measured/imu` (publisher; also `metro_ride synth`'s bag) | best effort | volatile | keep last 1000 |
 //!
 //! Best-effort readers match both reliable and best-effort writers (`ros2 topic pub` is
@@ -122,6 +124,12 @@ pub fn demo_feed() -> QosProfile {
 /// Depth of the synthetic IMU feed (issue 19: best effort, keep last 1000: 1 s at 1 kHz).
 pub const IMU_DEPTH: usize = 1000;
 
+/// The IMU subscription: best effort (a sensor stream; it also matches reliable writers),
+/// keep last [`IMU_DEPTH`].
+pub fn imu_input() -> QosProfile {
+    input().history(keep_last(IMU_DEPTH))
+}
+
 /// The synthetic IMU publisher of `--demo` (and the offered QoS `metro_ride synth` records):
 /// a sensor stream, best effort.
 pub fn imu_feed() -> QosProfile {
@@ -157,8 +165,8 @@ pub struct Endpoint {
 /// endpoints of ros2-client).
 pub fn endpoints(t: &Topics, use_sim_time: bool) -> Vec<Endpoint> {
     use crate::msg::{
-        Clock, DiagnosticArray, Float64, RideAdvice, RideComfort, RideExposure, RideModes, RideRms,
-        RosMessage,
+        Clock, DiagnosticArray, Float64, Imu, RideAdvice, RideComfort, RideExposure, RideMeasured,
+        RideModes, RideRms, RosMessage,
     };
     let e = |topic: &str, type_name, role, qos| Endpoint {
         topic: topic.to_string(),
@@ -187,6 +195,13 @@ pub fn endpoints(t: &Topics, use_sim_time: bool) -> Vec<Endpoint> {
         e(
             &t.diagnostics,
             DiagnosticArray::TYPE_NAME,
+            Role::Publisher,
+            output(),
+        ),
+        e(&t.imu, Imu::TYPE_NAME, Role::Subscription, imu_input()),
+        e(
+            &t.measured,
+            RideMeasured::TYPE_NAME,
             Role::Publisher,
             output(),
         ),
@@ -263,19 +278,26 @@ mod tests {
             diagnostics: "/d".into(),
             advice: "/a".into(),
             exposure: "/e".into(),
+            imu: "/i".into(),
+            measured: "/me".into(),
         };
-        assert_eq!(endpoints(&t, false).len(), 8);
+        assert_eq!(endpoints(&t, false).len(), 10);
         let all = endpoints(&t, true);
-        assert_eq!(all.len(), 9);
+        assert_eq!(all.len(), 11);
         for (topic, type_name) in [
             ("/a", "ride_msgs/msg/RideAdvice"),
             ("/e", "ride_msgs/msg/RideExposure"),
+            ("/me", "ride_msgs/msg/RideMeasured"),
         ] {
             assert!(all.iter().any(|e| e.topic == topic
                 && e.type_name == type_name
                 && e.qos == output()
                 && e.role == Role::Publisher));
         }
+        assert!(all.iter().any(|e| e.topic == "/i"
+            && e.type_name == "sensor_msgs/msg/Imu"
+            && e.qos == imu_input()
+            && e.role == Role::Subscription));
         assert!(all
             .iter()
             .any(|e| e.topic == "/clock" && e.type_name == "rosgraph_msgs/msg/Clock"));

@@ -39,6 +39,13 @@ pub const UTC_OFFSET_S: Range = Range::closed(-50_400.0, 50_400.0, "s");
 /// Caution zone bounds, m/s² (ISO 2631-1 Annex B's are 0.45 and 0.90).
 pub const CAUTION_M_PER_S2: Range = Range::above(0.0, 10.0, "m/s^2");
 
+/// Measurement window, s (1 s to 1 h).
+pub const MEASURED_WINDOW_S: Range = Range::closed(1.0, 3600.0, "s");
+/// Hold time of the defect watch, s (0 to a day).
+pub const MEASURED_HOLD_S: Range = Range::closed(0.0, 86_400.0, "s");
+/// Gap limit of the IMU stamps, s.
+pub const IMU_GAP_LIMIT_S: Range = Range::closed(0.001, 10.0, "s");
+
 /// The range of numeric parameter `name`; `None` for a parameter that is not a number.
 pub fn range_of(name: &str) -> Option<Range> {
     Some(match name {
@@ -51,7 +58,10 @@ pub fn range_of(name: &str) -> Option<Range> {
         "advice_min_speed_m_per_s" | "advice_max_speed_m_per_s" => POSITIVE_SPEED_M_PER_S,
         "advice_step_m_per_s" => ADVICE_STEP_M_PER_S,
         "load_change_threshold" | "initial_load_fraction" => LOAD_FRACTION,
-        "advice_band_tolerance" => TOLERANCE,
+        "advice_band_tolerance" | "measured_margin" => TOLERANCE,
+        "measured_window_s" => MEASURED_WINDOW_S,
+        "measured_hold_s" => MEASURED_HOLD_S,
+        "imu_gap_limit_s" => IMU_GAP_LIMIT_S,
         "resonance_margin" => RESONANCE_MARGIN,
         "exposure_utc_offset_s" => UTC_OFFSET_S,
         "exposure_caution_lower_m_per_s2" | "exposure_caution_upper_m_per_s2" => CAUTION_M_PER_S2,

@@ -21,6 +21,9 @@ use crate::node_config::args::RosArgs;
 use crate::node_config::names::validate_topic_name;
 use crate::node_config::parameters::{show, spec_of, PARAMETERS};
 
+mod measured;
+pub use measured::MeasuredSettings;
+
 /// The node's name when no `__node` remap is given (params file key `/metro_ride:`).
 pub const DEFAULT_NODE_NAME: &str = "metro_ride";
 /// The node's namespace when no `__ns` remap is given.
@@ -95,6 +98,10 @@ pub struct Topics {
     pub advice: String,
     /// Output: daily exposure A(8).
     pub exposure: String,
+    /// Input: the floor IMU.
+    pub imu: String,
+    /// Output: measured against predicted.
+    pub measured: String,
 }
 
 /// How often the node evaluates and when it calls the speed stale.
@@ -170,6 +177,8 @@ pub struct NodeSettings {
     pub advice: AdviceSettings,
     /// Daily exposure.
     pub exposure: ExposureSettings,
+    /// The meter on the floor IMU and its comparison with the prediction.
+    pub measured: MeasuredSettings,
     /// Stdout output.
     pub stdout_format: StdoutFormat,
     /// Demo feed settings (used with `--demo`).
@@ -223,6 +232,7 @@ impl NodeSettings {
             use_sim_time: v.boolean("use_sim_time")?,
             advice: advice_settings(&v)?,
             exposure: exposure_settings(&v)?,
+            measured: measured::settings(&v)?,
             stdout_format: stdout_format(&v)?,
             demo: demo_settings(&v)?,
             values: v.map,
@@ -271,6 +281,8 @@ fn topics(v: &Values, remap: &impl Fn(&str) -> String) -> Result<Topics, Setting
         ("diagnostics_topic", &t.diagnostics),
         ("advice_topic", &t.advice),
         ("exposure_topic", &t.exposure),
+        ("imu_topic", &t.imu),
+        ("measured_topic", &t.measured),
     ];
     for (i, (name, topic)) in named.iter().enumerate() {
         let clash = named[i + 1..]
@@ -305,6 +317,8 @@ fn resolved_topics(v: &Values, remap: &impl Fn(&str) -> String) -> Result<Topics
         diagnostics: topic("diagnostics_topic")?,
         advice: topic("advice_topic")?,
         exposure: topic("exposure_topic")?,
+        imu: topic("imu_topic")?,
+        measured: topic("measured_topic")?,
     })
 }
 
