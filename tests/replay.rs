@@ -11,8 +11,8 @@ use metro_ride::bag::{read_messages, BagWriter, Qos};
 use metro_ride::evaluate::Evaluator;
 use metro_ride::exposure::REFERENCE_DURATION_S;
 use metro_ride::msg::{
-    from_cdr, Clock, DiagnosticArray, Float64, RideAdvice, RideComfort, RideExposure, RideModes,
-    RideRms,
+    from_cdr, Clock, DiagnosticArray, Float64, Imu, RideAdvice, RideComfort, RideExposure,
+    RideMeasured, RideModes, RideRms,
 };
 use metro_ride::node_config::settings::NodeSettings;
 use metro_ride::params::Config;
@@ -347,6 +347,8 @@ fn node_records_a_bag_that_decodes_and_passes_check() {
             "/ride/modes" => from_cdr::<RideModes>(&m.data).is_ok(),
             "/diagnostics" => from_cdr::<DiagnosticArray>(&m.data).is_ok(),
             "/clock" => from_cdr::<Clock>(&m.data).is_ok(),
+            "/ride/measured/imu" => from_cdr::<Imu>(&m.data).is_ok(),
+            "/ride/measured" => from_cdr::<RideMeasured>(&m.data).is_ok(),
             other => panic!("unexpected topic {other}"),
         };
         assert!(ok, "{} at {} does not decode", m.topic(), m.log_time_ns);
@@ -360,6 +362,7 @@ fn node_records_a_bag_that_decodes_and_passes_check() {
         "/ride/exposure",
         "/ride/modes",
         "/diagnostics",
+        "/ride/measured/imu",
     ] {
         assert!(
             counts.get(t).copied().unwrap_or(0) > 0,

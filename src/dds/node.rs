@@ -36,11 +36,11 @@ use crate::dds::discovery::Discovery;
 use crate::engine::input::InputKind;
 use crate::engine::logging::NodeLog;
 use crate::engine::outputs::{Fanout, Message, OutputError, Outputs, Record};
-use crate::engine::synthetic_imu::{imu_message, IMU_TOPIC};
+use crate::engine::synthetic_imu::imu_message;
 use crate::engine::Engine;
 use crate::msg::{
     dds_type_name, message_type_name, Clock, DiagnosticArray, Float64, Imu, RideAdvice,
-    RideComfort, RideExposure, RideModes, RideRms, RosMessage,
+    RideComfort, RideExposure, RideMeasured, RideModes, RideRms, RosMessage,
 };
 use crate::node_config::qos;
 use crate::node_config::settings::NodeSettings;
@@ -78,6 +78,9 @@ pub enum NodeError {
     /// The demo profile.
     #[error(transparent)]
     Demo(#[from] DemoError),
+    /// A part of the engine refused its settings.
+    #[error(transparent)]
+    Engine(#[from] crate::engine::EngineError),
     /// The exposure limits.
     #[error("exposure: {0}")]
     Exposure(#[from] crate::exposure::ExposureError),
@@ -397,6 +400,7 @@ struct DdsOutputs {
     exposure: Publisher<RideExposure>,
     modes: Publisher<RideModes>,
     diagnostics: Publisher<DiagnosticArray>,
+    measured: Publisher<RideMeasured>,
 }
 
 impl DdsOutputs {
@@ -409,6 +413,7 @@ impl DdsOutputs {
             exposure: publisher(node, &t.exposure, qos::output())?,
             modes: durable_publisher(context, node, s, &t.modes, qos::latched())?,
             diagnostics: publisher(node, &t.diagnostics, qos::output())?,
+            measured: publisher(node, &t.measured, qos::output())?,
         })
     }
 }
@@ -431,7 +436,8 @@ impl Outputs for DdsOutputs {
             Message::Exposure(m) => send(&self.exposure, r.topic, m),
             Message::Modes(m) => send(&self.modes, r.topic, m),
             Message::Diagnostics(m) => send(&self.diagnostics, r.topic, m),
-            Message::Speed(_) | Message::Load(_) | Message::Clock(_) => Ok(()),
+            Message::Measured(m) => send(&self.measured, r.topic, m),
+            Message::Speed(_) | Message::Load(_) | Message::Clock(_) | Message::Imu(_) => Ok(()),
         }
     }
 }
@@ -507,7 +513,7 @@ impl DemoFeed {
         let imu = match imu {
             Some(Ok(record)) => Ok(ImuFeed {
                 record,
-                publisher: publisher(node, IMU_TOPIC, qos::imu_feed())?,
+                publisher: publisher(node, &s.topics.imu, qos::imu_feed())?,
                 sent: 0,
                 start_ns,
                 repeat: s.demo.repeat,
@@ -533,7 +539,10 @@ impl DemoFeed {
     fn describe(&self, s: &NodeSettings) -> String {
         let imu = match &self.imu {
             Ok(_) => {
-                format!("; the synthetic measured IMU to {IMU_TOPIC} at {DEMO_IMU_RATE_HZ} Hz")
+                format!(
+                    "; the synthetic measured IMU to {} at {DEMO_IMU_RATE_HZ} Hz",
+                    s.topics.imu
+                )
             }
             Err(why) => format!("; no synthetic IMU: {why}"),
         };
@@ -580,6 +589,7 @@ struct Io {
     speed: Subscription<Float64>,
     load: Subscription<Float64>,
     clock: Option<Subscription<Clock>>,
+    imu: Subscription<Imu>,
     demo: Option<DemoFeed>,
 }
 
@@ -593,6 +603,7 @@ impl Io {
             speed: subscription(node, &s.topics.speed, qos::input())?,
             load: subscription(node, &s.topics.load, qos::input())?,
             clock,
+            imu: subscription(node, &s.topics.imu, qos::imu_input())?,
             demo,
         })
     }
@@ -603,6 +614,8 @@ enum Event {
     Stop(StopSignal),
     Input(InputKind, ros2_client::ReadResult<(Float64, MessageInfo)>),
     Clock(ros2_client::ReadResult<(Clock, MessageInfo)>),
+    /// Boxed: an Imu is ten times the size of the other events.
+    Imu(Box<ros2_client::ReadResult<(Imu, MessageInfo)>>),
     Demo,
     Tick,
     Timer,
@@ -647,6 +660,25 @@ fn drain(
     }
 }
 
+/// Takes `first` and everything queued on the IMU subscription, in order (every sample counts).
+fn drain_imu(
+    engine: &mut Engine,
+    first: ros2_client::ReadResult<(Imu, MessageInfo)>,
+    sub: &Subscription<Imu>,
+) {
+    engine.on_imu(first.map(|(m, _)| m), Instant::now());
+    for _ in 0..2 * qos::IMU_DEPTH {
+        match sub.take() {
+            Ok(Some((m, _))) => engine.on_imu(Ok(m), Instant::now()),
+            Ok(None) => break,
+            Err(e) => {
+                engine.on_imu(Err(e), Instant::now());
+                break;
+            }
+        }
+    }
+}
+
 fn feed_demo(engine: &mut Engine, demo: &mut Option<DemoFeed>) {
     let Some(d) = demo else { return };
     if let Err(e) = d.feed(Instant::now()) {
@@ -660,7 +692,8 @@ fn feed_demo(engine: &mut Engine, demo: &mut Option<DemoFeed>) {
 async fn main_loop(engine: &mut Engine, mut io: Io, shutdown: &mut Shutdown) -> StopSignal {
     let speed = io.speed.async_stream();
     let load = io.load.async_stream();
-    pin_mut!(speed, load);
+    let imu = io.imu.async_stream();
+    pin_mut!(speed, load, imu);
     let mut clock = io.clock.as_ref().map(|c| Box::pin(c.async_stream()));
     let mut tick = tokio::time::interval(Duration::from_secs(1));
     loop {
@@ -671,6 +704,7 @@ async fn main_loop(engine: &mut Engine, mut io: Io, shutdown: &mut Shutdown) -> 
             Some(r) = speed.next() => Event::Input(InputKind::Speed, r),
             Some(r) = load.next() => Event::Input(InputKind::Load, r),
             Some(r) = next_or_pending(&mut clock) => Event::Clock(r),
+            Some(r) = imu.next() => Event::Imu(Box::new(r)),
             _ = demo_tick(&mut io.demo) => Event::Demo,
             _ = tick.tick() => Event::Tick,
             _ = tokio::time::sleep_until(wake) => Event::Timer,
@@ -685,6 +719,7 @@ async fn main_loop(engine: &mut Engine, mut io: Io, shutdown: &mut Shutdown) -> 
                 drain(engine, kind, first, sub);
             }
             Event::Clock(r) => engine.on_clock(r.map(|(m, _)| m), Instant::now()),
+            Event::Imu(first) => drain_imu(engine, *first, &io.imu),
             Event::Demo => feed_demo(engine, &mut io.demo),
             Event::Tick => engine.tick_outputs(),
             Event::Timer => {}

@@ -20,7 +20,8 @@ use crate::bag::{BagError, BagWriter, Topic};
 
 use crate::engine::outputs::{Message, OutputError, Outputs, Record};
 use crate::msg::{
-    Clock, DiagnosticArray, Float64, RideAdvice, RideComfort, RideExposure, RideModes, RideRms,
+    Clock, DiagnosticArray, Float64, Imu, RideAdvice, RideComfort, RideExposure, RideMeasured,
+    RideModes, RideRms,
 };
 use crate::node_config::qos;
 use crate::node_config::settings::Topics;
@@ -39,6 +40,8 @@ struct Handles {
     exposure: Topic<RideExposure>,
     modes: Topic<RideModes>,
     diagnostics: Topic<DiagnosticArray>,
+    imu: Topic<Imu>,
+    measured: Topic<RideMeasured>,
 }
 
 /// Records the node's traffic to a bag.
@@ -74,6 +77,8 @@ impl Recorder {
             exposure: w.add_topic(&topics.exposure, qos_of(&topics.exposure))?,
             modes: w.add_topic(&topics.modes, qos_of(&topics.modes))?,
             diagnostics: w.add_topic(&topics.diagnostics, qos_of(&topics.diagnostics))?,
+            imu: w.add_topic(&topics.imu, qos_of(&topics.imu))?,
+            measured: w.add_topic(&topics.measured, qos_of(&topics.measured))?,
         };
         w.flush()?;
         Ok(Recorder {
@@ -107,6 +112,8 @@ impl Recorder {
             Message::Exposure(m) => w.write(h.exposure, log, nanos(&m.header.stamp), m),
             Message::Modes(m) => w.write(h.modes, log, nanos(&m.header.stamp), m),
             Message::Diagnostics(m) => w.write(h.diagnostics, log, nanos(&m.header.stamp), m),
+            Message::Imu(m) => w.write(h.imu, log, nanos(&m.header.stamp), m),
+            Message::Measured(m) => w.write(h.measured, log, nanos(&m.header.stamp), m),
         };
         result.map_err(|e| self.stop(e))
     }

@@ -4,7 +4,9 @@
 //!
 //! How it fits: an [`Outputs`] sink in the node's fan-out, beside the DDS publishers. The
 //! text line shows speed, load, the governing weighted rms with its comfort class, the wheel
-//! frequency and the mode nearest to it. A JSON line is
+//! frequency and the mode nearest to it, and, once the floor IMU has filled a window, the
+//! measured weighted rms beside it (its ratio to the prediction, and a suspected defect). A
+//! JSON line is
 //! `{"topic", "type", "wall_time": {"sec", "nanosec"}, "message": {...}}` with the message
 //! exactly as published. Writing to the terminal is best effort: a closed stdout (e.g. `| head`)
 //! is ignored, never an error or a panic.
@@ -14,7 +16,7 @@ use std::io::Write;
 use serde::Serialize;
 
 use crate::engine::outputs::{Evaluation, Message, OutputError, Outputs, Record};
-use crate::msg::RosMessage;
+use crate::msg::{RideMeasured, RosMessage};
 use crate::node_config::settings::StdoutFormat;
 use crate::units::KMH_PER_M_PER_S;
 
@@ -22,6 +24,8 @@ use crate::units::KMH_PER_M_PER_S;
 pub struct Console {
     format: StdoutFormat,
     out: Box<dyn Write>,
+    /// The latest measured window, shown in the text line.
+    measured: Option<RideMeasured>,
 }
 
 impl Console {
@@ -32,7 +36,11 @@ impl Console {
 
     /// A console printing to `out`.
     pub fn new(format: StdoutFormat, out: Box<dyn Write>) -> Console {
-        Console { format, out }
+        Console {
+            format,
+            out,
+            measured: None,
+        }
     }
 
     fn line(&mut self, text: &str) {
@@ -57,6 +65,23 @@ pub fn text_line(e: &Evaluation<'_>) -> String {
         c.governing_weighted_rms,
         c.comfort_label,
         c.wheel_frequency,
+    )
+}
+
+/// The measured part of the text line: the latest window's vertical weighted rms and its ratio
+/// to the prediction for that window.
+pub fn measured_part(m: &RideMeasured) -> String {
+    if !m.vertical.present {
+        return format!("  | measured: {}", m.status_text);
+    }
+    let alarm = if m.status == RideMeasured::STATUS_DEFECT_SUSPECTED {
+        "  [defect suspected]"
+    } else {
+        ""
+    };
+    format!(
+        "  | measured a_w {:.3} m/s² (x{:.2} predicted, {:.0} s window){alarm}",
+        m.vertical.weighted_rms, m.vertical.ratio, m.window_duration
     )
 }
 
@@ -97,6 +122,8 @@ pub fn json_line(r: &Record<'_>) -> String {
         Message::Exposure(m) => json(r, m),
         Message::Modes(m) => json(r, m),
         Message::Diagnostics(m) => json(r, m),
+        Message::Measured(m) => json(r, m),
+        Message::Imu(m) => json(r, m),
     }
 }
 
@@ -110,12 +137,18 @@ impl Outputs for Console {
             let text = json_line(record);
             self.line(&text);
         }
+        if let Message::Measured(m) = record.message {
+            self.measured = Some(m.clone());
+        }
         Ok(())
     }
 
     fn evaluated(&mut self, evaluation: &Evaluation<'_>) -> Result<(), OutputError> {
         if self.format == StdoutFormat::Text {
-            let text = text_line(evaluation);
+            let mut text = text_line(evaluation);
+            if let Some(m) = &self.measured {
+                text.push_str(&measured_part(m));
+            }
             self.line(&text);
         }
         Ok(())

@@ -1,9 +1,12 @@
 //! The engine's `/diagnostics`: one status per publication, whose level and message come
 //! from [`convert::level_and_message`] (errors, a stale speed, rejected inputs) plus a stalled
-//! simulated clock, and whose values say what the engine has seen and done.
+//! simulated clock and a suspected wheel or track defect (the measured vibration above the
+//! predicted worst case for `measured_hold_s`), and whose values say what the engine has seen
+//! and done.
 
 use std::time::Instant;
 
+use crate::compare::WatchState;
 use crate::engine::convert::{self, Health, Stale};
 use crate::engine::input::InputKind;
 use crate::engine::outputs::Message;
@@ -46,6 +49,14 @@ impl Engine {
                 format!("{message}; {stall}")
             };
         }
+        if let Some(defect) = self.defect_text() {
+            level = level.max(DiagnosticStatus::WARN);
+            message = if level == DiagnosticStatus::WARN && message == "OK" {
+                defect
+            } else {
+                format!("{message}; {defect}")
+            };
+        }
         DiagnosticStatus {
             level,
             name: format!("{}: ride comfort", s.node_name),
@@ -53,6 +64,24 @@ impl Engine {
             hardware_id: s.hardware_id.clone(),
             values: self.diagnostic_values(now),
         }
+    }
+
+    /// The suspected defect of the latest measured window, as the diagnostics say it.
+    fn defect_text(&self) -> Option<String> {
+        let (c, state) = self.measured.latest()?;
+        let WatchState::Alarm { since_s } = state else {
+            return None;
+        };
+        let ks: Vec<String> = c.excess_harmonics.iter().map(u32::to_string).collect();
+        let at = if ks.is_empty() {
+            String::new()
+        } else {
+            format!(", excess at k = {} x the wheel frequency", ks.join(", "))
+        };
+        Some(format!(
+            "measured vibration on {} above the predicted worst case since t = {since_s:.1} s (IMU time): probable wheel or track defect{at}",
+            self.settings.topics.imu
+        ))
     }
 
     fn diagnostic_values(&self, now: Instant) -> Vec<KeyValue> {
@@ -75,6 +104,21 @@ impl Engine {
         if let Some(d) = self.advisor.last_sweep().filter(|_| self.wall_clock_values) {
             let ms = d.as_secs_f64() * 1e3;
             v.push(kv("last_advice_sweep_ms", format!("{ms:.3}")));
+        }
+        if let Some((c, state)) = self.measured.latest() {
+            let text = |x: Option<f64>| x.map_or("none".to_string(), |x| format!("{x:.4}"));
+            v.push(kv(
+                "measured_weighted_rms_m_per_s2",
+                text(c.vertical.measured),
+            ));
+            v.push(kv("measured_ratio", text(c.vertical.ratio)));
+            v.push(kv("measured_point_ratio", text(c.point.ratio)));
+            let state = match state {
+                WatchState::Within => "within the predicted worst case",
+                WatchState::Above { .. } => "above the predicted worst case",
+                WatchState::Alarm { .. } => "defect suspected",
+            };
+            v.push(kv("measured_state", state));
         }
         for kind in [InputKind::Speed, InputKind::Load] {
             if let Some(r) = self.input.last_rejection(kind) {

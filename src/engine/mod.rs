@@ -28,6 +28,7 @@ mod diagnostics;
 pub mod dosimeter;
 pub mod input;
 pub mod logging;
+pub mod measured;
 pub mod outputs;
 mod start_log;
 pub mod synthetic_imu;
@@ -46,8 +47,11 @@ use crate::engine::clock::TimeSource;
 use crate::engine::dosimeter::{Dosimeter, Interval};
 use crate::engine::input::{Due, InputKind, InputState, Reason, Rejection};
 use crate::engine::logging::{NodeLog, Throttle};
+use crate::engine::measured::{ImuOutcome, MeasuredSide};
 use crate::engine::outputs::{Evaluation, Fanout, Message, OutputError, Outputs, Record};
-use crate::msg::{Clock, Float64, Header};
+use crate::meter::stream::Restart;
+use crate::meter::MeterError;
+use crate::msg::{Clock, Float64, Header, Imu};
 use crate::node_config::settings::NodeSettings;
 
 /// Everything the loop updates: model, input state, clock, log and outputs.
@@ -57,6 +61,7 @@ pub struct Engine {
     input: InputState,
     advisor: Advisor,
     dosimeter: Dosimeter,
+    measured: MeasuredSide,
     time: TimeSource,
     log: NodeLog,
     outputs: Fanout,
@@ -70,12 +75,28 @@ pub struct Engine {
     last_eval_ms: f64,
     reject_log: [Throttle; 2],
     read_error_log: Throttle,
+    /// IMU trouble (drop bursts, gaps, unsupported rates): one line per second at most.
+    imu_log: Throttle,
+    /// Whether the latest measured window was a suspected defect.
+    defect_suspected: bool,
     /// The "rebuilt the modal model" INFO: one per second at most.
     rebuild_log: Throttle,
     /// Whether the diagnostics carry the wall-clock durations (`last_evaluation_ms`,
     /// `last_advice_sweep_ms`); bag replay leaves them out so that its output depends only on
     /// the bag.
     wall_clock_values: bool,
+}
+
+/// Why an engine cannot start: settings that the parameter checks let through but a part
+/// refuses.
+#[derive(Debug, thiserror::Error)]
+pub enum EngineError {
+    /// The exposure limits.
+    #[error(transparent)]
+    Exposure(#[from] ExposureError),
+    /// The IMU meter's settings.
+    #[error("IMU meter: {0}")]
+    Meter(#[from] MeterError),
 }
 
 /// At most one log line per second for rejected inputs and unreadable samples.
@@ -90,7 +111,7 @@ impl Engine {
         initial: OperatingPoint,
         log: NodeLog,
         outputs: Fanout,
-    ) -> Result<Engine, ExposureError> {
+    ) -> Result<Engine, EngineError> {
         Engine::starting_at(settings, evaluator, initial, log, outputs, Instant::now())
     }
 
@@ -103,11 +124,12 @@ impl Engine {
         log: NodeLog,
         outputs: Fanout,
         now: Instant,
-    ) -> Result<Engine, ExposureError> {
+    ) -> Result<Engine, EngineError> {
         let input = InputState::new(settings.timing, settings.thresholds, initial, now);
         Ok(Engine {
             advisor: Advisor::new(settings.advice),
             dosimeter: Dosimeter::new(&settings.exposure)?,
+            measured: MeasuredSide::new(settings.measured)?,
             time: TimeSource::new(settings.use_sim_time, now),
             settings,
             evaluator,
@@ -124,6 +146,8 @@ impl Engine {
             last_eval_ms: 0.0,
             reject_log: [Throttle::new(LOG_THROTTLE), Throttle::new(LOG_THROTTLE)],
             read_error_log: Throttle::new(LOG_THROTTLE),
+            imu_log: Throttle::new(LOG_THROTTLE),
+            defect_suspected: false,
             rebuild_log: Throttle::new(LOG_THROTTLE),
             wall_clock_values: true,
         })
@@ -221,6 +245,73 @@ impl Engine {
         }
     }
 
+    /// One IMU message (or a read error), received at `now`: through the meter, and the
+    /// window's `RideMeasured` when it closed one.
+    pub fn on_imu(&mut self, r: Result<Imu, ReadError>, now: Instant) {
+        let msg = match r {
+            Ok(msg) => msg,
+            Err(e) => return self.read_error("IMU", &e.to_string(), now),
+        };
+        let record = Record {
+            topic: &self.settings.topics.imu,
+            wall_time: Time::now(),
+            message: Message::Imu(&msg),
+        };
+        let result = self.outputs.received(&record);
+        self.note_output(result);
+        let (outcome, window) = self.measured.on_imu(&msg, &self.settings.frame_id);
+        self.log_imu(&outcome, now);
+        if let Some(measured) = window {
+            self.note_defect(&measured.status_text, measured.status);
+            self.emit(Message::Measured(&measured));
+        }
+    }
+
+    fn log_imu(&mut self, outcome: &ImuOutcome, now: Instant) {
+        let topic = &self.settings.topics.imu;
+        let text = match outcome {
+            ImuOutcome::Taken => return,
+            ImuOutcome::Started { rate_hz } => {
+                let text = format!("IMU on {topic} at {rate_hz:.1} Hz: the meter runs");
+                return self.log.info(self.time.now(), &text);
+            }
+            ImuOutcome::Dropped {
+                first_in_burst: false,
+                ..
+            } => return,
+            ImuOutcome::Dropped { reason, .. } => {
+                format!("IMU on {topic}: sample dropped ({reason:?} stamp), counted")
+            }
+            ImuOutcome::Restarted(Restart::Gap { gap_s }) => {
+                format!("IMU on {topic}: {gap_s:.3} s without samples; the weighting filters start again")
+            }
+            ImuOutcome::Restarted(Restart::RateChange { from_hz, to_hz }) => {
+                format!("IMU on {topic}: rate changed from {from_hz:.1} to {to_hz:.1} Hz; the filters are designed again")
+            }
+            ImuOutcome::RateUnsupported { rate_hz } => {
+                format!("IMU on {topic}: the stamps say {rate_hz:.3} Hz, a rate the meter cannot filter at; samples are not measured")
+            }
+        };
+        if self.imu_log.allow(now).is_some() {
+            self.log.warn(self.time.now(), &text);
+        }
+    }
+
+    /// Logs the start and the end of a suspected defect.
+    fn note_defect(&mut self, text: &str, status: u8) {
+        let suspected = status == crate::msg::RideMeasured::STATUS_DEFECT_SUSPECTED;
+        if suspected == self.defect_suspected {
+            return;
+        }
+        self.defect_suspected = suspected;
+        if suspected {
+            self.log.warn(self.time.now(), text);
+        } else {
+            let line = format!("measured vibration: {text}");
+            self.log.info(self.time.now(), &line);
+        }
+    }
+
     /// One `/clock` sample (or a read error), received at `now`. A stamp at or before the
     /// Unix epoch is recorded but refused as time (throttled WARN; the last good time stays).
     pub fn on_clock(&mut self, r: Result<Clock, ReadError>, now: Instant) {
@@ -274,6 +365,7 @@ impl Engine {
                     None => self.clear_eval_error(),
                     Some(text) => self.set_eval_error(text),
                 }
+                self.measured.on_report(&report);
                 self.last_report = Some(report);
             }
             Err(e) => self.set_eval_error(format!("evaluation at {op:?} failed: {e}")),
@@ -428,6 +520,8 @@ impl Engine {
             Message::Exposure(_) => &t.exposure,
             Message::Modes(_) => &t.modes,
             Message::Diagnostics(_) => &t.diagnostics,
+            Message::Measured(_) => &t.measured,
+            Message::Imu(_) => &t.imu,
             Message::Speed(_) => &t.speed,
             Message::Load(_) => &t.load,
             Message::Clock(_) => &t.clock,

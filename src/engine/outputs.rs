@@ -22,7 +22,8 @@ use crate::evaluate::RideReport;
 
 use crate::engine::input::Reason;
 use crate::msg::{
-    Clock, DiagnosticArray, Float64, RideAdvice, RideComfort, RideExposure, RideModes, RideRms,
+    Clock, DiagnosticArray, Float64, Imu, RideAdvice, RideComfort, RideExposure, RideMeasured,
+    RideModes, RideRms,
 };
 
 /// One message of the node, borrowed.
@@ -34,6 +35,8 @@ pub enum Message<'a> {
     Load(&'a Float64),
     /// Received on `/clock`.
     Clock(&'a Clock),
+    /// Received from the floor IMU.
+    Imu(&'a Imu),
     /// Published comfort rating.
     Comfort(&'a RideComfort),
     /// Published rms values.
@@ -46,6 +49,8 @@ pub enum Message<'a> {
     Modes(&'a RideModes),
     /// Published diagnostics.
     Diagnostics(&'a DiagnosticArray),
+    /// Published measured-against-predicted window.
+    Measured(&'a RideMeasured),
 }
 
 /// A message with its topic and the wall-clock time the node received or published it (the

@@ -24,8 +24,8 @@ pub const ABSENT_AXIS_VARIANCE: f64 = 1.0e12;
 /// The frame of the IMU's messages: the operator's floor point.
 pub const IMU_FRAME: &str = "operator_floor";
 
-/// The measured-IMU topic (issue 19's input).
-pub const IMU_TOPIC: &str = "/ride/measured/imu";
+/// The measured-IMU topic a synthetic record is written on (the node's default `imu_topic`).
+pub use crate::node_config::parameters::DEFAULT_IMU_TOPIC as IMU_TOPIC;
 
 /// Sample `i` of `record` as the IMU sends it, stamped `stamp_ns`.
 pub fn imu_message(record: &Record, i: usize, stamp_ns: u64) -> Imu {

@@ -91,6 +91,9 @@ pub enum ReplayError {
     /// The exposure settings.
     #[error("exposure: {0}")]
     Exposure(#[from] ExposureError),
+    /// A part of the engine refused its settings.
+    #[error(transparent)]
+    Engine(#[from] crate::engine::EngineError),
     /// The speed advice (in a check).
     #[error("speed advice: {0}")]
     Advice(#[from] AdviceError),
@@ -394,7 +397,12 @@ impl Out {
             Message::Exposure(m) => (ns(&m.header), Out::Exposure((*m).clone())),
             Message::Modes(m) => (ns(&m.header), Out::Modes((*m).clone())),
             Message::Diagnostics(m) => (ns(&m.header), Out::Diagnostics((*m).clone())),
-            Message::Speed(_) | Message::Load(_) | Message::Clock(_) => return None,
+            // Replay does not feed the IMU through the meter yet, so it has no measured output.
+            Message::Speed(_)
+            | Message::Load(_)
+            | Message::Clock(_)
+            | Message::Imu(_)
+            | Message::Measured(_) => return None,
         })
     }
 
