@@ -313,6 +313,30 @@ pub enum Command {
         #[arg(long, value_delimiter = ',')]
         lines_hz: Vec<f64>,
     },
+    /// The node's meter on a bag: its floor-IMU messages (sensor_msgs/msg/Imu) against the
+    /// prediction for the speed and load it holds, window by window (docs/measured.md).
+    Measure {
+        /// The bag directory (or its .mcap file).
+        bag: PathBuf,
+        /// Model configuration YAML (default: the built-in MR-73 one).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// The IMU topic.
+        #[arg(long, default_value = "/ride/measured/imu")]
+        imu_topic: String,
+        /// The speed topic (std_msgs/msg/Float64, m/s).
+        #[arg(long, default_value = "/train/speed")]
+        speed_topic: String,
+        /// The load topic (std_msgs/msg/Float64, fraction of the rated load).
+        #[arg(long, default_value = "/train/load")]
+        load_topic: String,
+        /// Window length in the IMU's stamps (s; default the node's measured_window_s).
+        #[arg(long)]
+        window: Option<f64>,
+        /// Print the RideMeasured messages as JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
     /// Bag tools (see docs/bags.md).
     Bag {
         #[command(subcommand)]

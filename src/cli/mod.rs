@@ -14,6 +14,7 @@ pub mod advise;
 pub mod args;
 pub mod bag;
 pub mod frf;
+pub mod measure;
 pub mod meter_csv;
 pub mod modes;
 pub mod psd;
@@ -189,6 +190,23 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             advise::run(&common, &settings, speed_kmh, format)
         }
         Command::Synth(args) => synth::run(&args),
+        Command::Measure {
+            bag,
+            config,
+            imu_topic,
+            speed_topic,
+            load_topic,
+            window,
+            json,
+        } => measure::run(&measure::MeasureArgs {
+            bag: &bag,
+            config: config.as_deref(),
+            imu_topic: &imu_topic,
+            speed_topic: &speed_topic,
+            load_topic: &load_topic,
+            window_s: window,
+            json,
+        }),
         Command::Bag {
             command: args::BagCommand::Recover { damaged, out_dir },
         } => bag::recover(&damaged, &out_dir),

@@ -1,0 +1,105 @@
+//! `metro_ride measure BAG` on bags written by `metro_ride synth`: the node's meter offline.
+//! A healthy record stays within the predicted worst case in every window; one wheel with four
+//! times its out-of-roundness is a suspected defect after the hold time, with the harmonic that
+//! carries it named (the same physics tests/measured.rs checks through the engine).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use serde_json::Value;
+
+fn metro_ride(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_metro_ride"))
+        .args(args)
+        .output()
+        .expect("run metro_ride")
+}
+
+fn synth_bag(name: &str, extra: &[&str]) -> PathBuf {
+    let dir =
+        std::env::temp_dir().join(format!("metro_ride_measure_{name}_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = dir.to_str().expect("utf-8 path");
+    let mut args = vec![
+        "synth",
+        "--speed-kmh",
+        "60",
+        "--duration",
+        "80",
+        "--seed",
+        "7",
+        "--out",
+        out,
+    ];
+    args.extend_from_slice(extra);
+    let o = metro_ride(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    dir
+}
+
+fn windows(bag: &Path) -> Vec<Value> {
+    let o = metro_ride(&["measure", bag.to_str().expect("utf-8"), "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: Value = serde_json::from_slice(&o.stdout).expect("json");
+    v.as_array().expect("an array").clone()
+}
+
+const OK: u64 = 0;
+const DEFECT_SUSPECTED: u64 = 4;
+
+#[test]
+fn a_healthy_bag_stays_within_the_worst_case_and_a_worn_wheel_is_found() {
+    let healthy = synth_bag("healthy", &[]);
+    let w = windows(&healthy);
+    assert!(w.len() >= 7, "{} windows", w.len());
+    for m in &w {
+        assert_eq!(m["status"], OK, "{}", m["status_text"]);
+        let samples = m["sample_count"].as_u64().expect("count");
+        assert!(
+            (2000..=2001).contains(&samples),
+            "{samples} samples in a 10 s window at 200 Hz"
+        );
+    }
+    let table = metro_ride(&["measure", healthy.to_str().expect("utf-8")]);
+    let text = String::from_utf8_lossy(&table.stdout);
+    assert!(
+        text.contains(&format!("{} windows from", w.len())),
+        "{text}"
+    );
+
+    let worn = synth_bag("worn", &["--defect-wheel", "1", "--defect-factor", "4"]);
+    let w = windows(&worn);
+    let alarm = w
+        .iter()
+        .find(|m| m["status"] == DEFECT_SUSPECTED)
+        .unwrap_or_else(|| {
+            panic!(
+                "no suspected defect: {:?}",
+                w.iter().map(|m| &m["status_text"]).collect::<Vec<_>>()
+            )
+        });
+    let ks: Vec<u64> = alarm["excess_harmonics"]
+        .as_array()
+        .expect("harmonics")
+        .iter()
+        .filter_map(Value::as_u64)
+        .collect();
+    assert!(ks.contains(&1) || ks.contains(&2), "{ks:?}");
+    let _ = std::fs::remove_dir_all(&healthy);
+    let _ = std::fs::remove_dir_all(&worn);
+}
+
+#[test]
+fn a_bag_without_the_imu_topic_is_a_one_line_error() {
+    let bag = synth_bag("no_imu", &[]);
+    let o = metro_ride(&[
+        "measure",
+        bag.to_str().expect("utf-8"),
+        "--imu-topic",
+        "/nothing/here",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "a refused input is exit 2");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("no message on /nothing/here"), "{err}");
+    let _ = std::fs::remove_dir_all(&bag);
+}
