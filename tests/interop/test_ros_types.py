@@ -17,6 +17,8 @@ EXPECTED = {
     "ride_msgs/msg/RideComfort",
     "ride_msgs/msg/RideModes",
     "ride_msgs/msg/RideRms",
+    "ride_msgs/msg/RideMeasured",
+    "ride_msgs/msg/MeasuredAxis",
     "std_msgs/msg/Header",
     "std_msgs/msg/Float64",
     "builtin_interfaces/msg/Time",
