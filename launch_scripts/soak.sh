@@ -5,6 +5,7 @@
 #
 #   launch_scripts/soak.sh [--duration-s 1800] [--warmup-s 60] [--speed-hz 1000]
 #                          [--load-hz 100] [--garbage 0.2] [--seed 1] [--rss-csv FILE]
+#                          [--imu-hz 1000]
 #
 # Needs the release binaries (cargo build --release --bins; not built here) and .venv
 # (python3 -m venv .venv && .venv/bin/pip install -r tests/interop/requirements.txt).

@@ -6,6 +6,7 @@ through ``launch_scripts/soak.sh``, which enters a private lo-only network names
 
     launch_scripts/soak.sh [--duration-s 1800] [--warmup-s 60] [--speed-hz 1000]
                            [--load-hz 100] [--garbage 0.2] [--seed 1] [--rss-csv FILE]
+                           [--imu-hz 1000]
 
 What it does:
 
@@ -26,7 +27,11 @@ What it does:
   valid loads jitter by +/-0.005 (below the 0.02 rebuild threshold) around a level held
   20-40 s, then step to a new level in [0, 1.5] differing by at least 0.1 (each such step
   rebuilds the modal model and sweeps the advice again);
-* every second reads VmRSS and VmHWM of the node from /proc/<pid>/status.
+* with ``--imu-hz``, also publishes a floor IMU (``sensor_msgs/Imu`` on /ride/measured/imu,
+  best effort, stamps on the schedule, gravity plus a 2.5 Hz bounce) and counts the node's
+  /ride/measured windows;
+* every second reads VmRSS and VmHWM of the node from /proc/<pid>/status, and at the warm-up
+  and at the end its CPU time (/proc/<pid>/stat) for the node's share of one core.
 
 Figures printed at the end:
 
@@ -102,14 +107,17 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                     help="fraction of garbage samples on each topic (default 0.2)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--rss-csv", type=Path, help="write the RSS samples (t_s,vmrss_kb,vmhwm_kb)")
+    ap.add_argument("--imu-hz", type=float, default=0.0,
+                    help="also feed a floor IMU (sensor_msgs/Imu on /ride/measured/imu) at this "
+                         "rate (default 0: none)")
     ap.add_argument("--node", type=Path,
                     default=Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target"))
                     / "release" / "metro_ride_node")
     a = ap.parse_args(argv)
     if not (0 < a.warmup_s < a.duration_s) or not math.isfinite(a.duration_s):
         ap.error("need 0 < --warmup-s < --duration-s (finite)")
-    if not (0 < a.speed_hz <= 10_000 and 0 < a.load_hz <= 10_000):
-        ap.error("rates must be in (0, 10000] Hz")
+    if not (0 < a.speed_hz <= 10_000 and 0 < a.load_hz <= 10_000 and 0 <= a.imu_hz <= 10_000):
+        ap.error("rates must be in (0, 10000] Hz (--imu-hz also 0)")
     if not 0 <= a.garbage < 1:
         ap.error("--garbage must be in [0, 1)")
     if not a.node.is_absolute():
@@ -179,6 +187,28 @@ class Levels:
 
 # --- measurement ----------------------------------------------------------------------------
 
+def cpu_seconds(pid: int) -> float | None:
+    """User + system CPU time of the process so far (/proc/<pid>/stat fields 14 and 15)."""
+    try:
+        with open(f"/proc/{pid}/stat", encoding="ascii") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+    except (FileNotFoundError, ProcessLookupError):
+        return None
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def imu_sample(t: float, wall_ns: int) -> "rt.Imu":
+    """A floor IMU sample at feed time t: gravity plus a 2.5 Hz bounce and small roll and pitch
+    rates (the node measures them; their size does not matter to its cost)."""
+    w = 2 * math.pi * 2.5
+    return rt.Imu(
+        header=rt.Header(stamp=rt.Time(sec=wall_ns // 10**9, nanosec=wall_ns % 10**9),
+                         frame_id="operator_floor"),
+        angular_velocity=rt.Vector3(x=0.01 * math.sin(w * t), y=0.005 * math.cos(w * t), z=0.0),
+        linear_acceleration=rt.Vector3(x=0.0, y=0.0, z=9.80665 + 0.3 * math.sin(w * t)),
+    )
+
+
 def read_rss(pid: int) -> tuple[int, int] | None:
     """(VmRSS, VmHWM) in kB, or None when the process is gone."""
     try:
@@ -244,6 +274,9 @@ def run(a: argparse.Namespace) -> int:
         speed_w = peer.writer("/train/speed", rt.Float64, qos=best_effort(depth=10))
         load_w = peer.writer("/train/load", rt.Float64, qos=best_effort(depth=10))
         comfort_r = peer.reader("/ride/comfort", rt.RideComfort, qos=reliable_volatile(1000))
+        imu_w = peer.writer("/ride/measured/imu", rt.Imu, qos=best_effort(depth=10)) \
+            if a.imu_hz > 0 else None
+        measured_r = peer.reader("/ride/measured", rt.RideMeasured, qos=reliable_volatile(100))
 
         # Discovery: feed one valid point until the node answers it.
         first_speed, first_load = 5.0, 1.0
@@ -302,11 +335,19 @@ def run(a: argparse.Namespace) -> int:
 
         t0 = time.monotonic()
         t_end = t0 + a.duration_s
-        k_speed = k_load = 0
+        k_speed = k_load = k_imu = 0
+        n_imu = int(round(a.imu_hz * a.duration_s))
+        wall0_ns = time.time_ns()
+        measured_n = 0
+        cpu_at_warmup = None
         next_rss = t0
         first_write = last_write = None
-        while k_speed < n_speed or k_load < n_load:
+        while k_speed < n_speed or k_load < n_load or k_imu < n_imu:
             now = time.monotonic()
+            while imu_w is not None and k_imu < n_imu and t0 + k_imu / a.imu_hz <= now:
+                t_k = k_imu / a.imu_hz
+                imu_w.write(imu_sample(t_k, wall0_ns + int(round(t_k * 1e9))))
+                k_imu += 1
             while k_speed < n_speed and t0 + k_speed / a.speed_hz <= now:
                 due = t0 + k_speed / a.speed_hz
                 if rng_speed_mix.random() < a.garbage:
@@ -352,6 +393,9 @@ def run(a: argparse.Namespace) -> int:
                 last_write = t_pub
             now = time.monotonic()
             take_comfort(now)
+            measured_n += len(take_all(measured_r))
+            if cpu_at_warmup is None and now - t0 >= a.warmup_s:
+                cpu_at_warmup = (now, cpu_seconds(pid))
             if now >= next_rss:
                 r = read_rss(pid)
                 if r is None or node.p.poll() is not None:
@@ -362,10 +406,12 @@ def run(a: argparse.Namespace) -> int:
                 next_rss += 1.0
             nxt = min(t0 + k_speed / a.speed_hz if k_speed < n_speed else t_end,
                       t0 + k_load / a.load_hz if k_load < n_load else t_end,
+                      t0 + k_imu / a.imu_hz if k_imu < n_imu else t_end,
                       next_rss)
             time.sleep(max(0.0, nxt - time.monotonic()))
 
-        # The feed has stopped: the end RSS, then one more second for the last answers.
+        # The feed has stopped: the end RSS and CPU, then one more second for the last answers.
+        cpu_end = (time.monotonic(), cpu_seconds(pid))
         r = read_rss(pid)
         if alive and r is not None and node.p.poll() is None:
             rss.append((time.monotonic() - t0, r[0], r[1]))
@@ -415,6 +461,12 @@ def run(a: argparse.Namespace) -> int:
               + (", ..." if len(rises) > 10 else "") + ")" if rises else ""))
         ok = ok and growth < MB
     print(f"  /ride/comfort messages: {comfort_n} ({unmatched} at a speed not from the feed)")
+    if a.imu_hz > 0:
+        print(f"  /ride/measured/imu: sent {k_imu} at {a.imu_hz:g} Hz; /ride/measured "
+              f"messages: {measured_n}")
+    if cpu_at_warmup and cpu_at_warmup[1] is not None and cpu_end[1] is not None:
+        share = (cpu_end[1] - cpu_at_warmup[1]) / (cpu_end[0] - cpu_at_warmup[0])
+        print(f"  node CPU after warm-up: {share:.1%} of one core")
     steps = len(delays) + len(pending)
     print(f"  speed steps: {steps}, answered {len(delays)}, unanswered at the end {len(pending)}")
     if delays:
