@@ -74,20 +74,28 @@ pub struct Predicted {
     pub pitch: PredictedRms,
 }
 
+/// A predicted point vibration total value, m/s².
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PredictedTotal {
+    pub expected: f64,
+    pub worst_case: f64,
+}
+
 impl Predicted {
-    /// Point vibration total value of the expected values and of the worst cases, m/s².
-    pub fn point_total(&self) -> (f64, f64) {
-        let expected = point_vibration_total_value(
-            self.vertical.expected,
-            self.roll.expected,
-            self.pitch.expected,
-        );
-        let worst = point_vibration_total_value(
-            self.vertical.worst_case,
-            self.roll.worst_case,
-            self.pitch.worst_case,
-        );
-        (expected, worst)
+    /// Point vibration total value of the expected values and of the worst cases.
+    pub fn point_total(&self) -> PredictedTotal {
+        PredictedTotal {
+            expected: point_vibration_total_value(
+                self.vertical.expected,
+                self.roll.expected,
+                self.pitch.expected,
+            ),
+            worst_case: point_vibration_total_value(
+                self.vertical.worst_case,
+                self.roll.worst_case,
+                self.pitch.worst_case,
+            ),
+        }
     }
 }
 
@@ -178,10 +186,10 @@ pub fn compare(
 ) -> Comparison {
     let rms = |a: &crate::meter::AxisWindow| a.metrics.map(|m| m.weighted_rms);
     let point_predicted = predicted.map(|p| {
-        let (expected, worst_case) = p.point_total();
+        let total = p.point_total();
         PredictedRms {
-            expected,
-            worst_case,
+            expected: total.expected,
+            worst_case: total.worst_case,
             wheel_worst_case: f64::NAN,
         }
     });

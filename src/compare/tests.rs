@@ -34,15 +34,11 @@ fn the_window_averages_mean_squares_over_time_not_rms_values() {
     let mut one = PredictedWindow::default();
     one.add(&slow, 5.0);
     let p = one.take().expect("a prediction");
-    let (total, worst_total) = p.point_total();
+    let total = p.point_total();
     let rel = |x: f64, y: f64| (x - y).abs() / y;
-    assert!(rel(total, slow.point_vibration_total_value_m_per_s2) < 1e-12);
-    assert!(
-        rel(
-            worst_total,
-            slow.point_vibration_total_value_worst_case_m_per_s2
-        ) < 1e-12
-    );
+    let worst = slow.point_vibration_total_value_worst_case_m_per_s2;
+    assert!(rel(total.expected, slow.point_vibration_total_value_m_per_s2) < 1e-12);
+    assert!(rel(total.worst_case, worst) < 1e-12);
     assert!(one.take().is_none(), "take starts a fresh window");
 }
 

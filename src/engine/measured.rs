@@ -160,7 +160,7 @@ impl MeasuredSide {
             stamp: imu.header.stamp,
             frame_id: frame_id.to_string(),
         };
-        let moving = predicted.is_some_and(|p| p.point_total().1 > 0.0);
+        let moving = predicted.is_some_and(|p| p.point_total().worst_case > 0.0);
         let status = Status::of(&window, moving, state);
         let msg = message(header, &window, &comparison, status, wheel_frequency_hz);
         self.latest = Some((comparison, state));
