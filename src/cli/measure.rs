@@ -1,20 +1,21 @@
-//! `metro_ride measure BAG`: the node's meter offline. A bag's floor-IMU messages
-//! (`sensor_msgs/msg/Imu`) go through the same measured side the node runs
-//! ([`crate::engine::measured`]), with the prediction made from the bag's own speed and load
-//! (`std_msgs/msg/Float64`), and every window is printed: a table, or the `RideMeasured`
-//! messages as JSON.
-//!
-//! The prediction follows the bag's inputs as the node's does: a new evaluation when the
-//! speed moved by the node's speed threshold or the load by its load threshold (the defaults
-//! of `config/node.yaml`), an input the model refuses skipped and counted. Messages are taken
-//! in the bag's log-time order.
+//! `metro_ride measure BAG`: the node's meter offline. The bag's floor-IMU messages
+//! (`sensor_msgs/msg/Imu`) and its speed and load (`std_msgs/msg/Float64`) go, in log-time
+//! order, through the node's own engine ([`crate::engine::Engine`], on instants taken from the
+//! log times), so the evaluations follow the node's rules (thresholds, rate cap, refusals) and
+//! every window is the node's `RideMeasured`: printed as a table, or as JSON.
 
+use std::cell::RefCell;
 use std::path::Path;
+use std::rc::Rc;
+use std::time::{Duration, Instant};
 
 use super::{load_config, print, usage, CliError};
 use crate::bag::read::BagReader;
 use crate::bag::BagError;
-use crate::engine::measured::MeasuredSide;
+use crate::engine::input::InputKind;
+use crate::engine::logging::NodeLog;
+use crate::engine::outputs::{Fanout, Message, OutputError, Outputs, Record};
+use crate::engine::Engine;
 use crate::evaluate::{Evaluator, OperatingPoint};
 use crate::msg::{from_cdr, Float64, Imu, RideMeasured, RosMessage};
 use crate::node_config::settings::NodeSettings;
@@ -39,30 +40,52 @@ pub fn run(args: &MeasureArgs<'_>) -> Result<(), CliError> {
             ros2_client::ParameterValue::Double(w),
         );
     }
-    let settings = NodeSettings::from_parameters(&params, false, |n| n.to_string())
+    let mut settings = NodeSettings::from_parameters(&params, false, |n| n.to_string())
         .map_err(|e| usage(format!("--window: {e}")))?;
-    let mut evaluator = Evaluator::new(load_config(args.config)?)?;
-    let mut side = MeasuredSide::new(settings.measured)?;
-    let mut inputs = Inputs::new(&settings);
-    let mut windows = Vec::new();
+    settings.topics.speed = args.speed_topic.to_string();
+    settings.topics.load = args.load_topic.to_string();
+    settings.topics.imu = args.imu_topic.to_string();
+    let initial = OperatingPoint {
+        speed_m_per_s: settings.initial_speed_m_per_s,
+        load_fraction: settings.initial_load_fraction,
+    };
+    let evaluator = Evaluator::new(load_config(args.config)?)?;
+    let windows = Rc::new(RefCell::new(Vec::new()));
+    let mut outputs = Fanout::new();
+    outputs.push(Box::new(Windows(Rc::clone(&windows))));
+    let origin = Instant::now();
+    let mut engine = Engine::starting_at(
+        settings,
+        evaluator,
+        initial,
+        NodeLog::quiet("measure"),
+        outputs,
+        origin,
+    )?
+    .without_wall_clock_values();
+    let mut first_ns = None;
     let mut imu_count = 0u64;
     for item in BagReader::open(args.bag)?.into_messages() {
         let msg = item?;
+        let first = *first_ns.get_or_insert(msg.log_time_ns);
+        let now = origin + Duration::from_nanos(msg.log_time_ns.saturating_sub(first));
         let topic = msg.topic();
         if topic == args.imu_topic {
             let imu: Imu = decode(&msg.data, topic, msg.log_time_ns)?;
             imu_count += 1;
-            if let (_, Some(window)) = side.on_imu(&imu, &settings.frame_id) {
-                windows.push(window);
-            }
+            engine.on_imu(Ok(imu), now);
         } else if topic == args.speed_topic || topic == args.load_topic {
             let value: Float64 = decode(&msg.data, topic, msg.log_time_ns)?;
-            let is_speed = topic == args.speed_topic;
-            if let Some(op) = inputs.offer(is_speed, value.data, &evaluator) {
-                side.on_report(&evaluator.evaluate(op)?);
-            }
+            let kind = if topic == args.speed_topic {
+                InputKind::Speed
+            } else {
+                InputKind::Load
+            };
+            engine.on_sample(kind, Ok(value), now);
         }
+        engine.step(now);
     }
+    let windows = windows.take();
     if imu_count == 0 {
         return Err(usage(format!(
             "{}: no message on {} (give the IMU topic with --imu-topic)",
@@ -73,7 +96,7 @@ pub fn run(args: &MeasureArgs<'_>) -> Result<(), CliError> {
     if args.json {
         print(&(serde_json::to_string_pretty(&windows)? + "\n"));
     } else {
-        print(&table(&windows, imu_count, inputs.refused));
+        print(&table(&windows, imu_count));
     }
     Ok(())
 }
@@ -91,58 +114,23 @@ fn decode<T: RosMessage + serde::de::DeserializeOwned>(
     })
 }
 
-/// The operating point the bag's inputs set, and when it moved enough for a new evaluation.
-struct Inputs {
-    current: OperatingPoint,
-    evaluated: Option<OperatingPoint>,
-    speed_threshold: f64,
-    load_threshold: f64,
-    refused: u64,
-}
+/// The sink that keeps the engine's measured windows.
+struct Windows(Rc<RefCell<Vec<RideMeasured>>>);
 
-impl Inputs {
-    fn new(s: &NodeSettings) -> Inputs {
-        Inputs {
-            current: OperatingPoint {
-                speed_m_per_s: s.initial_speed_m_per_s,
-                load_fraction: s.initial_load_fraction,
-            },
-            evaluated: None,
-            speed_threshold: s.thresholds.speed_m_per_s,
-            load_threshold: s.thresholds.load_fraction,
-            refused: 0,
-        }
+impl Outputs for Windows {
+    fn name(&self) -> &str {
+        "measure"
     }
 
-    /// A speed (m/s) or load value; the point to evaluate when it moved past a threshold.
-    fn offer(&mut self, is_speed: bool, value: f64, e: &Evaluator) -> Option<OperatingPoint> {
-        let mut next = self.current;
-        if is_speed {
-            next.speed_m_per_s = value;
-        } else {
-            next.load_fraction = value;
+    fn published(&mut self, r: &Record<'_>) -> Result<(), OutputError> {
+        if let Message::Measured(m) = r.message {
+            self.0.borrow_mut().push(m.clone());
         }
-        if e.check(next).is_err() {
-            self.refused += 1;
-            return None;
-        }
-        self.current = next;
-        let moved = match self.evaluated {
-            None => true,
-            Some(p) => {
-                (p.speed_m_per_s - next.speed_m_per_s).abs() >= self.speed_threshold.max(1e-12)
-                    || (p.load_fraction - next.load_fraction).abs()
-                        >= self.load_threshold.max(1e-12)
-            }
-        };
-        moved.then(|| {
-            self.evaluated = Some(next);
-            next
-        })
+        Ok(())
     }
 }
 
-fn table(windows: &[RideMeasured], imu_count: u64, refused: u64) -> String {
+fn table(windows: &[RideMeasured], imu_count: u64) -> String {
     let mut out = format!(
         "{:>8}  {:>6}  {:>7}  {:>9}  {:>9}  {:>9}  {:>6}  status\n",
         "end_s", "dur_s", "samples", "a_w m/s²", "pred", "worst", "ratio"
@@ -164,7 +152,7 @@ fn table(windows: &[RideMeasured], imu_count: u64, refused: u64) -> String {
         ));
     }
     out.push_str(&format!(
-        "{} windows from {imu_count} IMU messages; {refused} speed/load values the model refuses skipped\n",
+        "{} windows from {imu_count} IMU messages\n",
         windows.len()
     ));
     out

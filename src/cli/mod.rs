@@ -71,6 +71,8 @@ pub enum CliError {
     Synth(#[from] crate::synthetic::SynthError),
     #[error(transparent)]
     Meter(#[from] crate::meter::MeterError),
+    #[error(transparent)]
+    Engine(#[from] crate::engine::EngineError),
     /// `replay --check` found deviations (already printed).
     #[error("{0}")]
     CheckFailed(String),
