@@ -61,6 +61,29 @@ def in_lo_only_netns() -> bool:
         return False
 
 
+#: Where fleet_net.py registers the namespaces it made (one file per namespace, listing the
+#: interfaces allowed in it besides lo); netns_fleet.sh reads the same.
+FLEET_REGISTRY = Path("/run/metro_ride_fleet")
+
+
+def in_fleet_netns() -> bool:
+    """True inside a namespace of the fleet tests' topology (fleet_net.py), entered through
+    netns_fleet.sh: ``$METRO_RIDE_FLEET_NETNS`` names a registered namespace, this process is in
+    it (same nsfs inode as /run/netns/NAME) and it holds only lo and the interfaces registered."""
+    name = os.environ.get("METRO_RIDE_FLEET_NETNS", "")
+    registry = FLEET_REGISTRY / name
+    if not name.startswith("mrfl") or "/" in name or not registry.is_file():
+        return False
+    try:
+        ours = os.stat(f"/run/netns/{name}")
+        here = os.stat("/proc/self/ns/net")
+        allowed = set(registry.read_text().split()) | {"lo"}
+        return (ours.st_dev, ours.st_ino) == (here.st_dev, here.st_ino) and \
+            set(interfaces()) <= allowed
+    except OSError:
+        return False
+
+
 def _env_ok() -> bool:
     return all(os.environ.get(k) == v for k, v in EXPECTED_ENV.items()) and (
         "ROS_LOCALHOST_ONLY" not in os.environ
@@ -73,8 +96,9 @@ def is_safe() -> bool:
 
 
 def require_private_netns(what: str = "a DDS participant") -> None:
-    """Raise :class:`UnsafeNetworkError` unless :func:`is_safe`."""
-    if not in_lo_only_netns():
+    """Raise :class:`UnsafeNetworkError` unless :func:`is_safe` (or, for the fleet topology,
+    inside one of its registered namespaces with the same loopback discovery env)."""
+    if not in_lo_only_netns() and not in_fleet_netns():
         raise UnsafeNetworkError(
             f"refusing to start {what}: this network namespace has interfaces {interfaces()}, "
             f"not just lo; run it through {NETNS_SH}"

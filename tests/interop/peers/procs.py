@@ -54,15 +54,20 @@ class Proc:
     """A subprocess started via netns.sh, with stdout/stderr collected by threads.
 
     ``lifetime``: seconds after which it is killed regardless (SIGTERM, then SIGKILL 3 s
-    later). Leaving the ``with`` block terminates it too.
+    later). Leaving the ``with`` block terminates it too. ``launcher``: what prefixes ``argv``
+    (default :func:`netns.launcher_argv`; the fleet topology, fleet_net.py, passes its own, which
+    runs it in one of the namespaces the test made). ``stdin``: give the process a pipe that
+    :meth:`send` writes lines to (default: /dev/null).
     """
 
     def __init__(self, argv: list, lifetime: float = 60.0, env: dict | None = None,
-                 cwd: str | os.PathLike | None = None):
+                 cwd: str | os.PathLike | None = None, launcher=None, stdin: bool = False):
         self.argv = [str(a) for a in argv]
         self.lifetime = lifetime
         self.env = env
         self.cwd = cwd
+        self.launcher = launcher or netns.launcher_argv
+        self.stdin = stdin
         self.stdout: list[str] = []
         self.stderr: list[str] = []
         self._cond = threading.Condition()
@@ -72,8 +77,8 @@ class Proc:
 
     def __enter__(self) -> "Proc":
         self.p = subprocess.Popen(
-            netns.launcher_argv(self.argv),
-            stdin=subprocess.DEVNULL,
+            self.launcher(self.argv),
+            stdin=subprocess.PIPE if self.stdin else subprocess.DEVNULL,
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,
@@ -106,6 +111,16 @@ class Proc:
             os.killpg(self.p.pid, sig)
         except (ProcessLookupError, PermissionError):
             pass
+
+    def send(self, line: str) -> None:
+        """Write ``line`` and a newline to the process's stdin (``stdin=True``)."""
+        self.p.stdin.write(line + "\n")
+        self.p.stdin.flush()
+
+    def sigkill(self) -> None:
+        """SIGKILL the process group at once (a crash, as opposed to :meth:`kill`'s SIGTERM)."""
+        self._signal(signal.SIGKILL)
+        self.p.wait(timeout=5)
 
     def kill(self) -> None:
         """SIGTERM the process group, SIGKILL after 3 s; reap it (idempotent)."""

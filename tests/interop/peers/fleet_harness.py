@@ -1,0 +1,193 @@
+"""Helpers shared by the fleet tests (test_fleet_*.py): the independent Zenoh probe, the Cyclone
+speed/load feeder, the node and control-centre command lines, the 33-byte attachment, JSON over
+HTTP from inside a namespace, and the checks that skip a test while the binaries it needs do not
+have the fleet features yet (issue 20). Set ``METRO_RIDE_FLEET_REQUIRED=1`` to make those skips
+failures (once the fleet code has landed).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import struct
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import netns
+import pytest
+from procs import Proc
+
+PEERS = netns.PEERS_DIR
+REPO = netns.REPO_ROOT
+PROBE = PEERS / "zenoh_probe.py"
+FEEDER = PEERS / "fleet_feeder.py"
+NODE_PARAMS = REPO / "config" / "node.yaml"
+MSG_DIR = REPO / "msg" / "msg"
+
+#: The six car outputs of the contract and their message types.
+OUTPUTS = {
+    "comfort": "ride_msgs/msg/RideComfort",
+    "rms": "ride_msgs/msg/RideRms",
+    "exposure": "ride_msgs/msg/RideExposure",
+    "advice": "ride_msgs/msg/RideAdvice",
+    "modes": "ride_msgs/msg/RideModes",
+    "measured": "ride_msgs/msg/RideMeasured",
+}
+SUMMARY_KEY = "metro/fleet/summary"
+SUMMARY_TYPE = "ride_msgs/msg/FleetSummary"
+#: Zenoh's default transport lease (zenoh 1.x, transport/link/tx/lease = 10 000 ms): how long a
+#: silent link is kept open. A car whose link is cut goes offline after at most this long (a
+#: killed process closes its TCP connection at once, so goes offline sooner).
+ZENOH_LEASE_S = 10.0
+
+
+def require(ok: bool, reason: str) -> None:
+    """Skip (or fail, with METRO_RIDE_FLEET_REQUIRED=1) unless ``ok``."""
+    if ok:
+        return
+    if os.environ.get("METRO_RIDE_FLEET_REQUIRED") == "1":
+        pytest.fail(reason)
+    pytest.skip(reason)
+
+
+# --- what the binaries can do ---------------------------------------------------------------
+
+def centre_has_fleet(bin_dir: Path) -> tuple[bool, str]:
+    exe = bin_dir / "metro_ride"
+    if not exe.exists():
+        return False, f"{exe} is not built"
+    r = subprocess.run([exe, "fleet", "--help"], capture_output=True, text=True, timeout=30)
+    if r.returncode != 0 or "--listen" not in r.stdout + r.stderr:
+        return False, (f"{exe} has no `fleet` subcommand with --listen (issue 20's control "
+                       f"centre has not landed): {(r.stderr or r.stdout).strip()[:200]}")
+    return True, ""
+
+
+def node_has_fleet(bin_dir: Path) -> tuple[bool, str]:
+    """The contract: with fleet.enabled and no fleet.connect in client mode the node refuses to
+    start with an error naming fleet.connect. A node without the fleet settings names
+    fleet.enabled instead (unknown parameter), or starts."""
+    exe = bin_dir / "metro_ride_node"
+    if not exe.exists():
+        return False, f"{exe} is not built"
+    argv = [exe, "--ros-args", "--params-file", NODE_PARAMS, "-p", "fleet.enabled:=true",
+            "-p", "fleet.line:=probe", "-p", "fleet.car_id:=probe", "-p", "fleet.mode:=client"]
+    try:
+        r = subprocess.run(netns.launcher_argv(argv), capture_output=True, text=True, timeout=8)
+        text = r.stdout + r.stderr
+    except subprocess.TimeoutExpired as e:
+        text = f"(still running after 8 s) {e.stderr or ''}"
+        r = None
+    if r is not None and r.returncode != 0 and "fleet.connect" in text:
+        return True, ""
+    return False, ("metro_ride_node does not accept the fleet settings (issue 20's car side has "
+                   f"not landed): {text.strip()[-300:]}")
+
+
+def summary_msg_defined() -> bool:
+    return (MSG_DIR / "FleetSummary.msg").exists() and (MSG_DIR / "FleetCar.msg").exists()
+
+
+# --- command lines --------------------------------------------------------------------------
+
+def probe_argv(*args: str) -> list:
+    return [sys.executable, PROBE, *args]
+
+
+def feeder_argv(domain: int, imu_hz: float = 0.0) -> list:
+    return [sys.executable, FEEDER, "--domain", str(domain), "--imu-hz", str(imu_hz)]
+
+
+def node_argv(bin_dir: Path, line: str, car_id: str, endpoint: str, *params: str) -> list:
+    argv = [bin_dir / "metro_ride_node", "--ros-args", "--params-file", NODE_PARAMS,
+            "-p", "fleet.enabled:=true", "-p", f"fleet.line:={line}",
+            "-p", f"fleet.car_id:={car_id}", "-p", f"fleet.connect:=[{endpoint}]",
+            "-p", "fleet.mode:=client"]
+    for p in params:
+        argv += ["-p", p]
+    return argv
+
+
+def centre_argv(bin_dir: Path, http_port: int, *extra: str) -> list:
+    return [bin_dir / "metro_ride", "fleet", "--listen", "tcp/0.0.0.0:7447",
+            "--http", f"127.0.0.1:{http_port}", *extra]
+
+
+# --- the attachment -------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Attachment:
+    """The contract's 33 bytes: i64 LE sequence number, i64 LE source timestamp (ns since the
+    UNIX epoch), the 16-byte GID as a length-prefixed sequence (0x10 then 16 bytes)."""
+    seq: int
+    stamp_ns: int
+    gid: bytes
+
+    @classmethod
+    def parse(cls, raw: bytes) -> "Attachment":
+        if len(raw) != 33:
+            raise ValueError(f"attachment is {len(raw)} bytes, not 33: {raw.hex()}")
+        seq, stamp = struct.unpack_from("<qq", raw, 0)
+        if raw[16] != 16:
+            raise ValueError(f"GID length prefix is {raw[16]}, not 16: {raw.hex()}")
+        return cls(seq=seq, stamp_ns=stamp, gid=bytes(raw[17:33]))
+
+
+# --- events from the probe ------------------------------------------------------------------
+
+def events(p: Proc, ev: str | None = None) -> list[dict]:
+    """The JSON lines a probe / feeder wrote so far (``ev``: only those events)."""
+    out = []
+    for line in list(p.stdout):
+        if not line.startswith("{"):
+            continue
+        e = json.loads(line)
+        if ev is None or e.get("ev") == ev:
+            out.append(e)
+    return out
+
+
+def wait_until(what: str, predicate: Callable[[], object], timeout: float,
+               poll: float = 0.05, explain: Callable[[], str] = lambda: "") -> object:
+    """Poll ``predicate`` until it returns something truthy (returned); AssertionError after
+    ``timeout`` seconds saying ``what`` and ``explain()``."""
+    deadline = time.monotonic() + timeout
+    while True:
+        v = predicate()
+        if v:
+            return v
+        if time.monotonic() >= deadline:
+            raise AssertionError(f"{what}: not within {timeout} s. {explain()}")
+        time.sleep(poll)
+
+
+def decode(typestore, raw_hex: str, msgtype: str):
+    """CDR (4-byte encapsulation header + body) -> a rosbags message; refuses a header that is
+    not CDR little endian (00 01 00 00), the contract's encapsulation."""
+    raw = bytes.fromhex(raw_hex)
+    if raw[:4] != b"\x00\x01\x00\x00":
+        raise ValueError(f"{msgtype}: encapsulation header {raw[:4].hex()}, not 00010000")
+    return typestore.deserialize_cdr(raw, msgtype)
+
+
+# --- HTTP from inside a namespace -----------------------------------------------------------
+
+_GET = ("import sys, urllib.request\n"
+        "with urllib.request.urlopen(sys.argv[1], timeout=5) as r:\n"
+        "    sys.stdout.write(r.read().decode())\n")
+
+
+def http_get(net, ns: str, url: str) -> str:
+    """GET ``url`` from inside namespace ``ns`` (the pytest process opens no socket)."""
+    r = net.run(ns, [sys.executable, "-c", _GET, url], timeout=15, capture_output=True, text=True)
+    if r.returncode != 0:
+        raise AssertionError(f"GET {url} in {ns}: exit {r.returncode}: {r.stderr[-500:]}")
+    return r.stdout
+
+
+def http_json(net, ns: str, url: str):
+    return json.loads(http_get(net, ns, url))
