@@ -140,3 +140,26 @@ def test_zenoh_crosses_each_link_and_an_outage_is_counted(net):
         for p in cars:
             assert p.p.poll() is None, p.stderr_text()
     assert time.monotonic() - start < 20
+
+
+def test_a_cars_dds_graph_stays_on_its_own_lo(net, bin_dir, domain_id):
+    """metro_ride_node (no fleet settings) and the Cyclone feeder in one car namespace find each
+    other over that namespace's lo, and not one packet goes out on the car's veth link: the
+    link carries Zenoh only (IPv6 is off on the veths, so no kernel chatter either)."""
+    car = net.cars[0]
+    node = [bin_dir / "metro_ride_node", "--ros-args", "--params-file", fh.NODE_PARAMS,
+            "-p", "evaluation_rate_hz:=4.0"]
+    with net.proc(car.ns, node, lifetime=60) as n, \
+            net.proc(car.ns, fh.feeder_argv(domain_id), lifetime=60, stdin=True) as feed:
+        fh.wait_until("the feeder matched the node's speed reader",
+                      lambda: fh.events(feed, "ready"), 30,
+                      explain=lambda: n.stderr_text()[-2000:] + feed.stderr_text()[-2000:])
+        feed.send('{"speed": 15.0}')
+        time.sleep(2.0)  # 20 speed samples and 8 evaluations' outputs on the car's DDS graph
+        car_dev = net.counters(car.ns)
+        centre_dev = net.counters(net.centre)
+        assert n.p.poll() is None, n.stderr_text()
+    assert sorted(car_dev) == [CAR_IF, "lo"], car_dev
+    assert car_dev["lo"]["tx_packets"] > 100, car_dev  # DDS discovery and data did flow
+    assert car_dev[CAR_IF]["tx_packets"] == 0 and car_dev[CAR_IF]["rx_packets"] == 0, car_dev
+    assert centre_dev[car.centre_if]["rx_packets"] == 0, centre_dev

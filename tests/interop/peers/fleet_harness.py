@@ -7,6 +7,7 @@ failures (once the fleet code has landed).
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import struct
@@ -56,6 +57,11 @@ def require(ok: bool, reason: str) -> None:
 
 # --- what the binaries can do ---------------------------------------------------------------
 
+def first_line(text: str) -> str:
+    lines = [x for x in text.strip().splitlines() if x.strip()]
+    return lines[0][:240] if lines else "(no output)"
+
+
 def centre_has_fleet(bin_dir: Path) -> tuple[bool, str]:
     exe = bin_dir / "metro_ride"
     if not exe.exists():
@@ -63,7 +69,7 @@ def centre_has_fleet(bin_dir: Path) -> tuple[bool, str]:
     r = subprocess.run([exe, "fleet", "--help"], capture_output=True, text=True, timeout=30)
     if r.returncode != 0 or "--listen" not in r.stdout + r.stderr:
         return False, (f"{exe} has no `fleet` subcommand with --listen (issue 20's control "
-                       f"centre has not landed): {(r.stderr or r.stdout).strip()[:200]}")
+                       f"centre has not landed): {first_line(r.stderr or r.stdout)}")
     return True, ""
 
 
@@ -85,7 +91,7 @@ def node_has_fleet(bin_dir: Path) -> tuple[bool, str]:
     if r is not None and r.returncode != 0 and "fleet.connect" in text:
         return True, ""
     return False, ("metro_ride_node does not accept the fleet settings (issue 20's car side has "
-                   f"not landed): {text.strip()[-300:]}")
+                   f"not landed): {first_line(text)}")
 
 
 def summary_msg_defined() -> bool:
@@ -191,3 +197,85 @@ def http_get(net, ns: str, url: str) -> str:
 
 def http_json(net, ns: str, url: str):
     return json.loads(http_get(net, ns, url))
+
+
+# --- the control centre's view: summaries and the JSON API ----------------------------------
+
+HTTP_POLL = PEERS / "http_poll.py"
+
+#: The FleetCar fields the tests read (msg/msg/FleetCar.msg, defined by the centre's side) and
+#: their names in /api/cars (the contract: the same fields). The one place to reconcile if the
+#: .msg file names them otherwise.
+CAR_FIELDS = {
+    "line": "line",
+    "car_id": "car_id",
+    "online": "online",
+    "comfort_class": "comfort_class",
+    "a_w": "a_w",                    # governing Wk-weighted rms, m/s² (RideComfort's)
+    "speed": "speed",                # m/s
+    "load": "load_fraction",
+    "a8": "a8",                      # m/s²
+    "in_alarm": "in_alarm",
+    "samples_missed": "samples_missed",
+}
+
+
+def car_value(car, what: str):
+    """Field ``what`` (a CAR_FIELDS key) of a FleetCar message or an /api/cars entry."""
+    name = CAR_FIELDS[what]
+    if isinstance(car, dict):
+        if name not in car:
+            raise KeyError(f"/api/cars entry has no {name!r} ({what}); it has {sorted(car)}")
+        return car[name]
+    if not hasattr(car, name):
+        have = [f.name for f in dataclasses.fields(car)]
+        raise KeyError(f"FleetCar has no {name!r} ({what}); it has {have}")
+    return getattr(car, name)
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """The centre's state at one moment: when it was seen (wall clock, ns), where from
+    ("summary" or "api"), and the cars by (line, car_id)."""
+    t_ns: int
+    source: str
+    cars: dict
+
+    def car(self, line: str, car_id: str):
+        return self.cars.get((line, car_id))
+
+
+def _by_id(cars) -> dict:
+    return {(car_value(c, "line"), car_value(c, "car_id")): c for c in cars}
+
+
+def summary_snapshots(probe: Proc, store) -> list[Snapshot]:
+    """Every metro/fleet/summary the probe received, decoded (FleetSummary against msg/)."""
+    out = []
+    for e in events(probe, "sample"):
+        if e["key"] == SUMMARY_KEY:
+            msg = decode(store, e["payload"], SUMMARY_TYPE)
+            out.append(Snapshot(e["t_ns"], "summary", _by_id(msg.cars)))
+    return out
+
+
+def api_cars_list(body) -> list:
+    """/api/cars answers a JSON list of cars (or an object with a "cars" list)."""
+    if isinstance(body, dict) and "cars" in body:
+        return body["cars"]
+    if not isinstance(body, list):
+        raise AssertionError(f"/api/cars is not a list of cars: {str(body)[:300]}")
+    return body
+
+
+def api_snapshots(poller: Proc) -> list[Snapshot]:
+    return [Snapshot(e["t_ns"], "api", _by_id(api_cars_list(e["body"])))
+            for e in events(poller, "http") if e.get("status") == 200]
+
+
+def first(snapshots: list[Snapshot], predicate, after_ns: int = 0) -> Snapshot | None:
+    """The first snapshot seen at or after ``after_ns`` for which ``predicate(snapshot)``."""
+    for s in snapshots:
+        if s.t_ns >= after_ns and predicate(s):
+            return s
+    return None

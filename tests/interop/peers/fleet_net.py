@@ -25,10 +25,12 @@ from __future__ import annotations
 
 import atexit
 import itertools
+import json
 import os
 import re
 import shutil
 import subprocess
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -66,6 +68,13 @@ class Car:
 
 def _ip(*args: str, check: bool = True) -> subprocess.CompletedProcess:
     return subprocess.run(["ip", *args], capture_output=True, text=True, timeout=20, check=check)
+
+
+def _sysctl(ns: str, key: str, value: str) -> None:
+    # `ip netns exec` remounts /proc/sys for the namespace; the write is the namespace's own.
+    path = "/proc/sys/" + key.replace(".", "/")
+    subprocess.run(["ip", "netns", "exec", ns, "sh", "-c", f"echo {value} > {path}"],
+                   check=True, timeout=20, capture_output=True)
 
 
 def available() -> str | None:
@@ -142,6 +151,10 @@ class FleetNet:
         if r.returncode != 0:
             raise NetnsUnavailable(f"veth pair {self.centre}/{car.centre_if} - {ns}/{CAR_IF}: "
                                    f"{r.stderr.strip()}")
+        for ns_, ifname in ((self.centre, car.centre_if), (ns, CAR_IF)):
+            # IPv4 only: no IPv6 link-local chatter (router solicitations, MLD), so a link
+            # carries exactly what the test's processes send.
+            _sysctl(ns_, f"net.ipv6.conf.{ifname}.disable_ipv6", "1")
         _ip("-n", self.centre, "addr", "add", f"{car.centre_address}/30", "dev", car.centre_if)
         _ip("-n", ns, "addr", "add", f"{car.address}/30", "dev", CAR_IF)
         _ip("-n", self.centre, "link", "set", car.centre_if, "up")
@@ -161,6 +174,14 @@ class FleetNet:
         car = self.cars[i]
         _ip("-n", car.ns, "link", "set", CAR_IF, "up")
         _ip("-n", self.centre, "link", "set", car.centre_if, "up")
+
+    def counters(self, ns: str) -> dict[str, dict[str, int]]:
+        """Per-interface packet/byte counters inside namespace ``ns`` (netns.proc_net_dev)."""
+        r = self.run(ns, [sys.executable, "-c",
+                          "import json, netns; print(json.dumps(netns.proc_net_dev()))"],
+                     timeout=15, capture_output=True, text=True, check=True,
+                     cwd=netns.PEERS_DIR)
+        return json.loads(r.stdout)
 
     def link_is_up(self, i: int) -> bool:
         out = _ip("-n", self.centre, "-o", "link", "show", self.cars[i].centre_if).stdout
