@@ -12,7 +12,6 @@ outside CI (under CI=true a missing chromium is a failure: .ci/run installs it).
 from __future__ import annotations
 
 import os
-import shutil
 import time
 
 import fleet_harness as fh
@@ -54,52 +53,61 @@ def test_the_page_shows_the_cars_and_one_going_offline(bin_dir):
         net = FleetNet(cars=len(CARS)).__enter__()
     except NetnsUnavailable as e:
         pytest.skip(f"named network namespaces are not available here: {e}")
-    with net:
-        centre = net.proc(net.centre, fh.centre_argv(bin_dir, HTTP_PORT), lifetime=150)
-        centre.__enter__()
-        fh.wait_until("the centre's HTTP", lambda: _answers(net), 20,
-                      explain=lambda: centre.stderr_text()[-3000:])
-        nodes = []
-        for car, (line, car_id, speed) in zip(net.cars, CARS):
-            nodes.append(net.proc(car.ns, fh.node_argv(bin_dir, line, car_id,
-                                                       car.router_endpoint),
-                                  lifetime=150, env=env).__enter__())
-            net.proc(car.ns, fh.feeder_argv(0) + ["--speed", str(speed)], lifetime=150,
-                     env=env).__enter__()
-        watch = net.proc(net.centre, [fh.sys.executable, fh.PEERS / "page_watch.py",
-                                      f"http://127.0.0.1:{HTTP_PORT}/"],
-                         lifetime=120, env=env).__enter__()
+    try:
+        _watch_the_page(net, bin_dir, env)
+    finally:
+        net.close()
 
-        def explain():
-            last = (fh.events(watch, "rows") or [{}])[-1]
-            return (f"last table: {last.get('rows')}; console: {fh.events(watch, 'console')}; "
-                    f"browser stderr: {watch.stderr_text()[-1500:]}")
 
-        fh.wait_until("the page opened", lambda: fh.events(watch, "opened"), 30, explain=explain)
-        # All three cars in the table, online: the page shows what the centre learnt from
-        # the cars over their links (they appear on the centre within 5 s, the issue's bound;
-        # the page adds its own live update, so 15 s).
-        fh.wait_until("the three cars online in the table", lambda: any(
-            len(cars) == 3 and not any(offline(t) for t in cars.values())
-            for _, cars in rows_by_car(watch)), 15, explain=explain)
+def _watch_the_page(net, bin_dir, env):
+    centre = net.proc(net.centre, fh.centre_argv(bin_dir, HTTP_PORT), lifetime=150)
+    centre.__enter__()
+    fh.wait_until("the centre's HTTP", lambda: _answers(net), 20,
+                  explain=lambda: centre.stderr_text()[-3000:])
+    nodes = []
+    for car, (line, car_id, speed) in zip(net.cars, CARS):
+        nodes.append(net.proc(car.ns, fh.node_argv(bin_dir, line, car_id,
+                                                   car.router_endpoint),
+                              lifetime=150, env=env).__enter__())
+        net.proc(car.ns, fh.feeder_argv(0) + ["--speed", str(speed)], lifetime=150,
+                 env=env).__enter__()
+    watch = net.proc(net.centre, [fh.sys.executable, fh.PEERS / "page_watch.py",
+                                  f"http://127.0.0.1:{HTTP_PORT}/"],
+                     lifetime=120, env=env).__enter__()
 
-        nodes[1].sigkill()
-        t_kill = time.time_ns()
-        # Offline within the liveliness timeout (Zenoh's lease, 10 s; a killed process's
-        # connection closes at once) plus 2 s for the page's live update and the 0.2 s read.
-        fh.wait_until("car11 offline on the page", lambda: any(
-            t >= t_kill and offline(cars.get("car11", "")) for t, cars in rows_by_car(watch)),
-            fh.ZENOH_LEASE_S + 2.0, explain=explain)
-        t_off = next(t for t, cars in rows_by_car(watch)
-                     if t >= t_kill and offline(cars.get("car11", "")))
-        print(f"page: car11 offline {(t_off - t_kill) / 1e9:.2f} s after SIGKILL")
-        time.sleep(1.0)
-        _, cars = rows_by_car(watch)[-1]
-        assert offline(cars["car11"]) and not offline(cars["car10"]) \
-            and not offline(cars["car12"]), cars
-        assert not [c for c in fh.events(watch, "console") if c["type"] == "pageerror"], \
-            fh.events(watch, "console")
-        assert watch.p.poll() is None, watch.stderr_text()
+    def explain():
+        last = (fh.events(watch, "rows") or [{}])[-1]
+        return (f"last table: {last.get('rows')}; console: {fh.events(watch, 'console')}; "
+                f"browser stderr: {watch.stderr_text()[-1500:]}; /api/cars: "
+                f"{fh.http_get(net, net.centre, f'http://127.0.0.1:{HTTP_PORT}/api/cars')}; "
+                f"centre stderr: {centre.stderr_text()[-1500:]}; node 0 stderr: "
+                f"{nodes[0].stderr_text()[-1500:]}")
+
+    fh.wait_until("the page opened", lambda: fh.events(watch, "opened"), 30, explain=explain)
+    # All three cars in the table, online: the page shows what the centre learnt from
+    # the cars over their links (they appear on the centre within 5 s, the issue's bound;
+    # the page adds its own live update, so 15 s).
+    fh.wait_until("the three cars online in the table", lambda: any(
+        len(cars) == 3 and not any(offline(t) for t in cars.values())
+        for _, cars in rows_by_car(watch)), 15, explain=explain)
+
+    nodes[1].sigkill()
+    t_kill = time.time_ns()
+    # Offline within the liveliness timeout (Zenoh's lease, 10 s; a killed process's
+    # connection closes at once) plus 2 s for the page's live update and the 0.2 s read.
+    fh.wait_until("car11 offline on the page", lambda: any(
+        t >= t_kill and offline(cars.get("car11", "")) for t, cars in rows_by_car(watch)),
+        fh.ZENOH_LEASE_S + 2.0, explain=explain)
+    t_off = next(t for t, cars in rows_by_car(watch)
+                 if t >= t_kill and offline(cars.get("car11", "")))
+    print(f"page: car11 offline {(t_off - t_kill) / 1e9:.2f} s after SIGKILL")
+    time.sleep(1.0)
+    _, cars = rows_by_car(watch)[-1]
+    assert offline(cars["car11"]) and not offline(cars["car10"]) \
+        and not offline(cars["car12"]), cars
+    assert not [c for c in fh.events(watch, "console") if c["type"] == "pageerror"], \
+        fh.events(watch, "console")
+    assert watch.p.poll() is None, watch.stderr_text()
 
 
 def _answers(net) -> bool:

@@ -113,6 +113,8 @@ class FleetNet:
         self._procs: list[Proc] = []
 
     def __enter__(self) -> "FleetNet":
+        if self._made:
+            raise RuntimeError("FleetNet entered twice")
         why = available()
         if why:
             raise NetnsUnavailable(why)
