@@ -39,6 +39,17 @@ LOAD = 0.3     # fraction of rated load
 #: machine's scheduling, and still catches a stamp in another unit or epoch (off by years).
 STAMP_SLACK_NS = 2_000_000_000
 NODE_PARAMS = ("evaluation_rate_hz:=2.0", "measured_window_s:=2.0")
+#: The node's cap on evaluations (config/node.yaml max_evaluation_rate_hz): no output is
+#: published more often, so no more than this many per second can precede the car's Zenoh
+#: session reaching the router.
+MAX_RATE_HZ = 10.0
+
+
+def first_seq_bound(first_stamp_ns: int, started_ns: int) -> int:
+    """The highest sequence number the first sample seen on a key may carry if the car numbers
+    from 1: those published before its session reached the router (a car must not wait for the
+    centre to start, so they may go nowhere) are at most MAX_RATE_HZ per second since start."""
+    return 1 + int((first_stamp_ns - started_ns) / 1e9 * MAX_RATE_HZ + 1)
 
 
 @pytest.fixture(scope="module")
@@ -55,6 +66,7 @@ def wire(bin_dir):
             "--mode", "router", "--listen", "tcp/0.0.0.0:7447", "--sub", "metro/**",
             "--liveliness", "metro/*/*/alive"), lifetime=180).__enter__()
         router.wait_stdout('"ready"', timeout=15)
+        started_ns = time.time_ns()
         node = net.proc(car.ns, fh.node_argv(bin_dir, LINE, CAR, car.router_endpoint,
                                              *NODE_PARAMS), lifetime=180, env=env).__enter__()
         feed = net.proc(car.ns, fh.feeder_argv(0, imu_hz=200.0), lifetime=180, env=env,
@@ -68,7 +80,7 @@ def wire(bin_dir):
             explain=lambda: f"keys: {sorted(keys_seen(router))}; node: "
                             f"{node.stderr_text()[-2000:]}")
         time.sleep(3.0)  # a few more samples per key for the sequence checks
-        yield net, router, node, feed
+        yield net, router, node, started_ns
     finally:
         net.close()
 
@@ -115,15 +127,15 @@ def test_payloads_are_cdr_decodable_against_msg(wire):
 
 
 def test_attachment_sequence_timestamp_and_gid(wire):
-    _, router, _, _ = wire
+    _, router, _, started_ns = wire
     gids = set()
     for key, samples in car_samples(router).items():
         atts = [fh.Attachment.parse(bytes.fromhex(e["attachment"])) for e in samples]
         seqs = [a.seq for a in atts]
-        # Per key from 1; the router subscribed before the car started and the link is
-        # healthy and reliable, so every sample arrives: consecutive numbers, no hole.
-        assert seqs[0] == 1, (key, seqs[:10])
-        assert seqs == list(range(1, len(seqs) + 1)), (key, seqs)
+        # Per key from 1 (up to those sent before the car's session was up); then, over a
+        # healthy reliable link, every sample arrives: consecutive numbers, no hole.
+        assert 1 <= seqs[0] <= first_seq_bound(atts[0].stamp_ns, started_ns), (key, seqs[:10])
+        assert seqs == list(range(seqs[0], seqs[0] + len(seqs))), (key, seqs)
         for a, e in zip(atts, samples):
             assert 0 <= e["t_ns"] - a.stamp_ns < STAMP_SLACK_NS, (key, a.stamp_ns, e["t_ns"])
         gids |= {a.gid for a in atts}
@@ -177,7 +189,7 @@ def test_a_late_subscriber_gets_the_latest_of_every_output(wire):
 
 def test_restart_keeps_the_gid_and_restarts_the_sequence(wire, bin_dir):
     """The GID is a stable hash of (line, car_id): the same after the node restarts; the
-    sequence numbers start again at 1; the token goes and comes back."""
+    sequence numbers start again from 1; the token goes and comes back."""
     net, router, node, _ = wire
     car = net.cars[0]
     gid = fh.Attachment.parse(bytes.fromhex(
@@ -187,12 +199,17 @@ def test_restart_keeps_the_gid_and_restarts_the_sequence(wire, bin_dir):
     fh.wait_until("the token gone", lambda: [e["kind"] for e in fh.events(router, "alive")]
                   == ["put", "delete"], fh.ZENOH_LEASE_S)
     env = dict(os.environ, ROS_DOMAIN_ID="0")
+    restarted_ns = time.time_ns()
     with net.proc(car.ns, fh.node_argv(bin_dir, LINE, CAR, car.router_endpoint, *NODE_PARAMS),
                   lifetime=60, env=env):
         fh.wait_until("comfort from the restarted node", lambda: len(
             car_samples(router)[PREFIX + "ride/comfort"]) > n_before, 20)
         fh.wait_until("the token back", lambda: [e["kind"] for e in fh.events(router, "alive")]
                       == ["put", "delete", "put"], 10)
-    after = fh.Attachment.parse(bytes.fromhex(
-        car_samples(router)[PREFIX + "ride/comfort"][n_before]["attachment"]))
-    assert after.gid == gid and after.seq == 1, (after, gid.hex())
+    comfort = car_samples(router)[PREFIX + "ride/comfort"]
+    before = fh.Attachment.parse(bytes.fromhex(comfort[n_before - 1]["attachment"]))
+    after = fh.Attachment.parse(bytes.fromhex(comfort[n_before]["attachment"]))
+    assert after.gid == gid, (after.gid.hex(), gid.hex())
+    # Numbered from 1 again (up to those sent before the session was up), not continued.
+    assert 1 <= after.seq <= first_seq_bound(after.stamp_ns, restarted_ns), after.seq
+    assert after.seq < before.seq, (after.seq, before.seq)

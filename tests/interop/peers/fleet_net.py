@@ -29,6 +29,7 @@ import json
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -87,13 +88,19 @@ def available() -> str | None:
 
 
 def sweep_stale() -> list[str]:
-    """Delete the namespaces (and registry files) of earlier runs whose process is gone."""
+    """Delete the namespaces (and registry files) of earlier runs whose process is gone, after
+    killing what still runs in them (a SIGKILLed pytest leaves its peers behind)."""
     out = _ip("netns", "list", check=False).stdout
     removed = []
     for line in out.splitlines():
         name = line.split()[0] if line.split() else ""
         m = _NAME.match(name)
         if m and not Path(f"/proc/{m.group(1)}").exists():
+            for pid in _ip("netns", "pids", name, check=False).stdout.split():
+                try:
+                    os.kill(int(pid), signal.SIGKILL)
+                except (ProcessLookupError, ValueError):
+                    pass
             _ip("netns", "del", name, check=False)
             (netns.FLEET_REGISTRY / name).unlink(missing_ok=True)
             removed.append(name)
