@@ -19,6 +19,7 @@ Skipped (with the reason) while target/release/metro_ride_node has no fleet sett
 
 from __future__ import annotations
 
+import hashlib
 import os
 import time
 from collections import defaultdict
@@ -140,7 +141,15 @@ def test_attachment_sequence_timestamp_and_gid(wire):
             assert 0 <= e["t_ns"] - a.stamp_ns < STAMP_SLACK_NS, (key, a.stamp_ns, e["t_ns"])
         gids |= {a.gid for a in atts}
     assert len(gids) == 1, [g.hex() for g in gids]
-    assert len(next(iter(gids))) == 16 and any(next(iter(gids)))
+    assert next(iter(gids)) == car_gid(LINE, CAR), (next(iter(gids)).hex(), car_gid(LINE, CAR).hex())
+
+
+def car_gid(line: str, car_id: str) -> bytes:
+    """The car's GID as src/fleet/attachment.rs (Gid::of_car) defines it, recomputed here with
+    Python's hashlib: the first 16 bytes of SHA-256 over a fixed tag, the line and the id, so it
+    survives restarts and differs between cars."""
+    h = hashlib.sha256(b"metro_ride fleet car\0" + line.encode() + b"\0" + car_id.encode())
+    return h.digest()[:16]
 
 
 def test_source_timestamp_is_at_publication(wire):
