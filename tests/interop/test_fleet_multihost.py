@@ -25,7 +25,6 @@ metro_ride_node no fleet settings; the summary checks also while msg/ has no Fle
 
 from __future__ import annotations
 
-import math
 import os
 import time
 
@@ -255,18 +254,24 @@ def test_a_30_s_link_outage_loses_no_latest_state_and_counts_the_missed(fleet):
 
 
 def test_history_follows_what_the_car_published(fleet):
+    """GET /api/cars/<line>/<car_id>/history: [{t, a_w}], t in seconds since the UNIX epoch
+    (the tests' reading of docs/fleet.md), in order, within this module's life; every a_w within
+    what the car published (a point may be one sample or an average of several, never outside
+    them). At least 5 points: by now car 1 has published for about 50 s at 2 Hz, so even one
+    point per 10 s gives 5."""
     line, car_id, _ = CARS[1]
     body = fh.http_json(fleet.net, fleet.net.centre,
                         f"http://127.0.0.1:{HTTP_PORT}/api/cars/{line}/{car_id}/history")
+    now = time.time()
     assert isinstance(body, list) and len(body) >= 5, str(body)[:300]
     ts = [p["t"] for p in body]
     assert ts == sorted(ts), ts[:20]
-    published = {x[2].governing_weighted_rms for x in fleet.comfort_samples(line, car_id)}
-    # Every point is a value the car published (the centre keeps, it does not compute).
+    assert fleet.started_ns[1] / 1e9 - 1.0 <= ts[0] and ts[-1] <= now + 1.0, (ts[0], ts[-1], now)
+    published = [x[2].governing_weighted_rms for x in fleet.comfort_samples(line, car_id)]
+    lo, hi = min(published), max(published)
     for p in body:
-        assert any(math.isclose(p["a_w"], a, rel_tol=1e-9) for a in published), p
-    # The last hour: every point's t within the test's own life (an hour is far more).
-    assert ts[-1] - ts[0] <= 3600
+        # 1e-9 relative: an average of doubles may round in its last bits.
+        assert lo * (1 - 1e-9) <= p["a_w"] <= hi * (1 + 1e-9), (p, lo, hi)
 
 
 def test_killing_a_car_marks_it_offline_within_the_liveliness_timeout(fleet):
