@@ -256,14 +256,14 @@ def test_a_30_s_link_outage_loses_no_latest_state_and_counts_the_missed(fleet):
 def test_history_follows_what_the_car_published(fleet):
     """GET /api/cars/<line>/<car_id>/history: [{t, a_w}], t in seconds since the UNIX epoch
     (the tests' reading of docs/fleet.md), in order, within this module's life; every a_w within
-    what the car published (a point may be one sample or an average of several, never outside
-    them). At least 5 points: by now car 1 has published for about 50 s at 2 Hz, so even one
-    point per 10 s gives 5."""
+    what the car published (a point may be one sample or an energy mean of several, never
+    outside them). At least 3 points: by now car 1 has published for about 45 s at 2 Hz, so
+    even one point per 10-s bucket (the centre's, src/fleet/history.rs) gives 4."""
     line, car_id, _ = CARS[1]
     body = fh.http_json(fleet.net, fleet.net.centre,
                         f"http://127.0.0.1:{HTTP_PORT}/api/cars/{line}/{car_id}/history")
     now = time.time()
-    assert isinstance(body, list) and len(body) >= 5, str(body)[:300]
+    assert isinstance(body, list) and len(body) >= 3, str(body)[:300]
     ts = [p["t"] for p in body]
     assert ts == sorted(ts), ts[:20]
     assert fleet.started_ns[1] / 1e9 - 1.0 <= ts[0] and ts[-1] <= now + 1.0, (ts[0], ts[-1], now)

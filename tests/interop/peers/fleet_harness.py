@@ -111,7 +111,7 @@ def feeder_argv(domain: int, imu_hz: float = 0.0) -> list:
 def node_argv(bin_dir: Path, line: str, car_id: str, endpoint: str, *params: str) -> list:
     argv = [bin_dir / "metro_ride_node", "--ros-args", "--params-file", NODE_PARAMS,
             "-p", "fleet.enabled:=true", "-p", f"fleet.line:={line}",
-            "-p", f"fleet.car_id:={car_id}", "-p", f"fleet.connect:=[{endpoint}]",
+            "-p", f"fleet.car_id:={car_id}", "-p", f"fleet.connect:=['{endpoint}']",
             "-p", "fleet.mode:=client"]
     for p in params:
         argv += ["-p", p]
