@@ -26,6 +26,7 @@ metro_ride_node no fleet settings; the summary checks also while msg/ has no Fle
 from __future__ import annotations
 
 import os
+import sys
 import time
 
 import fleet_harness as fh
@@ -92,7 +93,7 @@ def fleet(bin_dir):
             "--sub", "metro/*/*/ride/*", "--liveliness", "metro/*/*/alive"),
             lifetime=300).__enter__()
         probe.wait_stdout('"ready"', timeout=20)
-        poller = net.proc(net.centre, [fh.sys.executable, fh.HTTP_POLL,
+        poller = net.proc(net.centre, [sys.executable, fh.HTTP_POLL,
                                        f"http://127.0.0.1:{HTTP_PORT}/api/cars"],
                           lifetime=300).__enter__()
         fh.wait_until("the centre's /api/cars answering", lambda: fh.api_snapshots(poller), 20,

@@ -11,6 +11,8 @@ reconnects and zenoh-ext's sample-miss detection counts exactly the samples it m
 
 from __future__ import annotations
 
+import subprocess
+import sys
 import time
 
 import fleet_harness as fh
@@ -56,13 +58,13 @@ def test_topology_is_isolated_and_torn_down():
                  "        print(host, 'open')\n"
                  "    except OSError as e:\n"
                  "        print(host, e.errno)\n")
-        r = net.run(net.cars[0].ns, [fh.sys.executable, "-c", probe, "10.77.0.1", "10.77.1.1",
+        r = net.run(net.cars[0].ns, [sys.executable, "-c", probe, "10.77.0.1", "10.77.1.1",
                                      "10.77.1.2"], timeout=15, capture_output=True, text=True)
         got = dict(line.split() for line in r.stdout.splitlines())
         assert got["10.77.0.1"] == "111", got  # ECONNREFUSED: reached the centre, port closed
         assert got["10.77.1.1"] == "101" and got["10.77.1.2"] == "101", got  # ENETUNREACH
         # A namespace that is not ours is refused by the launcher.
-        r = fh.subprocess.run([str(netns.PEERS_DIR / "netns_fleet.sh"), "mrfl1k0c", "true"],
+        r = subprocess.run([str(netns.PEERS_DIR / "netns_fleet.sh"), "mrfl1k0c", "true"],
                               capture_output=True, text=True, timeout=10)
         assert r.returncode == netns.REFUSED, r.stderr
     assert not set(names) & set(existing())

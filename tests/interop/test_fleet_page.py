@@ -12,6 +12,7 @@ outside CI (under CI=true a missing chromium is a failure: .ci/run installs it).
 from __future__ import annotations
 
 import os
+import sys
 import time
 
 import fleet_harness as fh
@@ -71,7 +72,7 @@ def _watch_the_page(net, bin_dir, env):
                               lifetime=150, env=env).__enter__())
         net.proc(car.ns, fh.feeder_argv(0) + ["--speed", str(speed)], lifetime=150,
                  env=env).__enter__()
-    watch = net.proc(net.centre, [fh.sys.executable, fh.PEERS / "page_watch.py",
+    watch = net.proc(net.centre, [sys.executable, fh.PEERS / "page_watch.py",
                                   f"http://127.0.0.1:{HTTP_PORT}/"],
                      lifetime=120, env=env).__enter__()
 
