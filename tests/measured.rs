@@ -7,7 +7,10 @@
 //! `synthetic_signals.rs` checks the record's FFT with) plus the meter's gain error: its
 //! digital Wk is within 0.7 % of |W(f)| over the record's 0.5-20 Hz band at 200 Hz
 //! (docs/meter.md), 1.4 % on a mean square. A wheel with four times its out-of-roundness must
-//! raise the WARN after the hold time and name the harmonic it put the excess on.
+//! raise the WARN after the hold time and name the harmonic it put the excess on. What real
+//! sensors do (issue 19 point 1: jitter, drops, a gap, duplicate and out-of-order stamps, a
+//! rate change, NaN, absent axes) goes through the engine too, each with the node still
+//! publishing comfort and its measured windows.
 
 #[path = "common/synthetic_stats.rs"]
 mod synthetic_stats;
@@ -23,7 +26,7 @@ use metro_ride::engine::outputs::{Fanout, Message, OutputError, Outputs, Record}
 use metro_ride::engine::synthetic_imu::imu_message;
 use metro_ride::engine::Engine;
 use metro_ride::evaluate::{Evaluator, OperatingPoint};
-use metro_ride::msg::{DiagnosticArray, DiagnosticStatus, Float64, RideMeasured};
+use metro_ride::msg::{DiagnosticArray, DiagnosticStatus, Float64, Imu, RideMeasured};
 use metro_ride::node_config::settings::NodeSettings;
 use metro_ride::params::Config;
 use metro_ride::synthetic::{generate, Defect, History, SynthSpec};
@@ -37,6 +40,15 @@ const METER_MS_ERROR: f64 = 0.014;
 struct Seen {
     measured: Vec<RideMeasured>,
     diagnostics: Vec<DiagnosticArray>,
+    /// For each `/ride/comfort` message, how many measured windows had closed before it.
+    comfort_after: Vec<usize>,
+}
+
+impl Seen {
+    /// The node published comfort during every measured window and after the last one.
+    fn comfort_throughout(&self) -> bool {
+        (0..=self.measured.len()).all(|w| self.comfort_after.contains(&w))
+    }
 }
 
 struct Probe(Rc<RefCell<Seen>>);
@@ -46,9 +58,14 @@ impl Outputs for Probe {
         "probe"
     }
     fn published(&mut self, r: &Record<'_>) -> Result<(), OutputError> {
+        let mut seen = self.0.borrow_mut();
         match r.message {
-            Message::Measured(m) => self.0.borrow_mut().measured.push(m.clone()),
-            Message::Diagnostics(m) => self.0.borrow_mut().diagnostics.push(m.clone()),
+            Message::Measured(m) => seen.measured.push(m.clone()),
+            Message::Diagnostics(m) => seen.diagnostics.push(m.clone()),
+            Message::Comfort(_) => {
+                let windows = seen.measured.len();
+                seen.comfort_after.push(windows);
+            }
             _ => {}
         }
         Ok(())
@@ -62,13 +79,35 @@ fn op(speed_kmh: f64) -> OperatingPoint {
     }
 }
 
-/// Feeds `record` (made at `op`) to an engine with the given parameters: the speed at 10 Hz,
-/// the IMU at its rate, on instants that follow the IMU's stamps.
-fn run(
+/// One IMU message and the time (s from the start) the engine receives it.
+struct Timed {
+    at_s: f64,
+    imu: Imu,
+}
+
+/// The messages of `record`, stamped 1 s + `offset_s` + their sample time, received at the
+/// same time (no transport delay).
+fn timed(record: &metro_ride::synthetic::Record, offset_s: f64) -> Vec<Timed> {
+    (0..record.len())
+        .map(|i| {
+            let t = offset_s + record.time_s(i);
+            let stamp_ns = 1_000_000_000 + (t * 1e9).round() as u64;
+            Timed {
+                at_s: t,
+                imu: imu_message(record, i, stamp_ns),
+            }
+        })
+        .collect()
+}
+
+/// Feeds `messages` to an engine with the given parameters and log: the speed `op` at 10 Hz
+/// (by receive time), each IMU message at its receive time.
+fn run_messages(
     config: &Config,
     op: OperatingPoint,
-    record: &metro_ride::synthetic::Record,
+    messages: &[Timed],
     params: &[(&str, f64)],
+    log: NodeLog,
 ) -> Rc<RefCell<Seen>> {
     let given: BTreeMap<String, ParameterValue> = params
         .iter()
@@ -82,22 +121,37 @@ fn run(
     let evaluator = Evaluator::new(config.clone()).expect("evaluator");
     let t0 = Instant::now();
     let mut engine =
-        Engine::starting_at(settings, evaluator, op, NodeLog::new("test"), outputs, t0)
-            .expect("engine");
-    let per_speed = (record.rate_hz / 10.0).round() as usize;
-    for i in 0..record.len() {
-        let now = t0 + Duration::from_secs_f64(record.time_s(i));
-        if i % per_speed == 0 {
+        Engine::starting_at(settings, evaluator, op, log, outputs, t0).expect("engine");
+    let mut next_speed_s = 0.0;
+    for m in messages {
+        let now = t0 + Duration::from_secs_f64(m.at_s);
+        if m.at_s >= next_speed_s {
             let speed = Float64 {
                 data: op.speed_m_per_s,
             };
             engine.on_sample(InputKind::Speed, Ok(speed), now);
             engine.step(now);
+            next_speed_s += 0.1;
         }
-        let stamp_ns = 1_000_000_000 + (record.time_s(i) * 1e9).round() as u64;
-        engine.on_imu(Ok(imu_message(record, i, stamp_ns)), now);
+        engine.on_imu(Ok(m.imu.clone()), now);
     }
     seen
+}
+
+/// Feeds `record` (made at `op`) to an engine with the given parameters.
+fn run(
+    config: &Config,
+    op: OperatingPoint,
+    record: &metro_ride::synthetic::Record,
+    params: &[(&str, f64)],
+) -> Rc<RefCell<Seen>> {
+    run_messages(
+        config,
+        op,
+        &timed(record, 0.0),
+        params,
+        NodeLog::new("test"),
+    )
 }
 
 #[test]
@@ -230,7 +284,7 @@ fn bad_imu_samples_are_counted_and_an_absent_axis_is_reported_absent() {
     let config = Config::mr73();
     let op = op(60.0);
     let mut evaluator = Evaluator::new(config.clone()).expect("evaluator");
-    let history = History::constant(op, 31.0).expect("history");
+    let history = History::constant(op, 32.0).expect("history");
     let record = generate(&mut evaluator, &history, &SynthSpec::default()).expect("record");
     let given = BTreeMap::new();
     let settings = NodeSettings::from_parameters(&given, false, |n| n.to_string())
@@ -277,7 +331,7 @@ fn bad_imu_samples_are_counted_and_an_absent_axis_is_reported_absent() {
         previous = Some(m);
     }
     let seen = seen.borrow();
-    assert_eq!(seen.measured.len(), 3, "three 10 s windows in 31 s");
+    assert_eq!(seen.measured.len(), 3, "three 10 s windows in 32 s");
     let [a, b, c] = [&seen.measured[0], &seen.measured[1], &seen.measured[2]];
     assert!(a.roll.present && a.pitch.present);
     // The second window had no rate at all: roll and pitch absent, not the first window's.
@@ -288,8 +342,219 @@ fn bad_imu_samples_are_counted_and_an_absent_axis_is_reported_absent() {
     assert!(a.vertical.sample_count >= per_window - per_window / 50 - 2);
     assert!(a.vertical.sample_count <= per_window - per_window / 50 + 2);
     assert_eq!((c.gap_count, c.dropped_count), (1, 2), "{}", c.status_text);
+    assert!(
+        seen.comfort_throughout(),
+        "comfort published in every window: {:?}",
+        seen.comfort_after
+    );
     assert!(c.roll.present && c.vertical.present);
     for m in [a, b, c] {
         assert_eq!(m.status, RideMeasured::STATUS_OK, "{}", m.status_text);
+    }
+}
+
+/// A deterministic pseudo-random number in [−1, 1) for sample `i` (splitmix64's finaliser).
+fn jitter_unit(i: usize) -> f64 {
+    let mut z = (i as u64).wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE5_E9B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^= z >> 31;
+    (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+}
+
+/// Stamps jittered by up to ±10 % of the period (received when stamped): the node accepts every
+/// sample, learns the rate and publishes throughout, and every window after the first (which
+/// holds the start-up: the rate learnt from 8 jittered intervals, re-measured after 2000
+/// steps) measures what the same record with exact stamps measures within the meter's jitter
+/// tolerance (tests/meter.rs `jitter_changes_nothing`: 1e-3) plus the gain shift of the period
+/// the filters run at, at most 2 × its relative error (Wk's slopes are within 40 dB/decade).
+/// The window length is 60 s + T/2 so that both runs close their windows on the same samples
+/// (a stamp moves by < T/5 relative to another). Against the prediction, each window is within
+/// 3σ of its sampling spread plus the meter's gain error, as the healthy records above.
+#[test]
+fn jittered_stamps_measure_what_exact_stamps_do() {
+    let config = Config::mr73();
+    let op = op(60.0);
+    let mut evaluator = Evaluator::new(config.clone()).expect("evaluator");
+    let history = History::constant(op, 200.0).expect("history");
+    let spec = SynthSpec {
+        seed: 31,
+        ..SynthSpec::default()
+    };
+    let record = generate(&mut evaluator, &history, &spec).expect("record");
+    let period_s = 1.0 / record.rate_hz;
+    let window_s = 60.0 + period_s / 2.0;
+    let params = [("measured_window_s", window_s)];
+    let exact = timed(&record, 0.0);
+    let jittered: Vec<Timed> = exact
+        .iter()
+        .enumerate()
+        .map(|(i, m)| {
+            let dt = 0.1 * period_s * jitter_unit(i);
+            let mut imu = m.imu.clone();
+            let ns = imu.header.stamp.to_nanos() + (dt * 1e9).round() as i64;
+            imu.header.stamp = ros2_client::builtin_interfaces::Time::from_nanos(ns);
+            Timed {
+                at_s: m.at_s + dt,
+                imu,
+            }
+        })
+        .collect();
+    let clean = run_messages(&config, op, &exact, &params, NodeLog::quiet("test"));
+    let shaky = run_messages(&config, op, &jittered, &params, NodeLog::quiet("test"));
+    let (clean, shaky) = (clean.borrow(), shaky.borrow());
+    assert_eq!(shaky.measured.len(), 3, "three 60 s windows in 200 s");
+    assert_eq!(clean.measured.len(), 3);
+    assert!(
+        shaky.comfort_throughout(),
+        "comfort published in every window"
+    );
+    let e = synthetic_stats::expected(&config, op, &record, 0, 60.0);
+    for (k, (c, j)) in clean.measured.iter().zip(&shaky.measured).enumerate() {
+        assert_eq!(j.status, RideMeasured::STATUS_OK, "{}", j.status_text);
+        let counts = (j.dropped_count, j.gap_count, j.rate_change_count);
+        assert_eq!(
+            counts,
+            (0, 0, 0),
+            "window {k}: jitter is no drop, gap or rate change"
+        );
+        assert_eq!(
+            j.vertical.sample_count, c.vertical.sample_count,
+            "window {k}"
+        );
+        let rate_error = (j.sample_rate * period_s - 1.0).abs();
+        // Retuned when off by more than 0.1 %, to within ±2·0.1 T / 2000 steps.
+        assert!(
+            rate_error <= 1e-3 + 1e-4,
+            "window {k}: rate {}",
+            j.sample_rate
+        );
+        let rel = j.vertical.weighted_rms / c.vertical.weighted_rms - 1.0;
+        let bound = 1e-3 + 2.0 * rate_error;
+        let deviation = (j.vertical.weighted_rms.powi(2) - e.mean_square) / e.mean_square;
+        let stat_bound = 3.0 * e.sigma / e.mean_square + METER_MS_ERROR;
+        eprintln!(
+            "jitter window {k}: {} samples at {:.4} Hz, a_w {:.5} (exact stamps {:.5}, {rel:+.2e}, bound {bound:.1e}), ratio {:.4}, mean square vs predicted {deviation:+.4} (bound {stat_bound:.4})",
+            j.vertical.sample_count, j.sample_rate, j.vertical.weighted_rms,
+            c.vertical.weighted_rms, j.vertical.ratio
+        );
+        if k > 0 {
+            assert!(rel.abs() <= bound, "window {k}: {rel:+.2e} > {bound:.1e}");
+        }
+        assert!(deviation.abs() <= stat_bound, "window {k}: {deviation:+.4}");
+        let p = j.vertical.predicted_weighted_rms / c.vertical.predicted_weighted_rms - 1.0;
+        assert!(p.abs() < 1e-9, "the same prediction at one operating point");
+    }
+}
+
+/// The worst |H_digital(f)|/|W(f)| − 1 of the meter's Wk at `rate_hz` over the record's band
+/// (0.5-20 Hz, the prediction's band), doubled for a mean square.
+fn wk_mean_square_error(rate_hz: f64) -> f64 {
+    use metro_ride::comfort::weighting::Weighting;
+    use metro_ride::meter::filter::{DigitalWeighting, Input};
+    let wk = DigitalWeighting::design(Weighting::Wk, Input::Acceleration, rate_hz).expect("Wk");
+    let worst = (0..=400)
+        .map(|i| 0.5 * 40f64.powf(f64::from(i) / 400.0))
+        .map(|f| wk.relative_error(f).abs())
+        .fold(0.0, f64::max);
+    2.0 * worst + worst * worst
+}
+
+/// 200 Hz for 120 s, then the sensor switches to 500 Hz: the node counts one rate change in
+/// the window that holds it, logs it, designs the filters for 500 Hz and keeps publishing. The
+/// windows after the change measure what the meter started on the 500 Hz record alone measures
+/// (within 1e-9: the restart's state is forgotten), and the window holding the change within
+/// 5 % of it (tests/meter.rs's bound for one restart in a 19 s window; a 60 s window has less).
+/// Against the prediction, each 500 Hz window is within 3σ of its sampling spread plus the
+/// 500 Hz Wk's gain error on a mean square (from the designed filter over 0.5-20 Hz), plus
+/// those 5 % in the window of the change.
+#[test]
+fn a_rate_change_from_200_to_500_hz_redesigns_the_filters_and_measures_right() {
+    let config = Config::mr73();
+    let op = op(60.0);
+    let mut evaluator = Evaluator::new(config.clone()).expect("evaluator");
+    let history = History::constant(op, 120.0).expect("history");
+    let slow = SynthSpec {
+        seed: 41,
+        ..SynthSpec::default()
+    };
+    let fast = SynthSpec {
+        seed: 42,
+        rate_hz: 500.0,
+        ..SynthSpec::default()
+    };
+    let before = generate(&mut evaluator, &history, &slow).expect("200 Hz record");
+    let history = History::constant(op, 181.0).expect("history");
+    let after = generate(&mut evaluator, &history, &fast).expect("500 Hz record");
+    let switch_s = before.len() as f64 / before.rate_hz;
+    let mut messages = timed(&before, 0.0);
+    messages.extend(timed(&after, switch_s));
+    let (log, lines) = NodeLog::capturing("test");
+    let seen = run_messages(&config, op, &messages, &[("measured_window_s", 60.0)], log);
+    let seen = seen.borrow();
+    assert_eq!(seen.measured.len(), 5, "60 s windows in 301 s");
+    assert!(
+        seen.comfort_throughout(),
+        "comfort published in every window"
+    );
+    let rates: Vec<f64> = seen.measured.iter().map(|m| m.sample_rate).collect();
+    let changes: Vec<u32> = seen.measured.iter().map(|m| m.rate_change_count).collect();
+    eprintln!("rate change: rates {rates:?}, changes {changes:?}");
+    assert_eq!(changes, [0, 0, 1, 0, 0]);
+    assert!((rates[0] - 200.0).abs() < 1e-6 && (rates[1] - 200.0).abs() < 1e-6);
+    let logged = lines.lock().expect("log lines").clone();
+    assert!(
+        logged
+            .iter()
+            .any(|l| l.contains("rate changed from 200.0 to 500.0 Hz")),
+        "{logged:?}"
+    );
+    // The same 500 Hz record alone, the meter started on it: what the node must measure once
+    // the change is behind it.
+    let alone = run_messages(
+        &config,
+        op,
+        &timed(&after, switch_s),
+        &[("measured_window_s", 60.0)],
+        NodeLog::quiet("test"),
+    );
+    let alone = alone.borrow();
+    assert_eq!(alone.measured.len(), 3);
+    let e = synthetic_stats::expected(&config, op, &after, 0, 60.0);
+    let ms_error = wk_mean_square_error(500.0);
+    for (k, m) in seen.measured.iter().enumerate().skip(2) {
+        assert_eq!(m.status, RideMeasured::STATUS_OK, "{}", m.status_text);
+        assert!(
+            (m.sample_rate - 500.0).abs() < 1e-6,
+            "window {k}: {}",
+            m.sample_rate
+        );
+        let deviation = (m.vertical.weighted_rms.powi(2) - e.mean_square) / e.mean_square;
+        let restart = if k == 2 { 0.05 } else { 0.0 };
+        let bound = 3.0 * e.sigma / e.mean_square + ms_error + restart;
+        let clean = &alone.measured[k - 2];
+        let rel = m.vertical.weighted_rms / clean.vertical.weighted_rms - 1.0;
+        eprintln!(
+            "500 Hz window {k}: {} samples, rate changes {}, a_w {:.5} (500 Hz alone {:.5}, {rel:+.2e}), predicted {:.5}, ratio {:.4}, mean square {deviation:+.4} (bound {bound:.4}; Wk mean-square error {ms_error:.1e})",
+            m.vertical.sample_count, m.rate_change_count, m.vertical.weighted_rms,
+            clean.vertical.weighted_rms, m.vertical.predicted_weighted_rms, m.vertical.ratio
+        );
+        assert!(
+            deviation.abs() <= bound,
+            "window {k}: {deviation:+.4} > {bound:.4}"
+        );
+        let ratio = m.vertical.weighted_rms / m.vertical.predicted_weighted_rms;
+        assert!((m.vertical.ratio / ratio - 1.0).abs() < 1e-12);
+        if k == 2 {
+            // 16 samples taken at the old period and the restart's seed transient.
+            assert!(rel.abs() <= restart, "window {k}: {rel:+.2e}");
+        } else {
+            // Wk's slowest poles (0.4 Hz, Q = 1/√2) forget the restart's state as
+            // e^(−1.78 t): 58 s on it is gone; the designs agree (the same 2 ms intervals).
+            assert!(rel.abs() <= 1e-9, "window {k}: {rel:+.2e}");
+            assert_eq!(m.rate_change_count, 0);
+            assert_eq!(m.vertical.sample_count, clean.vertical.sample_count);
+            assert!(m.vertical.sample_count.abs_diff(30_000) <= 1, "window {k}");
+        }
     }
 }
