@@ -1,6 +1,8 @@
 //! `bag::replay` and `metro_ride replay`: determinism, `--check` catching an altered value, a
-//! truncated bag, and a `metro_ride_node --record` bag (node run inside the lo-only namespace
-//! through tests/interop/peers/netns.sh) that decodes and passes `replay --check`.
+//! truncated bag, a `metro_ride_node --record` bag (node run inside the lo-only namespace
+//! through tests/interop/peers/netns.sh) that decodes and passes `replay --check`, and a bag
+//! with the floor IMU replayed through the node's meter (its `/ride/measured` windows as
+//! `metro_ride measure` measures them, checked against the recorded IMU).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -16,7 +18,9 @@ use metro_ride::msg::{
 };
 use metro_ride::node_config::settings::NodeSettings;
 use metro_ride::params::Config;
-use metro_ride::replay::{check, read_inputs, replay, write_outputs, Pace, ReplayOutputs};
+use metro_ride::replay::{
+    check, read_inputs, read_inputs_with_imu, replay, write_outputs, Pace, ReplayOutputs,
+};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -319,7 +323,8 @@ fn node_records_a_bag_that_decodes_and_passes_check() {
         .spawn()
         .expect("start the node");
     let t0 = Instant::now();
-    while t0.elapsed() < Duration::from_secs(4) {
+    // 13 s: the demo IMU's first 10 s window closes, so the check has a measured window.
+    while t0.elapsed() < Duration::from_secs(13) {
         if let Some(st) = child.try_wait().expect("wait") {
             panic!("node exited early: {st}");
         }
@@ -363,6 +368,7 @@ fn node_records_a_bag_that_decodes_and_passes_check() {
         "/ride/modes",
         "/diagnostics",
         "/ride/measured/imu",
+        "/ride/measured",
     ] {
         assert!(
             counts.get(t).copied().unwrap_or(0) > 0,
@@ -381,5 +387,128 @@ fn node_records_a_bag_that_decodes_and_passes_check() {
         String::from_utf8_lossy(&o.stderr)
     );
     assert!(text.contains("check passed"), "{text}");
+    let windows = counts["/ride/measured"];
+    assert!(
+        text.contains(&format!(
+            "{windows} /ride/measured windows against the recorded IMU"
+        )),
+        "{text}"
+    );
     let _ = std::fs::remove_dir_all(dir);
+}
+
+/// `metro_ride synth` bag: 60 km/h, `duration_s`, seed 7.
+fn synth_bag(name: &str, duration_s: &str) -> PathBuf {
+    let dir = tmp(name);
+    let o = Command::new(env!("CARGO_BIN_EXE_metro_ride"))
+        .args(["synth", "--speed-kmh", "60", "--duration", duration_s])
+        .args(["--seed", "7", "--out"])
+        .arg(&dir)
+        .output()
+        .expect("run synth");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    dir
+}
+
+/// A bag with the floor IMU replays through the node's meter: two replays give the same
+/// windows; each window measures exactly what `metro_ride measure` measures on the same bag
+/// (the same IMU messages in the same order through the same meter: equal to rounding, 1e-12)
+/// and predicts the same (a constant 60 km/h: the same report in force, so the ratio agrees
+/// to 1e-9 once the first evaluation is in; the first window also holds the node's initial
+/// point until the first speed sample, whose share depends on when each driver evaluates);
+/// the replayed bag holds `/ride/measured` and its IMU, passes `--check`, and a check catches
+/// one altered MTVV.
+#[test]
+fn a_bag_with_an_imu_replays_through_the_meter_and_passes_check() {
+    let s = settings();
+    let bag = synth_bag("synth_imu", "45");
+    let log = read_inputs_with_imu(&bag, "/train/speed", "/train/load", "/ride/measured/imu")
+        .expect("read");
+    assert_eq!(log.imu.len(), 45 * 200, "200 Hz for 45 s");
+    let a = replay(&log, &mut evaluator(), &s, Pace::AsFastAsPossible, |_| {}).expect("a");
+    let b = replay(&log, &mut evaluator(), &s, Pace::AsFastAsPossible, |_| {}).expect("b");
+    // Identical bytes (the messages hold NaN for what a window lacks, so not `==`).
+    let (da, db) = (tmp("synth_imu_a"), tmp("synth_imu_b"));
+    write_outputs(&a, &log, &da, &s).expect("write a");
+    write_outputs(&b, &log, &db, &s).expect("write b");
+    assert!(
+        dump(&da) == dump(&db),
+        "two replays of one bag are identical"
+    );
+    assert_eq!(a.measured.len(), 4, "10 s windows in 45 s");
+    assert!(a.comfort.len() > 40, "comfort published throughout");
+    let o = Command::new(env!("CARGO_BIN_EXE_metro_ride"))
+        .args(["measure", "--json"])
+        .arg(&bag)
+        .output()
+        .expect("run measure");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // JSON: NaN (what a window lacks) is null.
+    let offline: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
+    let offline = offline.as_array().expect("an array of windows");
+    assert_eq!(offline.len(), a.measured.len());
+    for (k, ((log_ns, r), m)) in a.measured.iter().zip(offline).enumerate() {
+        let num = |path: &[&str]| {
+            let v = path.iter().fold(m, |v, key| &v[*key]);
+            v.as_f64()
+                .unwrap_or_else(|| panic!("window {k}: {path:?} = {v}"))
+        };
+        let rel = |x: f64, y: f64| (x / y - 1.0).abs();
+        let (a_w, ratio) = (
+            num(&["vertical", "weighted_rms"]),
+            num(&["vertical", "ratio"]),
+        );
+        eprintln!(
+            "window {k} (logged {log_ns}): replay a_w {:.6} ratio {:.6}, measure a_w {a_w:.6} ratio {ratio:.6}",
+            r.vertical.weighted_rms, r.vertical.ratio
+        );
+        let stamp_ns =
+            num(&["header", "stamp", "sec"]) * 1e9 + num(&["header", "stamp", "nanosec"]);
+        assert_eq!(r.header.stamp.to_nanos(), stamp_ns as i64);
+        assert!(rel(r.vertical.weighted_rms, a_w) < 1e-12);
+        assert!(rel(r.roll.vdv, num(&["roll", "vdv"])) < 1e-12);
+        if k > 0 {
+            assert!(rel(r.vertical.ratio, ratio) < 1e-9, "window {k}");
+            assert!(
+                rel(r.point_ratio, num(&["point_ratio"])) < 1e-9,
+                "window {k}"
+            );
+        }
+        // Logged when the IMU message that closed it was.
+        let closing = log
+            .imu
+            .iter()
+            .find(|i| i.message.header.stamp == r.header.stamp);
+        assert_eq!(closing.map(|i| i.log_time_ns), Some(*log_ns));
+    }
+    let out = da;
+    let _ = std::fs::remove_dir_all(db);
+    let topics: Vec<String> = dump(&out).into_iter().map(|m| m.0).collect();
+    let count = |t: &str| topics.iter().filter(|x| *x == t).count();
+    assert_eq!(count("/ride/measured"), 4);
+    assert_eq!(count("/ride/measured/imu"), 45 * 200);
+    let r = check(&out, &mut evaluator(), &s, 1e-9, 5).expect("check");
+    assert!(r.passed() && r.measured == 4, "{r:?}");
+    let o = Command::new(env!("CARGO_BIN_EXE_metro_ride"))
+        .args(["replay", "--check"])
+        .arg(&out)
+        .output()
+        .expect("run");
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{text}");
+    assert!(
+        text.contains("4 /ride/measured windows against the recorded IMU"),
+        "{text}"
+    );
+    // One MTVV off by 1e-6: exactly that field fails.
+    let mut altered = a.clone();
+    altered.measured[2].1.vertical.mtvv *= 1.0 + 1e-6;
+    let dir = tmp("synth_imu_altered");
+    write_outputs(&altered, &log, &dir, &s).expect("write");
+    let r = check(&dir, &mut evaluator(), &s, 1e-9, 3).expect("check");
+    assert_eq!(r.failures, 1, "{r:?}");
+    assert_eq!(r.worst[0].field, "/ride/measured[2].vertical.mtvv");
+    for d in [bag, out, dir] {
+        let _ = std::fs::remove_dir_all(d);
+    }
 }

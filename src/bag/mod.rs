@@ -32,7 +32,10 @@ use std::io;
 use std::path::PathBuf;
 
 pub use metadata::Qos;
-pub use read::{read_float64_topics, read_messages, BagReader, InputLog, InputSample, RawMessage};
+pub use read::{
+    read_float64_topics, read_input_topics, read_messages, BagReader, ImuInput, InputLog,
+    InputSample, RawMessage,
+};
 pub use record::{BagWriter, RawTopic, Topic};
 pub use recover::{recover, Recovery};
 

@@ -273,7 +273,8 @@ pub enum Command {
         #[arg(long, value_name = "OUT_BAG")]
         out: Option<PathBuf>,
         /// Check every recorded /ride/comfort and /ride/rms message of BAG against a
-        /// re-evaluation at its own operating point (speed, load_fraction); exit 1 on a
+        /// re-evaluation at its own operating point (speed, load_fraction), and every
+        /// /ride/measured window against the recorded IMU through the meter; exit 1 on a
         /// deviation above --tolerance.
         #[arg(long)]
         check: bool,
@@ -292,6 +293,9 @@ pub enum Command {
         /// Load topic (std_msgs/msg/Float64, fraction of rated load).
         #[arg(long, default_value = "/train/load")]
         load_topic: String,
+        /// Floor-IMU topic (sensor_msgs/msg/Imu): through the node's meter when the bag has it.
+        #[arg(long, default_value = "/ride/measured/imu")]
+        imu_topic: String,
         #[command(flatten)]
         model: ModelChoice,
     },

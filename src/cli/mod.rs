@@ -112,6 +112,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             as_fast_as_possible: _,
             speed_topic,
             load_topic,
+            imu_topic,
             model,
         } => replay::run(replay::ReplayArgs {
             bag,
@@ -122,6 +123,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             speedup,
             speed_topic,
             load_topic,
+            imu_topic,
             model,
         }),
         Command::Frf {

@@ -11,7 +11,7 @@ use super::args::ModelChoice;
 use super::{load_config, CliError};
 use crate::evaluate::Evaluator;
 use crate::node_config::settings::NodeSettings;
-use crate::replay::{check, read_inputs, replay_to_bag, Pace};
+use crate::replay::{check, read_inputs_with_imu, replay_to_bag, Pace};
 
 /// The parsed `replay` arguments.
 #[derive(Debug)]
@@ -24,6 +24,7 @@ pub struct ReplayArgs {
     pub speedup: Option<f64>,
     pub speed_topic: String,
     pub load_topic: String,
+    pub imu_topic: String,
     pub model: ModelChoice,
 }
 
@@ -38,14 +39,15 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
         .check("--tolerance", a.tolerance)
         .map_err(|e| CliError::Usage(e.to_string()))?;
     let config = a.model.apply(load_config(a.config.as_deref())?);
-    let settings = NodeSettings::from_parameters(&BTreeMap::new(), false, |t| t.to_string())
+    let mut settings = NodeSettings::from_parameters(&BTreeMap::new(), false, |t| t.to_string())
         .map_err(|e| CliError::Usage(e.to_string()))?;
+    settings.topics.imu = a.imu_topic.clone();
     // The node's default advice range must suit the model, as at the node's start-up.
     settings
         .check_against_model(config.operation.max_speed_m_per_s)
         .map_err(|e| CliError::Usage(format!("--config: {e}")))?;
     let mut evaluator = Evaluator::new(config)?;
-    let log = read_inputs(&a.bag, &a.speed_topic, &a.load_topic)?;
+    let log = read_inputs_with_imu(&a.bag, &a.speed_topic, &a.load_topic, &a.imu_topic)?;
     if let Some(s) = log.skipped_summary() {
         eprintln!("replay: {s}");
     }
@@ -73,7 +75,7 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     }
     let pace = a.speedup.map_or(Pace::AsFastAsPossible, Pace::Speedup);
     let bar = std::io::stderr().is_terminal().then(|| {
-        let b = indicatif::ProgressBar::new(log.samples.len() as u64);
+        let b = indicatif::ProgressBar::new((log.samples.len() + log.imu.len()) as u64);
         b.set_style(
             indicatif::ProgressStyle::with_template("replay {bar:40} {pos}/{len} inputs {per_sec}")
                 .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
@@ -83,7 +85,7 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     let t0 = Instant::now();
     let progress = |i| {
         if let Some(b) = &bar {
-            if i % 64 == 0 || i == log.samples.len() {
+            if i % 64 == 0 || i == log.samples.len() + log.imu.len() {
                 b.set_position(i as u64);
             }
         }
@@ -102,10 +104,11 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
         b.finish_and_clear();
     }
     println!(
-        "replayed {} input messages ({} speed, {} load) in {:.3} s ({:.0} messages/s): {} evaluations ({} computed), {} comfort, {} rms, {} advice, {} exposure, {} modes, {} diagnostics messages",
+        "replayed {} input messages ({} speed, {} load, {} IMU) in {:.3} s ({:.0} messages/s): {} evaluations ({} computed), {} comfort, {} rms, {} advice, {} exposure, {} modes, {} diagnostics, {} measured messages",
         out.inputs,
         log.count(0),
         log.count(1),
+        log.imu.len(),
         secs,
         out.inputs as f64 / secs.max(1e-9),
         out.comfort,
@@ -115,7 +118,8 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
         out.advice,
         out.exposure,
         out.modes,
-        out.diagnostics
+        out.diagnostics,
+        out.measured
     );
     if out.skipped_ns > 0 {
         eprintln!(
@@ -145,8 +149,8 @@ fn check_outputs(
             eprintln!("replay: warning: bag damaged {d}; checked the messages before it");
         }
         println!(
-            "check: {} {} and {} {} messages re-evaluated at their operating points, {} {} messages against the accumulation rule, {} {} messages against a new sweep; {} fields, tolerance {:e} (relative)",
-            r.comfort, t.comfort, r.rms, t.rms, r.exposure, t.exposure, r.advice, t.advice, r.fields, a.tolerance
+            "check: {} {} and {} {} messages re-evaluated at their operating points, {} {} messages against the accumulation rule, {} {} messages against a new sweep, {} {} windows against the recorded IMU through the meter; {} fields, tolerance {:e} (relative)",
+            r.comfort, t.comfort, r.rms, t.rms, r.exposure, t.exposure, r.advice, t.advice, r.measured, t.measured, r.fields, a.tolerance
         );
         println!("worst deviations (field, recorded, replayed, relative):");
         for d in &r.worst {

@@ -20,8 +20,14 @@
 //!   `current_speed` (the range, band tolerance and resonance margin as recorded in it, the
 //!   sweep step and harmonics the node's defaults, see [`advisor::settings_of`]).
 //!
-//! Bags without advice or exposure topics (older recordings) are checked on comfort and rms
-//! alone. Sweeps and evaluations are cached per load and operating point.
+//! - `/ride/measured`: the recorded IMU through the node's meter, window by window, and the
+//!   predicted fields consistent with the rest of each message (the [`measured`] module).
+//!
+//! Bags without advice, exposure or measured topics (older recordings, bags without an IMU)
+//! are checked on what they hold. Sweeps and evaluations are cached per load and operating
+//! point.
+
+mod measured;
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -36,7 +42,9 @@ use crate::engine::advisor;
 use crate::engine::convert;
 use crate::engine::dosimeter::{self, health_rms};
 use crate::evaluate::{EvaluateError, Evaluator, OperatingPoint, RideReport};
-use crate::msg::{from_cdr, RideAdvice, RideComfort, RideExposure, RideRms, RosMessage};
+use crate::msg::{
+    from_cdr, Imu, RideAdvice, RideComfort, RideExposure, RideMeasured, RideRms, RosMessage,
+};
 use crate::node_config::settings::NodeSettings;
 
 /// One compared field.
@@ -65,6 +73,8 @@ pub struct CheckReport {
     pub advice: usize,
     /// Recorded exposure messages checked.
     pub exposure: usize,
+    /// Recorded measured windows checked.
+    pub measured: usize,
     /// Fields compared.
     pub fields: usize,
     /// The worst deviations, worst first (at most `keep`).
@@ -132,9 +142,9 @@ impl Compare<'_> {
     }
 }
 
-/// Checks every `/ride/comfort`, `/ride/rms`, `/ride/advice` and `/ride/exposure` message of
-/// `bag` (on `settings`' topics) as the module documentation says. Keeps the `keep` worst
-/// deviations.
+/// Checks every `/ride/comfort`, `/ride/rms`, `/ride/advice`, `/ride/exposure` and
+/// `/ride/measured` message of `bag` (on `settings`' topics) as the module documentation says.
+/// Keeps the `keep` worst deviations.
 pub fn check(
     bag: &Path,
     evaluator: &mut Evaluator,
@@ -154,6 +164,8 @@ pub fn check(
         report: CheckReport::default(),
     };
     let mut exposures = Vec::new();
+    let mut measured =
+        measured::MeasuredCheck::new(settings).map_err(crate::engine::EngineError::from)?;
     for item in read_messages(bag) {
         let msg = match item {
             Ok(m) => m,
@@ -173,6 +185,10 @@ pub fn check(
         } else if topic == t.exposure {
             // Checked after the pass: each needs the rms or comfort message of its stamp.
             exposures.push((msg.log_time_ns, decode::<RideExposure>(&msg)?));
+        } else if topic == t.imu {
+            measured.imu(&decode::<Imu>(&msg)?);
+        } else if topic == t.measured {
+            measured.window(msg.log_time_ns, decode::<RideMeasured>(&msg)?);
         }
     }
     if c.report.comfort + c.report.rms == 0 {
@@ -184,6 +200,8 @@ pub fn check(
         )));
     }
     c.exposures(&exposures)?;
+    measured.finish(&mut c.report, tolerance, keep, &t.measured);
+    c.report.measured = measured.recorded();
     Ok(c.report)
 }
 

@@ -2,15 +2,18 @@
 //! memory, [`replay_to_bag`] streamed to a new bag, [`write_outputs`], and the check of
 //! recorded outputs ([`check()`]).
 //!
-//! How it fits: the inputs come from [`read_float64_topics`] (speed and load, log-time order)
-//! and drive the node's own [`Engine`], the DDS-free core of `metro_ride_node`: each sample is
-//! handed to [`Engine::on_sample`] at a synthetic [`Instant`] = origin + (log time − first log
-//! time), and between two samples the replay fires the timer wake-ups the node would
+//! How it fits: the inputs come from [`read_input_topics`] (speed and load, and the floor
+//! IMU when the bag has it; log-time order) and drive the node's own [`Engine`], the DDS-free
+//! core of `metro_ride_node`: each sample is handed to [`Engine::on_sample`] (an IMU message
+//! to [`Engine::on_imu`]) at a synthetic [`Instant`] = origin + (log time − first log
+//! time), and between two inputs the replay fires the timer wake-ups the node would
 //! ([`Engine::next_wake_after`]), so evaluations, advice, exposure, staleness and diagnostics
 //! are the engine's decisions on the bag's clock. The engine runs on simulated time set to the
 //! log time of each wake-up, so the stamps (header and log time) of the replayed messages are
-//! the log times at which the decisions were taken, and the exposure accumulates on them. A
-//! collecting sink keeps what the engine publishes. Every decision depends only on log times:
+//! the log times at which the decisions were taken, and the exposure accumulates on them. The
+//! measured windows (`/ride/measured`) keep the IMU's header stamp, as the node's do; their log
+//! time is the log time of the IMU message that closed them. A collecting sink keeps what the
+//! engine publishes. Every decision depends only on log times:
 //! two replays of one bag give identical messages.
 //!
 //! `--check` ([`check()`], in the [`check`](mod@check) module) checks a bag's recorded
@@ -29,7 +32,7 @@ use std::time::{Duration, Instant};
 use ros2_client::builtin_interfaces::Time;
 
 use crate::advice::AdviceError;
-use crate::bag::read::{read_float64_topics, InputLog};
+use crate::bag::read::{read_input_topics, ImuInput, InputLog, InputSample};
 use crate::bag::record::{BagWriter, RecordSummary, Topic};
 use crate::bag::BagError;
 use crate::engine::input::InputKind;
@@ -39,8 +42,8 @@ use crate::engine::Engine;
 use crate::evaluate::{EvaluateError, Evaluator, OperatingPoint};
 use crate::exposure::ExposureError;
 use crate::msg::{
-    Clock, DiagnosticArray, Float64, Header, RideAdvice, RideComfort, RideExposure, RideModes,
-    RideRms,
+    Clock, DiagnosticArray, Float64, Header, Imu, RideAdvice, RideComfort, RideExposure,
+    RideMeasured, RideModes, RideRms,
 };
 use crate::node_config::qos;
 use crate::node_config::settings::NodeSettings;
@@ -71,7 +74,9 @@ pub struct ReplayOutputs {
     pub modes: Vec<(u64, RideModes)>,
     /// `/diagnostics`.
     pub diagnostics: Vec<(u64, DiagnosticArray)>,
-    /// Input messages offered.
+    /// `/ride/measured` (when the bag holds the IMU).
+    pub measured: Vec<(u64, RideMeasured)>,
+    /// Input messages offered (speed, load and IMU).
     pub inputs: usize,
     /// Evaluations published (reused reports included).
     pub evaluations: u64,
@@ -133,7 +138,9 @@ pub struct ReplayCounts {
     pub modes: usize,
     /// `/diagnostics`.
     pub diagnostics: usize,
-    /// Input messages offered.
+    /// `/ride/measured`.
+    pub measured: usize,
+    /// Input messages offered (speed, load and IMU).
     pub inputs: usize,
     /// Model evaluations actually computed.
     pub computed: u64,
@@ -150,11 +157,12 @@ impl ReplayCounts {
             Kind::Exposure => self.exposure += 1,
             Kind::Modes => self.modes += 1,
             Kind::Diagnostics => self.diagnostics += 1,
+            Kind::Measured => self.measured += 1,
         }
     }
 }
 
-/// Replays `log` (topic 0 = speed, topic 1 = load) with `settings`' timing, thresholds,
+/// Replays `log` (topic 0 = speed, topic 1 = load, and its IMU messages) with `settings`' timing, thresholds,
 /// initial point, frame and hardware ids, keeping every output in memory (for tests and
 /// benchmarks; [`replay_to_bag`] streams instead). `progress` is called after each input
 /// sample with the number done so far. `evaluator` comes back with the caches of the last
@@ -168,7 +176,7 @@ pub fn replay(
 ) -> Result<ReplayOutputs, ReplayError> {
     let collected = Rc::new(RefCell::new(ReplayOutputs::default()));
     let keep = Rc::clone(&collected);
-    let sink = Sink(move |ns, out| keep.borrow_mut().push(ns, out));
+    let sink = Sink::new(move |ns, out| keep.borrow_mut().push(ns, out));
     let counts = drive(
         log,
         evaluator,
@@ -207,7 +215,7 @@ pub fn replay_to_bag(
         error: None,
     }));
     let stream = Rc::clone(&state);
-    let sink = Sink(move |ns, out| stream.borrow_mut().accept(ns, out));
+    let sink = Sink::new(move |ns, out| stream.borrow_mut().accept(ns, out));
     let failed = || match state.borrow_mut().error.take() {
         Some(e) => Err(ReplayError::Bag(e)),
         None => Ok(()),
@@ -231,8 +239,44 @@ pub fn replay_to_bag(
     Ok((counts, summary))
 }
 
+/// One input of the replay.
+#[derive(Clone, Copy)]
+enum Input<'a> {
+    Float(&'a InputSample),
+    Imu(&'a ImuInput),
+}
+
+impl Input<'_> {
+    fn log_time_ns(&self) -> u64 {
+        match self {
+            Input::Float(s) => s.log_time_ns,
+            Input::Imu(m) => m.log_time_ns,
+        }
+    }
+}
+
+/// The speed/load samples and the IMU messages merged in log-time order (at equal log times
+/// the speed and load first).
+fn merged(log: &InputLog) -> Vec<Input<'_>> {
+    let mut out = Vec::with_capacity(log.samples.len() + log.imu.len());
+    let (mut floats, mut imu) = (log.samples.iter().peekable(), log.imu.iter().peekable());
+    loop {
+        let take_float = match (floats.peek(), imu.peek()) {
+            (Some(f), Some(m)) => f.log_time_ns <= m.log_time_ns,
+            (Some(_), None) => true,
+            (None, Some(_)) => false,
+            (None, None) => return out,
+        };
+        if take_float {
+            out.extend(floats.next().map(Input::Float));
+        } else {
+            out.extend(imu.next().map(Input::Imu));
+        }
+    }
+}
+
 /// The replay loop: the engine on the bag's clock, publishing into `sink`; `failed` is polled
-/// after each input sample and stops the replay with its error.
+/// after each input and stops the replay with its error.
 fn drive(
     log: &InputLog,
     evaluator: &mut Evaluator,
@@ -242,11 +286,13 @@ fn drive(
     sink: Box<dyn Outputs>,
     failed: impl Fn() -> Result<(), ReplayError>,
 ) -> Result<ReplayCounts, ReplayError> {
-    let Some(first) = log.samples.first().map(|s| s.log_time_ns) else {
+    if log.samples.is_empty() {
         return Err(ReplayError::Empty(
             "no speed or load message in the bag".into(),
         ));
-    };
+    }
+    let inputs = merged(log);
+    let first = inputs.first().map_or(0, Input::log_time_ns);
     let initial = OperatingPoint {
         speed_m_per_s: settings.initial_speed_m_per_s,
         load_fraction: settings.initial_load_fraction,
@@ -284,26 +330,29 @@ fn drive(
         at(first, 0),
     )?
     .without_wall_clock_values();
-    let step = |engine: &mut Engine, now: Instant, skipped: u64| {
+    let clock = |engine: &mut Engine, now: Instant, skipped: u64| {
         engine.on_clock(
             Ok(Clock {
                 clock: stamp(ns_of(now, skipped)),
             }),
             now,
         );
+    };
+    let step = |engine: &mut Engine, now: Instant, skipped: u64| {
+        clock(engine, now, skipped);
         engine.step(now)
     };
     let mut now = at(first, 0);
     let mut previous_ns = first;
     step(&mut engine, now, 0);
-    for (i, s) in log.samples.iter().enumerate() {
-        let log_ns = s.log_time_ns.max(first);
+    for (i, input) in inputs.iter().enumerate() {
+        let log_ns = input.log_time_ns().max(first);
         // A gap longer than the horizon: the timer runs up to the horizon, the rest is skipped.
         let gap = log_ns.saturating_sub(previous_ns);
         let horizon_ns = u64::try_from(horizon.as_nanos()).unwrap_or(u64::MAX);
         let skip = gap.saturating_sub(horizon_ns);
         let t_before_skip = at(log_ns, skipped_ns + skip);
-        // The timer wake-ups the node would have before this sample arrives.
+        // The timer wake-ups the node would have before this input arrives.
         loop {
             let wake = engine.next_wake_after(now);
             if wake > t_before_skip || !step(&mut engine, wake, skipped_ns) {
@@ -322,11 +371,20 @@ fn drive(
                 std::thread::sleep(wait);
             }
         }
-        let kind = match s.topic_index {
-            0 => InputKind::Speed,
-            _ => InputKind::Load,
-        };
-        engine.on_sample(kind, Ok(Float64 { data: s.value }), now);
+        match input {
+            Input::Float(s) => {
+                let kind = match s.topic_index {
+                    0 => InputKind::Speed,
+                    _ => InputKind::Load,
+                };
+                engine.on_sample(kind, Ok(Float64 { data: s.value }), now);
+            }
+            Input::Imu(m) => {
+                // The clock first: a window it closes is published at this log time.
+                clock(&mut engine, now, skipped_ns);
+                engine.on_imu(Ok(m.message.clone()), now);
+            }
+        }
         step(&mut engine, now, skipped_ns);
         failed()?;
         progress(i + 1);
@@ -334,25 +392,42 @@ fn drive(
     let computed = engine.computed_evaluations();
     *evaluator = engine.into_evaluator();
     Ok(ReplayCounts {
-        inputs: log.samples.len(),
+        inputs: inputs.len(),
         computed,
         skipped_ns,
         ..ReplayCounts::default()
     })
 }
 
-/// The sink of a replay: hands every output message the engine publishes, with its stamp
-/// (ns), to `F` ([`replay`] collects them, [`replay_to_bag`] streams them); inputs are left out.
-struct Sink<F>(F);
+/// The sink of a replay: hands every output message the engine publishes, with its log time
+/// (ns), to `F` ([`replay`] collects them, [`replay_to_bag`] streams them); inputs are left
+/// out, but the latest `/clock` is kept: it is the log time of a measured window.
+struct Sink<F> {
+    take: F,
+    clock_ns: u64,
+}
+
+impl<F: FnMut(u64, Out)> Sink<F> {
+    fn new(take: F) -> Sink<F> {
+        Sink { take, clock_ns: 0 }
+    }
+}
 
 impl<F: FnMut(u64, Out)> Outputs for Sink<F> {
     fn name(&self) -> &str {
         "replay"
     }
 
+    fn received(&mut self, record: &Record<'_>) -> Result<(), OutputError> {
+        if let Message::Clock(c) = record.message {
+            self.clock_ns = c.clock.to_nanos().max(0) as u64;
+        }
+        Ok(())
+    }
+
     fn published(&mut self, record: &Record<'_>) -> Result<(), OutputError> {
-        if let Some((ns, out)) = Out::of(&record.message) {
-            (self.0)(ns, out);
+        if let Some((ns, out)) = Out::of(&record.message, self.clock_ns) {
+            (self.take)(ns, out);
         }
         Ok(())
     }
@@ -367,6 +442,7 @@ impl ReplayOutputs {
             Out::Exposure(m) => self.exposure.push((ns, m)),
             Out::Modes(m) => self.modes.push((ns, m)),
             Out::Diagnostics(m) => self.diagnostics.push((ns, m)),
+            Out::Measured(m) => self.measured.push((ns, m)),
         }
     }
 }
@@ -384,11 +460,13 @@ enum Out {
     Exposure(RideExposure),
     Modes(RideModes),
     Diagnostics(DiagnosticArray),
+    Measured(RideMeasured),
 }
 
 impl Out {
-    /// The stamp (ns) and a copy of an output message; `None` for an input.
-    fn of(message: &Message<'_>) -> Option<(u64, Out)> {
+    /// The log time (ns) and a copy of an output message; `None` for an input. The log time is
+    /// the stamp, but for a measured window (stamped by the IMU) `clock_ns`, the decision's.
+    fn of(message: &Message<'_>, clock_ns: u64) -> Option<(u64, Out)> {
         let ns = |h: &Header| h.stamp.to_nanos().max(0) as u64;
         Some(match message {
             Message::Comfort(m) => (ns(&m.header), Out::Comfort((*m).clone())),
@@ -397,12 +475,10 @@ impl Out {
             Message::Exposure(m) => (ns(&m.header), Out::Exposure((*m).clone())),
             Message::Modes(m) => (ns(&m.header), Out::Modes((*m).clone())),
             Message::Diagnostics(m) => (ns(&m.header), Out::Diagnostics((*m).clone())),
-            // Replay does not feed the IMU through the meter yet, so it has no measured output.
-            Message::Speed(_)
-            | Message::Load(_)
-            | Message::Clock(_)
-            | Message::Imu(_)
-            | Message::Measured(_) => return None,
+            Message::Measured(m) => (clock_ns, Out::Measured((*m).clone())),
+            Message::Speed(_) | Message::Load(_) | Message::Clock(_) | Message::Imu(_) => {
+                return None
+            }
         })
     }
 
@@ -414,6 +490,7 @@ impl Out {
             Out::Exposure(_) => Kind::Exposure,
             Out::Modes(_) => Kind::Modes,
             Out::Diagnostics(_) => Kind::Diagnostics,
+            Out::Measured(_) => Kind::Measured,
         }
     }
 }
@@ -474,6 +551,8 @@ struct OutputBag {
     exposure: Topic<RideExposure>,
     modes: Topic<RideModes>,
     diag: Topic<DiagnosticArray>,
+    /// Only when the inputs hold the IMU (no topic that can never carry a message).
+    measured: Option<Topic<RideMeasured>>,
 }
 
 impl OutputBag {
@@ -497,7 +576,16 @@ impl OutputBag {
                 &msg,
             )?;
         }
+        let mut measured = None;
+        if let (Some(name), false) = (&inputs.imu_topic, inputs.imu.is_empty()) {
+            let imu = w.add_topic::<Imu>(name, qos::bag_qos(&qos::imu_feed()))?;
+            for m in &inputs.imu {
+                w.write(imu, m.log_time_ns, m.log_time_ns, &m.message)?;
+            }
+            measured = Some(w.add_topic(&t.measured, qos::bag_qos(&qos::output()))?);
+        }
         Ok(OutputBag {
+            measured,
             comfort: w.add_topic(&t.comfort, qos::bag_qos(&qos::output()))?,
             rms: w.add_topic(&t.rms, qos::bag_qos(&qos::output()))?,
             advice: w.add_topic(&t.advice, qos::bag_qos(&qos::output()))?,
@@ -517,6 +605,10 @@ impl OutputBag {
             Out::Exposure(m) => w.write(self.exposure, tn, tn, m),
             Out::Modes(m) => w.write(self.modes, tn, tn, m),
             Out::Diagnostics(m) => w.write(self.diag, tn, tn, m),
+            Out::Measured(m) => match self.measured {
+                Some(topic) => w.write(topic, tn, tn, m),
+                None => Ok(()),
+            },
         }
     }
 
@@ -544,6 +636,7 @@ pub fn write_outputs(
             Kind::Exposure => Out::Exposure(out.exposure[i].1.clone()),
             Kind::Modes => Out::Modes(out.modes[i].1.clone()),
             Kind::Diagnostics => Out::Diagnostics(out.diagnostics[i].1.clone()),
+            Kind::Measured => Out::Measured(out.measured[i].1.clone()),
         };
         bag.write(tn, &msg)?;
     }
@@ -559,6 +652,7 @@ enum Kind {
     Exposure,
     Modes,
     Diagnostics,
+    Measured,
 }
 
 /// (stamp, topic, index) of every output message: by stamp, and within one stamp in the
@@ -573,6 +667,7 @@ fn publishing_order(out: &ReplayOutputs) -> Vec<(u64, Kind, usize)> {
         .chain(times(&out.exposure, Kind::Exposure))
         .chain(times(&out.modes, Kind::Modes))
         .chain(times(&out.diagnostics, Kind::Diagnostics))
+        .chain(times(&out.measured, Kind::Measured))
         .collect();
     order.sort();
     order
@@ -580,5 +675,16 @@ fn publishing_order(out: &ReplayOutputs) -> Vec<(u64, Kind, usize)> {
 
 /// Reads the inputs of `bag` on `speed_topic` and `load_topic`.
 pub fn read_inputs(bag: &Path, speed_topic: &str, load_topic: &str) -> Result<InputLog, BagError> {
-    read_float64_topics(bag, &[speed_topic, load_topic])
+    read_input_topics(bag, &[speed_topic, load_topic], None)
+}
+
+/// [`read_inputs`], and the floor IMU's messages on `imu_topic` (none when the bag has no such
+/// topic).
+pub fn read_inputs_with_imu(
+    bag: &Path,
+    speed_topic: &str,
+    load_topic: &str,
+    imu_topic: &str,
+) -> Result<InputLog, BagError> {
+    read_input_topics(bag, &[speed_topic, load_topic], Some(imu_topic))
 }

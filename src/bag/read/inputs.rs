@@ -1,12 +1,13 @@
 //! The replay inputs of a bag: every `std_msgs/msg/Float64` sample of the speed and load
-//! topics, in log-time order ([`read_float64_topics`]).
+//! topics, in log-time order ([`read_float64_topics`]), and optionally the floor IMU's
+//! `sensor_msgs/msg/Imu` messages ([`read_input_topics`]).
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
 use super::{BagReader, ChannelInfo, RawMessage};
 use crate::bag::{BagError, Damage};
-use crate::msg::{from_cdr, Float64, RosMessage};
+use crate::msg::{from_cdr, Float64, Imu, RosMessage};
 
 /// One input value: the message's topic (index into [`InputLog::topics`]), log time, value.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -19,6 +20,13 @@ pub struct InputSample {
     pub value: f64,
 }
 
+/// One IMU message and its log (receive) time, ns.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImuInput {
+    pub log_time_ns: u64,
+    pub message: Imu,
+}
+
 /// The input messages of a bag, ready for a deterministic replay.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct InputLog {
@@ -26,6 +34,10 @@ pub struct InputLog {
     pub topics: Vec<String>,
     /// The samples in log-time order, ties in file order.
     pub samples: Vec<InputSample>,
+    /// The IMU topic asked for, if any.
+    pub imu_topic: Option<String>,
+    /// Its messages in log-time order, ties in file order.
+    pub imu: Vec<ImuInput>,
     /// Messages on other topics, skipped, counted per topic.
     pub skipped: BTreeMap<String, u64>,
     /// Where the bag was damaged, if it was; the samples are those read before it.
@@ -78,6 +90,9 @@ impl InputLog {
     }
 
     pub(super) fn take(&mut self, msg: RawMessage) -> Result<(), BagError> {
+        if self.imu_topic.as_deref() == Some(msg.topic()) {
+            return self.take_imu(msg);
+        }
         let Some(topic_index) = self.topics.iter().position(|t| t == msg.topic()) else {
             *self.skipped.entry(msg.topic().to_owned()).or_default() += 1;
             return Ok(());
@@ -96,12 +111,44 @@ impl InputLog {
         });
         Ok(())
     }
+
+    fn take_imu(&mut self, msg: RawMessage) -> Result<(), BagError> {
+        if msg.channel.schema_name != Imu::TYPE_NAME || msg.channel.message_encoding != "cdr" {
+            return Err(BagError::WrongType {
+                topic: msg.topic().to_owned(),
+                expected: Imu::TYPE_NAME,
+                found: msg.channel.schema_name.clone(),
+                encoding: msg.channel.message_encoding.clone(),
+            });
+        }
+        let message = from_cdr::<Imu>(&msg.data).map_err(|e| BagError::Payload {
+            topic: msg.topic().to_owned(),
+            log_time_ns: msg.log_time_ns,
+            type_name: Imu::TYPE_NAME.into(),
+            reason: e.to_string(),
+        })?;
+        self.imu.push(ImuInput {
+            log_time_ns: msg.log_time_ns,
+            message,
+        });
+        Ok(())
+    }
 }
 
 /// Reads the `std_msgs/msg/Float64` messages of `topics` from the bag at `path`, in log-time
 /// order. Other topics are counted in [`InputLog::skipped`]; an input topic of another type is
 /// an error naming it; damage ends the log early and is kept in [`InputLog::damage`].
 pub fn read_float64_topics(path: impl AsRef<Path>, topics: &[&str]) -> Result<InputLog, BagError> {
+    read_input_topics(path, topics, None)
+}
+
+/// [`read_float64_topics`], and the `sensor_msgs/msg/Imu` messages of `imu_topic` into
+/// [`InputLog::imu`] (a message of another type on it is an error naming it).
+pub fn read_input_topics(
+    path: impl AsRef<Path>,
+    topics: &[&str],
+    imu_topic: Option<&str>,
+) -> Result<InputLog, BagError> {
     let reader = BagReader::open(path)?;
     for channel in reader.channels() {
         if topics.contains(&channel.topic.as_str()) {
@@ -109,6 +156,7 @@ pub fn read_float64_topics(path: impl AsRef<Path>, topics: &[&str]) -> Result<In
         }
     }
     let mut log = InputLog::new(topics);
+    log.imu_topic = imu_topic.map(str::to_owned);
     for item in reader.into_messages() {
         match item {
             Ok(msg) => log.take(msg)?,

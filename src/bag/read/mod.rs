@@ -35,7 +35,7 @@ mod summary;
 use super::metadata::BagFileList;
 use super::{BagError, Damage};
 use chunks::{decode_chunk, time_runs, ChannelTable};
-pub use inputs::{read_float64_topics, InputLog, InputSample};
+pub use inputs::{read_float64_topics, read_input_topics, ImuInput, InputLog, InputSample};
 use records::{damage, frame_at, u32_at, Frame};
 use summary::{data_crc_damage, index, NotIndexed};
 
