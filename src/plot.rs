@@ -1,6 +1,7 @@
 //! SVG figures for the CLI: transfer functions (like the thesis's Figs. 4.1-4.3), operator-point
-//! PSDs with the wheel lines as markers, metrics against speed, and grouped bar charts of the
-//! parametric study (like Figs. 5.1-5.17).
+//! PSDs with the wheel lines as markers, metrics against speed, stacked panels sharing a time
+//! axis (measured against predicted running rms, one panel per axis), and grouped bar charts of
+//! the parametric study (like Figs. 5.1-5.17).
 //!
 //! Plots are drawn with `plotters`' SVG backend; every axis carries its quantity and unit, log
 //! axes are used where the thesis uses them, and every series has a legend entry.
@@ -92,6 +93,37 @@ pub fn line_plot(
     series: &[Series<'_>],
     markers: &[Markers],
 ) -> Result<(), PlotError> {
+    let root = SVGBackend::new(path, (960, 640)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(path, e))?;
+    draw_scaled(&root, figure, series, markers).map_err(|e| err(path, e))?;
+    root.present().map_err(|e| err(path, e))
+}
+
+/// One panel of [`panels_plot`]: its axes and curves.
+pub struct Panel<'a> {
+    pub figure: Figure<'a>,
+    pub series: Vec<Series<'a>>,
+}
+
+/// Draws `panels` stacked top to bottom into one SVG file.
+pub fn panels_plot(path: &Path, panels: &[Panel<'_>]) -> Result<(), PlotError> {
+    let rows = panels.len().max(1);
+    let height = u32::try_from(360 * rows).unwrap_or(u32::MAX);
+    let root = SVGBackend::new(path, (960, height)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(path, e))?;
+    for (area, panel) in root.split_evenly((rows, 1)).iter().zip(panels) {
+        draw_scaled(area, &panel.figure, &panel.series, &[]).map_err(|e| err(path, e))?;
+    }
+    root.present().map_err(|e| err(path, e))
+}
+
+/// [`draw`] with the ranges of the data and the figure's scales.
+fn draw_scaled<'b>(
+    root: &Area<'b>,
+    figure: &Figure<'_>,
+    series: &[Series<'_>],
+    markers: &[Markers],
+) -> Result<(), Box<dyn std::error::Error + 'b>> {
     let xs = series.iter().flat_map(|s| s.x.iter().copied());
     let ys = series
         .iter()
@@ -99,11 +131,9 @@ pub fn line_plot(
         .chain(markers.iter().flat_map(|m| m.points.iter().map(|p| p.1)));
     let x_range = range(xs, figure.log_x);
     let y_range = range(ys, figure.log_y);
-    let root = SVGBackend::new(path, (960, 640)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(path, e))?;
     match (figure.log_x, figure.log_y) {
         (true, true) => draw(
-            &root,
+            root,
             figure,
             (x_range.0..x_range.1).log_scale(),
             (y_range.0..y_range.1).log_scale(),
@@ -111,7 +141,7 @@ pub fn line_plot(
             markers,
         ),
         (true, false) => draw(
-            &root,
+            root,
             figure,
             (x_range.0..x_range.1).log_scale(),
             y_range.0..y_range.1,
@@ -119,7 +149,7 @@ pub fn line_plot(
             markers,
         ),
         (false, true) => draw(
-            &root,
+            root,
             figure,
             x_range.0..x_range.1,
             (y_range.0..y_range.1).log_scale(),
@@ -127,7 +157,7 @@ pub fn line_plot(
             markers,
         ),
         (false, false) => draw(
-            &root,
+            root,
             figure,
             x_range.0..x_range.1,
             y_range.0..y_range.1,
@@ -135,8 +165,6 @@ pub fn line_plot(
             markers,
         ),
     }
-    .map_err(|e| err(path, e))?;
-    root.present().map_err(|e| err(path, e))
 }
 
 type Area<'b> = DrawingArea<SVGBackend<'b>, plotters::coord::Shift>;

@@ -103,3 +103,63 @@ fn a_bag_without_the_imu_topic_is_a_one_line_error() {
     assert!(err.contains("no message on /nothing/here"), "{err}");
     let _ = std::fs::remove_dir_all(&bag);
 }
+
+/// The polylines of an SVG (each one's number of points) and its text, parsed as XML.
+fn svg_parts(path: &Path) -> (Vec<usize>, Vec<String>) {
+    use quick_xml::events::Event;
+    let text = std::fs::read_to_string(path).expect("the SVG");
+    let mut reader = quick_xml::Reader::from_str(&text);
+    let (mut polylines, mut texts) = (Vec::new(), Vec::new());
+    loop {
+        match reader
+            .read_event()
+            .unwrap_or_else(|e| panic!("not XML: {e}"))
+        {
+            Event::Empty(e) | Event::Start(e) if e.name().as_ref() == "polyline" => {
+                let points = e
+                    .try_get_attribute("points")
+                    .expect("attribute")
+                    .expect("a points attribute");
+                let points = points.value.to_string();
+                polylines.push(points.split_whitespace().count());
+            }
+            Event::Text(t) => texts.push(t.into_inner().trim().to_string()),
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    (polylines, texts)
+}
+
+/// `--svg`: one panel per axis, each with the measured 1 s running rms and the predicted
+/// expected and worst-case values, one point a second: an 80 s record at 200 Hz (stamps 0 to
+/// 79.995 s) closes a second at 1, 2, ..., 79 s, so 9 series of 79 points (the legend's
+/// samples are 2-point lines).
+#[test]
+fn the_svg_holds_each_axis_measured_against_predicted_over_time() {
+    let bag = synth_bag("svg", &[]);
+    let svg = bag.join("running_rms.svg");
+    let o = metro_ride(&[
+        "measure",
+        bag.to_str().expect("utf-8"),
+        "--svg",
+        svg.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (polylines, texts) = svg_parts(&svg);
+    let series: Vec<usize> = polylines.iter().copied().filter(|&n| n > 2).collect();
+    assert_eq!(series, vec![79; 9], "polylines {polylines:?}");
+    for title in ["vertical (Wk)", "roll (We)", "pitch (We)"] {
+        assert!(texts.iter().any(|t| t == title), "{title}: {texts:?}");
+    }
+    for legend in [
+        "measured running rms (1 s)",
+        "predicted (expected)",
+        "predicted worst case",
+    ] {
+        assert_eq!(texts.iter().filter(|t| *t == legend).count(), 3, "{legend}");
+    }
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("79 one-second points per series"), "{err}");
+    let _ = std::fs::remove_dir_all(&bag);
+}

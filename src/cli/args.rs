@@ -340,6 +340,10 @@ pub enum Command {
         /// Print the RideMeasured messages as JSON instead of a table.
         #[arg(long)]
         json: bool,
+        /// Also draw the 1 s running rms of each axis over time against the prediction in
+        /// force (expected and worst case) into this SVG file.
+        #[arg(long, value_name = "FILE")]
+        svg: Option<PathBuf>,
     },
     /// Bag tools (see docs/bags.md).
     Bag {

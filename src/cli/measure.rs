@@ -2,7 +2,9 @@
 //! (`sensor_msgs/msg/Imu`) and its speed and load (`std_msgs/msg/Float64`) go, in log-time
 //! order, through the node's own engine ([`crate::engine::Engine`], on instants taken from the
 //! log times), so the evaluations follow the node's rules (thresholds, rate cap, refusals) and
-//! every window is the node's `RideMeasured`: printed as a table, or as JSON.
+//! every window is the node's `RideMeasured`: printed as a table, or as JSON. `--svg` draws
+//! the 1 s running rms of each axis over the bag's time against the prediction in force
+//! (expected and worst case): the library meter on the same samples, one point a second.
 
 use std::cell::RefCell;
 use std::path::Path;
@@ -14,11 +16,15 @@ use crate::bag::read::BagReader;
 use crate::bag::BagError;
 use crate::engine::input::InputKind;
 use crate::engine::logging::NodeLog;
+use crate::engine::measured::sample_of;
 use crate::engine::outputs::{Fanout, Message, OutputError, Outputs, Record};
 use crate::engine::Engine;
 use crate::evaluate::{Evaluator, OperatingPoint};
-use crate::msg::{from_cdr, Float64, Imu, RideMeasured, RosMessage};
+use crate::meter::stream::StreamConfig;
+use crate::meter::{AxisWindow, Meter, MeterConfig, Pushed};
+use crate::msg::{from_cdr, AxisRms, Float64, Imu, RideMeasured, RideRms, RosMessage};
 use crate::node_config::settings::NodeSettings;
+use crate::plot::{panels_plot, Figure, Panel, Series};
 
 /// What `measure` reads and how it prints.
 pub struct MeasureArgs<'a> {
@@ -29,6 +35,8 @@ pub struct MeasureArgs<'a> {
     pub load_topic: &'a str,
     pub window_s: Option<f64>,
     pub json: bool,
+    /// Draw the running rms against the prediction into this SVG file.
+    pub svg: Option<&'a Path>,
 }
 
 /// The bag's windows, measured against predicted.
@@ -50,9 +58,17 @@ pub fn run(args: &MeasureArgs<'_>) -> Result<(), CliError> {
         load_fraction: settings.initial_load_fraction,
     };
     let evaluator = Evaluator::new(load_config(args.config)?)?;
-    let windows = Rc::new(RefCell::new(Vec::new()));
+    let trace_config = MeterConfig {
+        stream: StreamConfig {
+            gap_limit_s: settings.measured.gap_limit_s,
+            ..StreamConfig::default()
+        },
+        ..MeterConfig::default()
+    };
+    let mut trace = Trace::new(Meter::new(trace_config)?);
+    let seen = Rc::new(RefCell::new(Seen::default()));
     let mut outputs = Fanout::new();
-    outputs.push(Box::new(Windows(Rc::clone(&windows))));
+    outputs.push(Box::new(Windows(Rc::clone(&seen))));
     let origin = Instant::now();
     let mut engine = Engine::starting_at(
         settings,
@@ -73,6 +89,8 @@ pub fn run(args: &MeasureArgs<'_>) -> Result<(), CliError> {
         if topic == args.imu_topic {
             let imu: Imu = decode(&msg.data, topic, msg.log_time_ns)?;
             imu_count += 1;
+            let t_s = msg.log_time_ns.saturating_sub(first) as f64 * 1e-9;
+            trace.push(&imu, t_s, seen.borrow().latest_rms.as_ref());
             engine.on_imu(Ok(imu), now);
         } else if topic == args.speed_topic || topic == args.load_topic {
             let value: Float64 = decode(&msg.data, topic, msg.log_time_ns)?;
@@ -85,13 +103,21 @@ pub fn run(args: &MeasureArgs<'_>) -> Result<(), CliError> {
         }
         engine.step(now);
     }
-    let windows = windows.take();
+    let windows = seen.take().windows;
     if imu_count == 0 {
         return Err(usage(format!(
             "{}: no message on {} (give the IMU topic with --imu-topic)",
             args.bag.display(),
             args.imu_topic
         )));
+    }
+    if let Some(path) = args.svg {
+        trace.draw(path)?;
+        eprintln!(
+            "measure: wrote {}: {} one-second points per series",
+            path.display(),
+            trace.points.len()
+        );
     }
     if args.json {
         print(&(serde_json::to_string_pretty(&windows)? + "\n"));
@@ -114,8 +140,15 @@ fn decode<T: RosMessage + serde::de::DeserializeOwned>(
     })
 }
 
-/// The sink that keeps the engine's measured windows.
-struct Windows(Rc<RefCell<Vec<RideMeasured>>>);
+/// What the sink keeps: the measured windows and the latest prediction published.
+#[derive(Default)]
+struct Seen {
+    windows: Vec<RideMeasured>,
+    latest_rms: Option<RideRms>,
+}
+
+/// The sink that keeps the engine's measured windows and its latest `/ride/rms`.
+struct Windows(Rc<RefCell<Seen>>);
 
 impl Outputs for Windows {
     fn name(&self) -> &str {
@@ -123,8 +156,10 @@ impl Outputs for Windows {
     }
 
     fn published(&mut self, r: &Record<'_>) -> Result<(), OutputError> {
-        if let Message::Measured(m) = r.message {
-            self.0.borrow_mut().push(m.clone());
+        match r.message {
+            Message::Measured(m) => self.0.borrow_mut().windows.push(m.clone()),
+            Message::Rms(m) => self.0.borrow_mut().latest_rms = Some(m.clone()),
+            _ => {}
         }
         Ok(())
     }
@@ -156,4 +191,126 @@ fn table(windows: &[RideMeasured], imu_count: u64) -> String {
         windows.len()
     ));
     out
+}
+
+/// Running rms over the interval of [`Trace`]'s points.
+const TRACE_INTERVAL_S: f64 = 1.0;
+
+/// One axis at one point of the trace: the measured 1 s running rms and the prediction in force.
+#[derive(Debug, Clone, Copy)]
+struct AxisPoint {
+    measured: f64,
+    expected: f64,
+    worst_case: f64,
+}
+
+impl AxisPoint {
+    fn of(w: &AxisWindow, predicted: Option<&AxisRms>) -> AxisPoint {
+        AxisPoint {
+            measured: w.metrics.map_or(f64::NAN, |m| m.running_rms_at_end.linear),
+            expected: predicted.map_or(f64::NAN, |p| p.weighted_total),
+            worst_case: predicted.map_or(f64::NAN, |p| p.weighted_total_worst_case),
+        }
+    }
+}
+
+/// One point a second: its time (s from the bag's first message, by log time) and the axes.
+#[derive(Debug, Clone, Copy)]
+struct TracePoint {
+    t_s: f64,
+    vertical: AxisPoint,
+    roll: AxisPoint,
+    pitch: AxisPoint,
+}
+
+/// The library meter on the bag's IMU samples, closed every [`TRACE_INTERVAL_S`] of IMU stamps
+/// to read the linear 1 s running rms at that instant (ISO 2631-1 6.3.1).
+struct Trace {
+    meter: Meter,
+    start_s: Option<f64>,
+    points: Vec<TracePoint>,
+}
+
+impl Trace {
+    fn new(meter: Meter) -> Trace {
+        Trace {
+            meter,
+            start_s: None,
+            points: Vec::new(),
+        }
+    }
+
+    /// One IMU message logged at `t_s`, with the prediction in force.
+    fn push(&mut self, imu: &Imu, t_s: f64, predicted: Option<&RideRms>) {
+        let sample = sample_of(imu);
+        if let Pushed::Dropped { .. } = self.meter.push(sample) {
+            return;
+        }
+        let start = *self.start_s.get_or_insert(sample.stamp_s);
+        if sample.stamp_s - start < TRACE_INTERVAL_S {
+            return;
+        }
+        self.start_s = Some(sample.stamp_s);
+        let w = self.meter.close_window();
+        self.points.push(TracePoint {
+            t_s,
+            vertical: AxisPoint::of(&w.vertical, predicted.map(|p| &p.vertical)),
+            roll: AxisPoint::of(&w.roll, predicted.map(|p| &p.roll)),
+            pitch: AxisPoint::of(&w.pitch, predicted.map(|p| &p.pitch)),
+        });
+    }
+
+    /// One panel per axis: measured, expected and worst case over time.
+    fn draw(&self, path: &Path) -> Result<(), CliError> {
+        let t: Vec<f64> = self.points.iter().map(|p| p.t_s).collect();
+        let column = |axis: fn(&TracePoint) -> AxisPoint,
+                      value: fn(AxisPoint) -> f64|
+         -> Vec<f64> { self.points.iter().map(|p| value(axis(p))).collect() };
+        let axes: [(&str, &str, fn(&TracePoint) -> AxisPoint); 3] = [
+            ("vertical (Wk)", "a_w (m/s²)", |p| p.vertical),
+            ("roll (We)", "a_w (rad/s²)", |p| p.roll),
+            ("pitch (We)", "a_w (rad/s²)", |p| p.pitch),
+        ];
+        let columns: Vec<[Vec<f64>; 3]> = axes
+            .iter()
+            .map(|(_, _, axis)| {
+                [
+                    column(*axis, |a| a.measured),
+                    column(*axis, |a| a.expected),
+                    column(*axis, |a| a.worst_case),
+                ]
+            })
+            .collect();
+        let panels: Vec<Panel<'_>> = axes
+            .iter()
+            .zip(&columns)
+            .map(|((name, unit, _), [measured, expected, worst])| Panel {
+                figure: Figure {
+                    title: name,
+                    x_label: "time (s)",
+                    y_label: unit,
+                    log_x: false,
+                    log_y: false,
+                },
+                series: vec![
+                    Series {
+                        name: "measured running rms (1 s)".into(),
+                        x: &t,
+                        y: measured,
+                    },
+                    Series {
+                        name: "predicted (expected)".into(),
+                        x: &t,
+                        y: expected,
+                    },
+                    Series {
+                        name: "predicted worst case".into(),
+                        x: &t,
+                        y: worst,
+                    },
+                ],
+            })
+            .collect();
+        Ok(panels_plot(path, &panels)?)
+    }
 }

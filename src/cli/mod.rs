@@ -202,6 +202,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             load_topic,
             window,
             json,
+            svg,
         } => measure::run(&measure::MeasureArgs {
             bag: &bag,
             config: config.as_deref(),
@@ -210,6 +211,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             load_topic: &load_topic,
             window_s: window,
             json,
+            svg: svg.as_deref(),
         }),
         Command::Bag {
             command: args::BagCommand::Recover { damaged, out_dir },
