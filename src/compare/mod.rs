@@ -74,15 +74,19 @@ pub struct Predicted {
     pub pitch: PredictedRms,
 }
 
-/// A predicted point vibration total value, m/s².
+/// A predicted point vibration total value, m/s²: of the axes' expected values, of their worst
+/// cases, and of their wheel lines' worst cases (each axis at its own worst set of wheel
+/// angles, the same bound the worst case is).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PredictedTotal {
     pub expected: f64,
     pub worst_case: f64,
+    pub wheel_worst_case: f64,
 }
 
 impl Predicted {
-    /// Point vibration total value of the expected values and of the worst cases.
+    /// Point vibration total value of the expected values, of the worst cases and of the wheel
+    /// lines' worst cases.
     pub fn point_total(&self) -> PredictedTotal {
         PredictedTotal {
             expected: point_vibration_total_value(
@@ -94,6 +98,11 @@ impl Predicted {
                 self.vertical.worst_case,
                 self.roll.worst_case,
                 self.pitch.worst_case,
+            ),
+            wheel_worst_case: point_vibration_total_value(
+                self.vertical.wheel_worst_case,
+                self.roll.wheel_worst_case,
+                self.pitch.wheel_worst_case,
             ),
         }
     }
@@ -190,7 +199,7 @@ pub fn compare(
         PredictedRms {
             expected: total.expected,
             worst_case: total.worst_case,
-            wheel_worst_case: f64::NAN,
+            wheel_worst_case: total.wheel_worst_case,
         }
     });
     let measured_point = measured.point_total.as_ref().map(|t| t.value_m_per_s2);

@@ -39,6 +39,16 @@ fn the_window_averages_mean_squares_over_time_not_rms_values() {
     let worst = slow.point_vibration_total_value_worst_case_m_per_s2;
     assert!(rel(total.expected, slow.point_vibration_total_value_m_per_s2) < 1e-12);
     assert!(rel(total.worst_case, worst) < 1e-12);
+    // The wheel lines' bound of the total is the point rule on the axes' wheel bounds: a finite
+    // value within the total worst case (which adds the track part).
+    let w = |a: &crate::comfort::metrics::Parts| a.wheel_worst_case;
+    let wheel = point_vibration_total_value(
+        w(&slow.vertical.weighted),
+        w(&slow.roll.weighted),
+        w(&slow.pitch.weighted),
+    );
+    assert!(rel(total.wheel_worst_case, wheel) < 1e-12);
+    assert!(total.wheel_worst_case.is_finite() && total.wheel_worst_case <= total.worst_case);
     assert!(one.take().is_none(), "take starts a fresh window");
 }
 

@@ -12,30 +12,12 @@
 
 use crate::compare::{compare, Comparison, DefectWatch, PredictedWindow, WatchState};
 use crate::evaluate::RideReport;
-use crate::meter::stream::{DropReason, Restart, Sample, StreamConfig};
+use crate::meter::stream::{Sample, StreamConfig};
 use crate::meter::{AxisWindow, Meter, MeterConfig, MeterError, Pushed, WindowReport};
 
 use crate::engine::synthetic_imu::ABSENT_AXIS_VARIANCE;
 use crate::msg::{Header, Imu, MeasuredAxis, RideMeasured};
 use crate::node_config::settings::MeasuredSettings;
-
-/// What one IMU message did, for the engine's log.
-#[derive(Debug, Clone, PartialEq)]
-pub enum ImuOutcome {
-    /// Taken (or buffered while the rate is learnt).
-    Taken,
-    /// The filters started at the rate the stamps show.
-    Started { rate_hz: f64 },
-    /// Dropped; `first_in_burst` asks for one WARN per burst.
-    Dropped {
-        reason: DropReason,
-        first_in_burst: bool,
-    },
-    /// The filters restarted after a gap or at a new rate.
-    Restarted(Restart),
-    /// The stamps show a rate the meter cannot filter at.
-    RateUnsupported { rate_hz: f64 },
-}
 
 /// The meter, the prediction of the current window and the defect watch.
 pub struct MeasuredSide {
@@ -98,27 +80,14 @@ impl MeasuredSide {
         }
     }
 
-    /// One IMU message; the window's message when it closed the window.
-    pub fn on_imu(&mut self, imu: &Imu, frame_id: &str) -> (ImuOutcome, Option<RideMeasured>) {
+    /// One IMU message: what the meter did with it (for the engine's log), and the window's
+    /// message when it closed the window.
+    pub fn on_imu(&mut self, imu: &Imu, frame_id: &str) -> (Pushed, Option<RideMeasured>) {
         let sample = sample_of(imu);
-        let outcome = match self.meter.push(sample) {
-            Pushed::Buffered | Pushed::Accepted { .. } => ImuOutcome::Taken,
-            Pushed::Started { rate_hz } => ImuOutcome::Started { rate_hz },
-            Pushed::Restarted(r) => ImuOutcome::Restarted(r),
-            Pushed::Dropped {
-                reason,
-                first_in_burst,
-            } => {
-                return (
-                    ImuOutcome::Dropped {
-                        reason,
-                        first_in_burst,
-                    },
-                    None,
-                )
-            }
-            Pushed::RateUnsupported { rate_hz } => ImuOutcome::RateUnsupported { rate_hz },
-        };
+        let outcome = self.meter.push(sample);
+        if let Pushed::Dropped { .. } = outcome {
+            return (outcome, None);
+        }
         let t = sample.stamp_s;
         if self.last_stamp_s.is_none() {
             if let Some((_, since)) = &mut self.current {

@@ -47,10 +47,10 @@ use crate::engine::clock::TimeSource;
 use crate::engine::dosimeter::{Dosimeter, Interval};
 use crate::engine::input::{Due, InputKind, InputState, Reason, Rejection};
 use crate::engine::logging::{NodeLog, Throttle};
-use crate::engine::measured::{ImuOutcome, MeasuredSide};
+use crate::engine::measured::MeasuredSide;
 use crate::engine::outputs::{Evaluation, Fanout, Message, OutputError, Outputs, Record};
 use crate::meter::stream::Restart;
-use crate::meter::MeterError;
+use crate::meter::{MeterError, Pushed};
 use crate::msg::{Clock, Float64, Header, Imu};
 use crate::node_config::settings::NodeSettings;
 
@@ -267,28 +267,28 @@ impl Engine {
         }
     }
 
-    fn log_imu(&mut self, outcome: &ImuOutcome, now: Instant) {
+    fn log_imu(&mut self, outcome: &Pushed, now: Instant) {
         let topic = &self.settings.topics.imu;
         let text = match outcome {
-            ImuOutcome::Taken => return,
-            ImuOutcome::Started { rate_hz } => {
+            Pushed::Buffered | Pushed::Accepted { .. } => return,
+            Pushed::Started { rate_hz } => {
                 let text = format!("IMU on {topic} at {rate_hz:.1} Hz: the meter runs");
                 return self.log.info(self.time.now(), &text);
             }
-            ImuOutcome::Dropped {
+            Pushed::Dropped {
                 first_in_burst: false,
                 ..
             } => return,
-            ImuOutcome::Dropped { reason, .. } => {
+            Pushed::Dropped { reason, .. } => {
                 format!("IMU on {topic}: sample dropped ({reason:?} stamp), counted")
             }
-            ImuOutcome::Restarted(Restart::Gap { gap_s }) => {
+            Pushed::Restarted(Restart::Gap { gap_s }) => {
                 format!("IMU on {topic}: {gap_s:.3} s without samples; the weighting filters start again")
             }
-            ImuOutcome::Restarted(Restart::RateChange { from_hz, to_hz }) => {
+            Pushed::Restarted(Restart::RateChange { from_hz, to_hz }) => {
                 format!("IMU on {topic}: rate changed from {from_hz:.1} to {to_hz:.1} Hz; the filters are designed again")
             }
-            ImuOutcome::RateUnsupported { rate_hz } => {
+            Pushed::RateUnsupported { rate_hz } => {
                 format!("IMU on {topic}: the stamps say {rate_hz:.3} Hz, a rate the meter cannot filter at; samples are not measured")
             }
         };
