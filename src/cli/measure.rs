@@ -263,32 +263,18 @@ impl Trace {
     /// One panel per axis: measured, expected and worst case over time.
     fn draw(&self, path: &Path) -> Result<(), CliError> {
         let t: Vec<f64> = self.points.iter().map(|p| p.t_s).collect();
-        let column = |axis: fn(&TracePoint) -> AxisPoint,
-                      value: fn(AxisPoint) -> f64|
-         -> Vec<f64> { self.points.iter().map(|p| value(axis(p))).collect() };
-        let axes: [(&str, &str, fn(&TracePoint) -> AxisPoint); 3] = [
-            ("vertical (Wk)", "a_w (m/s²)", |p| p.vertical),
-            ("roll (We)", "a_w (rad/s²)", |p| p.roll),
-            ("pitch (We)", "a_w (rad/s²)", |p| p.pitch),
-        ];
-        let columns: Vec<[Vec<f64>; 3]> = axes
+        let columns: Vec<AxisColumns> = AXIS_PANELS
             .iter()
-            .map(|(_, _, axis)| {
-                [
-                    column(*axis, |a| a.measured),
-                    column(*axis, |a| a.expected),
-                    column(*axis, |a| a.worst_case),
-                ]
-            })
+            .map(|panel| AxisColumns::of(&self.points, panel.pick))
             .collect();
-        let panels: Vec<Panel<'_>> = axes
+        let panels: Vec<Panel<'_>> = AXIS_PANELS
             .iter()
             .zip(&columns)
-            .map(|((name, unit, _), [measured, expected, worst])| Panel {
+            .map(|(panel, c)| Panel {
                 figure: Figure {
-                    title: name,
+                    title: panel.title,
                     x_label: "time (s)",
-                    y_label: unit,
+                    y_label: panel.unit,
                     log_x: false,
                     log_y: false,
                 },
@@ -296,21 +282,64 @@ impl Trace {
                     Series {
                         name: "measured running rms (1 s)".into(),
                         x: &t,
-                        y: measured,
+                        y: &c.measured,
                     },
                     Series {
                         name: "predicted (expected)".into(),
                         x: &t,
-                        y: expected,
+                        y: &c.expected,
                     },
                     Series {
                         name: "predicted worst case".into(),
                         x: &t,
-                        y: worst,
+                        y: &c.worst_case,
                     },
                 ],
             })
             .collect();
         Ok(panels_plot(path, &panels)?)
+    }
+}
+
+/// One axis's panel: its title, the unit of its values and where its values are in a point.
+struct AxisPanel {
+    title: &'static str,
+    unit: &'static str,
+    pick: fn(&TracePoint) -> AxisPoint,
+}
+
+const AXIS_PANELS: [AxisPanel; 3] = [
+    AxisPanel {
+        title: "vertical (Wk)",
+        unit: "a_w (m/s²)",
+        pick: |p| p.vertical,
+    },
+    AxisPanel {
+        title: "roll (We)",
+        unit: "a_w (rad/s²)",
+        pick: |p| p.roll,
+    },
+    AxisPanel {
+        title: "pitch (We)",
+        unit: "a_w (rad/s²)",
+        pick: |p| p.pitch,
+    },
+];
+
+/// One axis's three curves over the trace's points.
+struct AxisColumns {
+    measured: Vec<f64>,
+    expected: Vec<f64>,
+    worst_case: Vec<f64>,
+}
+
+impl AxisColumns {
+    fn of(points: &[TracePoint], pick: fn(&TracePoint) -> AxisPoint) -> AxisColumns {
+        let axis: Vec<AxisPoint> = points.iter().map(pick).collect();
+        AxisColumns {
+            measured: axis.iter().map(|a| a.measured).collect(),
+            expected: axis.iter().map(|a| a.expected).collect(),
+            worst_case: axis.iter().map(|a| a.worst_case).collect(),
+        }
     }
 }

@@ -21,7 +21,8 @@
 //!   sweep step and harmonics the node's defaults, see [`advisor::settings_of`]).
 //!
 //! - `/ride/measured`: the recorded IMU through the node's meter, window by window, and the
-//!   predicted fields consistent with the rest of each message (the [`measured`] module).
+//!   predicted fields consistent with the rest of each message (the private `measured`
+//!   submodule).
 //!
 //! Bags without advice, exposure or measured topics (older recordings, bags without an IMU)
 //! are checked on what they hold. Sweeps and evaluations are cached per load and operating
