@@ -112,6 +112,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             as_fast_as_possible: _,
             speed_topic,
             load_topic,
+            imu_topic,
             model,
         } => replay::run(replay::ReplayArgs {
             bag,
@@ -122,6 +123,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             speedup,
             speed_topic,
             load_topic,
+            imu_topic,
             model,
         }),
         Command::Frf {
@@ -200,6 +202,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             load_topic,
             window,
             json,
+            svg,
         } => measure::run(&measure::MeasureArgs {
             bag: &bag,
             config: config.as_deref(),
@@ -208,6 +211,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             load_topic: &load_topic,
             window_s: window,
             json,
+            svg: svg.as_deref(),
         }),
         Command::Bag {
             command: args::BagCommand::Recover { damaged, out_dir },
