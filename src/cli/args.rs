@@ -262,14 +262,17 @@ pub enum Command {
         format: ReportFormat,
     },
     /// Replay a rosbag2 MCAP bag's speed and load through the node's decision logic; write the
-    /// outputs to a bag and/or check the bag's recorded outputs (see docs/bags.md).
+    /// outputs to a bag and/or check the bag's recorded outputs (see docs/bags.md). Several
+    /// bags (a fleet's cars) replay in parallel, one per core, with the total rate at the end.
     Replay {
-        /// The bag directory (or .mcap file) to read.
-        bag: PathBuf,
+        /// The bag directories (or .mcap files) to read.
+        #[arg(required = true, num_args = 1..)]
+        bags: Vec<PathBuf>,
         /// Model configuration (YAML); default: the built-in MR-73 config/mr73.yaml.
         #[arg(long, value_name = "FILE")]
         config: Option<PathBuf>,
-        /// Write the replayed outputs to this new bag directory.
+        /// Write the replayed outputs to this new bag directory (several bags: into this
+        /// directory, one new bag per input, named after it).
         #[arg(long, value_name = "OUT_BAG")]
         out: Option<PathBuf>,
         /// Check every recorded /ride/comfort and /ride/rms message of BAG against a

@@ -103,7 +103,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Modes { common, format } => modes::run(&common, format),
         Command::Replay {
-            bag,
+            bags,
             config,
             out,
             check,
@@ -115,7 +115,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             imu_topic,
             model,
         } => replay::run(replay::ReplayArgs {
-            bag,
+            bags,
             config,
             out,
             check,

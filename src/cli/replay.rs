@@ -3,21 +3,28 @@
 //! picks the exit status.
 
 use std::collections::BTreeMap;
+use std::fmt::Write as _;
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+use rayon::prelude::*;
 
 use super::args::ModelChoice;
 use super::{load_config, CliError};
 use crate::evaluate::Evaluator;
 use crate::node_config::settings::NodeSettings;
+use crate::params::Config;
 use crate::replay::{check, read_inputs_with_imu, replay_to_bag, Pace};
 
 /// The parsed `replay` arguments.
 #[derive(Debug)]
 pub struct ReplayArgs {
-    pub bag: PathBuf,
+    /// One bag, or several (replayed in parallel, one per core).
+    pub bags: Vec<PathBuf>,
     pub config: Option<PathBuf>,
+    /// With one bag, the new bag; with several, the directory that receives one new bag per
+    /// input, named after it.
     pub out: Option<PathBuf>,
     pub check: bool,
     pub tolerance: f64,
@@ -26,6 +33,12 @@ pub struct ReplayArgs {
     pub load_topic: String,
     pub imu_topic: String,
     pub model: ModelChoice,
+}
+
+/// What one bag's replay printed, and how many inputs it replayed or why it failed.
+struct BagReport {
+    text: String,
+    inputs: Result<usize, CliError>,
 }
 
 /// Runs `metro_ride replay`.
@@ -46,8 +59,119 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     settings
         .check_against_model(config.operation.max_speed_m_per_s)
         .map_err(|e| CliError::Usage(format!("--config: {e}")))?;
-    let mut evaluator = Evaluator::new(config)?;
-    let log = read_inputs_with_imu(&a.bag, &a.speed_topic, &a.load_topic, &a.imu_topic)?;
+    match a.bags.as_slice() {
+        [bag] => {
+            let show_bar = std::io::stderr().is_terminal();
+            let report = replay_one(&a, bag, a.out.clone(), &config, &settings, show_bar);
+            print!("{}", report.text);
+            report.inputs.map(|_| ())
+        }
+        bags => replay_many(&a, bags, &config, &settings),
+    }
+}
+
+/// Several bags across the cores (rayon), each with its own evaluator; the reports print in
+/// the order of the arguments, then the total rate.
+fn replay_many(
+    a: &ReplayArgs,
+    bags: &[PathBuf],
+    config: &Config,
+    settings: &NodeSettings,
+) -> Result<(), CliError> {
+    let outs = bags
+        .iter()
+        .map(|bag| out_for(a.out.as_deref(), bag))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut seen = std::collections::BTreeSet::new();
+    if let Some(dup) = outs.iter().flatten().find(|out| !seen.insert(*out)) {
+        return Err(CliError::Usage(format!(
+            "--out: two bags would both be written to {} (their names are the same)",
+            dup.display()
+        )));
+    }
+    if let Some(dir) = &a.out {
+        std::fs::create_dir_all(dir).map_err(|source| CliError::Io {
+            path: dir.clone(),
+            source,
+        })?;
+    }
+    let t0 = Instant::now();
+    let reports: Vec<_> = bags
+        .par_iter()
+        .zip(outs)
+        .map(|(bag, out)| replay_one(a, bag, out, config, settings, false))
+        .collect();
+    let secs = t0.elapsed().as_secs_f64();
+    let mut inputs = 0;
+    let mut failed = Vec::new();
+    let mut exit_code = 0;
+    for (bag, report) in bags.iter().zip(reports) {
+        println!("== {}", bag.display());
+        print!("{}", report.text);
+        match report.inputs {
+            Ok(n) => inputs += n,
+            Err(e) => {
+                println!("replay: {}: {e}", bag.display());
+                failed.push(bag.display().to_string());
+                exit_code = exit_code.max(e.exit_code());
+            }
+        }
+    }
+    println!(
+        "replayed {} bags ({} input messages) in {secs:.3} s on {} threads: {:.0} messages/s in total",
+        bags.len(),
+        inputs,
+        rayon::current_num_threads(),
+        inputs as f64 / secs.max(1e-9)
+    );
+    let message = format!(
+        "replay failed for {} of {} bags: {}",
+        failed.len(),
+        bags.len(),
+        failed.join(", ")
+    );
+    // The worst bag's exit status: 1 for deviations only, 2 when a bag could not be replayed.
+    match exit_code {
+        0 => Ok(()),
+        1 => Err(CliError::CheckFailed(message)),
+        _ => Err(CliError::Usage(message)),
+    }
+}
+
+/// The new bag of `bag` inside the `--out` directory of a many-bag replay.
+fn out_for(out_dir: Option<&Path>, bag: &Path) -> Result<Option<PathBuf>, CliError> {
+    let Some(dir) = out_dir else { return Ok(None) };
+    let name = bag.file_stem().ok_or_else(|| {
+        CliError::Usage(format!("{}: a bag path needs a file name", bag.display()))
+    })?;
+    Ok(Some(dir.join(name)))
+}
+
+fn replay_one(
+    a: &ReplayArgs,
+    bag: &Path,
+    out_bag: Option<PathBuf>,
+    config: &Config,
+    settings: &NodeSettings,
+    show_bar: bool,
+) -> BagReport {
+    let mut text = String::new();
+    let inputs = replay_into(&mut text, a, bag, out_bag, config, settings, show_bar);
+    BagReport { text, inputs }
+}
+
+/// Replays one bag, writing what it reports into `text`; the number of inputs replayed.
+fn replay_into(
+    text: &mut String,
+    a: &ReplayArgs,
+    bag: &Path,
+    out_bag: Option<PathBuf>,
+    config: &Config,
+    settings: &NodeSettings,
+    show_bar: bool,
+) -> Result<usize, CliError> {
+    let mut evaluator = Evaluator::new(config.clone())?;
+    let log = read_inputs_with_imu(bag, &a.speed_topic, &a.load_topic, &a.imu_topic)?;
     if let Some(s) = log.skipped_summary() {
         eprintln!("replay: {s}");
     }
@@ -61,21 +185,23 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     if a.check && recorded(&t.comfort) + recorded(&t.rms) == 0 {
         return Err(CliError::Usage(format!(
             "--check: {} holds no {} or {} message to check (a bag of inputs only: replay it with --out, then check that bag)",
-            a.bag.display(),
+            bag.display(),
             t.comfort,
             t.rms
         )));
     }
-    if log.samples.is_empty() && a.check && a.out.is_none() {
+    if log.samples.is_empty() && a.check && out_bag.is_none() {
         eprintln!(
             "replay: no input messages on {} or {}; checking the recorded outputs only",
             a.speed_topic, a.load_topic
         );
-        return check_outputs(&a, &settings, &mut evaluator);
+        check_outputs(a, bag, settings, &mut evaluator, text)?;
+        return Ok(0);
     }
     let pace = a.speedup.map_or(Pace::AsFastAsPossible, Pace::Speedup);
-    let bar = std::io::stderr().is_terminal().then(|| {
-        let b = indicatif::ProgressBar::new((log.samples.len() + log.imu.len()) as u64);
+    let total = log.samples.len() + log.imu.len();
+    let bar = show_bar.then(|| {
+        let b = indicatif::ProgressBar::new(total as u64);
         b.set_style(
             indicatif::ProgressStyle::with_template("replay {bar:40} {pos}/{len} inputs {per_sec}")
                 .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
@@ -85,7 +211,7 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     let t0 = Instant::now();
     let progress = |i| {
         if let Some(b) = &bar {
-            if i % 64 == 0 || i == log.samples.len() + log.imu.len() {
+            if i % 64 == 0 || i == total {
                 b.set_position(i as u64);
             }
         }
@@ -94,16 +220,17 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     let (out, summary) = replay_to_bag(
         &log,
         &mut evaluator,
-        &settings,
+        settings,
         pace,
         progress,
-        a.out.as_deref(),
+        out_bag.as_deref(),
     )?;
     let secs = t0.elapsed().as_secs_f64();
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    println!(
+    let _ = writeln!(
+        text,
         "replayed {} input messages ({} speed, {} load, {} IMU) in {:.3} s ({:.0} messages/s): {} evaluations ({} computed), {} comfort, {} rms, {} advice, {} exposure, {} modes, {} diagnostics, {} measured messages",
         out.inputs,
         log.count(0),
@@ -129,32 +256,39 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
         );
     }
     if let Some(summary) = summary {
-        println!("wrote {}", summary.mcap_path.display());
+        let _ = writeln!(text, "wrote {}", summary.mcap_path.display());
     }
     if a.check {
-        check_outputs(&a, &settings, &mut evaluator)?;
+        check_outputs(a, bag, settings, &mut evaluator, text)?;
     }
-    Ok(())
+    Ok(out.inputs)
 }
 
 fn check_outputs(
     a: &ReplayArgs,
+    bag: &Path,
     settings: &NodeSettings,
     evaluator: &mut Evaluator,
+    text: &mut String,
 ) -> Result<(), CliError> {
     {
         let t = &settings.topics;
-        let r = check(&a.bag, evaluator, settings, a.tolerance, 5)?;
+        let r = check(bag, evaluator, settings, a.tolerance, 5)?;
         if let Some(d) = &r.damage {
             eprintln!("replay: warning: bag damaged {d}; checked the messages before it");
         }
-        println!(
+        let _ = writeln!(
+            text,
             "check: {} {} and {} {} messages re-evaluated at their operating points, {} {} messages against the accumulation rule, {} {} messages against a new sweep, {} {} windows against the recorded IMU through the meter; {} fields, tolerance {:e} (relative)",
             r.comfort, t.comfort, r.rms, t.rms, r.exposure, t.exposure, r.advice, t.advice, r.measured, t.measured, r.fields, a.tolerance
         );
-        println!("worst deviations (field, recorded, replayed, relative):");
+        let _ = writeln!(
+            text,
+            "worst deviations (field, recorded, replayed, relative):"
+        );
         for d in &r.worst {
-            println!(
+            let _ = writeln!(
+                text,
                 "  {}  {}  {}  {:e}",
                 d.field, d.recorded, d.replayed, d.relative
             );
@@ -165,7 +299,7 @@ fn check_outputs(
                 r.failures, r.fields, a.tolerance
             )));
         }
-        println!("check passed");
+        let _ = writeln!(text, "check passed");
     }
     Ok(())
 }
