@@ -7,6 +7,12 @@
 #   --demo   the node also feeds itself a bundled run between two stations and prints one line
 #            per evaluation (speed, load, weighted rms, comfort class, wheel frequency, nearest
 #            mode), so it can be seen working without any telemetry.
+#   --secure SROS2 (DDS Security, docs/security.md): ROS_SECURITY_ENABLE=true with
+#            ROS_SECURITY_STRATEGY=Enforce (unless set), the keystore
+#            ROS_SECURITY_KEYSTORE, else $METRO_RIDE_KEYSTORE, else
+#            ${XDG_STATE_HOME:-~/.local/state}/metro_ride/keystore (made by
+#            launch_scripts/make_keystore.sh when missing) and the enclave /metro_ride (unless
+#            ROS_SECURITY_ENCLAVE_OVERRIDE or --enclave says otherwise). Not with --demo.
 #
 # Network: unless METRO_RIDE_NETWORK=host is set, the script re-executes itself inside a private
 # network namespace holding only the loopback interface (unshare -n, plus -r when not root), so
@@ -39,6 +45,33 @@ case "${METRO_RIDE_NETWORK:-}" in
     "" | host) ;;
     *) die "METRO_RIDE_NETWORK=$METRO_RIDE_NETWORK: expected host, or unset for a loopback-only namespace" ;;
 esac
+
+# --secure: the SROS2 environment (before the namespace: the re-executed script inherits it).
+secure=
+enclave_arg=
+in_ros_args=
+for a in "$@"; do
+    case "$a" in
+        --ros-args) in_ros_args=1 ;;
+        --secure) [ -n "$in_ros_args" ] || secure=1 ;;
+        -e | --enclave) enclave_arg=1 ;;
+    esac
+done
+if [ -n "$secure" ] && [ -z "${METRO_RIDE_IN_NETNS:-}" ]; then
+    ks=${ROS_SECURITY_KEYSTORE:-${METRO_RIDE_KEYSTORE:-${XDG_STATE_HOME:-$HOME/.local/state}/metro_ride/keystore}}
+    if [ ! -d "$ks/enclaves" ]; then
+        echo "run_node.sh: no keystore in $ks: creating one" >&2
+        "$here/make_keystore.sh" "$ks" >&2 || die "make_keystore.sh $ks failed"
+    fi
+    ROS_SECURITY_KEYSTORE=$ks
+    ROS_SECURITY_ENABLE=true
+    ROS_SECURITY_STRATEGY=${ROS_SECURITY_STRATEGY:-Enforce}
+    export ROS_SECURITY_KEYSTORE ROS_SECURITY_ENABLE ROS_SECURITY_STRATEGY
+    if [ -z "$enclave_arg" ] && [ -z "${ROS_SECURITY_ENCLAVE_OVERRIDE:-}" ]; then
+        ROS_SECURITY_ENCLAVE_OVERRIDE=/metro_ride
+        export ROS_SECURITY_ENCLAVE_OVERRIDE
+    fi
+fi
 
 # 1. Build (before entering the namespace: cargo may need the package registry).
 if [ -z "${METRO_RIDE_IN_NETNS:-}" ] && [ -z "${METRO_RIDE_NO_BUILD:-}" ]; then
@@ -74,4 +107,11 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE
 
 [ -x "$node" ] || die "$node is missing"
 # A -p given by the user wins over config/node.yaml (params files rank below -p).
+# --secure is this script's flag, not the node's.
+if [ -n "$secure" ]; then
+    for a in "$@"; do
+        shift
+        [ "$a" = "--secure" ] || set -- "$@" "$a"
+    done
+fi
 exec "$node" "$@" --ros-args --params-file "$repo/config/node.yaml"
