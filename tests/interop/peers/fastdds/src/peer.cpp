@@ -24,6 +24,9 @@
 //   --reliability reliable|best_effort   (default reliable)
 //   --durability volatile|transient_local (default volatile)
 //   --depth N           KEEP_LAST depth (default 10)
+//   --enclave DIR       DDS Security (SROS2 enclave DIR: identity_ca.cert.pem, cert.pem, key.pem,
+//                       permissions_ca.cert.pem, governance.p7s, permissions.p7s) with the
+//                       builtin PKI-DH, Access-Permissions and AES-GCM-GMAC plugins
 // Domain: ROS_DOMAIN_ID (default 0). Status lines go to stderr, prefixed "fdds_peer: ".
 // Exit: 0 done; 2 usage; 3 sub --count not reached in time (or pub --wait-match unmatched);
 // 97 refused (network safety); 1 other errors. SIGINT/SIGTERM end the run early (exit 0).
@@ -118,6 +121,7 @@ struct Options {
   bool reliable = true;
   bool transient_local = false;
   int depth = 10;
+  std::string enclave;
 };
 
 [[noreturn]] void usage(const std::string& msg = "") {
@@ -127,7 +131,8 @@ struct Options {
                "[--wait-match] [QOS]\n"
                "       fdds_peer types\n"
                "QOS: --reliability reliable|best_effort --durability volatile|transient_local "
-               "--depth N\n";
+               "--depth N\n"
+               "SECURITY: --enclave DIR (an SROS2 enclave directory)\n";
   std::exit(2);
 }
 
@@ -168,6 +173,8 @@ std::vector<std::string> parse(int argc, char** argv, Options& o) {
     } else if (a == "--depth") {
       o.depth = static_cast<int>(to_double(value(), "--depth"));
       if (o.depth < 1) usage("--depth must be >= 1");
+    } else if (a == "--enclave") {
+      o.enclave = value();
     } else if (a.size() > 2 && a.compare(0, 2, "--") == 0) {
       usage("unknown option " + a);
     } else {
@@ -226,6 +233,23 @@ void apply_qos(Q& q, const Options& o) {
   q.history().depth = o.depth;
 }
 
+// The Fast DDS 2.9 DDS Security properties for the SROS2 enclave `dir` (the file names rmw_fastrtps
+// uses).
+void apply_security(DomainParticipantQos& q, const std::string& dir) {
+  auto file = [&](const char* name) { return "file://" + dir + "/" + name; };
+  auto& p = q.properties().properties();
+  p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", file("identity_ca.cert.pem"));
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", file("cert.pem"));
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", file("key.pem"));
+  p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca",
+                 file("permissions_ca.cert.pem"));
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", file("governance.p7s"));
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", file("permissions.p7s"));
+  p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
 // Participant, topic, and clean-up in the right order.
 struct Session {
   DomainParticipant* participant = nullptr;
@@ -235,7 +259,7 @@ struct Session {
   DataWriter* writer = nullptr;
   DataReader* reader = nullptr;
 
-  Session(TypeSupport type, const std::string& topic_name) {
+  Session(TypeSupport type, const std::string& topic_name, const std::string& enclave) {
     check_network_safety();
     auto* factory = DomainParticipantFactory::get_instance();
     if (factory->load_profiles() != ReturnCode_t::RETCODE_OK)
@@ -243,6 +267,7 @@ struct Session {
     DomainParticipantQos pqos;
     factory->get_default_participant_qos(pqos);
     check_participant_qos(pqos);
+    if (!enclave.empty()) apply_security(pqos, enclave);
     int domain = domain_id();
     participant = factory->create_participant(domain, pqos);
     if (participant == nullptr) throw std::runtime_error("create_participant failed");
@@ -252,7 +277,9 @@ struct Session {
     topic = participant->create_topic(topic_name, type.get_type_name(), TOPIC_QOS_DEFAULT);
     if (topic == nullptr) throw std::runtime_error("create_topic failed");
     std::cerr << "fdds_peer: domain " << domain << ", topic " << topic_name << ", type "
-              << type.get_type_name() << std::endl;
+              << type.get_type_name()
+              << (enclave.empty() ? std::string() : ", DDS Security enclave " + enclave)
+              << std::endl;
   }
 
   ~Session() {
@@ -277,7 +304,7 @@ int run_sub(const std::string& type_name, double secs, const Options& o) {
     if (topic_name.empty()) usage("no default topic for " + type_name + "; give --topic");
     auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                        std::chrono::duration<double>(secs));
-    Session s(TypeSupport(new P()), topic_name);
+    Session s(TypeSupport(new P()), topic_name, o.enclave);
     s.subscriber = s.participant->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
     DataReaderQos rq = DATAREADER_QOS_DEFAULT;
     apply_qos(rq, o);
@@ -320,7 +347,7 @@ int run_pub(double secs, double rate, const std::vector<double>& values, const O
   auto start = Clock::now();
   auto deadline = start + std::chrono::duration_cast<Clock::duration>(
                               std::chrono::duration<double>(secs));
-  Session s(TypeSupport(new std_msgs::msg::dds_::Float64_PubSubType()), topic_name);
+  Session s(TypeSupport(new std_msgs::msg::dds_::Float64_PubSubType()), topic_name, o.enclave);
   s.publisher = s.participant->create_publisher(PUBLISHER_QOS_DEFAULT);
   DataWriterQos wq = DATAWRITER_QOS_DEFAULT;
   apply_qos(wq, o);
