@@ -6,7 +6,9 @@
 //! [`Discovery::participant`]. Loopback-only discovery maps to RustDDS
 //! `DomainParticipantBuilder::with_only_networks([127.0.0.1])`; RustDDS then also announces
 //! itself by unicast to the well-known localhost ports (`same_host_loopback`, on by default),
-//! which is what a Cyclone DDS peer configured for 127.0.0.1 listens on.
+//! which is what a Cyclone DDS peer configured for 127.0.0.1 listens on. Given an SROS2 enclave
+//! directory (from [`crate::node_config::security`]), the participant is built with RustDDS's
+//! builtin DDS Security plugins reading that enclave's files.
 //!
 //! Rules (an invalid value is a start-up error naming the variable and the value):
 //! * `ROS_DOMAIN_ID`: unset or empty → 0; otherwise an integer 0..=232 (the ports of higher
@@ -21,7 +23,12 @@
 
 use std::net::Ipv4Addr;
 
-use ros2_client::dds::rustdds::{dds::CreateError, DomainParticipant, DomainParticipantBuilder};
+use std::path::Path;
+
+use ros2_client::dds::rustdds::{
+    dds::CreateError, DomainParticipant, DomainParticipantBuilder,
+    DomainParticipantSecurityConfigFiles,
+};
 
 use crate::dds::port_guard::{owns_udp_port, well_known_ports, PortGuard};
 
@@ -112,10 +119,15 @@ impl Discovery {
     /// even when another process holds it. [`PortGuard`] steers RustDDS's scan, and a
     /// participant that still ended up without its user port (a process exiting meanwhile) is
     /// dropped and built again.
-    pub fn participant(&self) -> Result<DomainParticipant, ParticipantError> {
+    /// With `enclave`, the participant runs DDS Security with that SROS2 enclave directory's
+    /// files (unencrypted keys: the key password is empty).
+    pub fn participant(
+        &self,
+        enclave: Option<&Path>,
+    ) -> Result<DomainParticipant, ParticipantError> {
         let mut last_taken = None;
         for _ in 0..PARTICIPANT_TRIES {
-            let participant = self.build_participant()?;
+            let participant = self.build_participant(enclave)?;
             let id = participant.participant_id();
             let Some((_, port)) = well_known_ports(self.domain_id, id) else {
                 return Ok(participant);
@@ -135,9 +147,14 @@ impl Discovery {
         })
     }
 
-    fn build_participant(&self) -> Result<DomainParticipant, CreateError> {
+    fn build_participant(&self, enclave: Option<&Path>) -> Result<DomainParticipant, CreateError> {
         let guard = PortGuard::reserve(self.domain_id);
-        let builder = DomainParticipantBuilder::new(self.domain_id);
+        let mut builder = DomainParticipantBuilder::new(self.domain_id);
+        if let Some(dir) = enclave {
+            let files =
+                DomainParticipantSecurityConfigFiles::with_ros_default_names(dir, String::new());
+            builder = builder.builtin_security(files);
+        }
         let participant = match self.range {
             Range::Localhost => builder.with_only_networks([Ipv4Addr::LOCALHOST]).build(),
             Range::Subnet => builder.build(),

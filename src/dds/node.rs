@@ -15,6 +15,7 @@
 //! undecodable samples are logged (throttled), and evaluation or publish failures become ERROR
 //! diagnostics.
 
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use futures::{pin_mut, Stream, StreamExt};
@@ -43,6 +44,7 @@ use crate::msg::{
     RideComfort, RideExposure, RideMeasured, RideModes, RideRms, RosMessage,
 };
 use crate::node_config::qos;
+use crate::node_config::security::suspect_files;
 use crate::node_config::settings::NodeSettings;
 use crate::synthetic::Record as SynthRecord;
 
@@ -55,6 +57,9 @@ pub enum NodeError {
     /// The node's own arguments.
     #[error("{0}")]
     Usage(String),
+    /// The SROS2 settings or enclave files.
+    #[error("{0}")]
+    Security(String),
     /// A parameter.
     #[error(transparent)]
     Settings(#[from] crate::node_config::settings::SettingsError),
@@ -112,11 +117,13 @@ fn dds_error(what: impl Into<String>, e: impl std::fmt::Display) -> NodeError {
     }
 }
 
-/// Options that are not ROS parameters (the node's own command-line flags).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+/// Options that are not ROS parameters (the node's own command-line flags, the SROS2 enclave).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct RunOptions {
     /// Feed the bundled (or `demo_profile`) speed/load profile to the input topics.
     pub demo: bool,
+    /// The SROS2 enclave directory the participant is secured with (DDS Security), if any.
+    pub enclave: Option<PathBuf>,
 }
 
 /// Runs the node until SIGINT or SIGTERM. `extra` sinks get every input and output too.
@@ -137,7 +144,7 @@ pub async fn run(
     let imu = player
         .as_ref()
         .map(|p| synthetic_imu(p, evaluator.config()).map_err(|e| e.to_string()));
-    let context = context(&discovery)?;
+    let context = context(&discovery, options.enclave.as_deref())?;
     let mut node = create_node(&context, &settings)?;
     log.attach(rosout_publisher(&context, &mut node)?);
     let mut demo = player
@@ -149,7 +156,15 @@ pub async fn run(
     spawn_spinner(&mut node)?;
     let demo_text = io.demo.as_ref().map(|d| d.describe(&settings));
     let mut engine = Engine::new(settings, evaluator, initial, log, outputs)?;
-    engine.log_start(&discovery.describe(), demo_text);
+    let network = match &options.enclave {
+        Some(dir) => format!(
+            "{}; DDS Security with {}",
+            discovery.describe(),
+            dir.display()
+        ),
+        None => discovery.describe(),
+    };
+    engine.log_start(&network, demo_text);
     let signal = main_loop(&mut engine, io, &mut shutdown).await;
     engine.finish(signal);
     drop(engine);
@@ -175,7 +190,7 @@ impl DemoSide {
         player: Player,
         imu: Option<Result<SynthRecord, String>>,
     ) -> Result<DemoSide, NodeError> {
-        let context = context(discovery)?;
+        let context = context(discovery, None)?;
         let base = format!("{}_demo", s.node_name);
         let name = NodeName::new(&s.namespace, &base)
             .map_err(|e| dds_error(format!("demo node name {base}"), e))?;
@@ -247,10 +262,30 @@ fn demo_player(s: &NodeSettings) -> Result<Player, NodeError> {
     Ok(Player::new(profile, s.demo.duration, s.demo.repeat))
 }
 
-fn context(d: &Discovery) -> Result<Context, NodeError> {
-    let participant = d
-        .participant()
-        .map_err(|e| dds_error("domain participant", e))?;
+/// How much of a DDS Security refusal the start-up error keeps (RustDDS appends hex dumps).
+const SECURITY_REASON_CHARS: usize = 200;
+
+fn context(d: &Discovery, enclave: Option<&Path>) -> Result<Context, NodeError> {
+    let participant = d.participant(enclave).map_err(|e| match enclave {
+        // DDS Security's messages can span lines; the start-up error is one line.
+        Some(dir) => {
+            let reason = e
+                .to_string()
+                .split_whitespace()
+                .collect::<Vec<_>>()
+                .join(" ");
+            NodeError::Security(format!(
+                "DDS Security refused the enclave {} (check {}): {}",
+                dir.display(),
+                suspect_files(&reason),
+                reason
+                    .chars()
+                    .take(SECURITY_REASON_CHARS)
+                    .collect::<String>()
+            ))
+        }
+        None => dds_error("domain participant", e),
+    })?;
     Context::from_domain_participant(participant).map_err(|e| dds_error("ROS context", e))
 }
 

@@ -17,6 +17,7 @@ use crate::dds::recorder::Recorder;
 use crate::engine::outputs::Outputs;
 use crate::node_config::args::RosArgs;
 use crate::node_config::parameters::parameter_help;
+use crate::node_config::security::SecurityConfig;
 use crate::node_config::settings::NodeSettings;
 
 /// How long the runtime may take to stop its remaining tasks after the node returned.
@@ -30,7 +31,9 @@ const RUNTIME_SHUTDOWN: Duration = Duration::from_millis(200);
     about = "ROS 2 node: ride comfort of the MR-73 metro car from speed and load",
     after_help = "ROS arguments (after --ros-args): -p name:=value, --params-file FILE, -r from:=to, \
                   -r __ns:=/ns, -r __node:=name.\n\
-                  Environment: ROS_DOMAIN_ID, ROS_LOCALHOST_ONLY=1, ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST|SUBNET.\n\
+                  Environment: ROS_DOMAIN_ID, ROS_LOCALHOST_ONLY=1, ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST|SUBNET,\n\
+                  SROS2: ROS_SECURITY_ENABLE=true, ROS_SECURITY_STRATEGY=Enforce|Permissive, ROS_SECURITY_KEYSTORE,\n\
+                  ROS_SECURITY_ENCLAVE_OVERRIDE or --ros-args --enclave /name (docs/security.md).\n\
                   Parameters are listed by --help-params."
 )]
 pub struct NodeCli {
@@ -64,6 +67,28 @@ fn parse_cli(args: &RosArgs) -> Result<Option<NodeCli>, NodeError> {
     }
 }
 
+/// The SROS2 enclave directory to secure the participant with: `None` when security is off,
+/// and (with a WARN on stderr) when Permissive found no complete enclave.
+fn secure_enclave(args: &RosArgs, demo: bool) -> Result<Option<std::path::PathBuf>, NodeError> {
+    let security =
+        SecurityConfig::from_env(args.enclave()).map_err(|e| NodeError::Security(e.to_string()))?;
+    if let SecurityConfig::PermissiveFallback { .. } = &security {
+        eprintln!(
+            "metro_ride_node: WARN: {} (set ROS_SECURITY_STRATEGY=Enforce to refuse instead)",
+            security.describe()
+        );
+    }
+    let enclave = security.enclave_dir().map(std::path::Path::to_path_buf);
+    if enclave.is_some() && demo {
+        return Err(NodeError::Usage(
+            "--demo feeds the node from a second participant without credentials; it cannot run \
+             with ROS_SECURITY_ENABLE=true"
+                .into(),
+        ));
+    }
+    Ok(enclave)
+}
+
 /// Runs the node described by `args` until SIGINT or SIGTERM.
 pub fn main(args: &RosArgs) -> Result<(), NodeError> {
     let Some(cli) = parse_cli(args)? else {
@@ -75,6 +100,7 @@ pub fn main(args: &RosArgs) -> Result<(), NodeError> {
     }
     let settings = NodeSettings::from_args(args, cli.demo)?;
     let discovery = Discovery::from_env()?;
+    let enclave = secure_enclave(args, cli.demo)?;
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()
@@ -97,7 +123,10 @@ pub fn main(args: &RosArgs) -> Result<(), NodeError> {
             .map_err(NodeError::Record)?;
         extra.push(Box::new(recorder));
     }
-    let options = RunOptions { demo: cli.demo };
+    let options = RunOptions {
+        demo: cli.demo,
+        enclave,
+    };
     let result = runtime.block_on(run(settings, discovery, options, extra));
     runtime.shutdown_timeout(RUNTIME_SHUTDOWN);
     result

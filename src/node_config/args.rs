@@ -23,7 +23,8 @@
 //!   to the node of that (original) name (see [`names`](super::names));
 //! * `--log-level LEVEL` or `--log-level logger:=LEVEL` (checked and kept; applying it is up to
 //!   the caller);
-//! * accepted and kept, not acted on: `-e`/`--enclave X`, `--log-config-file F`,
+//! * `-e`/`--enclave X`: kept for [`super::security`] ([`RosArgs::enclave`]);
+//! * accepted and kept, not acted on: `--log-config-file F`,
 //!   `--log-file-name N`, `--enable-`/`--disable-` `rosout-logs`, `stdout-logs`,
 //!   `external-lib-logs`.
 //!
@@ -230,6 +231,21 @@ impl RosArgs {
     /// Accepted ROS arguments this module does not act on (flags and their values).
     pub fn other_ros_args(&self) -> &[String] {
         &self.other_ros_args
+    }
+
+    /// The `-e`/`--enclave` value (the last one given), for [`super::security`].
+    pub fn enclave(&self) -> Option<&str> {
+        let mut enclave = None;
+        let mut it = self.other_ros_args.iter();
+        while let Some(flag) = it.next() {
+            if FLAGS_WITH_VALUE.contains(&flag.as_str()) {
+                let value = it.next().map(String::as_str);
+                if matches!(flag.as_str(), "-e" | "--enclave") {
+                    enclave = value;
+                }
+            }
+        }
+        enclave
     }
 
     /// The node name: the first `__node` rule that applies, else the default given to `parse`.
@@ -539,6 +555,13 @@ mod tests {
         assert_eq!(
             a.other_ros_args(),
             ["--enclave", "/e", "--disable-stdout-logs"]
+        );
+        assert_eq!(a.enclave(), Some("/e"));
+        let b = ok(&["--ros-args", "--log-file-name", "-e", "-e", "/last"]);
+        assert_eq!(
+            b.enclave(),
+            Some("/last"),
+            "a value spelled -e is not the flag"
         );
         for bad in ["loud", ":=info", "x:=loud"] {
             match parse(&["--ros-args", "--log-level", bad]) {

@@ -6,7 +6,8 @@
 //! [`params_file`]; [`settings`] turns the parameter values for the node's resolved name into
 //! [`settings::NodeSettings`], with the defaults of the parameter table in [`parameters`] and
 //! the stated ranges of [`ranges`]; [`qos`] gives the QoS of every endpoint (and its rosbag2
-//! form).
+//! form); [`security`] reads the SROS2 variables and `--enclave` into the enclave the DDS
+//! participant is secured with.
 
 pub mod args;
 pub mod names;
@@ -14,4 +15,5 @@ pub mod parameters;
 pub mod params_file;
 pub mod qos;
 pub mod ranges;
+pub mod security;
 pub mod settings;
