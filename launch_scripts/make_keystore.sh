@@ -21,7 +21,9 @@
 # Keys are unencrypted PKCS#8 EC P-256 (what RustDDS reads; SROS2 uses the same curve). Files
 # are signed as S/MIME (multipart/signed, detached, text), as SROS2 signs them.
 # Variables: METRO_RIDE_DDS_DOMAINS (domain ids the policy covers, default 0-232: every id
-# ROS 2 allows), METRO_RIDE_KEYSTORE_DAYS (certificate validity, default 3650).
+# ROS 2 allows), METRO_RIDE_KEYSTORE_DAYS (certificate validity, default 3650),
+# METRO_RIDE_DATA_PROTECTION (the governance's data_protection_kind: ENCRYPT, SROS2's default,
+# SIGN or NONE).
 set -eu
 
 die() {
@@ -37,6 +39,11 @@ days=${METRO_RIDE_KEYSTORE_DAYS:-3650}
 domains=${METRO_RIDE_DDS_DOMAINS:-0-232}
 dom_min=${domains%-*}
 dom_max=${domains#*-}
+data_protection=${METRO_RIDE_DATA_PROTECTION:-ENCRYPT}
+case "$data_protection" in
+    ENCRYPT | SIGN | NONE) ;;
+    *) die "METRO_RIDE_DATA_PROTECTION=$data_protection: expected ENCRYPT, SIGN or NONE" ;;
+esac
 mkdir -p "$ks/public" "$ks/private" "$ks/enclaves" "$ks/foreign_ca"
 umask 077
 
@@ -84,7 +91,7 @@ cat >"$ks/enclaves/governance.xml" <<EOF
           <enable_read_access_control>true</enable_read_access_control>
           <enable_write_access_control>true</enable_write_access_control>
           <metadata_protection_kind>ENCRYPT</metadata_protection_kind>
-          <data_protection_kind>ENCRYPT</data_protection_kind>
+          <data_protection_kind>$data_protection</data_protection_kind>
         </topic_rule>
       </topic_access_rules>
     </domain_rule>
