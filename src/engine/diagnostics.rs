@@ -2,7 +2,7 @@
 //! from [`convert::level_and_message`] (errors, a stale speed, rejected inputs) plus a stalled
 //! simulated clock and a suspected wheel or track defect (the measured vibration above the
 //! predicted worst case for `measured_hold_s`), and whose values say what the engine has seen
-//! and done.
+//! and done. The statuses of the output sinks that report one (the fleet link) follow it.
 
 use std::time::Instant;
 
@@ -18,7 +18,8 @@ impl Engine {
     /// Publishes the diagnostics; output failures since the previous ones are reported in them.
     pub(super) fn publish_diagnostics(&mut self, now: Instant) {
         let header = convert::header(self.time.now(), "");
-        let msg = convert::diagnostics(header, self.diagnostic_status(now));
+        let mut msg = convert::diagnostics(header, self.diagnostic_status(now));
+        msg.status.extend(self.outputs.statuses());
         let failed = self.output_error.take().is_some();
         if !failed && self.logged_output_error.take().is_some() {
             self.log.info(self.time.now(), "outputs work again");

@@ -10,6 +10,9 @@
 //! shutdown (SIGINT/SIGTERM included). [`crate::node_config::qos::endpoints`] gives it each topic's
 //! type and offered QoS.
 //!
+//! Status: a sink with a state of its own worth watching (a network link) reports it with
+//! [`Outputs::status`]; the engine adds every such status to its `/diagnostics` after its own.
+//!
 //! Errors: a sink returns [`OutputError`]; the fan-out still delivers to the other sinks, and
 //! the node reports the failure as an ERROR diagnostic and a log line (once per distinct
 //! error), then keeps running.
@@ -22,8 +25,8 @@ use crate::evaluate::RideReport;
 
 use crate::engine::input::Reason;
 use crate::msg::{
-    Clock, DiagnosticArray, Float64, Imu, RideAdvice, RideComfort, RideExposure, RideMeasured,
-    RideModes, RideRms,
+    Clock, DiagnosticArray, DiagnosticStatus, Float64, Imu, RideAdvice, RideComfort, RideExposure,
+    RideMeasured, RideModes, RideRms,
 };
 
 /// One message of the node, borrowed.
@@ -128,6 +131,11 @@ pub trait Outputs {
     fn finish(&mut self) -> Result<(), OutputError> {
         Ok(())
     }
+
+    /// The sink's own diagnostic status, if it has one; asked once per `/diagnostics`.
+    fn status(&mut self) -> Option<DiagnosticStatus> {
+        None
+    }
 }
 
 /// Several sinks in order.
@@ -155,6 +163,11 @@ impl Fanout {
     /// Whether there are none.
     pub fn is_empty(&self) -> bool {
         self.sinks.is_empty()
+    }
+
+    /// The statuses of the sinks that report one, in sink order.
+    pub fn statuses(&mut self) -> Vec<DiagnosticStatus> {
+        self.sinks.iter_mut().filter_map(|s| s.status()).collect()
     }
 
     /// Calls `f` on every sink; the first error is returned after all were called.
