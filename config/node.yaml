@@ -69,3 +69,13 @@
     demo_duration_s: 0.0                 # play the profile in this long, s (time-scaled); 0: real time
     demo_rate_hz: 10.0                   # speed messages per second, Hz
     demo_loop: true                      # start again at the end
+
+    # The fleet link (docs/fleet.md): the outputs also go to a control centre over Zenoh, on
+    # metro/<line>/<car_id>/ride/{comfort,rms,exposure,advice,modes,measured}. Off here.
+    fleet:
+      enabled: false                     # true: start the link (needs line, car_id and connect)
+      line: ""                           # the car's line, 1-64 of A-Z a-z 0-9 _ -
+      car_id: ""                         # the car's id on its line, same characters
+      mode: client                       # client (through one router at a time) or peer
+      # connect: ['tcp/10.77.0.1:7447']  # Zenoh endpoints (TCP); required when enabled; left
+                                         # unset here because an empty list has no type

@@ -22,6 +22,8 @@ pub enum Default {
     Bool(bool),
     /// An integer.
     Int(i64),
+    /// A list of strings.
+    StrArray(&'static [&'static str]),
 }
 
 impl Default {
@@ -32,6 +34,9 @@ impl Default {
             Default::F64(x) => ParameterValue::Double(x),
             Default::Bool(b) => ParameterValue::Boolean(b),
             Default::Int(i) => ParameterValue::Integer(i),
+            Default::StrArray(list) => {
+                ParameterValue::StringArray(list.iter().map(|s| s.to_string()).collect())
+            }
         }
     }
 }
@@ -110,6 +115,11 @@ pub const PARAMETERS: &[ParamSpec] = &[
     spec("demo_duration_s", Default::F64(0.0), "s", "--demo: play the profile in this long (time-scaled); 0: in real time"),
     spec("demo_rate_hz", Default::F64(10.0), "Hz", "--demo: rate of the speed messages the node feeds itself"),
     spec("demo_loop", Default::Bool(true), "", "--demo: start the profile again when it ends"),
+    spec("fleet.enabled", Default::Bool(false), "", "also publish the outputs to a control centre over Zenoh (metro/<line>/<car_id>/ride/..., docs/fleet.md)"),
+    spec("fleet.line", Default::Str(""), "", "fleet: the car's line, 1-64 of A-Z a-z 0-9 _ -"),
+    spec("fleet.car_id", Default::Str(""), "", "fleet: the car's id on its line, 1-64 of A-Z a-z 0-9 _ -"),
+    spec("fleet.connect", Default::StrArray(&[]), "", "fleet: Zenoh endpoints to connect to, e.g. ['tcp/10.77.0.1:7447'] (TCP only; required in client mode)"),
+    spec("fleet.mode", Default::Str("client"), "", "fleet: client (through a router) or peer"),
 ];
 
 /// A parameter value as a user would write it.
@@ -120,6 +130,7 @@ pub fn show(value: &ParameterValue) -> String {
         ParameterValue::Integer(i) => i.to_string(),
         ParameterValue::Double(x) => format!("{x:?}"),
         ParameterValue::String(s) => format!("{s:?}"),
+        ParameterValue::StringArray(list) => format!("{list:?}"),
         other => format!("{other:?}"),
     }
 }
@@ -138,6 +149,7 @@ pub fn parameter_help() -> String {
             Default::F64(x) => format!("{x}"),
             Default::Bool(b) => b.to_string(),
             Default::Int(i) => i.to_string(),
+            Default::StrArray(list) => format!("{list:?}"),
         };
         let unit = if p.unit.is_empty() {
             String::new()

@@ -21,7 +21,9 @@ use crate::node_config::args::RosArgs;
 use crate::node_config::names::validate_topic_name;
 use crate::node_config::parameters::{show, spec_of, PARAMETERS};
 
+mod fleet;
 mod measured;
+pub use fleet::{FleetMode, FleetSettings};
 pub use measured::MeasuredSettings;
 
 /// The node's name when no `__node` remap is given (params file key `/metro_ride:`).
@@ -183,6 +185,8 @@ pub struct NodeSettings {
     pub stdout_format: StdoutFormat,
     /// Demo feed settings (used with `--demo`).
     pub demo: DemoSettings,
+    /// The fleet link (`fleet.*`).
+    pub fleet: FleetSettings,
     /// The value of every parameter (given or default), for declaring them to ROS.
     pub values: BTreeMap<String, ParameterValue>,
 }
@@ -235,6 +239,7 @@ impl NodeSettings {
             measured: measured::settings(&v)?,
             stdout_format: stdout_format(&v)?,
             demo: demo_settings(&v)?,
+            fleet: fleet::settings(&v)?,
             values: v.map,
         })
     }

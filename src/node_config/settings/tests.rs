@@ -281,9 +281,14 @@ fn config_node_yaml_holds_every_default() {
             assert_eq!(given.get(p.name), None);
             continue;
         }
+        if p.name == "fleet.connect" {
+            // Commented out: an empty list has no parameter type in a params file.
+            assert_eq!(given.get(p.name), None);
+            continue;
+        }
         assert_eq!(given.get(p.name), Some(&p.default.to_value()), "{}", p.name);
     }
-    assert_eq!(given.len(), PARAMETERS.len() - 1);
+    assert_eq!(given.len(), PARAMETERS.len() - 2);
     let demo = NodeSettings::from_args(&a, true).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(demo.stdout_format, StdoutFormat::Text);
 }
