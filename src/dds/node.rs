@@ -87,6 +87,9 @@ pub enum NodeError {
     /// The `--record` bag cannot be created.
     #[error("--record: {0}")]
     Record(crate::bag::BagError),
+    /// The fleet link's settings (`fleet.line`, `fleet.car_id`, the Zenoh configuration).
+    #[error(transparent)]
+    Fleet(#[from] crate::fleet::car::LinkError),
     /// DDS or ros2-client set-up.
     #[error("DDS set-up ({what}): {reason}")]
     Dds {

@@ -5,7 +5,8 @@
 //! every start-up problem comes back as a [`NodeError`] whose message names the offending
 //! argument, parameter, variable or file, and the binary prints it and exits non-zero.
 //! `--record PATH` creates a [`Recorder`] (before DDS starts) and adds it to the `extra`
-//! outputs of [`crate::dds::node::run`].
+//! outputs of [`crate::dds::node::run`]; `fleet.enabled` starts the fleet link ([`CarLink`],
+//! which never waits for its control centre) and adds its [`FleetSink`] the same way.
 
 use std::time::Duration;
 
@@ -15,6 +16,8 @@ use crate::dds::discovery::Discovery;
 use crate::dds::node::{run, NodeError, RunOptions};
 use crate::dds::recorder::Recorder;
 use crate::engine::outputs::Outputs;
+use crate::fleet::car::CarLink;
+use crate::fleet::sink::FleetSink;
 use crate::node_config::args::RosArgs;
 use crate::node_config::parameters::parameter_help;
 use crate::node_config::settings::NodeSettings;
@@ -96,6 +99,16 @@ pub fn main(args: &RosArgs) -> Result<(), NodeError> {
         let recorder = Recorder::create(path, &settings.topics, settings.use_sim_time)
             .map_err(NodeError::Record)?;
         extra.push(Box::new(recorder));
+    }
+    if settings.fleet.enabled {
+        let link = CarLink::start(&settings.fleet)?;
+        let sink = FleetSink::new(
+            link,
+            &settings.fleet,
+            &settings.node_name,
+            &settings.hardware_id,
+        );
+        extra.push(Box::new(sink));
     }
     let options = RunOptions { demo: cli.demo };
     let result = runtime.block_on(run(settings, discovery, options, extra));

@@ -5,6 +5,14 @@
 //! rmw_zenoh's 33-byte attachment ([`attachment`]). The payloads are the messages' CDR exactly
 //! as on DDS and in a bag, so the control centre decodes them with the [`msg`](crate::msg)
 //! types and records them with the bag writer. The wire layout is in `docs/fleet.md`.
+//!
+//! The car side: [`sink`] takes the engine's messages, [`queue`] holds them without ever
+//! making the engine wait, [`car`] puts them on the car's Zenoh session, configured by
+//! [`session`].
 
 pub mod attachment;
+pub mod car;
 pub mod keys;
+pub mod queue;
+pub mod session;
+pub mod sink;

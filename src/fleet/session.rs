@@ -1,0 +1,102 @@
+//! The car's Zenoh configuration: which mode, which endpoints, and the settings that keep a
+//! lost link cheap.
+//!
+//! How it fits: [`super::car`] opens its session with [`car_config`]. The car never listens
+//! (no port opens on the car) and multicast scouting is always off, so it reaches exactly the
+//! endpoints of `fleet.connect`. Zenoh itself retries a failed or lost connection, waiting 1 s,
+//! then 2 s, then 4 s between attempts (never less), so a dead centre costs one TCP connect
+//! every 4 s.
+
+use thiserror::Error;
+
+use crate::node_config::settings::{FleetMode, FleetSettings};
+
+/// First wait before Zenoh tries an endpoint again, ms.
+pub const RETRY_INITIAL_MS: u64 = 1000;
+/// Longest wait between two attempts, ms: a centre back after an outage is found within it.
+pub const RETRY_MAX_MS: u64 = 4000;
+
+/// A configuration Zenoh refused.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[error("fleet link: Zenoh refused `{key}` = {value}: {reason}")]
+pub struct ConfigError {
+    /// The configuration key.
+    pub key: &'static str,
+    /// The value given.
+    pub value: String,
+    /// Zenoh's reason.
+    pub reason: String,
+}
+
+/// The session configuration of a car with `settings`.
+pub fn car_config(settings: &FleetSettings) -> Result<zenoh::Config, ConfigError> {
+    let mode = match settings.mode {
+        FleetMode::Client => "\"client\"",
+        FleetMode::Peer => "\"peer\"",
+    };
+    let endpoints = serde_json::Value::from(settings.connect.clone()).to_string();
+    let retry = format!(
+        "{{ period_init_ms: {RETRY_INITIAL_MS}, period_max_ms: {RETRY_MAX_MS}, period_increase_factor: 2 }}"
+    );
+    let entries: [(&'static str, &str); 7] = [
+        ("mode", mode),
+        ("connect/endpoints", &endpoints),
+        ("listen/endpoints", "[]"),
+        ("scouting/multicast/enabled", "false"),
+        // Keep trying for ever, in the background: the node starts without its centre.
+        ("connect/timeout_ms", "-1"),
+        ("connect/exit_on_failure", "false"),
+        ("connect/retry", &retry),
+    ];
+    let mut config = zenoh::Config::default();
+    for (key, value) in entries {
+        config.insert_json5(key, value).map_err(|e| ConfigError {
+            key,
+            value: value.to_string(),
+            reason: e.to_string(),
+        })?;
+    }
+    Ok(config)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn settings(mode: FleetMode) -> FleetSettings {
+        FleetSettings {
+            enabled: true,
+            line: "green".into(),
+            car_id: "c1".into(),
+            connect: vec!["tcp/10.77.0.1:7447".into(), "tcp/10.77.1.1:7447".into()],
+            mode,
+        }
+    }
+
+    #[test]
+    fn the_car_connects_out_and_never_scouts_or_listens() {
+        for mode in [FleetMode::Client, FleetMode::Peer] {
+            let config = car_config(&settings(mode)).expect("valid");
+            let get = |key: &str| config.get_json(key).expect(key);
+            assert_eq!(get("mode"), format!("\"{}\"", mode.name()));
+            assert_eq!(get("scouting/multicast/enabled"), "false");
+            assert!(
+                get("listen/endpoints").replace(' ', "").contains("[]"),
+                "{}",
+                get("listen/endpoints")
+            );
+            let connect = get("connect/endpoints");
+            assert!(
+                connect.contains("tcp/10.77.0.1:7447") && connect.contains("tcp/10.77.1.1:7447"),
+                "{connect}"
+            );
+            let retry: serde_json::Value =
+                serde_json::from_str(&get("connect/retry")).expect("json");
+            assert_eq!(retry["period_init_ms"], 1000, "{retry}");
+            assert_eq!(retry["period_max_ms"], 4000, "{retry}");
+            assert_eq!(retry["period_increase_factor"], 2.0, "{retry}");
+            assert_eq!(get("connect/timeout_ms"), "-1");
+            assert_eq!(get("connect/exit_on_failure"), "false");
+        }
+    }
+}
