@@ -247,8 +247,8 @@ fn round_trip(output: Output, cdr: &[u8]) -> Vec<u8> {
 #[test]
 fn every_output_reaches_the_centre_in_order_and_a_late_subscriber_gets_the_latest() {
     let endpoint = format!("tcp/127.0.0.1:{}", free_port());
-    let _router = zenoh_session("router", &[endpoint.clone()], &[]);
-    let centre = zenoh_session("client", &[], &[endpoint.clone()]);
+    let _router = zenoh_session("router", std::slice::from_ref(&endpoint), &[]);
+    let centre = zenoh_session("client", &[], std::slice::from_ref(&endpoint));
     let car = Car::new("green", "car01").expect("valid names");
     let subscriber = centre
         .declare_subscriber(car.all_keys())
@@ -325,9 +325,9 @@ fn every_output_reaches_the_centre_in_order_and_a_late_subscriber_gets_the_lates
     }
 
     // A centre that connects now gets the latest of each key from the history caches.
-    let late = zenoh_session("client", &[], &[endpoint.clone()]);
+    let late = zenoh_session("client", &[], std::slice::from_ref(&endpoint));
     let history = late
-        .declare_subscriber(format!("metro/green/car01/ride/*"))
+        .declare_subscriber("metro/green/car01/ride/*")
         .history(HistoryConfig::default().detect_late_publishers())
         .wait()
         .expect("advanced subscriber");
