@@ -8,6 +8,8 @@ find_package(std_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/AxisRms.msg"
+  "msg/FleetCar.msg"
+  "msg/FleetSummary.msg"
   "msg/MeasuredAxis.msg"
   "msg/Mode.msg"
   "msg/RideAdvice.msg"

@@ -19,6 +19,8 @@ EXPECTED = {
     "ride_msgs/msg/RideRms",
     "ride_msgs/msg/RideMeasured",
     "ride_msgs/msg/MeasuredAxis",
+    "ride_msgs/msg/FleetSummary",
+    "ride_msgs/msg/FleetCar",
     "std_msgs/msg/Header",
     "std_msgs/msg/Float64",
     "builtin_interfaces/msg/Time",
