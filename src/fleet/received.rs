@@ -1,0 +1,165 @@
+//! A sample from the fleet link, decoded: which car, which output, the message, its attachment.
+//!
+//! How it fits: the control centre's Zenoh side hands every sample's key, payload and
+//! attachment to [`decode`]; a sample that decodes feeds [`state`](super::state), one that
+//! does not is counted against its car (when the key names one) and logged, never a crash.
+
+use thiserror::Error;
+
+use super::attachment::{Attachment, AttachmentError};
+use super::keys::{parse_output_key, Car, Output, OutputKey};
+use crate::msg::{
+    from_cdr, FromCdrError, RideAdvice, RideComfort, RideExposure, RideMeasured, RideModes, RideRms,
+};
+
+/// One decoded ride output.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RideMessage {
+    /// `RideComfort`.
+    Comfort(RideComfort),
+    /// `RideRms`.
+    Rms(RideRms),
+    /// `RideExposure`.
+    Exposure(RideExposure),
+    /// `RideAdvice`.
+    Advice(RideAdvice),
+    /// `RideModes`.
+    Modes(RideModes),
+    /// `RideMeasured`.
+    Measured(RideMeasured),
+}
+
+impl RideMessage {
+    /// Decodes the CDR `payload` (with its encapsulation header) as `output`'s type.
+    pub fn from_cdr(output: Output, payload: &[u8]) -> Result<RideMessage, FromCdrError> {
+        Ok(match output {
+            Output::Comfort => RideMessage::Comfort(from_cdr(payload)?),
+            Output::Rms => RideMessage::Rms(from_cdr(payload)?),
+            Output::Exposure => RideMessage::Exposure(from_cdr(payload)?),
+            Output::Advice => RideMessage::Advice(from_cdr(payload)?),
+            Output::Modes => RideMessage::Modes(from_cdr(payload)?),
+            Output::Measured => RideMessage::Measured(from_cdr(payload)?),
+        })
+    }
+}
+
+/// A decoded sample.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Received {
+    /// Its car and output.
+    pub key: OutputKey,
+    /// The message.
+    pub message: RideMessage,
+    /// Its attachment; `None` when the sample had none (then no gap can be seen).
+    pub attachment: Option<Attachment>,
+}
+
+/// Why a sample was dropped.
+#[derive(Debug, Error)]
+pub enum ReceiveError {
+    /// The key is not `metro/<line>/<car_id>/ride/<output>` with valid names.
+    #[error("key {key:?} is not metro/<line>/<car_id>/ride/<output>")]
+    Key {
+        /// The key received.
+        key: String,
+    },
+    /// The payload is not the output's CDR.
+    #[error("{car} {output}: payload of {len} bytes does not decode: {source}")]
+    Payload {
+        /// The car.
+        car: Car,
+        /// Its output.
+        output: &'static str,
+        /// Payload length.
+        len: usize,
+        /// The decoder's reason.
+        source: FromCdrError,
+    },
+    /// The attachment is not rmw_zenoh's.
+    #[error("{car} {output}: {source}")]
+    Attachment {
+        /// The car.
+        car: Car,
+        /// Its output.
+        output: &'static str,
+        /// The reason.
+        source: AttachmentError,
+    },
+}
+
+impl ReceiveError {
+    /// The car the sample came from, when its key names one.
+    pub fn car(&self) -> Option<&Car> {
+        match self {
+            ReceiveError::Key { .. } => None,
+            ReceiveError::Payload { car, .. } | ReceiveError::Attachment { car, .. } => Some(car),
+        }
+    }
+}
+
+/// Decodes one sample: its key, its CDR payload and its optional attachment.
+pub fn decode(
+    key: &str,
+    payload: &[u8],
+    attachment: Option<&zenoh::bytes::ZBytes>,
+) -> Result<Received, ReceiveError> {
+    let key = parse_output_key(key).ok_or_else(|| ReceiveError::Key {
+        key: key.to_owned(),
+    })?;
+    let output = key.output.name();
+    let message =
+        RideMessage::from_cdr(key.output, payload).map_err(|source| ReceiveError::Payload {
+            car: key.car.clone(),
+            output,
+            len: payload.len(),
+            source,
+        })?;
+    let attachment = attachment
+        .map(Attachment::decode)
+        .transpose()
+        .map_err(|source| ReceiveError::Attachment {
+            car: key.car.clone(),
+            output,
+            source,
+        })?;
+    Ok(Received {
+        key,
+        message,
+        attachment,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::msg::to_cdr;
+
+    #[test]
+    fn a_comfort_sample_decodes_and_a_bad_one_names_its_car() {
+        let comfort = RideComfort {
+            governing_weighted_rms: 0.42,
+            comfort_class: 1,
+            ..Default::default()
+        };
+        let cdr = to_cdr(&comfort).expect("serialises");
+        let got = decode("metro/green/car01/ride/comfort", &cdr, None).expect("decodes");
+        assert_eq!(got.message, RideMessage::Comfort(comfort));
+        assert_eq!(got.key.car.to_string(), "green/car01");
+
+        let bad = decode("metro/green/car01/ride/comfort", &cdr[..6], None).expect_err("short");
+        assert_eq!(
+            bad.car().map(ToString::to_string).as_deref(),
+            Some("green/car01")
+        );
+        assert!(bad.to_string().contains("payload of 6 bytes"), "{bad}");
+        assert!(decode("metro/green/car01/ride/speed", &cdr, None)
+            .expect_err("key")
+            .car()
+            .is_none());
+        let short = zenoh::bytes::ZBytes::from(vec![0u8; 5]);
+        assert!(matches!(
+            decode("metro/green/car01/ride/comfort", &cdr, Some(&short)),
+            Err(ReceiveError::Attachment { .. })
+        ));
+    }
+}
