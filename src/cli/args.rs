@@ -299,6 +299,10 @@ pub enum Command {
     /// as the model predicts it (sensor_msgs/msg/Imu on /ride/measured/imu) with /train/speed and
     /// /train/load, a complete input for `replay` and the node (see docs/synthetic.md).
     Synth(SynthArgs),
+    /// The fleet control centre: an embedded Zenoh router that takes every car's ride outputs
+    /// (metro/<line>/<car_id>/ride/*), publishes metro/fleet/summary and serves the fleet page
+    /// (see docs/fleet.md). Stops cleanly on SIGINT/SIGTERM.
+    Fleet(FleetArgs),
     /// The measured-vibration meter on a CSV of accelerometer samples, its window as JSON
     /// (docs/meter.md). Columns stamp_s, vertical_m_per_s2, roll_rate_rad_per_s,
     /// pitch_rate_rad_per_s (header row; an empty field is an absent axis).
@@ -342,6 +346,23 @@ pub enum Command {
         #[command(subcommand)]
         command: BagCommand,
     },
+}
+
+/// The arguments of `metro_ride fleet`.
+#[derive(Debug, Args)]
+pub struct FleetArgs {
+    /// Zenoh endpoint to listen on for cars and routers (repeatable).
+    #[arg(long, value_name = "ENDPOINT", default_value = "tcp/0.0.0.0:7447")]
+    pub listen: Vec<String>,
+    /// Zenoh router to join (repeatable).
+    #[arg(long, value_name = "ENDPOINT")]
+    pub connect: Vec<String>,
+    /// Serve the fleet page and JSON API on this address, e.g. 127.0.0.1:8080.
+    #[arg(long, value_name = "ADDR")]
+    pub http: Option<std::net::SocketAddr>,
+    /// Record every sample received to this new rosbag2 MCAP bag directory.
+    #[arg(long, value_name = "DIR")]
+    pub record: Option<PathBuf>,
 }
 
 /// The arguments of `metro_ride synth`.

@@ -13,6 +13,7 @@
 pub mod advise;
 pub mod args;
 pub mod bag;
+pub mod fleet;
 pub mod frf;
 pub mod measure;
 pub mod meter_csv;
@@ -73,6 +74,8 @@ pub enum CliError {
     Meter(#[from] crate::meter::MeterError),
     #[error(transparent)]
     Engine(#[from] crate::engine::EngineError),
+    #[error(transparent)]
+    Fleet(#[from] crate::fleet::centre::CentreError),
     /// `replay --check` found deviations (already printed).
     #[error("{0}")]
     CheckFailed(String),
@@ -192,6 +195,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             advise::run(&common, &settings, speed_kmh, format)
         }
         Command::Synth(args) => synth::run(&args),
+        Command::Fleet(args) => fleet::run(args),
         Command::Measure {
             bag,
             config,

@@ -5,6 +5,17 @@
 //! rmw_zenoh's 33-byte attachment ([`attachment`]). The payloads are the messages' CDR exactly
 //! as on DDS and in a bag, so the control centre decodes them with the [`msg`](crate::msg)
 //! types and records them with the bag writer. The wire layout is in `docs/fleet.md`.
+//!
+//! The control centre (`metro_ride fleet`): [`centre`] runs the embedded router and the loop,
+//! [`received`] decodes a sample, [`state`] is the fleet state and summary without I/O (with
+//! [`history`], a car's last hour of weighted rms), [`recording`] the `--record` bag and
+//! [`web`] the fleet page and JSON API.
 
 pub mod attachment;
+pub mod centre;
+pub mod history;
 pub mod keys;
+pub mod received;
+pub mod recording;
+pub mod state;
+pub mod web;

@@ -1,0 +1,55 @@
+//! `metro_ride fleet`: a thin layer over [`crate::fleet::centre`] (the router, the state, the
+//! page and the recording live in the library); this starts the centre, waits for SIGINT or
+//! SIGTERM, stops it and prints what it did.
+
+use super::args::FleetArgs;
+use super::CliError;
+use crate::fleet::centre::{Centre, CentreOptions};
+use crate::shutdown::Shutdown;
+
+/// Runs `metro_ride fleet` until SIGINT or SIGTERM.
+pub fn run(args: FleetArgs) -> Result<(), CliError> {
+    let runtime = tokio::runtime::Runtime::new().map_err(|source| CliError::Io {
+        path: "tokio runtime".into(),
+        source,
+    })?;
+    runtime.block_on(serve(args))
+}
+
+async fn serve(args: FleetArgs) -> Result<(), CliError> {
+    let mut shutdown = Shutdown::install().map_err(|source| CliError::Io {
+        path: "signal handlers".into(),
+        source,
+    })?;
+    let options = CentreOptions {
+        listen: args.listen,
+        connect: args.connect,
+        http: args.http,
+        record: args.record,
+    };
+    let listening = options.listen.join(", ");
+    let centre = Centre::start(options).await?;
+    eprintln!("fleet: router listening on {listening}");
+    if let Some(addr) = centre.http_addr() {
+        eprintln!("fleet: fleet page on http://{addr}/");
+    }
+    let signal = shutdown.recv().await;
+    eprintln!("fleet: {}, stopping", signal.name());
+    let report = centre.stop().await?;
+    eprintln!(
+        "fleet: {} samples taken, {} dropped (bad payload), {} summaries published",
+        report.samples, report.bad_samples, report.summaries
+    );
+    if let Some(bag) = &report.recording {
+        let total: u64 = bag.counts.values().sum();
+        eprintln!(
+            "fleet: recorded {total} messages on {} topics to {}",
+            bag.counts.len(),
+            bag.mcap_path.display()
+        );
+    }
+    match report.recording_error {
+        Some(e) => Err(CliError::Usage(format!("--record: {e}"))),
+        None => Ok(()),
+    }
+}

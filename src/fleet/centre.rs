@@ -1,0 +1,495 @@
+//! The control centre (`metro_ride fleet`): an embedded Zenoh router that takes every car's
+//! ride outputs, keeps the fleet state and publishes `metro/fleet/summary`.
+//!
+//! How it fits: [`Centre::start`] opens the Zenoh session in router mode (multicast scouting
+//! off; it listens for cars and can join other routers), subscribes `metro/*/*/ride/*` with
+//! zenoh-ext's AdvancedSubscriber (history with late-publisher detection, heartbeat recovery,
+//! a sample-miss listener) and the liveliness of `metro/*/*/alive` with history, and runs one
+//! loop that owns the decoding ([`received`](super::received)), the pure state
+//! ([`state`](super::state)), the optional bag ([`recording`](super::recording)) and the
+//! summary publisher. The fleet page ([`web`](super::web)) reads the shared [`View`].
+//!
+//! The summary goes out [`COALESCE`] after the first change since the last one (so a burst of
+//! samples makes one summary) and at least every [`HEARTBEAT`], CDR with the 33-byte
+//! attachment (the centre's Zenoh id as its GID).
+
+use std::collections::HashMap;
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex, PoisonError};
+use std::time::{Duration, SystemTime, UNIX_EPOCH};
+
+use thiserror::Error;
+use tokio::sync::{oneshot, watch};
+use tokio::time::{sleep_until, Instant};
+use zenoh::handlers::{FifoChannel, FifoChannelHandler};
+use zenoh::pubsub::Publisher;
+use zenoh::sample::{Sample, SampleKind};
+use zenoh::session::EntityGlobalId;
+use zenoh::Session;
+use zenoh_ext::{
+    AdvancedSubscriber, AdvancedSubscriberBuilderExt, HistoryConfig, Miss, RecoveryConfig,
+};
+
+use super::attachment::{Attachment, Gid};
+use super::keys::{parse_alive_key, Car, ALL_ALIVE, ALL_OUTPUTS, SUMMARY};
+use super::received::{decode, Received};
+use super::recording::FleetRecorder;
+use super::state::{Arrival, Fleet};
+use super::web;
+use crate::bag::record::RecordSummary;
+use crate::bag::BagError;
+use crate::msg::{to_cdr, FleetSummary};
+
+/// How long after a change the summary goes out (the contract allows at most 50 ms).
+pub const COALESCE: Duration = Duration::from_millis(20);
+
+/// The longest time between two summaries.
+pub const HEARTBEAT: Duration = Duration::from_secs(1);
+
+/// Samples queued between Zenoh's receive threads and the loop.
+const QUEUE: usize = 8192;
+
+/// The default endpoint the centre listens on.
+pub const DEFAULT_LISTEN: &str = "tcp/0.0.0.0:7447";
+
+/// What to run.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CentreOptions {
+    /// Zenoh endpoints to listen on (cars and other routers connect here).
+    pub listen: Vec<String>,
+    /// Zenoh routers to join.
+    pub connect: Vec<String>,
+    /// Where to serve the fleet page, if anywhere.
+    pub http: Option<SocketAddr>,
+    /// The bag directory to record into, if any.
+    pub record: Option<PathBuf>,
+}
+
+/// Why the centre could not start or stopped badly.
+#[derive(Debug, Error)]
+pub enum CentreError {
+    /// A Zenoh endpoint or setting was refused.
+    #[error("{field} {value:?}: {reason}")]
+    Setting {
+        /// The option, e.g. `--listen`.
+        field: &'static str,
+        /// The value given.
+        value: String,
+        /// Zenoh's reason.
+        reason: String,
+    },
+    /// Zenoh failed (opening the session, declaring an entity).
+    #[error("zenoh: {0}")]
+    Zenoh(String),
+    /// The HTTP address could not be bound.
+    #[error("--http {addr}: {source}")]
+    Http {
+        /// The address.
+        addr: SocketAddr,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// The bag could not be written.
+    #[error(transparent)]
+    Bag(#[from] BagError),
+    /// The summary could not be serialised.
+    #[error("cannot serialise the fleet summary: {0}")]
+    Serialize(String),
+}
+
+fn zenoh_error(e: impl std::fmt::Display) -> CentreError {
+    CentreError::Zenoh(e.to_string())
+}
+
+/// What the HTTP side reads: the fleet state and the latest summary.
+pub struct View {
+    /// The state (the loop holds the lock only while it applies one event).
+    pub fleet: Mutex<Fleet>,
+    /// The latest summary; the page's event stream follows it.
+    pub summary: watch::Receiver<Arc<FleetSummary>>,
+}
+
+impl View {
+    /// The state, even after a panic elsewhere held the lock (it is only ever updated whole).
+    pub fn fleet(&self) -> std::sync::MutexGuard<'_, Fleet> {
+        self.fleet.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct CentreReport {
+    /// Samples taken into the state (repeats not counted).
+    pub samples: u64,
+    /// Samples dropped because they did not decode.
+    pub bad_samples: u64,
+    /// Summaries published.
+    pub summaries: u64,
+    /// The closed bag, with `--record`.
+    pub recording: Option<RecordSummary>,
+    /// The error that stopped the recording early, if one did.
+    pub recording_error: Option<String>,
+}
+
+/// A running control centre.
+pub struct Centre {
+    stop: oneshot::Sender<()>,
+    task: tokio::task::JoinHandle<Result<CentreReport, CentreError>>,
+    http_addr: Option<SocketAddr>,
+    view: Arc<View>,
+}
+
+impl Centre {
+    /// Opens the router, declares the subscriptions, binds the HTTP address, creates the bag,
+    /// and starts the loop. Must be called inside a tokio runtime.
+    pub async fn start(options: CentreOptions) -> Result<Centre, CentreError> {
+        let recorder = options
+            .record
+            .as_deref()
+            .map(FleetRecorder::create)
+            .transpose()?;
+        let session = zenoh::open(router_config(&options)?)
+            .await
+            .map_err(zenoh_error)?;
+        let links = Links::declare(&session).await?;
+        let (summary_tx, summary_rx) = watch::channel(Arc::new(Fleet::new().summary(now_ns())));
+        let view = Arc::new(View {
+            fleet: Mutex::new(Fleet::new()),
+            summary: summary_rx,
+        });
+        let (http_addr, http_stop) = match options.http {
+            Some(addr) => {
+                let (bound, stop) = web::serve(addr, view.clone()).await?;
+                (Some(bound), Some(stop))
+            }
+            None => (None, None),
+        };
+        let gid = Gid(session.zid().to_le_bytes());
+        let looped = Loop {
+            view: view.clone(),
+            links,
+            recorder,
+            summary_tx,
+            gid,
+            report: CentreReport::default(),
+        };
+        let (stop, stopped) = oneshot::channel();
+        let task = tokio::spawn(looped.run(stopped, session, http_stop));
+        Ok(Centre {
+            stop,
+            task,
+            http_addr,
+            view,
+        })
+    }
+
+    /// The bound HTTP address (the port chosen when `--http` gave port 0).
+    pub fn http_addr(&self) -> Option<SocketAddr> {
+        self.http_addr
+    }
+
+    /// The state and latest summary.
+    pub fn view(&self) -> &Arc<View> {
+        &self.view
+    }
+
+    /// Stops the loop, closes the bag and the session.
+    pub async fn stop(self) -> Result<CentreReport, CentreError> {
+        let _ = self.stop.send(());
+        self.task
+            .await
+            .map_err(|e| CentreError::Zenoh(format!("the centre's loop failed: {e}")))?
+    }
+}
+
+/// The centre's Zenoh configuration: router, multicast scouting off, the given endpoints.
+fn router_config(options: &CentreOptions) -> Result<zenoh::Config, CentreError> {
+    let mut config = zenoh::Config::default();
+    let set = |config: &mut zenoh::Config, field, key: &str, value: String| {
+        config
+            .insert_json5(key, &value)
+            .map_err(|e| CentreError::Setting {
+                field,
+                value,
+                reason: e.to_string(),
+            })
+    };
+    set(&mut config, "mode", "mode", "\"router\"".into())?;
+    set(
+        &mut config,
+        "scouting",
+        "scouting/multicast/enabled",
+        "false".into(),
+    )?;
+    for (field, key, endpoints) in [
+        ("--listen", "listen/endpoints", &options.listen),
+        ("--connect", "connect/endpoints", &options.connect),
+    ] {
+        for endpoint in endpoints {
+            endpoint
+                .parse::<zenoh::config::EndPoint>()
+                .map_err(|e| CentreError::Setting {
+                    field,
+                    value: endpoint.clone(),
+                    reason: e.to_string(),
+                })?;
+        }
+        let list =
+            serde_json::to_string(endpoints).map_err(|e| CentreError::Serialize(e.to_string()))?;
+        set(&mut config, field, key, list)?;
+    }
+    Ok(config)
+}
+
+/// The centre's Zenoh entities.
+struct Links {
+    outputs: AdvancedSubscriber<FifoChannelHandler<Sample>>,
+    misses: zenoh_ext::SampleMissListener<FifoChannelHandler<Miss>>,
+    alive: zenoh::pubsub::Subscriber<FifoChannelHandler<Sample>>,
+    summary: Publisher<'static>,
+}
+
+impl Links {
+    async fn declare(session: &Session) -> Result<Links, CentreError> {
+        let outputs = session
+            .declare_subscriber(ALL_OUTPUTS)
+            .with(FifoChannel::new(QUEUE))
+            .history(HistoryConfig::default().detect_late_publishers())
+            .recovery(RecoveryConfig::default().heartbeat())
+            .subscriber_detection()
+            .await
+            .map_err(zenoh_error)?;
+        let misses = outputs
+            .sample_miss_listener()
+            .with(FifoChannel::new(QUEUE))
+            .await
+            .map_err(zenoh_error)?;
+        let alive = session
+            .liveliness()
+            .declare_subscriber(ALL_ALIVE)
+            .history(true)
+            .with(FifoChannel::new(QUEUE))
+            .await
+            .map_err(zenoh_error)?;
+        let summary = session
+            .declare_publisher(SUMMARY)
+            .await
+            .map_err(zenoh_error)?;
+        Ok(Links {
+            outputs,
+            misses,
+            alive,
+            summary,
+        })
+    }
+}
+
+/// One event for the loop.
+enum Event {
+    Sample(Sample),
+    Alive(Sample),
+    Missed(Miss),
+    Publish,
+    Stop,
+}
+
+struct Loop {
+    view: Arc<View>,
+    links: Links,
+    recorder: Option<FleetRecorder>,
+    summary_tx: watch::Sender<Arc<FleetSummary>>,
+    gid: Gid,
+    report: CentreReport,
+}
+
+/// When the next summary is due.
+struct Schedule {
+    last: Instant,
+    dirty_since: Option<Instant>,
+}
+
+impl Schedule {
+    fn due(&self) -> Instant {
+        let heartbeat = self.last + HEARTBEAT;
+        self.dirty_since
+            .map_or(heartbeat, |t| (t + COALESCE).min(heartbeat))
+    }
+
+    fn changed(&mut self) {
+        self.dirty_since.get_or_insert_with(Instant::now);
+    }
+}
+
+impl Loop {
+    async fn run(
+        mut self,
+        mut stopped: oneshot::Receiver<()>,
+        session: Session,
+        http_stop: Option<oneshot::Sender<()>>,
+    ) -> Result<CentreReport, CentreError> {
+        let mut schedule = Schedule {
+            last: Instant::now(),
+            dirty_since: None,
+        };
+        let mut sources: HashMap<EntityGlobalId, Car> = HashMap::new();
+        let mut sequence = 0;
+        loop {
+            let event = tokio::select! {
+                _ = &mut stopped => Event::Stop,
+                s = self.links.outputs.recv_async() => s.map_or(Event::Stop, Event::Sample),
+                s = self.links.alive.recv_async() => s.map_or(Event::Stop, Event::Alive),
+                m = self.links.misses.recv_async() => m.map_or(Event::Stop, Event::Missed),
+                _ = sleep_until(schedule.due()) => Event::Publish,
+            };
+            match event {
+                Event::Stop => break,
+                Event::Sample(sample) => {
+                    if self.on_sample(&sample, &mut sources)? {
+                        schedule.changed();
+                    }
+                }
+                Event::Alive(sample) => {
+                    if self.on_alive(&sample) {
+                        schedule.changed();
+                    }
+                }
+                Event::Missed(miss) => {
+                    if let Some(car) = sources.get(&miss.source()) {
+                        self.view.fleet().on_link_missed(car, u64::from(miss.nb()));
+                        schedule.changed();
+                    }
+                }
+                Event::Publish => {
+                    sequence += 1;
+                    self.publish(sequence).await?;
+                    schedule = Schedule {
+                        last: Instant::now(),
+                        dirty_since: None,
+                    };
+                    self.flush_recording();
+                }
+            }
+        }
+        self.finish(session, http_stop).await
+    }
+
+    /// Takes one output sample; returns whether the state changed.
+    fn on_sample(
+        &mut self,
+        sample: &Sample,
+        sources: &mut HashMap<EntityGlobalId, Car>,
+    ) -> Result<bool, CentreError> {
+        let received_ns = now_ns();
+        let payload = sample.payload().to_bytes();
+        let received = match decode(sample.key_expr().as_str(), &payload, sample.attachment()) {
+            Ok(received) => received,
+            Err(e) => {
+                self.report.bad_samples += 1;
+                let first = e
+                    .car()
+                    .is_some_and(|car| self.view.fleet().on_bad_sample(car));
+                if first {
+                    eprintln!("fleet: dropped a sample (logged once per car): {e}");
+                }
+                return Ok(e.car().is_some());
+            }
+        };
+        if let Some(info) = sample.source_info() {
+            sources.insert(*info.source_id(), received.key.car.clone());
+        }
+        if self.view.fleet().on_sample(&received, received_ns) == Arrival::Repeat {
+            return Ok(false);
+        }
+        self.report.samples += 1;
+        self.record(&received, received_ns, &payload);
+        Ok(true)
+    }
+
+    fn on_alive(&mut self, sample: &Sample) -> bool {
+        let Some(car) = parse_alive_key(sample.key_expr().as_str()) else {
+            return false;
+        };
+        let mut fleet = self.view.fleet();
+        match sample.kind() {
+            SampleKind::Put => fleet.on_alive(&car),
+            SampleKind::Delete => fleet.on_gone(&car),
+        }
+    }
+
+    fn record(&mut self, received: &Received, received_ns: i64, payload: &[u8]) {
+        let Some(recorder) = self.recorder.as_mut() else {
+            return;
+        };
+        let source_ns = received
+            .attachment
+            .map_or(received_ns, |a| a.source_timestamp_ns);
+        let stamp = |ns: i64| u64::try_from(ns).unwrap_or(0);
+        if let Err(e) =
+            recorder.record(&received.key, stamp(received_ns), stamp(source_ns), payload)
+        {
+            self.recording_failed(e);
+        }
+    }
+
+    fn flush_recording(&mut self) {
+        if let Some(Err(e)) = self.recorder.as_mut().map(FleetRecorder::flush_if_due) {
+            self.recording_failed(e);
+        }
+    }
+
+    /// The bag layer stops a recording at its first error; say so once, keep the centre up.
+    fn recording_failed(&mut self, e: BagError) {
+        eprintln!("fleet: recording stopped: {e}");
+        self.report.recording_error = Some(e.to_string());
+        // What the bag layer can still close (summary, footer) it closes; the first error is
+        // the one reported.
+        if let Some(recorder) = self.recorder.take() {
+            self.report.recording = recorder.finish().ok();
+        }
+    }
+
+    async fn publish(&mut self, sequence: i64) -> Result<(), CentreError> {
+        let now = now_ns();
+        let summary = self.view.fleet().summary(now);
+        let cdr = to_cdr(&summary).map_err(|e| CentreError::Serialize(e.to_string()))?;
+        let attachment = Attachment {
+            sequence_number: sequence,
+            source_timestamp_ns: now,
+            source_gid: self.gid,
+        };
+        self.links
+            .summary
+            .put(cdr)
+            .attachment(attachment.encode())
+            .await
+            .map_err(zenoh_error)?;
+        self.report.summaries += 1;
+        self.summary_tx.send_replace(Arc::new(summary));
+        Ok(())
+    }
+
+    async fn finish(
+        mut self,
+        session: Session,
+        http_stop: Option<oneshot::Sender<()>>,
+    ) -> Result<CentreReport, CentreError> {
+        if let Some(stop) = http_stop {
+            let _ = stop.send(());
+        }
+        self.report.recording = self
+            .recorder
+            .take()
+            .map(FleetRecorder::finish)
+            .transpose()?;
+        session.close().await.map_err(zenoh_error)?;
+        Ok(self.report)
+    }
+}
+
+/// The wall clock, ns since the UNIX epoch.
+pub fn now_ns() -> i64 {
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |d| i64::try_from(d.as_nanos()).unwrap_or(i64::MAX))
+}
