@@ -1,0 +1,378 @@
+//! The control centre end to end on 127.0.0.1: the centre in-process, three fake cars as
+//! Zenoh client sessions (the contract's keys, CDR payloads, attachments, liveliness tokens),
+//! a summary subscriber, the JSON API and the `--record` bag read back.
+//!
+//! Network: the test re-runs itself through `tests/interop/peers/netns.sh` (a private
+//! namespace with only `lo`) unless it already runs in one, so no socket ever opens on the
+//! host network; Zenoh's multicast scouting is off on every session.
+
+use std::io::{Read, Write};
+use std::net::{SocketAddr, TcpStream};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use metro_ride::bag::read_messages;
+use metro_ride::fleet::attachment::{Attachment, Gid};
+use metro_ride::fleet::centre::{now_ns, Centre, CentreOptions};
+use metro_ride::fleet::keys::{Car, Output, SUMMARY};
+use metro_ride::msg::{
+    from_cdr, to_cdr, FleetCar, FleetSummary, RideComfort, RideExposure, RideMeasured,
+};
+use zenoh::Session;
+
+const INSIDE: &str = "METRO_RIDE_FLEET_TEST_IN_NETNS";
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn only_lo() -> bool {
+    // /proc/net/dev is this process's namespace's (/sys/class/net stays the host's after
+    // `unshare -n`): two header lines, then one line per interface.
+    let dev = std::fs::read_to_string("/proc/net/dev").unwrap_or_default();
+    let names: Vec<&str> = dev
+        .lines()
+        .skip(2)
+        .filter_map(|l| l.split(':').next())
+        .map(str::trim)
+        .collect();
+    names == ["lo"]
+}
+
+/// Runs `test` here when this namespace holds only lo; otherwise re-runs this test binary's
+/// `name` through netns.sh and checks that it passed there.
+fn in_lo_only_namespace(name: &str, test: impl FnOnce()) {
+    if only_lo() {
+        return test();
+    }
+    assert!(
+        std::env::var_os(INSIDE).is_none(),
+        "netns.sh gave a namespace with more than lo"
+    );
+    let exe = std::env::current_exe().expect("test binary");
+    let status = Command::new(root().join("tests/interop/peers/netns.sh"))
+        .arg(exe)
+        .args(["--exact", name, "--nocapture", "--test-threads=1"])
+        .env(INSIDE, "1")
+        .status()
+        .expect("netns.sh runs");
+    assert!(status.success(), "{name} inside netns.sh: {status}");
+}
+
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .and_then(|l| l.local_addr())
+        .expect("a free port")
+        .port()
+}
+
+async fn client(port: u16) -> Session {
+    let mut config = zenoh::Config::default();
+    for (key, value) in [
+        ("mode", "\"client\"".to_string()),
+        ("scouting/multicast/enabled", "false".to_string()),
+        ("connect/endpoints", format!("[\"tcp/127.0.0.1:{port}\"]")),
+    ] {
+        config.insert_json5(key, &value).expect("valid setting");
+    }
+    zenoh::open(config).await.expect("client session")
+}
+
+/// A fake car: one session, a liveliness token, puts with the contract's attachment.
+struct FakeCar {
+    car: Car,
+    session: Session,
+    token: Option<zenoh::liveliness::LivelinessToken>,
+}
+
+impl FakeCar {
+    async fn start(port: u16, line: &str, id: &str) -> FakeCar {
+        let car = Car::new(line, id).expect("valid names");
+        let session = client(port).await;
+        let token = session
+            .liveliness()
+            .declare_token(car.alive_key())
+            .await
+            .expect("token");
+        FakeCar {
+            car,
+            session,
+            token: Some(token),
+        }
+    }
+
+    async fn put(&self, output: Output, cdr: Vec<u8>, sequence: i64) -> i64 {
+        let stamp = now_ns();
+        let attachment = Attachment {
+            sequence_number: sequence,
+            source_timestamp_ns: stamp,
+            source_gid: Gid::of_car(&self.car),
+        };
+        self.session
+            .put(self.car.output_key(output), cdr)
+            .attachment(attachment.encode())
+            .await
+            .expect("put");
+        stamp
+    }
+}
+
+fn comfort(class: u8, label: &str, a_w: f64, speed: f64) -> Vec<u8> {
+    let m = RideComfort {
+        governing_weighted_rms: a_w,
+        comfort_class: class,
+        comfort_label: label.into(),
+        speed,
+        load_fraction: 0.6,
+        ..Default::default()
+    };
+    to_cdr(&m).expect("serialises")
+}
+
+fn exposure(a8: f64) -> Vec<u8> {
+    to_cdr(&RideExposure {
+        a8,
+        ..Default::default()
+    })
+    .expect("serialises")
+}
+
+/// Waits (up to `limit`) for a summary that satisfies `done`; returns it and when it arrived.
+async fn summary_where(
+    sub: &zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>,
+    limit: Duration,
+    done: impl Fn(&FleetSummary) -> bool,
+) -> (FleetSummary, i64) {
+    let deadline = Instant::now() + limit;
+    let mut last = None;
+    loop {
+        let left = deadline.saturating_duration_since(Instant::now());
+        let sample = tokio::time::timeout(left, sub.recv_async())
+            .await
+            .unwrap_or_else(|_| {
+                panic!("no summary within {limit:?} satisfied the check; the last: {last:#?}")
+            })
+            .expect("subscriber open");
+        let arrived = now_ns();
+        assert_eq!(sample.key_expr().as_str(), SUMMARY);
+        let attachment =
+            Attachment::decode(sample.attachment().expect("summary attachment")).expect("33 bytes");
+        assert!(attachment.sequence_number >= 1);
+        let summary: FleetSummary =
+            from_cdr(&sample.payload().to_bytes()).expect("FleetSummary CDR");
+        if done(&summary) {
+            return (summary, arrived);
+        }
+        last = Some(summary);
+    }
+}
+
+fn car_of<'a>(s: &'a FleetSummary, id: &str) -> Option<&'a FleetCar> {
+    s.cars.iter().find(|c| c.car_id == id)
+}
+
+fn http_get(addr: SocketAddr, path: &str) -> (u16, String) {
+    let mut stream = TcpStream::connect(addr).expect("HTTP connect");
+    write!(
+        stream,
+        "GET {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n"
+    )
+    .expect("request");
+    let mut text = String::new();
+    stream.read_to_string(&mut text).expect("response");
+    let status = text
+        .split_whitespace()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .expect("status line");
+    let body = text
+        .split_once("\r\n\r\n")
+        .map(|(_, b)| b.to_string())
+        .unwrap_or_default();
+    (status, body)
+}
+
+#[test]
+fn centre_summarises_cars_serves_json_marks_offline_and_records() {
+    in_lo_only_namespace(
+        "centre_summarises_cars_serves_json_marks_offline_and_records",
+        || {
+            let runtime = tokio::runtime::Runtime::new().expect("runtime");
+            runtime.block_on(scenario());
+        },
+    );
+}
+
+async fn scenario() {
+    let port = free_port();
+    let bag = std::env::temp_dir().join(format!("metro_ride_fleet_centre_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&bag);
+    let centre = Centre::start(CentreOptions {
+        listen: vec![format!("tcp/127.0.0.1:{port}")],
+        connect: vec![],
+        http: Some("127.0.0.1:0".parse().expect("addr")),
+        record: Some(bag.clone()),
+    })
+    .await
+    .expect("centre starts");
+    let http = centre.http_addr().expect("HTTP bound");
+    let watcher = client(port).await;
+    let summaries = watcher
+        .declare_subscriber(SUMMARY)
+        .await
+        .expect("summary subscriber");
+
+    let cars = [
+        FakeCar::start(port, "green", "car01").await,
+        FakeCar::start(port, "green", "car02").await,
+        FakeCar::start(port, "orange", "car07").await,
+    ];
+    // Every car appears (the contract: within 5 s).
+    summary_where(&summaries, Duration::from_secs(5), |s| s.cars_online == 3).await;
+
+    let mut published = Vec::new();
+    for (car, (class, label, a_w, a8)) in cars.iter().zip([
+        (1, "a little uncomfortable", 0.40, 0.30),
+        (2, "fairly uncomfortable", 0.70, 0.55),
+        (4, "very uncomfortable", 1.50, 0.20),
+    ]) {
+        published.push(
+            car.put(Output::Comfort, comfort(class, label, a_w, 15.0), 1)
+                .await,
+        );
+        car.put(Output::Exposure, exposure(a8), 1).await;
+    }
+    // A suspected defect on car02 and a sequence gap on car01 (2, 3, 4 never sent).
+    let defect = RideMeasured {
+        status: RideMeasured::STATUS_DEFECT_SUSPECTED,
+        ..Default::default()
+    };
+    cars[1]
+        .put(Output::Measured, to_cdr(&defect).expect("serialises"), 1)
+        .await;
+    cars[0]
+        .put(
+            Output::Comfort,
+            comfort(1, "a little uncomfortable", 0.45, 16.0),
+            5,
+        )
+        .await;
+    // A payload that is not RideComfort's CDR: counted, the centre carries on.
+    cars[2].put(Output::Comfort, vec![0, 1, 0, 0, 7], 2).await;
+
+    let (s, arrived) = summary_where(&summaries, Duration::from_secs(5), |s| {
+        s.cars_in_alarm == 1
+            && car_of(s, "car01").is_some_and(|c| c.samples_missed == 3)
+            && car_of(s, "car07").is_some_and(|c| c.bad_payloads == 1 && c.a8 == 0.20)
+            && car_of(s, "car02").is_some_and(|c| c.a8 == 0.55)
+    })
+    .await;
+    // Within the contract's 1 s of the comfort samples' publication (a loose bound here: the
+    // check also waits for the later samples; the latency figures are the bench's).
+    let first = published.iter().min().copied().unwrap_or(arrived);
+    assert!(
+        arrived - first < 1_000_000_000,
+        "{} ms",
+        (arrived - first) / 1_000_000
+    );
+    assert_eq!((s.cars_online, s.cars_offline), (3, 0));
+    assert_eq!(
+        (s.worst_comfort_class, s.worst_comfort_car.as_str()),
+        (4, "orange/car07")
+    );
+    assert_eq!(s.worst_comfort_label, "very uncomfortable");
+    assert_eq!(
+        (s.highest_a8, s.highest_a8_car.as_str()),
+        (0.55, "green/car02")
+    );
+    assert_eq!(s.alarm_cars, ["green/car02"]);
+    let car01 = car_of(&s, "car01").expect("car01");
+    assert_eq!(
+        (car01.a_w, car01.speed, car01.load_fraction),
+        (0.45, 16.0, 0.6)
+    );
+    assert!(car01.last_seen.to_nanos() >= first && car01.last_source_stamp.to_nanos() >= first);
+    assert_eq!(
+        car_of(&s, "car07").expect("car07").comfort_class,
+        4,
+        "the bad sample changed nothing"
+    );
+
+    // The JSON API says the same (field names as in the messages).
+    let (status, body) = http_get(http, "/api/summary");
+    assert_eq!(status, 200, "{body}");
+    let json: serde_json::Value = serde_json::from_str(&body).expect("summary JSON");
+    assert_eq!(json["cars_online"], 3);
+    assert_eq!(json["highest_a8_car"], "green/car02");
+    let (status, body) = http_get(http, "/api/cars");
+    assert_eq!(status, 200);
+    let list: Vec<serde_json::Value> = serde_json::from_str(&body).expect("cars JSON");
+    assert_eq!(list.len(), 3);
+    assert_eq!(list[0]["car_id"], "car01");
+    assert_eq!(list[0]["samples_missed"], 3);
+    let (status, body) = http_get(http, "/api/cars/green/car01/history");
+    assert_eq!(status, 200);
+    let points: Vec<serde_json::Value> = serde_json::from_str(&body).expect("history JSON");
+    let pooled: u64 = points
+        .iter()
+        .map(|p| p["samples"].as_u64().expect("samples"))
+        .sum();
+    assert_eq!(pooled, 2, "{body}");
+    assert_eq!(http_get(http, "/api/cars/green/car99/history").0, 404);
+    assert_eq!(http_get(http, "/api/cars/green/car%2A/history").0, 400);
+    let (status, page) = http_get(http, "/");
+    assert_eq!(status, 200);
+    assert!(page.contains("EventSource(\"/events\")") && page.contains("KMH_PER_M_PER_S = 3.6"));
+
+    // car07's token goes: offline, and out of the worst comfort.
+    let [car01, car02, mut car07] = cars;
+    drop(car07.token.take());
+    let (s, _) = summary_where(&summaries, Duration::from_secs(5), |s| s.cars_offline == 1).await;
+    let gone = car_of(&s, "car07").expect("still listed");
+    assert!(!gone.online);
+    assert_eq!(gone.comfort_class, 4, "its last values stay in its row");
+    assert_eq!(
+        (s.worst_comfort_class, s.worst_comfort_car.as_str()),
+        (2, "green/car02")
+    );
+    let (_, body) = http_get(http, "/api/cars");
+    assert!(
+        body.contains("\"car_id\":\"car07\",\"online\":false"),
+        "{body}"
+    );
+
+    let report = centre.stop().await.expect("clean stop");
+    assert_eq!(report.bad_samples, 1);
+    assert_eq!(
+        report.samples, 8,
+        "3 comfort + 3 exposure + 1 measured + 1 more comfort"
+    );
+    check_bag(&bag, &report.recording.expect("recorded").mcap_path);
+    drop((car01, car02, car07, watcher));
+    let _ = std::fs::remove_dir_all(&bag);
+}
+
+fn check_bag(dir: &Path, mcap: &Path) {
+    assert!(mcap.starts_with(dir));
+    let messages: Vec<_> = read_messages(mcap).map(|m| m.expect("readable")).collect();
+    assert_eq!(messages.len(), 8);
+    let car01: Vec<_> = messages
+        .iter()
+        .filter(|m| m.topic() == "/metro/green/car01/ride/comfort")
+        .collect();
+    assert_eq!(car01.len(), 2);
+    assert_eq!(car01[0].schema_name(), "ride_msgs/msg/RideComfort");
+    let back: RideComfort = from_cdr(&car01[1].data).expect("RideComfort");
+    assert_eq!((back.governing_weighted_rms, back.speed), (0.45, 16.0));
+    assert!(car01[0].log_time_ns <= car01[1].log_time_ns);
+    let exposure: Vec<_> = messages
+        .iter()
+        .filter(|m| m.topic().ends_with("/ride/exposure"))
+        .collect();
+    assert_eq!(exposure.len(), 3);
+    assert_eq!(exposure[0].schema_name(), "ride_msgs/msg/RideExposure");
+    assert!(std::fs::read_to_string(dir.join("metadata.yaml"))
+        .expect("metadata.yaml")
+        .contains("message_count: 8"));
+}
