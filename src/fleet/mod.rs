@@ -9,10 +9,21 @@
 //! The car side: [`sink`] takes the engine's messages, [`queue`] holds them without ever
 //! making the engine wait, [`car`] puts them on the car's Zenoh session, configured by
 //! [`session`].
+//!
+//! The control centre (`metro_ride fleet`): [`centre`] runs the embedded router and the loop,
+//! [`received`] decodes a sample, [`state`] is the fleet state and summary without I/O (with
+//! [`history`], a car's last hour of weighted rms), [`recording`] the `--record` bag and
+//! [`web`] the fleet page and JSON API.
 
 pub mod attachment;
 pub mod car;
+pub mod centre;
+pub mod history;
 pub mod keys;
 pub mod queue;
+pub mod received;
+pub mod recording;
 pub mod session;
 pub mod sink;
+pub mod state;
+pub mod web;
