@@ -85,7 +85,7 @@ if [ ! -x "$python" ]; then
 else
     export METRO_RIDE_BIN_DIR="${CARGO_TARGET_DIR:-$root/target}/release"
     case "$METRO_RIDE_BIN_DIR" in /*) ;; *) METRO_RIDE_BIN_DIR="$root/$METRO_RIDE_BIN_DIR" ;; esac
-    "$netns" "$python" -m pytest -q -p no:cacheprovider tests/interop/ "$@" 2>&1 | tee "$logs/pytest.log"
+    METRO_RIDE_FLEET_REQUIRED=1 "$netns" "$python" -m pytest -q -p no:cacheprovider tests/interop/ "$@" 2>&1 | tee "$logs/pytest.log"
     rc=${PIPESTATUS[0]}
     # The closing summary, e.g. "3 failed, 52 passed, 1 skipped, 2 errors in 9.81s".
     summary="$(grep -E '^(=+ )?[0-9]+ [a-z]+.* in [0-9.]+s' "$logs/pytest.log" | tail -n 1)"

@@ -102,6 +102,23 @@ impl FakeCar {
         }
     }
 
+    /// Waits until the car's session knows the centre's subscription to `output`: a client
+    /// drops a put for which it knows no subscriber (Zenoh's write-side filtering), and the
+    /// first puts of a session can race the router's declaration. A real car's
+    /// AdvancedPublisher covers that race with its cache; these plain puts have none.
+    async fn until_matched(&self, output: Output) {
+        let publisher = self
+            .session
+            .declare_publisher(self.car.output_key(output))
+            .await
+            .expect("publisher");
+        let deadline = Instant::now() + Duration::from_secs(5);
+        while !publisher.matching_status().await.expect("matching status").matching() {
+            assert!(Instant::now() < deadline, "{} never matched the centre", self.car);
+            tokio::time::sleep(Duration::from_millis(10)).await;
+        }
+    }
+
     async fn put(&self, output: Output, cdr: Vec<u8>, sequence: i64) -> i64 {
         let stamp = now_ns();
         let attachment = Attachment {
@@ -230,6 +247,11 @@ async fn scenario() {
     ];
     // Every car appears (the contract: within 5 s).
     summary_where(&summaries, Duration::from_secs(5), |s| s.cars_online == 3).await;
+    for car in &cars {
+        for output in [Output::Comfort, Output::Exposure, Output::Measured] {
+            car.until_matched(output).await;
+        }
+    }
 
     let mut published = Vec::new();
     for (car, (class, label, a_w, a8)) in cars.iter().zip([

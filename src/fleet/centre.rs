@@ -222,6 +222,15 @@ fn router_config(options: &CentreOptions) -> Result<zenoh::Config, CentreError> 
         "scouting/multicast/enabled",
         "false".into(),
     )?;
+    // A router stamps unstamped samples with its one clock id; the AdvancedSubscriber then
+    // orders every car's plain puts as one source and drops those that arrive while a history
+    // query is pending with an older stamp. Cars' samples carry their own sequence numbers.
+    set(
+        &mut config,
+        "timestamping",
+        "timestamping/enabled",
+        "false".into(),
+    )?;
     for (field, key, endpoints) in [
         ("--listen", "listen/endpoints", &options.listen),
         ("--connect", "connect/endpoints", &options.connect),
