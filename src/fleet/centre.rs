@@ -42,7 +42,7 @@ use crate::bag::BagError;
 use crate::msg::{to_cdr, FleetSummary};
 
 /// How long after a change the summary goes out (the contract allows at most 50 ms).
-pub const COALESCE: Duration = Duration::from_millis(20);
+pub const COALESCE: Duration = Duration::from_millis(35);
 
 /// The longest time between two summaries.
 pub const HEARTBEAT: Duration = Duration::from_secs(1);
