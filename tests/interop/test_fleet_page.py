@@ -2,8 +2,10 @@
 by Playwright, peers/page_watch.py) in the control-centre namespace of a multi-host topology
 (fleet_net.py: the centre and three car hosts, each a real metro_ride_node on its own veth link
 fed by the Cyclone feeder). The browser opens ``/`` once and is never reloaded: it sees the three
-cars in the table, online, and then, live, car 1 go offline after its node is SIGKILLed, while
-the other two stay online.
+cars in the table, online; a click on the speed header sorts them by speed (again: the other
+way); a click on a row draws that car's weighted rms over the last hour; then, live, car 1 goes
+offline after its node is SIGKILLed (its row shows no values, only when it was last seen),
+while the other two stay online.
 
 Skipped (with the reason) while the binaries have no fleet features, or chromium is missing
 outside CI (under CI=true a missing chromium is a failure: .ci/run installs it).
@@ -73,7 +75,7 @@ def _watch_the_page(net, bin_dir, env):
         net.proc(car.ns, fh.feeder_argv(0) + ["--speed", str(speed)], lifetime=150,
                  env=env).__enter__()
     watch = net.proc(net.centre, [sys.executable, fh.PEERS / "page_watch.py",
-                                  f"http://127.0.0.1:{HTTP_PORT}/"],
+                                  f"http://127.0.0.1:{HTTP_PORT}/", "--interact"],
                      lifetime=120, env=env).__enter__()
 
     def explain():
@@ -92,6 +94,18 @@ def _watch_the_page(net, bin_dir, env):
         len(cars) == 3 and not any(offline(t) for t in cars.values())
         for _, cars in rows_by_car(watch)), 15, explain=explain)
 
+    # Sorting and the per-car plot, clicked in the browser.
+    fh.wait_until("the plot drawn after the clicks", lambda: fh.events(watch, "plot"), 20,
+                  explain=explain)
+    by_speed = [f"{line}/{car_id}" for line, car_id, _ in sorted(CARS, key=lambda c: c[2])]
+    sorts = fh.events(watch, "sorted")
+    assert [(s["dir"], s["cars"]) for s in sorts] == \
+        [("asc", by_speed), ("desc", by_speed[::-1])], sorts
+    plot = fh.events(watch, "plot")[0]
+    # The first row after the descending sort; its history has at least the bucket of the
+    # samples so far (10 s buckets, the centre's fleet::history).
+    assert plot["clicked"] == plot["car"] == by_speed[-1] and plot["points"] >= 1, plot
+
     nodes[1].sigkill()
     t_kill = time.time_ns()
     # Offline within the liveliness timeout (Zenoh's lease, 10 s; a killed process's
@@ -106,6 +120,9 @@ def _watch_the_page(net, bin_dir, env):
     _, cars = rows_by_car(watch)[-1]
     assert offline(cars["car11"]) and not offline(cars["car10"]) \
         and not offline(cars["car12"]), cars
+    # No stale value in the offline row: comfort, speed, load, A(8) and a_w all show the dash.
+    row = cars["car11"].split(" | ")
+    assert row[2:7] == ["–"] * 5, row
     assert not [c for c in fh.events(watch, "console") if c["type"] == "pageerror"], \
         fh.events(watch, "console")
     assert watch.p.poll() is None, watch.stderr_text()
