@@ -113,8 +113,17 @@ impl FakeCar {
             .await
             .expect("publisher");
         let deadline = Instant::now() + Duration::from_secs(5);
-        while !publisher.matching_status().await.expect("matching status").matching() {
-            assert!(Instant::now() < deadline, "{} never matched the centre", self.car);
+        while !publisher
+            .matching_status()
+            .await
+            .expect("matching status")
+            .matching()
+        {
+            assert!(
+                Instant::now() < deadline,
+                "{} never matched the centre",
+                self.car
+            );
             tokio::time::sleep(Duration::from_millis(10)).await;
         }
     }

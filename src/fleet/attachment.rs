@@ -20,7 +20,9 @@ pub const ENCODED_LEN: usize = 33;
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
 pub enum AttachmentError {
     /// Not the rmw_zenoh layout.
-    #[error("attachment of {len} bytes is not rmw_zenoh's (i64 sequence, i64 timestamp, 16-byte GID)")]
+    #[error(
+        "attachment of {len} bytes is not rmw_zenoh's (i64 sequence, i64 timestamp, 16-byte GID)"
+    )]
     Layout {
         /// Its length in bytes.
         len: usize,
@@ -75,11 +77,17 @@ impl Attachment {
         let mut deserializer = ZDeserializer::new(bytes);
         let sequence_number = deserializer.deserialize::<i64>().map_err(|_| layout())?;
         let source_timestamp_ns = deserializer.deserialize::<i64>().map_err(|_| layout())?;
-        let gid = deserializer.deserialize::<[u8; 16]>().map_err(|_| layout())?;
+        let gid = deserializer
+            .deserialize::<[u8; 16]>()
+            .map_err(|_| layout())?;
         if !deserializer.done() {
             return Err(layout());
         }
-        Ok(Attachment { sequence_number, source_timestamp_ns, source_gid: Gid(gid) })
+        Ok(Attachment {
+            sequence_number,
+            source_timestamp_ns,
+            source_gid: Gid(gid),
+        })
     }
 }
 
@@ -112,7 +120,11 @@ mod tests {
     fn other_layouts_are_refused() {
         let good = sample().encode().to_bytes().into_owned();
         for bad in [&good[..32], &[good.as_slice(), &[0]].concat()[..], &[][..]] {
-            assert!(Attachment::decode(&ZBytes::from(bad.to_vec())).is_err(), "{} bytes", bad.len());
+            assert!(
+                Attachment::decode(&ZBytes::from(bad.to_vec())).is_err(),
+                "{} bytes",
+                bad.len()
+            );
         }
     }
 
@@ -123,6 +135,9 @@ mod tests {
         let split = Car::new("green-c", "1").expect("valid");
         assert_eq!(Gid::of_car(&a), Gid::of_car(&a.clone()));
         assert_ne!(Gid::of_car(&a), Gid::of_car(&b));
-        assert_ne!(Gid::of_car(&Car::new("greenc", "1").expect("valid")), Gid::of_car(&split));
+        assert_ne!(
+            Gid::of_car(&Car::new("greenc", "1").expect("valid")),
+            Gid::of_car(&split)
+        );
     }
 }

@@ -9,7 +9,9 @@ use std::fmt;
 
 use thiserror::Error;
 
-use crate::msg::{RideAdvice, RideComfort, RideExposure, RideMeasured, RideModes, RideRms, RosMessage};
+use crate::msg::{
+    RideAdvice, RideComfort, RideExposure, RideMeasured, RideModes, RideRms, RosMessage,
+};
 
 /// The control centre's fleet summary.
 pub const SUMMARY: &str = "metro/fleet/summary";
@@ -112,10 +114,20 @@ impl Name {
     /// Checks `value` as the setting `field` (named in the error).
     pub fn new(field: &'static str, value: &str) -> Result<Name, KeyError> {
         if value.is_empty() || value.len() > MAX_NAME_LEN {
-            return Err(KeyError::Length { field, value: value.to_owned() });
+            return Err(KeyError::Length {
+                field,
+                value: value.to_owned(),
+            });
         }
-        match value.chars().find(|c| !(c.is_ascii_alphanumeric() || *c == '_' || *c == '-')) {
-            Some(bad) => Err(KeyError::Character { field, value: value.to_owned(), bad }),
+        match value
+            .chars()
+            .find(|c| !(c.is_ascii_alphanumeric() || *c == '_' || *c == '-'))
+        {
+            Some(bad) => Err(KeyError::Character {
+                field,
+                value: value.to_owned(),
+                bad,
+            }),
             None => Ok(Name(value.to_owned())),
         }
     }
@@ -144,7 +156,10 @@ pub struct Car {
 impl Car {
     /// Checks the settings `fleet.line` and `fleet.car_id`.
     pub fn new(line: &str, car_id: &str) -> Result<Car, KeyError> {
-        Ok(Car { line: Name::new("line", line)?, car_id: Name::new("car_id", car_id)? })
+        Ok(Car {
+            line: Name::new("line", line)?,
+            car_id: Name::new("car_id", car_id)?,
+        })
     }
 
     /// `metro/<line>/<car_id>/ride/<output>`.
@@ -215,9 +230,18 @@ mod tests {
         let car = Car::new("green", "car-042").expect("valid names");
         for output in Output::ALL {
             let key = car.output_key(output);
-            assert_eq!(parse_output_key(&key), Some(OutputKey { car: car.clone(), output }));
+            assert_eq!(
+                parse_output_key(&key),
+                Some(OutputKey {
+                    car: car.clone(),
+                    output
+                })
+            );
         }
-        assert_eq!(car.output_key(Output::Comfort), "metro/green/car-042/ride/comfort");
+        assert_eq!(
+            car.output_key(Output::Comfort),
+            "metro/green/car-042/ride/comfort"
+        );
         assert_eq!(parse_alive_key(&car.alive_key()), Some(car.clone()));
         assert_eq!(car.bag_topic(Output::Rms), "/metro/green/car-042/ride/rms");
     }
@@ -228,7 +252,10 @@ mod tests {
             let error = Car::new("green", bad).expect_err(bad);
             assert!(error.to_string().starts_with("fleet.car_id = "), "{error}");
         }
-        assert!(matches!(Car::new("", "c1"), Err(KeyError::Length { field: "line", .. })));
+        assert!(matches!(
+            Car::new("", "c1"),
+            Err(KeyError::Length { field: "line", .. })
+        ));
         assert!(Car::new(&"x".repeat(64), "c1").is_ok());
         assert!(Car::new(&"x".repeat(65), "c1").is_err());
     }
