@@ -20,24 +20,15 @@ use metro_ride::fleet::keys::{Car, Output, SUMMARY};
 use metro_ride::msg::{from_cdr, to_cdr, FleetSummary, RideComfort};
 use zenoh::Session;
 
+#[path = "../tests/common/lo_only.rs"]
+mod lo_only;
+use lo_only::only_lo;
+
 const INSIDE: &str = "METRO_RIDE_FLEET_BENCH_IN_NETNS";
 const WARM_UP: Duration = Duration::from_secs(5);
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn only_lo() -> bool {
-    // /proc/net/dev is this process's namespace's (/sys/class/net stays the host's after
-    // `unshare -n`): two header lines, then one line per interface.
-    let dev = std::fs::read_to_string("/proc/net/dev").unwrap_or_default();
-    let names: Vec<&str> = dev
-        .lines()
-        .skip(2)
-        .filter_map(|l| l.split(':').next())
-        .map(str::trim)
-        .collect();
-    names == ["lo"]
 }
 
 fn env_or(name: &str, default: u64) -> u64 {

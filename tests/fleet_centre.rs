@@ -21,23 +21,14 @@ use metro_ride::msg::{
 };
 use zenoh::Session;
 
+#[path = "common/lo_only.rs"]
+mod lo_only;
+use lo_only::only_lo;
+
 const INSIDE: &str = "METRO_RIDE_FLEET_TEST_IN_NETNS";
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn only_lo() -> bool {
-    // /proc/net/dev is this process's namespace's (/sys/class/net stays the host's after
-    // `unshare -n`): two header lines, then one line per interface.
-    let dev = std::fs::read_to_string("/proc/net/dev").unwrap_or_default();
-    let names: Vec<&str> = dev
-        .lines()
-        .skip(2)
-        .filter_map(|l| l.split(':').next())
-        .map(str::trim)
-        .collect();
-    names == ["lo"]
 }
 
 /// Runs `test` here when this namespace holds only lo; otherwise re-runs this test binary's
