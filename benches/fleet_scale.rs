@@ -23,6 +23,9 @@ use zenoh::Session;
 #[path = "../tests/common/lo_only.rs"]
 mod lo_only;
 use lo_only::only_lo;
+#[path = "../tests/common/zenoh_client.rs"]
+mod zenoh_client;
+use zenoh_client::client;
 
 const INSIDE: &str = "METRO_RIDE_FLEET_BENCH_IN_NETNS";
 const WARM_UP: Duration = Duration::from_secs(5);
@@ -124,18 +127,6 @@ fn rss_kib(pid: u32) -> u64 {
 
 /// Linux's USER_HZ on every architecture it runs on.
 const TICKS_PER_S: f64 = 100.0;
-
-async fn client(port: u16) -> Session {
-    let mut config = zenoh::Config::default();
-    for (key, value) in [
-        ("mode", "\"client\"".to_string()),
-        ("scouting/multicast/enabled", "false".to_string()),
-        ("connect/endpoints", format!("[\"tcp/127.0.0.1:{port}\"]")),
-    ] {
-        config.insert_json5(key, &value).expect("valid setting");
-    }
-    zenoh::open(config).await.expect("client session")
-}
 
 async fn run(cars: usize, rate_hz: f64, measured: Duration) -> Figures {
     let port = std::net::TcpListener::bind("127.0.0.1:0")

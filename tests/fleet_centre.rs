@@ -24,6 +24,9 @@ use zenoh::Session;
 #[path = "common/lo_only.rs"]
 mod lo_only;
 use lo_only::only_lo;
+#[path = "common/zenoh_client.rs"]
+mod zenoh_client;
+use zenoh_client::client;
 
 const INSIDE: &str = "METRO_RIDE_FLEET_TEST_IN_NETNS";
 
@@ -56,18 +59,6 @@ fn free_port() -> u16 {
         .and_then(|l| l.local_addr())
         .expect("a free port")
         .port()
-}
-
-async fn client(port: u16) -> Session {
-    let mut config = zenoh::Config::default();
-    for (key, value) in [
-        ("mode", "\"client\"".to_string()),
-        ("scouting/multicast/enabled", "false".to_string()),
-        ("connect/endpoints", format!("[\"tcp/127.0.0.1:{port}\"]")),
-    ] {
-        config.insert_json5(key, &value).expect("valid setting");
-    }
-    zenoh::open(config).await.expect("client session")
 }
 
 /// A fake car: one session, a liveliness token, puts with the contract's attachment.
