@@ -3,10 +3,10 @@
 # An offline car (its liveliness token gone) keeps its last values here with online = false;
 # the summary's worst comfort, highest A(8) and alarms leave it out.
 
-# The car's line and id, as in its keys metro/<line>/<car_id>/...
+# The car's line and id, as in its keys `metro/<line>/<car_id>/...`
 string line
 string car_id
-# True while its liveliness token metro/<line>/<car_id>/alive is present.
+# True while its liveliness token `metro/<line>/<car_id>/alive` is present.
 bool online
 
 # comfort_class when no RideComfort has been received yet (comfort_label is then empty).

@@ -1,6 +1,6 @@
 # The control centre's view of the fleet (`metro_ride fleet`, key metro/fleet/summary):
 # published on every change (coalesced) and at least once a second. Units are SI (REP 103).
-# Cars are named "<line>/<car_id>". The worst comfort, highest A(8) and alarms are taken over
+# Cars are named `<line>/<car_id>`. The worst comfort, highest A(8) and alarms are taken over
 # the online cars only: an offline car's last values are not a current state.
 
 # When the summary was made (the control centre's wall clock).
