@@ -18,12 +18,26 @@
 #   /peers/no_speed      publishes /train/load but not /train/speed, reads /ride/*
 #   /peers/foreign       like telemetry, but its identity certificate comes from another CA
 #                        (DIR/foreign_ca/), which the node does not trust
+# The fleet link (Zenoh over mutual TLS, docs/fleet.md "Security"), from a fleet CA of its own:
+#   DIR/fleet/ca.cert.pem                the fleet CA (its key: DIR/private/fleet_ca.key.pem)
+#   DIR/fleet/centre/{cert,key}.pem      CN metro-fleet-centre, the control centre's router; its
+#                                        subjectAltName is METRO_RIDE_FLEET_CENTRE_NAMES
+#   DIR/fleet/console/{cert,key}.pem     CN metro-fleet-console: reads the fleet, never publishes
+#   DIR/fleet/cars/<line>/<car_id>/{cert,key}.pem   CN metro/<line>/<car_id>, one per car of
+#                                        METRO_RIDE_FLEET_CARS
+#   DIR/fleet/roster.yaml                those cars: what `metro_ride fleet --keystore DIR` admits
+#   DIR/foreign_fleet/fleet/...          a keystore with a certificate of the same name for each
+#                                        car, issued by a CA the centre does not trust (it trusts
+#                                        the real fleet CA, so only the centre's check refuses it)
 # Keys are unencrypted PKCS#8 EC P-256 (what RustDDS reads; SROS2 uses the same curve). Files
 # are signed as S/MIME (multipart/signed, detached, text), as SROS2 signs them.
 # Variables: METRO_RIDE_DDS_DOMAINS (domain ids the policy covers, default 0-232: every id
 # ROS 2 allows), METRO_RIDE_KEYSTORE_DAYS (certificate validity, default 3650),
 # METRO_RIDE_DATA_PROTECTION (the governance's data_protection_kind: ENCRYPT, SROS2's default,
-# SIGN or NONE).
+# SIGN or NONE), METRO_RIDE_FLEET_CARS (the cars, "<line>/<car_id> ...", default
+# "green/car01 green/car02"), METRO_RIDE_FLEET_CENTRE_NAMES (the centre certificate's
+# subjectAltName, default "DNS:localhost,IP:127.0.0.1,IP:::1": every name or address cars use
+# in their tls/ endpoints).
 set -eu
 
 die() {
@@ -44,6 +58,12 @@ case "$data_protection" in
     ENCRYPT | SIGN | NONE) ;;
     *) die "METRO_RIDE_DATA_PROTECTION=$data_protection: expected ENCRYPT, SIGN or NONE" ;;
 esac
+fleet_cars=${METRO_RIDE_FLEET_CARS:-green/car01 green/car02}
+centre_names=${METRO_RIDE_FLEET_CENTRE_NAMES:-DNS:localhost,IP:127.0.0.1,IP:::1}
+for car in $fleet_cars; do
+    printf '%s\n' "$car" | grep -Eqx '[A-Za-z0-9_-]{1,64}/[A-Za-z0-9_-]{1,64}' ||
+        die "METRO_RIDE_FLEET_CARS: \"$car\" is not <line>/<car_id> (1-64 of A-Z a-z 0-9 _ - each)"
+done
 mkdir -p "$ks/public" "$ks/private" "$ks/enclaves" "$ks/foreign_ca"
 umask 077
 
@@ -174,4 +194,43 @@ enclave /peers/monitor "$id_key" "$id_cert" "$peer_graph" "rt/ride/comfort $grap
 enclave /peers/no_speed "$id_key" "$id_cert" "rt/train/load $peer_graph" "rt/ride/* $graph"
 enclave /peers/foreign "$ks/foreign_ca/identity_ca.key.pem" "$ks/foreign_ca/identity_ca.cert.pem" \
     "rt/train/speed rt/train/load $peer_graph" "rt/ride/* $graph"
-echo "make_keystore.sh: keystore in $ks (enclaves: /metro_ride /peers/telemetry /peers/monitor /peers/no_speed /peers/foreign)"
+# fleet_cert DIR CN CA_KEY CA_CERT EXTENSIONS: DIR/{cert,key}.pem for the fleet link.
+fleet_cert() {
+    mkdir -p "$1"
+    new_key "$1/key.pem"
+    subj="/CN=$(printf '%s' "$2" | sed 's|/|\\/|g')"
+    openssl req -new -sha256 -key "$1/key.pem" -subj "$subj" -out "$1/req.csr" 2>/dev/null
+    printf 'basicConstraints=CA:FALSE\nkeyUsage=critical,digitalSignature\n%s\n' "$5" >"$1/ext.cnf"
+    openssl x509 -req -sha256 -days "$days" -in "$1/req.csr" -CA "$4" -CAkey "$3" \
+        -set_serial "0x$(openssl rand -hex 8)" -extfile "$1/ext.cnf" -out "$1/cert.pem" 2>/dev/null
+    rm -f "$1/req.csr" "$1/ext.cnf"
+}
+
+fleet=$ks/fleet
+fleet_key=$ks/private/fleet_ca.key.pem
+mkdir -p "$fleet/cars" "$ks/foreign_fleet/fleet/cars"
+new_ca "metro_ride fleet CA" "$fleet_key" "$fleet/ca.cert.pem"
+fleet_cert "$fleet/centre" metro-fleet-centre "$fleet_key" "$fleet/ca.cert.pem" \
+    "extendedKeyUsage=serverAuth,clientAuth
+subjectAltName=$centre_names"
+fleet_cert "$fleet/console" metro-fleet-console "$fleet_key" "$fleet/ca.cert.pem" \
+    "extendedKeyUsage=clientAuth"
+{
+    echo "# The cars metro_ride fleet --keystore admits: each may publish under"
+    echo "# metro/<line>/<car_id>/ only, with the certificate of CN metro/<line>/<car_id>."
+    echo "cars:"
+    for car in $fleet_cars; do
+        fleet_cert "$fleet/cars/$car" "metro/$car" "$fleet_key" "$fleet/ca.cert.pem" \
+            "extendedKeyUsage=clientAuth"
+        echo "  - $car"
+    done
+} >"$fleet/roster.yaml"
+foreign=$ks/foreign_fleet/fleet
+new_ca "another fleet CA" "$ks/foreign_fleet/ca.key.pem" "$ks/foreign_fleet/ca.cert.pem"
+for car in $fleet_cars; do
+    fleet_cert "$foreign/cars/$car" "metro/$car" "$ks/foreign_fleet/ca.key.pem" \
+        "$ks/foreign_fleet/ca.cert.pem" "extendedKeyUsage=clientAuth"
+done
+cp "$fleet/ca.cert.pem" "$foreign/ca.cert.pem"
+
+echo "make_keystore.sh: keystore in $ks (enclaves: /metro_ride /peers/telemetry /peers/monitor /peers/no_speed /peers/foreign; fleet: centre, console, cars $fleet_cars)"
