@@ -77,5 +77,8 @@
       line: ""                           # the car's line, 1-64 of A-Z a-z 0-9 _ -
       car_id: ""                         # the car's id on its line, same characters
       mode: client                       # client (through one router at a time) or peer
-      # connect: ['tcp/10.77.0.1:7447']  # Zenoh endpoints (TCP); required when enabled; left
+      keystore: ""                       # make_keystore.sh's directory: mutual TLS and access
+                                         # control (tls/ endpoints); empty: plain TCP
+      # connect: ['tcp/10.77.0.1:7447']  # Zenoh endpoints (tcp/, or tls/ with a keystore);
+                                         # required when enabled; left
                                          # unset here because an empty list has no type

@@ -47,7 +47,8 @@
 //! - [`replay`]: a bag's inputs through the engine into a new bag, and the check of a bag's
 //!   recorded outputs against the model.
 //! - [`fleet`]: the fleet link over Zenoh: each car's outputs on `metro/<line>/<car_id>/...`
-//!   keys with rmw_zenoh attachments, and the control centre's view of the fleet.
+//!   keys with rmw_zenoh attachments, mutual TLS with per-car access control, and the control
+//!   centre's view of the fleet.
 //! - [`dds`]: the `metro_ride_node` runtime: discovery, participant, endpoints, the select loop,
 //!   the `--record` sink and the `--demo` feed.
 //! - [`cli`]: the `metro_ride` command line, one file per command.

@@ -8,8 +8,7 @@
 
 use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpStream};
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 use std::time::{Duration, Instant};
 
 use metro_ride::bag::read_messages;
@@ -23,36 +22,12 @@ use zenoh::Session;
 
 #[path = "common/lo_only.rs"]
 mod lo_only;
-use lo_only::only_lo;
+use lo_only::in_lo_only_namespace;
 #[path = "common/zenoh_client.rs"]
 mod zenoh_client;
 use zenoh_client::client;
 
 const INSIDE: &str = "METRO_RIDE_FLEET_TEST_IN_NETNS";
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// Runs `test` here when this namespace holds only lo; otherwise re-runs this test binary's
-/// `name` through netns.sh and checks that it passed there.
-fn in_lo_only_namespace(name: &str, test: impl FnOnce()) {
-    if only_lo() {
-        return test();
-    }
-    assert!(
-        std::env::var_os(INSIDE).is_none(),
-        "netns.sh gave a namespace with more than lo"
-    );
-    let exe = std::env::current_exe().expect("test binary");
-    let status = Command::new(root().join("tests/interop/peers/netns.sh"))
-        .arg(exe)
-        .args(["--exact", name, "--nocapture", "--test-threads=1"])
-        .env(INSIDE, "1")
-        .status()
-        .expect("netns.sh runs");
-    assert!(status.success(), "{name} inside netns.sh: {status}");
-}
 
 fn free_port() -> u16 {
     std::net::TcpListener::bind("127.0.0.1:0")
@@ -205,6 +180,7 @@ fn http_get(addr: SocketAddr, path: &str) -> (u16, String) {
 fn centre_summarises_cars_serves_json_marks_offline_and_records() {
     in_lo_only_namespace(
         "centre_summarises_cars_serves_json_marks_offline_and_records",
+        INSIDE,
         || {
             let runtime = tokio::runtime::Runtime::new().expect("runtime");
             runtime.block_on(scenario());
@@ -221,6 +197,8 @@ async fn scenario() {
         connect: vec![],
         http: Some("127.0.0.1:0".parse().expect("addr")),
         record: Some(bag.clone()),
+        keystore: None,
+        roster: None,
     })
     .await
     .expect("centre starts");

@@ -307,7 +307,7 @@ pub enum Command {
     /// /train/load, a complete input for `replay` and the node (see docs/synthetic.md).
     Synth(SynthArgs),
     /// The fleet control centre: an embedded Zenoh router that takes every car's ride outputs
-    /// (metro/<line>/<car_id>/ride/*), publishes metro/fleet/summary and serves the fleet page
+    /// (`metro/<line>/<car_id>/ride/*`), publishes `metro/fleet/summary` and serves the fleet page
     /// (see docs/fleet.md). Stops cleanly on SIGINT/SIGTERM.
     Fleet(FleetArgs),
     /// The measured-vibration meter on a CSV of accelerometer samples, its window as JSON
@@ -362,8 +362,9 @@ pub enum Command {
 /// The arguments of `metro_ride fleet`.
 #[derive(Debug, Args)]
 pub struct FleetArgs {
-    /// Zenoh endpoint to listen on for cars and routers (repeatable).
-    #[arg(long, value_name = "ENDPOINT", default_value = "tcp/0.0.0.0:7447")]
+    /// Zenoh endpoint to listen on for cars and routers (repeatable; default
+    /// tcp/0.0.0.0:7447, tls/0.0.0.0:7447 with --keystore).
+    #[arg(long, value_name = "ENDPOINT")]
     pub listen: Vec<String>,
     /// Zenoh router to join (repeatable).
     #[arg(long, value_name = "ENDPOINT")]
@@ -374,6 +375,14 @@ pub struct FleetArgs {
     /// Record every sample received to this new rosbag2 MCAP bag directory.
     #[arg(long, value_name = "DIR")]
     pub record: Option<PathBuf>,
+    /// Mutual TLS with this keystore's centre certificate (make_keystore.sh's directory,
+    /// fleet/centre/) and access control: each car of the roster publishes under its own
+    /// `metro/<line>/<car_id>/` only, nothing is sent to a car (docs/fleet.md, Security).
+    #[arg(long, value_name = "DIR")]
+    pub keystore: Option<PathBuf>,
+    /// The admitted cars, `cars: [<line>/<car_id>, ...]` (default `<keystore>/fleet/roster.yaml`).
+    #[arg(long, value_name = "FILE", requires = "keystore")]
+    pub roster: Option<PathBuf>,
 }
 
 /// The arguments of `metro_ride synth`.

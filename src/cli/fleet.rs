@@ -4,7 +4,7 @@
 
 use super::args::FleetArgs;
 use super::CliError;
-use crate::fleet::centre::{Centre, CentreOptions};
+use crate::fleet::centre::{Centre, CentreOptions, DEFAULT_LISTEN, DEFAULT_LISTEN_TLS};
 use crate::shutdown::Shutdown;
 
 /// Runs `metro_ride fleet` until SIGINT or SIGTERM.
@@ -21,15 +21,26 @@ async fn serve(args: FleetArgs) -> Result<(), CliError> {
         path: "signal handlers".into(),
         source,
     })?;
+    let listen = match (args.listen.is_empty(), &args.keystore) {
+        (false, _) => args.listen,
+        (true, None) => vec![DEFAULT_LISTEN.to_string()],
+        (true, Some(_)) => vec![DEFAULT_LISTEN_TLS.to_string()],
+    };
     let options = CentreOptions {
-        listen: args.listen,
+        listen,
         connect: args.connect,
         http: args.http,
         record: args.record,
+        keystore: args.keystore,
+        roster: args.roster,
     };
     let listening = options.listen.join(", ");
+    let access = match options.roster_path() {
+        Some(roster) => format!("mutual TLS, access control by {}", roster.display()),
+        None => "plain TCP, no access control".to_string(),
+    };
     let centre = Centre::start(options).await?;
-    eprintln!("fleet: router listening on {listening}");
+    eprintln!("fleet: router listening on {listening} ({access})");
     if let Some(addr) = centre.http_addr() {
         eprintln!("fleet: fleet page on http://{addr}/");
     }

@@ -28,6 +28,7 @@ use crate::fleet::attachment::{Attachment, Gid};
 use crate::fleet::keys::{Car, KeyError, Output};
 use crate::fleet::queue::{Popped, QueueCounts, SampleQueue};
 use crate::fleet::session::{car_config, ConfigError};
+use crate::fleet::tls::{Identity, Role, TlsError};
 use crate::node_config::settings::FleetSettings;
 
 /// Samples the queue holds: 4 messages per evaluation at the 10 Hz evaluation cap are 40 a
@@ -52,6 +53,9 @@ pub enum LinkError {
     /// A configuration Zenoh refused.
     #[error(transparent)]
     Config(#[from] ConfigError),
+    /// A file of the keystore (`fleet.keystore`) is missing or wrong.
+    #[error(transparent)]
+    Tls(#[from] TlsError),
     /// The sender thread.
     #[error("fleet link: cannot start its thread: {0}")]
     Thread(std::io::Error),
@@ -96,7 +100,10 @@ impl CarLink {
     /// Starts the link of the car `settings` names; returns at once.
     pub fn start(settings: &FleetSettings) -> Result<CarLink, LinkError> {
         let car = Car::new(&settings.line, &settings.car_id)?;
-        let config = car_config(settings)?;
+        if let Some(keystore) = &settings.keystore {
+            Identity::in_keystore(keystore, &Role::Car(car.clone())).check()?;
+        }
+        let config = car_config(settings, &car)?;
         let queue = Arc::new(SampleQueue::new(QUEUE_CAPACITY));
         let state = Arc::new(LinkState::default());
         let (done, stopped) = mpsc::channel();

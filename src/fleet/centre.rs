@@ -6,8 +6,12 @@
 //! zenoh-ext's AdvancedSubscriber (history with late-publisher detection, heartbeat recovery,
 //! a sample-miss listener) and the liveliness of `metro/*/*/alive` with history, and runs one
 //! loop that owns the decoding ([`received`](super::received)), the pure state
-//! ([`state`](super::state)), the optional bag ([`recording`](super::recording)) and the
-//! summary publisher. The fleet page ([`web`](super::web)) reads the shared [`View`].
+//! ([`state`](super::state)), the optional bag ([`super::recording`]) and the
+//! summary publisher. The fleet page ([`web`]) reads the shared [`View`].
+//!
+//! With a keystore the router speaks mutual TLS only ([`super::tls`]) and enforces the
+//! roster's access control ([`super::acl`]): each car publishes under its own prefix only,
+//! and nothing the centre holds is sent to a car.
 //!
 //! The summary goes out [`COALESCE`] after the first change since the last one (so a burst of
 //! samples makes one summary) and at least every [`HEARTBEAT`], CDR with the 33-byte
@@ -15,7 +19,7 @@
 
 use std::collections::HashMap;
 use std::net::SocketAddr;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
@@ -31,11 +35,13 @@ use zenoh_ext::{
     AdvancedSubscriber, AdvancedSubscriberBuilderExt, HistoryConfig, Miss, RecoveryConfig,
 };
 
+use super::acl::{centre_rules, Roster, RosterError};
 use super::attachment::{Attachment, Gid};
 use super::keys::{parse_alive_key, Car, ALL_ALIVE, ALL_OUTPUTS, SUMMARY};
 use super::received::{decode, Received};
 use super::recording::FleetRecorder;
 use super::state::{Arrival, Fleet};
+use super::tls::{Identity, Role, TlsError, TLS_TRANSPORT};
 use super::web;
 use crate::bag::record::RecordSummary;
 use crate::bag::BagError;
@@ -52,6 +58,8 @@ const QUEUE: usize = 8192;
 
 /// The default endpoint the centre listens on.
 pub const DEFAULT_LISTEN: &str = "tcp/0.0.0.0:7447";
+/// The default endpoint with a keystore.
+pub const DEFAULT_LISTEN_TLS: &str = "tls/0.0.0.0:7447";
 
 /// What to run.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -64,6 +72,23 @@ pub struct CentreOptions {
     pub http: Option<SocketAddr>,
     /// The bag directory to record into, if any.
     pub record: Option<PathBuf>,
+    /// The keystore (make_keystore.sh's directory): mutual TLS with the centre's certificate
+    /// and access control by the roster; none: plain TCP, no access control.
+    pub keystore: Option<PathBuf>,
+    /// The roster of admitted cars; default `<keystore>/fleet/roster.yaml`.
+    pub roster: Option<PathBuf>,
+}
+
+impl CentreOptions {
+    /// The roster file in use, with a keystore.
+    pub fn roster_path(&self) -> Option<PathBuf> {
+        let keystore = self.keystore.as_deref()?;
+        Some(
+            self.roster
+                .clone()
+                .unwrap_or_else(|| keystore.join("fleet").join("roster.yaml")),
+        )
+    }
 }
 
 /// Why the centre could not start or stopped badly.
@@ -96,6 +121,12 @@ pub enum CentreError {
     /// The summary could not be serialised.
     #[error("cannot serialise the fleet summary: {0}")]
     Serialize(String),
+    /// A file of the keystore is missing or wrong.
+    #[error(transparent)]
+    Tls(#[from] TlsError),
+    /// The roster cannot be used.
+    #[error(transparent)]
+    Roster(#[from] RosterError),
 }
 
 fn zenoh_error(e: impl std::fmt::Display) -> CentreError {
@@ -203,8 +234,9 @@ impl Centre {
     }
 }
 
-/// The centre's Zenoh configuration: router, multicast scouting off, the given endpoints.
-fn router_config(options: &CentreOptions) -> Result<zenoh::Config, CentreError> {
+/// The centre's Zenoh configuration: router, multicast scouting off, the given endpoints;
+/// with a keystore, mutual TLS and the roster's access control.
+pub fn router_config(options: &CentreOptions) -> Result<zenoh::Config, CentreError> {
     let mut config = zenoh::Config::default();
     let set = |config: &mut zenoh::Config, field, key: &str, value: String| {
         config
@@ -236,19 +268,55 @@ fn router_config(options: &CentreOptions) -> Result<zenoh::Config, CentreError> 
         ("--connect", "connect/endpoints", &options.connect),
     ] {
         for endpoint in endpoints {
-            endpoint
-                .parse::<zenoh::config::EndPoint>()
-                .map_err(|e| CentreError::Setting {
-                    field,
-                    value: endpoint.clone(),
-                    reason: e.to_string(),
-                })?;
+            check_endpoint(field, endpoint, options.keystore.is_some())?;
         }
         let list =
             serde_json::to_string(endpoints).map_err(|e| CentreError::Serialize(e.to_string()))?;
         set(&mut config, field, key, list)?;
     }
+    if let (Some(keystore), Some(roster)) = (&options.keystore, options.roster_path()) {
+        secure(&mut config, keystore, &roster)?;
+    }
     Ok(config)
+}
+
+/// A Zenoh endpoint; with a keystore, a TLS one (a plain endpoint beside it would be open).
+fn check_endpoint(field: &'static str, endpoint: &str, tls: bool) -> Result<(), CentreError> {
+    let refuse = |reason: String| CentreError::Setting {
+        field,
+        value: endpoint.to_string(),
+        reason,
+    };
+    endpoint
+        .parse::<zenoh::config::EndPoint>()
+        .map_err(|e| refuse(e.to_string()))?;
+    if tls && !endpoint.starts_with(TLS_TRANSPORT) {
+        return Err(refuse(
+            "with --keystore every endpoint is tls/<host>:<port>".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// Mutual TLS with the centre's certificate and the roster's rules.
+fn secure(config: &mut zenoh::Config, keystore: &Path, roster: &Path) -> Result<(), CentreError> {
+    let identity = Identity::in_keystore(keystore, &Role::Centre);
+    identity.check()?;
+    let rules = centre_rules(&Roster::load(roster)?);
+    let entries = identity
+        .zenoh_entries()
+        .into_iter()
+        .chain([("access_control", rules.to_string())]);
+    for (key, value) in entries {
+        config
+            .insert_json5(key, &value)
+            .map_err(|e| CentreError::Setting {
+                field: "--keystore",
+                value: format!("{key} = {value}"),
+                reason: e.to_string(),
+            })?;
+    }
+    Ok(())
 }
 
 /// The centre's Zenoh entities.

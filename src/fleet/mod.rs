@@ -10,11 +10,16 @@
 //! making the engine wait, [`car`] puts them on the car's Zenoh session, configured by
 //! [`session`].
 //!
+//! Security: with a keystore the link is mutual TLS ([`tls`]) and each side enforces Zenoh
+//! access-control rules ([`acl`]): a car publishes under its own prefix only, the centre sends
+//! nothing to a car.
+//!
 //! The control centre (`metro_ride fleet`): [`centre`] runs the embedded router and the loop,
 //! [`received`] decodes a sample, [`state`] is the fleet state and summary without I/O (with
 //! [`history`], a car's last hour of weighted rms), [`recording`] the `--record` bag and
 //! [`web`] the fleet page and JSON API.
 
+pub mod acl;
 pub mod attachment;
 pub mod car;
 pub mod centre;
@@ -26,4 +31,5 @@ pub mod recording;
 pub mod session;
 pub mod sink;
 pub mod state;
+pub mod tls;
 pub mod web;

@@ -5,10 +5,14 @@
 //! (no port opens on the car) and multicast scouting is always off, so it reaches exactly the
 //! endpoints of `fleet.connect`. Zenoh itself retries a failed or lost connection, waiting 1 s,
 //! then 2 s, then 4 s between attempts (never less), so a dead centre costs one TCP connect
-//! every 4 s.
+//! every 4 s. With `fleet.keystore` the link is mutual TLS with the car's certificate
+//! ([`super::tls`]) and the car's own access-control rules ([`super::acl`]).
 
 use thiserror::Error;
 
+use super::acl::car_rules;
+use super::keys::Car;
+use super::tls::{Identity, Role};
 use crate::node_config::settings::{FleetMode, FleetSettings};
 
 /// First wait before Zenoh tries an endpoint again, ms.
@@ -28,8 +32,8 @@ pub struct ConfigError {
     pub reason: String,
 }
 
-/// The session configuration of a car with `settings`.
-pub fn car_config(settings: &FleetSettings) -> Result<zenoh::Config, ConfigError> {
+/// The session configuration of `car` with `settings`.
+pub fn car_config(settings: &FleetSettings, car: &Car) -> Result<zenoh::Config, ConfigError> {
     let mode = match settings.mode {
         FleetMode::Client => "\"client\"",
         FleetMode::Peer => "\"peer\"",
@@ -50,13 +54,25 @@ pub fn car_config(settings: &FleetSettings) -> Result<zenoh::Config, ConfigError
     ];
     let mut config = zenoh::Config::default();
     for (key, value) in entries {
-        config.insert_json5(key, value).map_err(|e| ConfigError {
-            key,
-            value: value.to_string(),
-            reason: e.to_string(),
-        })?;
+        insert(&mut config, key, value)?;
+    }
+    if let Some(keystore) = &settings.keystore {
+        let identity = Identity::in_keystore(keystore, &Role::Car(car.clone()));
+        for (key, value) in identity.zenoh_entries() {
+            insert(&mut config, key, &value)?;
+        }
+        insert(&mut config, "access_control", &car_rules(car).to_string())?;
     }
     Ok(config)
+}
+
+/// Sets one entry, naming it when Zenoh refuses.
+fn insert(config: &mut zenoh::Config, key: &'static str, value: &str) -> Result<(), ConfigError> {
+    config.insert_json5(key, value).map_err(|e| ConfigError {
+        key,
+        value: value.to_string(),
+        reason: e.to_string(),
+    })
 }
 
 #[cfg(test)]
@@ -70,13 +86,18 @@ mod tests {
             car_id: "c1".into(),
             connect: vec!["tcp/10.77.0.1:7447".into(), "tcp/10.77.1.1:7447".into()],
             mode,
+            keystore: None,
         }
+    }
+
+    fn car() -> Car {
+        Car::new("green", "c1").expect("valid")
     }
 
     #[test]
     fn the_car_connects_out_and_never_scouts_or_listens() {
         for mode in [FleetMode::Client, FleetMode::Peer] {
-            let config = car_config(&settings(mode)).expect("valid");
+            let config = car_config(&settings(mode), &car()).expect("valid");
             let get = |key: &str| config.get_json(key).expect(key);
             assert_eq!(get("mode"), format!("\"{}\"", mode.name()));
             assert_eq!(get("scouting/multicast/enabled"), "false");
@@ -98,5 +119,23 @@ mod tests {
             assert_eq!(get("connect/timeout_ms"), "-1");
             assert_eq!(get("connect/exit_on_failure"), "false");
         }
+    }
+
+    #[test]
+    fn a_keystore_brings_mutual_tls_and_the_cars_rules() {
+        let plain = car_config(&settings(FleetMode::Client), &car()).expect("valid");
+        assert_eq!(
+            plain.get_json("access_control/enabled").expect("key"),
+            "false"
+        );
+        let mut secure = settings(FleetMode::Client);
+        secure.keystore = Some("/ks".into());
+        let config = car_config(&secure, &car()).expect("valid");
+        let get = |key: &str| config.get_json(key).expect(key);
+        assert_eq!(get("transport/link/tls/enable_mtls"), "true");
+        assert!(get("transport/link/tls/connect_certificate")
+            .contains("/ks/fleet/cars/green/c1/cert.pem"));
+        assert_eq!(get("access_control/enabled"), "true");
+        assert_eq!(get("access_control/default_permission"), "\"deny\"");
     }
 }

@@ -118,7 +118,8 @@ pub const PARAMETERS: &[ParamSpec] = &[
     spec("fleet.enabled", Default::Bool(false), "", "also publish the outputs to a control centre over Zenoh (metro/<line>/<car_id>/ride/..., docs/fleet.md)"),
     spec("fleet.line", Default::Str(""), "", "fleet: the car's line, 1-64 of A-Z a-z 0-9 _ -"),
     spec("fleet.car_id", Default::Str(""), "", "fleet: the car's id on its line, 1-64 of A-Z a-z 0-9 _ -"),
-    spec("fleet.connect", Default::StrArray(&[]), "", "fleet: Zenoh endpoints to connect to, e.g. ['tcp/10.77.0.1:7447'] (TCP only; required in client mode)"),
+    spec("fleet.connect", Default::StrArray(&[]), "", "fleet: Zenoh endpoints to connect to, e.g. ['tcp/10.77.0.1:7447'], tls/ with fleet.keystore (required in client mode)"),
+    spec("fleet.keystore", Default::Str(""), "", "fleet: keystore directory with the car's certificate (fleet/cars/<line>/<car_id>/): mutual TLS and access control; empty: plain TCP"),
     spec("fleet.mode", Default::Str("client"), "", "fleet: client (through a router) or peer"),
 ];
 

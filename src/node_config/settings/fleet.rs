@@ -5,6 +5,8 @@
 //! of an endpoint); the line and car id become key-expression chunks and are checked by the
 //! fleet layer's key rules when the link starts, so the two checks cannot drift apart.
 
+use std::path::PathBuf;
+
 use ros2_client::ParameterValue;
 
 use super::{invalid, type_error, SettingsError, Values};
@@ -42,17 +44,25 @@ pub struct FleetSettings {
     pub connect: Vec<String>,
     /// Client or peer.
     pub mode: FleetMode,
+    /// The keystore with the car's fleet certificate (`fleet.keystore`): mutual TLS and the
+    /// car's access-control rules on every endpoint; none: plain TCP.
+    pub keystore: Option<PathBuf>,
 }
 
-/// The only transport the node's Zenoh is built with.
-const TRANSPORT: &str = "tcp/";
+/// The transport without a keystore.
+const PLAIN: &str = "tcp/";
+/// The transport with one.
+const TLS: &str = "tls/";
 /// More endpoints than any real deployment lists; bounds what the link keeps retrying.
 const MAX_ENDPOINTS: usize = 16;
 
 pub(super) fn settings(v: &Values) -> Result<FleetSettings, SettingsError> {
     let enabled = v.boolean("fleet.enabled")?;
     let mode = mode(v)?;
-    let connect = endpoints(v)?;
+    let keystore = Some(v.string("fleet.keystore")?)
+        .filter(|k| !k.is_empty())
+        .map(PathBuf::from);
+    let connect = endpoints(v, keystore.is_some())?;
     // The car never listens (no port open on the car; multicast scouting is off), so in
     // either mode it reaches nobody without an endpoint to connect to.
     if enabled && connect.is_empty() {
@@ -68,6 +78,7 @@ pub(super) fn settings(v: &Values) -> Result<FleetSettings, SettingsError> {
         car_id: v.string("fleet.car_id")?,
         connect,
         mode,
+        keystore,
     })
 }
 
@@ -84,7 +95,7 @@ fn mode(v: &Values) -> Result<FleetMode, SettingsError> {
     }
 }
 
-fn endpoints(v: &Values) -> Result<Vec<String>, SettingsError> {
+fn endpoints(v: &Values, tls: bool) -> Result<Vec<String>, SettingsError> {
     let name = "fleet.connect";
     let value = v.get(name);
     let list = match value {
@@ -98,16 +109,26 @@ fn endpoints(v: &Values) -> Result<Vec<String>, SettingsError> {
         return Err(invalid(name, value, &reason));
     }
     for endpoint in &list {
-        check_endpoint(endpoint).map_err(|reason| invalid(name, value, &reason))?;
+        check_endpoint(endpoint, tls).map_err(|reason| invalid(name, value, &reason))?;
     }
     Ok(list)
 }
 
-/// `tcp/<host>:<port>`: the transport this build has, a host, a port number.
-fn check_endpoint(endpoint: &str) -> Result<(), String> {
+/// `tcp/<host>:<port>` without a keystore, `tls/<host>:<port>` with one (never a plain
+/// endpoint beside TLS ones): the transport, a host, a port number.
+fn check_endpoint(endpoint: &str, tls: bool) -> Result<(), String> {
     let bad = |why: &str| Err(format!("endpoint {endpoint:?} {why}"));
-    let Some(address) = endpoint.strip_prefix(TRANSPORT) else {
-        return bad("is not tcp/<host>:<port> (this build of Zenoh has the TCP transport only)");
+    let (transport, other) = if tls { (TLS, PLAIN) } else { (PLAIN, TLS) };
+    let Some(address) = endpoint.strip_prefix(transport) else {
+        return match (endpoint.starts_with(other), tls) {
+            (true, true) => {
+                bad("is plain TCP: with fleet.keystore every endpoint is tls/<host>:<port>")
+            }
+            (true, false) => bad("is TLS: set fleet.keystore (the car's certificate) or use tcp/"),
+            (false, _) => bad(&format!(
+                "is not {transport}<host>:<port> (this build of Zenoh has TCP and TLS)"
+            )),
+        };
     };
     let address = address.split(['?', '#']).next().unwrap_or_default();
     let Some((host, port)) = address.rsplit_once(':') else {
@@ -223,13 +244,40 @@ mod tests {
     }
 
     #[test]
+    fn a_keystore_makes_every_endpoint_tls() {
+        let base = ["--ros-args", "-p", "fleet.keystore:=/ks"];
+        let e = refusal(&[&base[..], &["-p", "fleet.connect:=[tcp/10.0.0.1:7447]"]].concat());
+        assert!(
+            e.contains("with fleet.keystore every endpoint is tls/"),
+            "{e}"
+        );
+        let fleet = parse(&[&base[..], &["-p", "fleet.connect:=[tls/10.0.0.1:7447]"]].concat())
+            .expect("valid")
+            .fleet;
+        assert_eq!(fleet.keystore.as_deref(), Some(std::path::Path::new("/ks")));
+        let e = refusal(&["--ros-args", "-p", "fleet.connect:=[tls/10.0.0.1:7447]"]);
+        assert!(e.contains("set fleet.keystore"), "{e}");
+        assert_eq!(parse(&[]).expect("defaults").fleet.keystore, None);
+    }
+
+    #[test]
     fn endpoints_of_the_tcp_transport_are_accepted() {
         for good in [
             "tcp/10.77.0.1:7447",
             "tcp/[::1]:7447",
             "tcp/centre.example:1",
         ] {
-            assert_eq!(check_endpoint(good), Ok(()), "{good}");
+            assert_eq!(check_endpoint(good, false), Ok(()), "{good}");
+            let tls = good.replacen("tcp/", "tls/", 1);
+            assert_eq!(check_endpoint(&tls, true), Ok(()), "{tls}");
+            assert!(
+                check_endpoint(good, true).is_err(),
+                "{good} beside a keystore"
+            );
+            assert!(
+                check_endpoint(&tls, false).is_err(),
+                "{tls} without a keystore"
+            );
         }
         for bad in [
             "udp/10.0.0.1:7447",
@@ -239,7 +287,8 @@ mod tests {
             "tcp/h:70000",
             "",
         ] {
-            assert!(check_endpoint(bad).is_err(), "{bad}");
+            assert!(check_endpoint(bad, false).is_err(), "{bad}");
+            assert!(check_endpoint(bad, true).is_err(), "{bad}");
         }
     }
 }

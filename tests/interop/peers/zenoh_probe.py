@@ -7,6 +7,7 @@ shares the machine's clock, so it compares with a car's attachment timestamps):
     zenoh_probe.py --mode router --listen tcp/0.0.0.0:7447 [--sub 'metro/**'] ...
     zenoh_probe.py --mode client --connect tcp/10.77.0.1:7447 --sub KEYEXPR --liveliness KEYEXPR
     zenoh_probe.py --mode client --connect ... --pub KEY --rate 10 [--advanced] --token KEY
+    zenoh_probe.py --mode client --connect tls/10.77.0.1:7447 --tls CA CERT KEY --sub KEYEXPR
 
   {"ev": "ready"}                                     after everything was declared
   {"ev": "sample", "key", "payload" (hex), "attachment" (hex or null), "kind"}   --sub
@@ -18,7 +19,8 @@ shares the machine's clock, so it compares with a car's attachment timestamps):
 --advanced makes every --pub a zenoh-ext AdvancedPublisher (cache of 1, sample-miss detection
 with a 0.5 s heartbeat, publisher detection), as the contract's car side is. --lease-ms sets the
 transport lease (Zenoh's default: 10 000 ms): how long a silent link is kept before the session
-closes and liveliness tokens behind it are dropped.
+closes and liveliness tokens behind it are dropped. --tls gives the CA to trust and this
+client's certificate and key: mutual TLS, the router's name checked against its certificate.
 
 Multicast and gossip scouting are off in every mode: peers only meet through the endpoints
 given. It runs until killed, or for --duration seconds.
@@ -45,8 +47,17 @@ def emit(**fields) -> None:
         sys.stdout.flush()
 
 
-def config(mode: str, connect: list[str], listen: list[str], lease_ms: int | None) -> zenoh.Config:
+def config(mode: str, connect: list[str], listen: list[str], lease_ms: int | None,
+           tls: list[str] | None = None) -> zenoh.Config:
     c = zenoh.Config()
+    if tls:
+        ca, cert, key = tls
+        for k, v in (("root_ca_certificate", ca), ("connect_certificate", cert),
+                     ("connect_private_key", key), ("listen_certificate", cert),
+                     ("listen_private_key", key)):
+            c.insert_json5(f"transport/link/tls/{k}", json.dumps(str(v)))
+        c.insert_json5("transport/link/tls/enable_mtls", "true")
+        c.insert_json5("transport/link/tls/verify_name_on_connect", "true")
     if lease_ms is not None:
         c.insert_json5("transport/link/tx/lease", str(lease_ms))
     c.insert_json5("mode", json.dumps(mode))
@@ -87,9 +98,10 @@ def main() -> int:
     ap.add_argument("--advanced", action="store_true", help="--pub as AdvancedPublishers")
     ap.add_argument("--lease-ms", type=int, default=None)
     ap.add_argument("--duration", type=float, default=600.0)
+    ap.add_argument("--tls", nargs=3, metavar=("CA", "CERT", "KEY"), default=None)
     a = ap.parse_args()
 
-    session = zenoh.open(config(a.mode, a.connect, a.listen, a.lease_ms))
+    session = zenoh.open(config(a.mode, a.connect, a.listen, a.lease_ms, a.tls))
     keep = []
     for k in a.sub:
         keep.append(session.declare_subscriber(k, lambda s: emit(ev="sample", **sample_fields(s))))
