@@ -370,5 +370,4 @@ pub fn third_octave_centres(top_hz: f64) -> Vec<f64> {
 }
 
 #[cfg(test)]
-#[path = "filter_tests.rs"]
 mod tests;
