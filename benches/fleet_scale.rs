@@ -15,8 +15,8 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use metro_ride::fleet::attachment::{Attachment, Gid};
-use metro_ride::fleet::centre::now_ns;
 use metro_ride::fleet::keys::{Car, Output, SUMMARY};
+use metro_ride::fleet::view::now_ns;
 use metro_ride::msg::{from_cdr, to_cdr, FleetSummary, RideComfort};
 use zenoh::Session;
 

@@ -13,8 +13,9 @@ use std::time::{Duration, Instant};
 
 use metro_ride::bag::read_messages;
 use metro_ride::fleet::attachment::{Attachment, Gid};
-use metro_ride::fleet::centre::{now_ns, Centre, CentreOptions};
+use metro_ride::fleet::centre::{Centre, CentreOptions};
 use metro_ride::fleet::keys::{Car, Output, SUMMARY};
+use metro_ride::fleet::view::now_ns;
 use metro_ride::msg::{
     from_cdr, to_cdr, FleetCar, FleetSummary, RideComfort, RideExposure, RideMeasured,
 };

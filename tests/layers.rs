@@ -1,13 +1,18 @@
-//! The crate's structure: layers from the ground up, no import running back up, no file over
-//! 800 lines.
+//! The crate's structure: layers from the ground up, no import running back up, no circle
+//! among the submodules of a module, one module style, no file over 800 lines.
 //!
 //! The layer order is the `# Layout` map at the top of `src/lib.rs`: each bullet names one
 //! layer's modules (in backticked rustdoc links), ground first. This test reads that map and
 //! every file under `src/`, and refuses any `crate::<module>` path (in code or in a rustdoc
 //! link) that names a module of the same or a higher layer than the file's own. So the map
 //! cannot drift from the code, and a cycle between modules cannot form.
+//!
+//! Inside a module (a folder with `mod.rs`) the submodules have no map, so the check there is
+//! the graph itself: an edge from child `a` to child `b` for each code line of `a` that uses
+//! `super::b` (or `super::{b, ..}`) or `crate::<module path>::b`, and no cycle. Doc links may
+//! point either way (they are navigation, not dependencies).
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::fs;
 use std::path::{Path, PathBuf};
 
@@ -180,4 +185,186 @@ fn the_checker_sees_an_upward_path() {
         first_clause_modules(" - [`advice`] and [`exposure`]: the speed band, [`evaluate`]"),
         ["advice", "exposure"]
     );
+}
+
+#[test]
+fn no_file_module_sits_beside_a_folder_of_the_same_name() {
+    let mut files = Vec::new();
+    rust_files(&src_dir(), &mut files);
+    let mixed: Vec<_> = files
+        .iter()
+        .filter(|f| f.file_name().is_some_and(|n| n != "mod.rs") && f.with_extension("").is_dir())
+        .map(|f| f.display().to_string())
+        .collect();
+    assert!(
+        mixed.is_empty(),
+        "x.rs beside x/ (use x/mod.rs):\n{}",
+        mixed.join("\n")
+    );
+}
+
+/// The children of the folder module `dir`: each `x.rs` (not `mod.rs`, `tests.rs`) and each
+/// `x/` with its files.
+fn children(dir: &Path) -> BTreeMap<String, Vec<PathBuf>> {
+    let mut out = BTreeMap::new();
+    for entry in fs::read_dir(dir).expect("read dir") {
+        let path = entry.expect("entry").path();
+        let name = path
+            .file_stem()
+            .and_then(|n| n.to_str())
+            .unwrap_or("")
+            .to_string();
+        if path.is_dir() {
+            let mut files = Vec::new();
+            rust_files(&path, &mut files);
+            out.insert(name, files);
+        } else if path.extension().is_some_and(|e| e == "rs") && name != "mod" && name != "tests" {
+            out.insert(name, vec![path]);
+        }
+    }
+    out
+}
+
+/// The identifiers a code line names right after `prefix` (`prefix::a` or `prefix::{a, b::c}`).
+fn names_after(line: &str, prefix: &str) -> Vec<String> {
+    let ident = |t: &str| -> String {
+        t.trim()
+            .chars()
+            .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+            .collect()
+    };
+    let mut out = Vec::new();
+    for (i, _) in line.match_indices(prefix) {
+        let before = line[..i].chars().next_back();
+        if before.is_some_and(|c| c.is_alphanumeric() || c == '_' || c == ':') {
+            continue;
+        }
+        let rest = &line[i + prefix.len()..];
+        match rest.strip_prefix('{') {
+            Some(group) => {
+                let group = group.split('}').next().unwrap_or("");
+                out.extend(group.split(',').map(ident));
+            }
+            None => out.push(ident(rest)),
+        }
+    }
+    out.retain(|n| !n.is_empty());
+    out
+}
+
+/// The sibling edges of one folder module: child → the children it uses in code.
+fn sibling_edges(dir: &Path) -> BTreeMap<String, BTreeSet<String>> {
+    let kids = children(dir);
+    let rel = dir.strip_prefix(src_dir()).unwrap_or(dir);
+    let module_path: Vec<_> = rel
+        .components()
+        .filter_map(|c| c.as_os_str().to_str())
+        .collect();
+    let crate_prefix = format!("crate::{}::", module_path.join("::"));
+    let mut edges = BTreeMap::new();
+    for (child, files) in &kids {
+        let mut uses = BTreeSet::new();
+        for file in files {
+            // `super::` names a sibling only in the child's own top file.
+            let top = file.parent() == Some(dir) || file.ends_with(format!("{child}/mod.rs"));
+            let text = fs::read_to_string(file).expect("source");
+            for line in text.lines().map(str::trim).filter(|l| !l.starts_with("//")) {
+                let mut named = names_after(line, &crate_prefix);
+                if top {
+                    named.extend(names_after(line, "super::"));
+                }
+                uses.extend(
+                    named
+                        .into_iter()
+                        .filter(|n| n != child && kids.contains_key(n)),
+                );
+            }
+        }
+        edges.insert(child.clone(), uses);
+    }
+    edges
+}
+
+/// A cycle of `edges`, if there is one.
+fn find_cycle(edges: &BTreeMap<String, BTreeSet<String>>) -> Option<Vec<String>> {
+    fn visit(
+        node: &str,
+        edges: &BTreeMap<String, BTreeSet<String>>,
+        path: &mut Vec<String>,
+        done: &mut BTreeSet<String>,
+    ) -> Option<Vec<String>> {
+        if let Some(at) = path.iter().position(|p| p == node) {
+            let mut cycle = path[at..].to_vec();
+            cycle.push(node.to_string());
+            return Some(cycle);
+        }
+        if done.contains(node) {
+            return None;
+        }
+        path.push(node.to_string());
+        for next in edges.get(node).into_iter().flatten() {
+            if let Some(c) = visit(next, edges, path, done) {
+                return Some(c);
+            }
+        }
+        path.pop();
+        done.insert(node.to_string());
+        None
+    }
+    let mut done = BTreeSet::new();
+    edges
+        .keys()
+        .find_map(|n| visit(n, edges, &mut Vec::new(), &mut done))
+}
+
+fn folder_modules(dir: &Path, out: &mut Vec<PathBuf>) {
+    for entry in fs::read_dir(dir).expect("read dir") {
+        let path = entry.expect("entry").path();
+        if path.is_dir() {
+            if path.join("mod.rs").is_file() {
+                out.push(path.clone());
+            }
+            folder_modules(&path, out);
+        }
+    }
+}
+
+#[test]
+fn no_circle_among_the_submodules_of_a_module() {
+    let mut dirs = Vec::new();
+    folder_modules(&src_dir(), &mut dirs);
+    assert!(dirs.len() >= 15, "too few folder modules found: {dirs:?}");
+    let cycles: Vec<_> = dirs
+        .iter()
+        .filter_map(|d| {
+            let cycle = find_cycle(&sibling_edges(d))?;
+            Some(format!("{}: {}", d.display(), cycle.join(" → ")))
+        })
+        .collect();
+    assert!(cycles.is_empty(), "circles:\n{}", cycles.join("\n"));
+}
+
+#[test]
+fn the_circle_finder_sees_a_circle_and_grouped_uses() {
+    assert_eq!(
+        names_after("use super::{centre::View, web};", "super::"),
+        ["centre", "web"]
+    );
+    assert_eq!(names_after("x = super::super::a;", "super::"), ["super"]);
+    let edges: BTreeMap<String, BTreeSet<String>> = [
+        ("a", vec!["b"]),
+        ("b", vec!["c"]),
+        ("c", vec!["a"]),
+        ("d", vec![]),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v.into_iter().map(String::from).collect()))
+    .collect();
+    assert_eq!(
+        find_cycle(&edges),
+        Some(vec!["a".into(), "b".into(), "c".into(), "a".into()])
+    );
+    let mut acyclic = edges.clone();
+    acyclic.insert("c".into(), BTreeSet::new());
+    assert_eq!(find_cycle(&acyclic), None);
 }

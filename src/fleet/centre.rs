@@ -20,8 +20,8 @@
 use std::collections::HashMap;
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex, PoisonError};
-use std::time::{Duration, SystemTime, UNIX_EPOCH};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
 
 use thiserror::Error;
 use tokio::sync::{oneshot, watch};
@@ -42,6 +42,7 @@ use super::received::{decode, Received};
 use super::recording::FleetRecorder;
 use super::state::{Arrival, Fleet};
 use super::tls::{Identity, Role, TlsError, TLS_TRANSPORT};
+use super::view::{now_ns, View};
 use super::web;
 use crate::bag::record::RecordSummary;
 use crate::bag::BagError;
@@ -108,13 +109,8 @@ pub enum CentreError {
     #[error("zenoh: {0}")]
     Zenoh(String),
     /// The HTTP address could not be bound.
-    #[error("--http {addr}: {source}")]
-    Http {
-        /// The address.
-        addr: SocketAddr,
-        /// The OS error.
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    Http(#[from] web::WebError),
     /// The bag could not be written.
     #[error(transparent)]
     Bag(#[from] BagError),
@@ -131,21 +127,6 @@ pub enum CentreError {
 
 fn zenoh_error(e: impl std::fmt::Display) -> CentreError {
     CentreError::Zenoh(e.to_string())
-}
-
-/// What the HTTP side reads: the fleet state and the latest summary.
-pub struct View {
-    /// The state (the loop holds the lock only while it applies one event).
-    pub fleet: Mutex<Fleet>,
-    /// The latest summary; the page's event stream follows it.
-    pub summary: watch::Receiver<Arc<FleetSummary>>,
-}
-
-impl View {
-    /// The state, even after a panic elsewhere held the lock (it is only ever updated whole).
-    pub fn fleet(&self) -> std::sync::MutexGuard<'_, Fleet> {
-        self.fleet.lock().unwrap_or_else(PoisonError::into_inner)
-    }
 }
 
 /// How a run ended.
@@ -562,11 +543,4 @@ impl Loop {
         session.close().await.map_err(zenoh_error)?;
         Ok(self.report)
     }
-}
-
-/// The wall clock, ns since the UNIX epoch.
-pub fn now_ns() -> i64 {
-    SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .map_or(0, |d| i64::try_from(d.as_nanos()).unwrap_or(i64::MAX))
 }

@@ -17,7 +17,7 @@
 //! The control centre (`metro_ride fleet`): [`centre`] runs the embedded router and the loop,
 //! [`received`] decodes a sample, [`state`] is the fleet state and summary without I/O (with
 //! [`history`], a car's last hour of weighted rms), [`recording`] the `--record` bag and
-//! [`web`] the fleet page and JSON API.
+//! [`web`] the fleet page and JSON API, reading the shared [`view`].
 
 pub mod acl;
 pub mod attachment;
@@ -32,4 +32,5 @@ pub mod session;
 pub mod sink;
 pub mod state;
 pub mod tls;
+pub mod view;
 pub mod web;

@@ -19,10 +19,11 @@ use axum::response::{Html, IntoResponse, Response};
 use axum::routing::get;
 use axum::{Json, Router};
 use futures::Stream;
+use thiserror::Error;
 use tokio::sync::oneshot;
 
-use super::centre::{now_ns, CentreError, View};
 use super::keys::Car;
+use super::view::{now_ns, View};
 use crate::units::KMH_PER_M_PER_S;
 
 const PAGE: &str = include_str!("fleet_page.html");
@@ -30,18 +31,28 @@ const PAGE: &str = include_str!("fleet_page.html");
 /// Where the page takes the speed factor from.
 const KMH_MARK: &str = "__KMH_PER_M_PER_S__";
 
+/// The HTTP address could not be bound.
+#[derive(Debug, Error)]
+#[error("--http {addr}: {source}")]
+pub struct WebError {
+    /// The address.
+    pub addr: SocketAddr,
+    /// The OS error.
+    pub source: std::io::Error,
+}
+
 /// Binds `addr` and serves the routes until the returned sender fires or is dropped; returns
 /// the bound address (the chosen port when `addr` has port 0).
 pub async fn serve(
     addr: SocketAddr,
     view: Arc<View>,
-) -> Result<(SocketAddr, oneshot::Sender<()>), CentreError> {
+) -> Result<(SocketAddr, oneshot::Sender<()>), WebError> {
     let listener = tokio::net::TcpListener::bind(addr)
         .await
-        .map_err(|source| CentreError::Http { addr, source })?;
+        .map_err(|source| WebError { addr, source })?;
     let bound = listener
         .local_addr()
-        .map_err(|source| CentreError::Http { addr, source })?;
+        .map_err(|source| WebError { addr, source })?;
     let (stop, stopped) = oneshot::channel::<()>();
     let server = axum::serve(listener, router(view)).with_graceful_shutdown(async move {
         let _ = stopped.await;
