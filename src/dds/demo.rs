@@ -245,7 +245,10 @@ mod tests {
         let rows = p.rows();
         assert_eq!(rows[0].speed_m_per_s, 0.0);
         let vmax = rows.iter().map(|r| r.speed_m_per_s).fold(0.0, f64::max);
-        assert!((vmax * 3.6 - 70.0).abs() < 0.1, "top speed {vmax} m/s");
+        assert!(
+            (vmax * crate::units::KMH_PER_M_PER_S - 70.0).abs() < 0.1,
+            "top speed {vmax} m/s"
+        );
         assert_eq!(rows.last().map(|r| r.speed_m_per_s), Some(0.0));
         let loads: Vec<f64> = rows.iter().map(|r| r.load_fraction).collect();
         assert!(loads.windows(2).any(|w| w[0] != w[1]), "a load change");

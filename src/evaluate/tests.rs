@@ -6,12 +6,13 @@ use super::{Evaluator, OperatingPoint};
 use crate::excitation::wheel::WheelExcitation;
 use crate::model::{car_floor_point, dof_output, Dof, N_WHEEL};
 use crate::params::{Config, DampingModel};
+use crate::units::KMH_PER_M_PER_S;
 use faer::Mat;
 
 fn all_rms(e: &mut Evaluator, kmh: f64) -> Vec<f64> {
     let r = e
         .evaluate(OperatingPoint {
-            speed_m_per_s: kmh / 3.6,
+            speed_m_per_s: kmh / KMH_PER_M_PER_S,
             load_fraction: 1.0,
         })
         .expect("evaluate");
@@ -33,7 +34,7 @@ fn creep_speed_track_rms_match_a_grid_that_resolves_the_axle_delays() {
     let mut default = Evaluator::new(Config::mr73()).expect("evaluator");
     let mut fine = Evaluator::new(fine_config).expect("evaluator");
     for v in [0.1, 0.2, 0.3] {
-        let kmh = v * 3.6;
+        let kmh = v * KMH_PER_M_PER_S;
         let (a, b) = (all_rms(&mut default, kmh), all_rms(&mut fine, kmh));
         for (x, y) in a.iter().zip(&b) {
             assert!(

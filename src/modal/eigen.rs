@@ -47,7 +47,7 @@ pub(super) fn quadratic_eigenvectors(
                 masses[c].conj(),
             ),
             None => {
-                // Squared moduli: libm's `hypot` in this 46² loop was 3 % of a load change.
+                // Squared moduli: no square root (`hypot`) per pair in this 46² loop.
                 let radius_sq = CLUSTER_TOLERANCE * CLUSTER_TOLERANCE * lambda.norm_sqr();
                 let siblings: Vec<usize> = (0..r)
                     .filter(|&s| (eigenvalues[s] - lambda).norm_sqr() <= radius_sq)

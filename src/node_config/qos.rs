@@ -121,7 +121,7 @@ pub fn demo_feed() -> QosProfile {
     output()
 }
 
-/// Depth of the synthetic IMU feed (issue 19: best effort, keep last 1000: 1 s at 1 kHz).
+/// Depth of the IMU subscription (best effort, keep last 1000: 1 s at 1 kHz).
 pub const IMU_DEPTH: usize = 1000;
 
 /// The IMU subscription: best effort (a sensor stream; it also matches reliable writers),

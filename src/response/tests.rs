@@ -7,6 +7,7 @@ use crate::excitation::track::TrackSpectrum;
 use crate::excitation::wheel::WheelExcitation;
 use crate::modal::direct_frf;
 use crate::model::{DofVector, Model};
+use crate::units::KMH_PER_M_PER_S;
 
 fn nominal(config: &Config) -> ResponseModel {
     let model = Model::new(config, 1.0).expect("model");
@@ -29,7 +30,7 @@ fn track_psd_matches_direct_solve_with_full_cross_spectrum() {
     let config = Config::mr73();
     let response = nominal(&config);
     let track = TrackSpectrum::from_config(&config).expect("track");
-    let v = 60.0 / 3.6;
+    let v = 60.0 / KMH_PER_M_PER_S;
     let psd = response.track_psd(&track, v);
     let outputs = output_vectors(&config);
     for i in (0..response.grid_hz.len()).step_by(37) {
@@ -67,7 +68,7 @@ fn wheel_lines_match_direct_solve() {
     let config = Config::mr73();
     let response = nominal(&config);
     let wheels = WheelExcitation::from_config(&config);
-    let lines = wheels.lines(50.0 / 3.6, 20.0);
+    let lines = wheels.lines(50.0 / KMH_PER_M_PER_S, 20.0);
     assert!(lines.len() >= 3);
     let given = response.wheel_lines(&lines, WheelPhases::Given);
     let independent = response.wheel_lines(&lines, WheelPhases::Independent);
@@ -147,7 +148,7 @@ fn fast_metrics_equal_the_psd_and_line_route() {
     let wheels = WheelExcitation::from_config(&config);
     let b = response.bands;
     for kmh in [0.72, 1.08, 3.0, 20.0, 45.0, 60.0, 75.0, 90.0] {
-        let v = kmh / 3.6;
+        let v = kmh / KMH_PER_M_PER_S;
         let fast = response
             .evaluate_metrics(&track, v, &wheels, v)
             .expect("fast");
