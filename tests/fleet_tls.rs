@@ -129,6 +129,11 @@ async fn until(what: &str, mut done: impl FnMut() -> bool) {
 /// Everything `sub` received within `QUIET`.
 async fn received_within_quiet(sub: &Subscriber<FifoChannelHandler<Sample>>) -> Vec<String> {
     tokio::time::sleep(QUIET).await;
+    drain(sub)
+}
+
+/// The keys of what `sub` holds now.
+fn drain(sub: &Subscriber<FifoChannelHandler<Sample>>) -> Vec<String> {
     let mut keys = Vec::new();
     while let Ok(Some(sample)) = sub.try_recv() {
         keys.push(sample.key_expr().to_string());
@@ -304,7 +309,7 @@ async fn nothing_reaches_a_car(ks: &Path, centre_port: u16, centre_options: &Cen
     car01.send(Output::Comfort, comfort("to-car02?", 0.4));
     let got = received_within_quiet(&everything).await;
     assert!(got.is_empty(), "car02 received {got:?}");
-    let got = received_within_quiet(&summaries).await;
+    let got = drain(&summaries);
     assert!(got.is_empty(), "car02 received summaries {got:?}");
     car01.close(Duration::from_millis(300));
     car02.close().await.expect("close");
@@ -319,37 +324,17 @@ async fn nothing_reaches_a_car(ks: &Path, centre_port: u16, centre_options: &Cen
     let router = zenoh::open(router_config(&options).expect("centre config"))
         .await
         .expect("router");
-    let console = bare_client(ks, &Role::Console, port).await;
-    let to_console = console
-        .declare_subscriber("metro/green/car02/**")
-        .await
-        .expect("subscriber");
     let car02 = bare_client(ks, &Role::Car(car("car02")), port).await;
-    let to_car = car02
-        .declare_subscriber("metro/green/car02/**")
-        .await
-        .expect("subscriber");
-    let command = router
-        .declare_publisher("metro/green/car02/command")
-        .await
-        .expect("publisher");
-    until("the console's subscription", || matched(&command)).await;
-    for _ in 0..10 {
-        command.put("slow down").await.expect("put");
-        tokio::time::sleep(QUIET / 10).await;
-    }
-    let console_got = received_within_quiet(&to_console).await;
+    let (console_got, car_got) = command_to_car02(&router, &car02, ks, port).await;
     assert!(
         !console_got.is_empty(),
         "the console got none of the router's puts"
     );
-    let car_got = received_within_quiet(&to_car).await;
     assert!(
         car_got.is_empty(),
         "the router published to car02: {car_got:?}"
     );
     car02.close().await.expect("close");
-    console.close().await.expect("close");
     router.close().await.expect("close");
     car_rules_refuse_samples(ks).await;
 }
@@ -376,16 +361,32 @@ async fn car_rules_refuse_samples(ks: &Path) {
         zenoh::open(car_config(&car_settings(ks, "car02", port), &car02).expect("car config"))
             .await
             .expect("car session");
-    let to_car = car_session
-        .declare_subscriber("metro/green/car02/**")
-        .await
-        .expect("subscriber");
+    let (console_got, car_got) = command_to_car02(&open_router, &car_session, ks, port).await;
+    assert!(
+        !console_got.is_empty(),
+        "the console got none of the router's puts"
+    );
+    assert!(car_got.is_empty(), "the car's rules let {car_got:?} in");
+    car_session.close().await.expect("close");
+    open_router.close().await.expect("close");
+}
+
+/// `router` puts on `metro/green/car02/command` ten times: what a console and `car_session`
+/// (both connected to the router's `port`) received.
+async fn command_to_car02(
+    router: &Session,
+    car_session: &Session,
+    ks: &Path,
+    port: u16,
+) -> (Vec<String>, Vec<String>) {
+    let key = "metro/green/car02/**";
     let console = bare_client(ks, &Role::Console, port).await;
-    let to_console = console
-        .declare_subscriber("metro/green/car02/**")
+    let to_console = console.declare_subscriber(key).await.expect("subscriber");
+    let to_car = car_session
+        .declare_subscriber(key)
         .await
         .expect("subscriber");
-    let command = open_router
+    let command = router
         .declare_publisher("metro/green/car02/command")
         .await
         .expect("publisher");
@@ -394,10 +395,7 @@ async fn car_rules_refuse_samples(ks: &Path) {
         command.put("slow down").await.expect("put");
         tokio::time::sleep(QUIET / 10).await;
     }
-    assert!(!received_within_quiet(&to_console).await.is_empty());
-    let got = received_within_quiet(&to_car).await;
-    assert!(got.is_empty(), "the car's rules let {got:?} in");
-    for s in [car_session, console, open_router] {
-        s.close().await.expect("close");
-    }
+    let got = (received_within_quiet(&to_console).await, drain(&to_car));
+    console.close().await.expect("close");
+    got
 }

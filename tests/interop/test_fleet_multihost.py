@@ -101,15 +101,11 @@ def fleet(bin_dir):
         nodes, feeds, started = [], [], []
         for car, (line, car_id, speed) in zip(net.cars, CARS):
             started.append(time.time_ns())
-            nodes.append(net.proc(car.ns, fh.node_argv(
-                bin_dir, line, car_id, car.router_endpoint, *NODE_PARAMS),
-                lifetime=300, env=env).__enter__())
-            feed = net.proc(car.ns, fh.feeder_argv(0) + ["--speed", str(speed), "--watch"],
-                            lifetime=300, env=env, stdin=True).__enter__()
+            node, feed = fh.start_car(net, car.ns, fh.node_argv(
+                bin_dir, line, car_id, car.router_endpoint, *NODE_PARAMS), speed, env)
+            nodes.append(node)
             feeds.append(feed)
-        for i, feed in enumerate(feeds):
-            fh.wait_until(f"car {i}'s feeder matched its node", lambda f=feed: fh.events(f, "ready"),
-                          30, explain=lambda i=i: nodes[i].stderr_text()[-3000:])
+        fh.wait_fed(nodes, feeds)
         yield Fleet(net, centre, probe, poller, nodes, feeds, started)
     finally:
         net.close()

@@ -109,17 +109,15 @@ def secure(bin_dir, keystore):
             "--connect", local, "--tls", *car00_files(keystore), "--sub", "**",
             "--sub", fh.SUMMARY_KEY), lifetime=240).__enter__()
         tampered.wait_stdout('"ready"', timeout=20)
-        nodes = []
+        nodes, feeds = [], []
         for car, (line, car_id, speed), ks in zip(net.cars, CARS,
                                                   [keystore, keystore / "foreign_fleet"]):
-            nodes.append(net.proc(car.ns, fh.node_argv(
+            node, feed = fh.start_car(net, car.ns, fh.node_argv(
                 bin_dir, line, car_id, tls_endpoint(car), *NODE_PARAMS,
-                f"fleet.keystore:={ks}"), lifetime=240, env=env).__enter__())
-            feed = net.proc(car.ns, fh.feeder_argv(0) + ["--speed", str(speed), "--watch"],
-                            lifetime=240, env=env, stdin=True).__enter__()
-            fh.wait_until(f"{line}/{car_id}'s feeder matched its node",
-                          lambda f=feed: fh.events(f, "ready"), 30,
-                          explain=lambda n=nodes[-1]: n.stderr_text()[-3000:])
+                f"fleet.keystore:={ks}"), speed, env, lifetime=240)
+            nodes.append(node)
+            feeds.append(feed)
+        fh.wait_fed(nodes, feeds)
         yield Secure(net, centre, poller, console, tampered, nodes, keystore)
     finally:
         net.close()

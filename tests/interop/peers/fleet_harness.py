@@ -118,6 +118,22 @@ def node_argv(bin_dir: Path, line: str, car_id: str, endpoint: str, *params: str
     return argv
 
 
+def start_car(net, ns: str, node: list, speed: float, env: dict, lifetime: float = 300):
+    """A car's node and its Cyclone feeder (speed, ``--watch``) in namespace ``ns``, entered;
+    wait for them with ``wait_fed``."""
+    node_proc = net.proc(ns, node, lifetime=lifetime, env=env).__enter__()
+    feed = net.proc(ns, feeder_argv(0) + ["--speed", str(speed), "--watch"],
+                    lifetime=lifetime, env=env, stdin=True).__enter__()
+    return node_proc, feed
+
+
+def wait_fed(nodes: list, feeds: list, timeout: float = 30) -> None:
+    """Until each feeder has matched its node (its "ready" event)."""
+    for i, (node, feed) in enumerate(zip(nodes, feeds)):
+        wait_until(f"car {i}'s feeder matched its node", lambda f=feed: events(f, "ready"),
+                   timeout, explain=lambda n=node: n.stderr_text()[-3000:])
+
+
 def centre_argv(bin_dir: Path, http_port: int, *extra: str) -> list:
     return [bin_dir / "metro_ride", "fleet", "--listen", "tcp/0.0.0.0:7447",
             "--http", f"127.0.0.1:{http_port}", *extra]
