@@ -72,6 +72,18 @@ fn tls_endpoint(port: u16) -> String {
     format!("tls/127.0.0.1:{port}")
 }
 
+/// The centre on `tls/127.0.0.1:<port>` with the keystore's certificate and roster.
+fn centre_options(ks: &Path, port: u16) -> CentreOptions {
+    CentreOptions {
+        listen: vec![tls_endpoint(port)],
+        connect: vec![],
+        http: None,
+        record: None,
+        keystore: Some(ks.to_path_buf()),
+        roster: None,
+    }
+}
+
 fn car_settings(keystore: &Path, id: &str, port: u16) -> FleetSettings {
     FleetSettings {
         enabled: true,
@@ -156,15 +168,9 @@ fn the_fleet_link_admits_only_its_cars_each_on_its_own_keys_and_sends_cars_nothi
 async fn scenario() {
     let ks = keystore();
     let port = free_port();
-    let options = CentreOptions {
-        listen: vec![tls_endpoint(port)],
-        connect: vec![],
-        http: None,
-        record: None,
-        keystore: Some(ks.clone()),
-        roster: None,
-    };
-    let centre = Centre::start(options.clone()).await.expect("centre starts");
+    let centre = Centre::start(centre_options(&ks, port))
+        .await
+        .expect("centre starts");
 
     // A console reads the summary.
     let console = bare_client(&ks, &Role::Console, port).await;
@@ -177,7 +183,7 @@ async fn scenario() {
     plain_tcp_is_refused(port).await;
     admitted_car_reaches_the_centre(&ks, port, &centre, &summaries).await;
     forged_keys_are_denied(&ks, port, &centre).await;
-    nothing_reaches_a_car(&ks, port, &options).await;
+    nothing_reaches_a_car(&ks, port).await;
 
     centre.stop().await.expect("centre stops");
     let _ = std::fs::remove_dir_all(&ks);
@@ -300,7 +306,7 @@ fn matched(publisher: &zenoh::pubsub::Publisher<'_>) -> bool {
         .unwrap_or(false)
 }
 
-async fn nothing_reaches_a_car(ks: &Path, centre_port: u16, centre_options: &CentreOptions) {
+async fn nothing_reaches_a_car(ks: &Path, centre_port: u16) {
     // The centre's own summaries and car01's data never reach car02's session.
     let car02 = bare_client(ks, &Role::Car(car("car02")), centre_port).await;
     let everything = car02.declare_subscriber("**").await.expect("subscriber");
@@ -317,11 +323,7 @@ async fn nothing_reaches_a_car(ks: &Path, centre_port: u16, centre_options: &Cen
     // A router with the centre's configuration puts on a car's key: the console gets it, the
     // car does not (the router's rules), nor would a car with its own rules.
     let port = free_port();
-    let options = CentreOptions {
-        listen: vec![tls_endpoint(port)],
-        ..centre_options.clone()
-    };
-    let router = zenoh::open(router_config(&options).expect("centre config"))
+    let router = zenoh::open(router_config(&centre_options(ks, port)).expect("centre config"))
         .await
         .expect("router");
     let car02 = bare_client(ks, &Role::Car(car("car02")), port).await;
@@ -343,15 +345,7 @@ async fn nothing_reaches_a_car(ks: &Path, centre_port: u16, centre_options: &Cen
 /// with the car's configuration (its rules) receives nothing, a console does.
 async fn car_rules_refuse_samples(ks: &Path) {
     let port = free_port();
-    let options = CentreOptions {
-        listen: vec![tls_endpoint(port)],
-        connect: vec![],
-        http: None,
-        record: None,
-        keystore: Some(ks.to_path_buf()),
-        roster: None,
-    };
-    let mut config = router_config(&options).expect("config");
+    let mut config = router_config(&centre_options(ks, port)).expect("config");
     config
         .insert_json5("access_control/enabled", "false")
         .expect("ACL off");
