@@ -90,21 +90,28 @@ fn owner(file: &Path) -> Option<String> {
     }
 }
 
-/// Every `crate::<name>` a line refers to.
+/// Every `crate::<name>` a line refers to (also each name of `crate::{a, b::c}`).
 fn crate_paths(line: &str) -> Vec<String> {
-    line.match_indices("crate::")
-        .filter(|(i, _)| {
-            let before = line[..*i].chars().next_back();
-            !before.is_some_and(|c| c.is_alphanumeric() || c == '_')
-        })
-        .map(|(i, _)| {
-            line[i + "crate::".len()..]
-                .chars()
-                .take_while(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || *c == '_')
-                .collect::<String>()
-        })
-        .filter(|m| !m.is_empty())
-        .collect()
+    let name = |t: &str| -> String {
+        t.trim_start()
+            .chars()
+            .take_while(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || *c == '_')
+            .collect()
+    };
+    let mut out = Vec::new();
+    for (i, _) in line.match_indices("crate::") {
+        let before = line[..i].chars().next_back();
+        if before.is_some_and(|c| c.is_alphanumeric() || c == '_') {
+            continue;
+        }
+        let rest = &line[i + "crate::".len()..];
+        match rest.strip_prefix('{') {
+            Some(group) => out.extend(group.split('}').next().unwrap_or("").split(',').map(name)),
+            None => out.push(name(rest)),
+        }
+    }
+    out.retain(|m| !m.is_empty());
+    out
 }
 
 #[test]
@@ -181,6 +188,10 @@ fn the_checker_sees_an_upward_path() {
         ["engine", "dds"]
     );
     assert_eq!(crate_paths("metro_crate::x"), Vec::<String>::new());
+    assert_eq!(
+        crate_paths("use crate::{engine::Engine, dds};"),
+        ["engine", "dds"]
+    );
     assert_eq!(
         first_clause_modules(" - [`advice`] and [`exposure`]: the speed band, [`evaluate`]"),
         ["advice", "exposure"]
