@@ -7,15 +7,18 @@
 //! Run: `cargo bench --bench fleet_scale` (it re-runs itself through
 //! `tests/interop/peers/netns.sh`, a lo-only namespace, unless already in one). Environment:
 //! `FLEET_BENCH_CARS` (default 400), `FLEET_BENCH_SECONDS` (measured seconds per rate,
-//! default 30). The figures go into docs/fleet.md.
+//! default 30), `FLEET_BENCH_TLS=1` (a keystore from make_keystore.sh for the cars: the centre
+//! with `--keystore`, each car with its own certificate, mutual TLS and the roster's access
+//! control). The figures go into docs/fleet.md.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use metro_ride::fleet::attachment::{Attachment, Gid};
 use metro_ride::fleet::keys::{Car, Output, SUMMARY};
+use metro_ride::fleet::tls::{Identity, Role};
 use metro_ride::fleet::view::now_ns;
 use metro_ride::msg::{from_cdr, to_cdr, FleetSummary, RideComfort};
 use zenoh::Session;
@@ -25,7 +28,7 @@ mod lo_only;
 use lo_only::only_lo;
 #[path = "../tests/common/zenoh_client.rs"]
 mod zenoh_client;
-use zenoh_client::client;
+use zenoh_client::{client, tls_client};
 
 const INSIDE: &str = "METRO_RIDE_FLEET_BENCH_IN_NETNS";
 const WARM_UP: Duration = Duration::from_secs(5);
@@ -56,11 +59,36 @@ fn main() {
     }
     let cars = env_or("FLEET_BENCH_CARS", 400) as usize;
     let seconds = env_or("FLEET_BENCH_SECONDS", 30);
+    let keystore = (env_or("FLEET_BENCH_TLS", 0) == 1).then(|| make_keystore(cars));
     let runtime = tokio::runtime::Runtime::new().expect("runtime");
     for rate_hz in [1.0, 10.0] {
-        let figures = runtime.block_on(run(cars, rate_hz, Duration::from_secs(seconds)));
+        let measured = Duration::from_secs(seconds);
+        let figures = runtime.block_on(run(cars, rate_hz, measured, keystore.as_deref()));
         println!("{figures}");
     }
+    if let Some(ks) = keystore {
+        let _ = std::fs::remove_dir_all(ks);
+    }
+}
+
+fn bench_car(i: usize) -> Car {
+    Car::new("bench", &format!("car{i:03}")).expect("valid names")
+}
+
+/// A keystore whose roster is the bench's cars.
+fn make_keystore(cars: usize) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("metro_ride_fleet_bench_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let names: Vec<String> = (0..cars).map(|i| bench_car(i).to_string()).collect();
+    let status = Command::new("sh")
+        .arg(root().join("launch_scripts/make_keystore.sh"))
+        .arg(&dir)
+        .env("METRO_RIDE_FLEET_CARS", names.join(" "))
+        .stdout(Stdio::null())
+        .status()
+        .expect("make_keystore.sh runs");
+    assert!(status.success(), "make_keystore.sh: {status}");
+    dir
 }
 
 struct Figures {
@@ -70,17 +98,19 @@ struct Figures {
     rss_kib: u64,
     samples: u64,
     latencies_ms: Vec<f64>,
+    tls: bool,
 }
 
 impl std::fmt::Display for Figures {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let transport = if self.tls { "mutual TLS + ACL" } else { "TCP" };
         let q = |p: f64| {
             let i = ((self.latencies_ms.len() as f64 - 1.0) * p).round() as usize;
             self.latencies_ms.get(i).copied().unwrap_or(f64::NAN)
         };
         write!(
             f,
-            "fleet_scale: {} cars at {} Hz: centre CPU {:.1} % of one core, RSS {:.1} MiB, \
+            "fleet_scale ({transport}): {} cars at {} Hz: centre CPU {:.1} % of one core, RSS {:.1} MiB, \
              {} samples, publication-to-summary latency p50 {:.1} ms, p99 {:.1} ms, max {:.1} ms ({} measured)",
             self.cars,
             self.rate_hz,
@@ -95,10 +125,21 @@ impl std::fmt::Display for Figures {
     }
 }
 
-fn start_centre(port: u16) -> Child {
+fn start_centre(port: u16, keystore: Option<&Path>) -> Child {
     let exe = root().join("target/release/metro_ride");
-    Command::new(exe)
-        .args(["fleet", "--listen", &format!("tcp/127.0.0.1:{port}")])
+    let mut command = Command::new(exe);
+    match keystore {
+        None => command.args(["fleet", "--listen", &format!("tcp/127.0.0.1:{port}")]),
+        Some(ks) => command
+            .args([
+                "fleet",
+                "--listen",
+                &format!("tls/127.0.0.1:{port}"),
+                "--keystore",
+            ])
+            .arg(ks),
+    };
+    command
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
@@ -128,14 +169,22 @@ fn rss_kib(pid: u32) -> u64 {
 /// Linux's USER_HZ on every architecture it runs on.
 const TICKS_PER_S: f64 = 100.0;
 
-async fn run(cars: usize, rate_hz: f64, measured: Duration) -> Figures {
+/// A session as `role` (plain TCP without a keystore).
+async fn session(port: u16, keystore: Option<&Path>, role: &Role) -> Session {
+    match keystore {
+        None => client(port).await,
+        Some(ks) => tls_client(port, &Identity::in_keystore(ks, role)).await,
+    }
+}
+
+async fn run(cars: usize, rate_hz: f64, measured: Duration, keystore: Option<&Path>) -> Figures {
     let port = std::net::TcpListener::bind("127.0.0.1:0")
         .and_then(|l| l.local_addr())
         .expect("port")
         .port();
-    let mut centre = start_centre(port);
+    let mut centre = start_centre(port, keystore);
     tokio::time::sleep(Duration::from_millis(500)).await;
-    let watcher = client(port).await;
+    let watcher = session(port, keystore, &Role::Console).await;
     let summaries = watcher
         .declare_subscriber(SUMMARY)
         .await
@@ -144,8 +193,8 @@ async fn run(cars: usize, rate_hz: f64, measured: Duration) -> Figures {
     let stop = Arc::new(std::sync::atomic::AtomicBool::new(false));
     let mut tasks = Vec::new();
     for i in 0..cars {
-        let car = Car::new("bench", &format!("car{i:03}")).expect("valid names");
-        let session = client(port).await;
+        let car = bench_car(i);
+        let session = session(port, keystore, &Role::Car(car.clone())).await;
         let stop = stop.clone();
         // Phases spread over the period, as independent cars would be.
         let phase = period.mul_f64(i as f64 / cars as f64);
@@ -207,6 +256,7 @@ async fn run(cars: usize, rate_hz: f64, measured: Duration) -> Figures {
         rss_kib: rss,
         samples,
         latencies_ms: latencies,
+        tls: keystore.is_some(),
     }
 }
 

@@ -35,6 +35,9 @@ use zenoh::Session;
 #[path = "common/lo_only.rs"]
 mod lo_only;
 use lo_only::in_lo_only_namespace;
+#[path = "common/zenoh_client.rs"]
+mod zenoh_client;
+use zenoh_client::tls_client;
 
 const INSIDE: &str = "METRO_RIDE_FLEET_TLS_TEST_IN_NETNS";
 /// Longest wait for what must arrive; far above the milliseconds it takes on lo.
@@ -98,19 +101,7 @@ fn car_settings(keystore: &Path, id: &str, port: u16) -> FleetSettings {
 /// A client session with `role`'s certificate from `keystore` and no access-control rules of
 /// its own (what a tampered car or a console would run).
 async fn bare_client(keystore: &Path, role: &Role, port: u16) -> Session {
-    let identity = Identity::in_keystore(keystore, role);
-    identity.check().expect("the keystore's files");
-    let mut config = zenoh::Config::default();
-    let endpoints = format!("[\"{}\"]", tls_endpoint(port));
-    let entries = [
-        ("mode", "\"client\"".to_string()),
-        ("scouting/multicast/enabled", "false".to_string()),
-        ("connect/endpoints", endpoints),
-    ];
-    for (key, value) in entries.into_iter().chain(identity.zenoh_entries()) {
-        config.insert_json5(key, &value).expect(key);
-    }
-    zenoh::open(config).await.expect("client session")
+    tls_client(port, &Identity::in_keystore(keystore, role)).await
 }
 
 fn comfort(label: &str, a_w: f64) -> Vec<u8> {
