@@ -111,10 +111,6 @@ def fleet(bin_dir):
         net.close()
 
 
-def online(snapshot: fh.Snapshot, line: str, car_id: str) -> bool:
-    c = snapshot.car(line, car_id)
-    return c is not None and bool(fh.car_value(c, "online"))
-
 
 def test_every_car_appears_within_5_s(fleet):
     for source in fleet.sources():
@@ -122,7 +118,7 @@ def test_every_car_appears_within_5_s(fleet):
             snaps = lambda: [s for s in fleet.snapshots() if s.source == source]  # noqa: E731
             got = fh.wait_until(
                 f"{line}/{car_id} online in the centre's {source}",
-                lambda: fh.first(snaps(), lambda s: online(s, line, car_id), t0),
+                lambda: fh.first(snaps(), lambda s: fh.online(s, line, car_id), t0),
                 APPEAR_S + 10, explain=fleet.explain)
             # From starting the node (its DDS and Zenoh setup included) to the centre showing
             # it. The API is polled every 100 ms, within the 5 s.
@@ -187,7 +183,7 @@ def test_a_30_s_link_outage_loses_no_latest_state_and_counts_the_missed(fleet):
     net.link_up(cut)
     t_up = time.time_ns()
     fh.wait_until(f"{line}/{car_id} online again with its new state", lambda: fh.first(
-        fleet.snapshots(), lambda s: online(s, line, car_id)
+        fleet.snapshots(), lambda s: fh.online(s, line, car_id)
         and fh.car_value(s.car(line, car_id), "speed") == new_speed
         and fh.car_value(s.car(line, car_id), "load") == new_load, t_up), RECONNECT_S,
         explain=fleet.explain)
@@ -197,7 +193,7 @@ def test_a_30_s_link_outage_loses_no_latest_state_and_counts_the_missed(fleet):
         mine = [s for s in snaps if s.source == source]
         # Offline during the outage: a cut cable sends no FIN, so the lease (10 s) decides;
         # the centre shows it within the lease plus its own coalescing and the poll period.
-        off = fh.first(mine, lambda s: not online(s, line, car_id), t_down)
+        off = fh.first(mine, lambda s: not fh.online(s, line, car_id), t_down)
         assert off is not None and off.t_ns < t_up_cmd, (source, "never offline during outage")
         took = (off.t_ns - t_down) / 1e9
         print(f"{source}: cut car offline {took:.1f} s after its link went down")
@@ -205,14 +201,14 @@ def test_a_30_s_link_outage_loses_no_latest_state_and_counts_the_missed(fleet):
         # The other cars stayed online through the outage and their new speeds arrived.
         for i in (0, 1):
             l_, c_, v_ = CARS[i]
-            assert all(online(s, l_, c_) for s in mine if t_down <= s.t_ns <= t_up), (source, c_)
+            assert all(fh.online(s, l_, c_) for s in mine if t_down <= s.t_ns <= t_up), (source, c_)
             assert fh.first(mine, lambda s: s.car(l_, c_) is not None
                             and fh.car_value(s.car(l_, c_), "speed") == v_ + 1.0,
                             t_down) is not None, (source, c_)
         # Nothing of the latest lost: after the outage every car shows what it last published.
         last = mine[-1]
         for l_, c_, v_ in CARS:
-            assert online(last, l_, c_), (source, c_)
+            assert fh.online(last, l_, c_), (source, c_)
         assert fh.car_value(last.car(line, car_id), "speed") == new_speed
         assert fh.car_value(last.car(line, car_id), "load") == new_load
         for i in (0, 1):
@@ -282,13 +278,13 @@ def test_killing_a_car_marks_it_offline_within_the_liveliness_timeout(fleet):
     for source in fleet.sources():
         got = fh.wait_until(f"{line}/{car_id} offline in the {source}", lambda: fh.first(
             [s for s in fleet.snapshots() if s.source == source],
-            lambda s: s.car(line, car_id) is not None and not online(s, line, car_id),
+            lambda s: s.car(line, car_id) is not None and not fh.online(s, line, car_id),
             t_kill), bound + 2, explain=fleet.explain)
         took = (got.t_ns - t_kill) / 1e9
         print(f"{source}: killed car offline {took:.2f} s after SIGKILL")
         assert took <= bound
         for l_, c_, _ in CARS[1:]:
-            assert online(got, l_, c_)
+            assert fh.online(got, l_, c_)
     if fh.summary_msg_defined():
         s = [e for e in fh.events(fleet.probe, "sample") if e["key"] == fh.SUMMARY_KEY][-1]
         msg = fh.decode(fleet.store, s["payload"], fh.SUMMARY_TYPE)

@@ -123,24 +123,20 @@ def secure(bin_dir, keystore):
         net.close()
 
 
-def online(s: fh.Snapshot, line: str, car_id: str) -> bool:
-    c = s.car(line, car_id)
-    return c is not None and bool(fh.car_value(c, "online"))
-
 
 def test_an_admitted_car_is_online_with_its_comfort(secure):
     line, car_id, speed = CARS[0]
     got = fh.wait_until(f"{line}/{car_id} online with its speed in /api/cars", lambda: fh.first(
-        secure.api(), lambda s: online(s, line, car_id)
+        secure.api(), lambda s: fh.online(s, line, car_id)
         and fh.car_value(s.car(line, car_id), "speed") == speed), 30, explain=secure.explain)
     assert fh.car_value(got.car(line, car_id), "comfort_class") in range(6)
     summaries = fh.summary_snapshots(secure.console, secure.store)
-    assert any(online(s, line, car_id) for s in summaries), "the console's summaries"
+    assert any(fh.online(s, line, car_id) for s in summaries), "the console's summaries"
 
 
 def test_a_car_with_a_foreign_certificate_is_refused(secure):
     line, car_id, _ = CARS[1]
-    fh.wait_until("car00 online", lambda: fh.first(secure.api(), lambda s: online(
+    fh.wait_until("car00 online", lambda: fh.first(secure.api(), lambda s: fh.online(
         s, *CARS[0][:2])), 30, explain=secure.explain)
     time.sleep(QUIET_S)
     assert all(s.car(line, car_id) is None for s in secure.api()), secure.explain()
@@ -148,7 +144,7 @@ def test_a_car_with_a_foreign_certificate_is_refused(secure):
 
 
 def test_a_tampered_car_gets_nothing_and_cannot_publish_as_another(secure):
-    fh.wait_until("car00 online", lambda: fh.first(secure.api(), lambda s: online(
+    fh.wait_until("car00 online", lambda: fh.first(secure.api(), lambda s: fh.online(
         s, *CARS[0][:2])), 30, explain=secure.explain)
     # A second session with car00's certificate publishes under car01's keys: what it
     # publishes the first must not get either.

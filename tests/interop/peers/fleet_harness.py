@@ -289,6 +289,12 @@ def api_snapshots(poller: Proc) -> list[Snapshot]:
             for e in events(poller, "http") if e.get("status") == 200]
 
 
+def online(snapshot: Snapshot, line: str, car_id: str) -> bool:
+    """Whether ``snapshot`` lists the car as online."""
+    c = snapshot.car(line, car_id)
+    return c is not None and bool(car_value(c, "online"))
+
+
 def first(snapshots: list[Snapshot], predicate, after_ns: int = 0) -> Snapshot | None:
     """The first snapshot seen at or after ``after_ns`` for which ``predicate(snapshot)``."""
     for s in snapshots:
