@@ -11,7 +11,9 @@
 //!   centre: that car never appears, while the forger's puts under its own prefix arrive;
 //! - nothing the centre holds reaches a car: a car session subscribed to every key gets no
 //!   summary and no other car's sample, and a put by a router with the centre's configuration
-//!   on a car's key reaches a console but not the car; the car's own rules refuse it too.
+//!   on a car's key reaches a console but not the car; the car's own rules refuse it too;
+//! - the rules still let the centre ask a car: a centre started after a car's last sample gets
+//!   it from the car's history cache (a query out, a reply in).
 //!
 //! Network: the test re-runs itself through `tests/interop/peers/netns.sh` (a private
 //! namespace with only `lo`); Zenoh's multicast scouting is off on every session.
@@ -175,8 +177,8 @@ async fn scenario() {
     admitted_car_reaches_the_centre(&ks, port, &centre, &summaries).await;
     forged_keys_are_denied(&ks, port, &centre).await;
     nothing_reaches_a_car(&ks, port).await;
-
     centre.stop().await.expect("centre stops");
+    a_new_centre_gets_the_cars_history(&ks).await;
     let _ = std::fs::remove_dir_all(&ks);
 }
 
@@ -286,6 +288,39 @@ async fn forged_keys_are_denied(ks: &Path, port: u16, centre: &Centre) {
         "car01 published as car02: {summary:?}"
     );
     forger.close().await.expect("close");
+}
+
+/// The car's comfort label at `centre`, if it lists the car.
+fn label(centre: &Centre, id: &str) -> Option<String> {
+    let summary = centre.view().summary.borrow().clone();
+    let car = summary.cars.iter().find(|c| c.car_id == id)?;
+    Some(car.comfort_label.clone())
+}
+
+async fn a_new_centre_gets_the_cars_history(ks: &Path) {
+    let port = free_port();
+    let first = Centre::start(centre_options(ks, port))
+        .await
+        .expect("centre starts");
+    let link = CarLink::start(&car_settings(ks, "car02", port)).expect("link starts");
+    until("car02 connected", || link.report().connected).await;
+    link.send(Output::Comfort, comfort("cached", 0.5));
+    until("car02's comfort at the first centre", || {
+        label(&first, "car02").as_deref() == Some("cached")
+    })
+    .await;
+    first.stop().await.expect("centre stops");
+    // The car sends nothing more: only its cache can answer the new centre.
+    let second = Centre::start(centre_options(ks, port))
+        .await
+        .expect("centre starts again");
+    until("car02's cached comfort at the new centre", || {
+        label(&second, "car02").as_deref() == Some("cached")
+    })
+    .await;
+    assert_eq!(link.report().queue.pushed, 1);
+    link.close(Duration::from_millis(300));
+    second.stop().await.expect("centre stops");
 }
 
 fn matched(publisher: &zenoh::pubsub::Publisher<'_>) -> bool {
