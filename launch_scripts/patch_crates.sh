@@ -24,7 +24,7 @@ die() { echo "patch_crates.sh: $*" >&2; exit 1; }
 
 archive_of() {
     local name=$1 version=$2 found
-    found=$(ls "$cargo_home"/registry/cache/*/"$name-$version.crate" 2>/dev/null | head -n 1 || true)
+    found=$(find "$cargo_home"/registry/cache -mindepth 2 -maxdepth 2 -name "$name-$version.crate" 2>/dev/null | head -n 1 || true)
     if [ -z "$found" ]; then
         local fetch="$out/.fetch-$name-$version"
         rm -rf "$fetch" && mkdir -p "$fetch/src"
@@ -33,7 +33,7 @@ archive_of() {
         : >"$fetch/src/lib.rs"
         (cd "$fetch" && cargo fetch -q) >&2 || die "cargo fetch of $name $version failed"
         rm -rf "$fetch"
-        found=$(ls "$cargo_home"/registry/cache/*/"$name-$version.crate" 2>/dev/null | head -n 1 || true)
+        found=$(find "$cargo_home"/registry/cache -mindepth 2 -maxdepth 2 -name "$name-$version.crate" 2>/dev/null | head -n 1 || true)
         [ -n "$found" ] || die "$name-$version.crate is not in $cargo_home/registry/cache after cargo fetch"
     fi
     echo "$found"

@@ -76,7 +76,9 @@ fi
 # 1. Build (before entering the namespace: cargo may need the package registry).
 if [ -z "${METRO_RIDE_IN_NETNS:-}" ] && [ -z "${METRO_RIDE_NO_BUILD:-}" ]; then
     if command -v cargo >/dev/null 2>&1; then
-        . "$here/build_env.sh"
+        launch_scripts=$here
+        # shellcheck source=launch_scripts/build_env.sh
+        . "$here/build_env.sh" || die "build environment (launch_scripts/build_env.sh) failed"
         (cd "$repo" && cargo build --release --bin metro_ride_node) || die "build failed"
     elif [ ! -x "$node" ]; then
         die "$node does not exist and cargo is not installed"
@@ -95,6 +97,7 @@ case "${METRO_RIDE_NETWORK:-}" in
             if [ "$(id -u)" -eq 0 ]; then flags=-n; else flags=-rn; fi
             METRO_RIDE_IN_NETNS=1
             export METRO_RIDE_IN_NETNS
+            # shellcheck disable=SC2016 # "$0" "$@" are the inner sh's, expanded there.
             exec unshare $flags sh -c 'ip link set lo up && exec "$0" "$@"' "$0" "$@"
         fi
         echo "run_node.sh: in a private network namespace (interfaces: lo only)" >&2

@@ -15,10 +15,11 @@
 set -uo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-cd "$root"
+cd "$root" || exit 1
 netns="$root/tests/interop/peers/netns.sh"
+launch_scripts="$root/launch_scripts"
 # shellcheck source=launch_scripts/build_env.sh
-. "$root/launch_scripts/build_env.sh"
+. "$launch_scripts/build_env.sh" || { echo "test_all: launch_scripts/build_env.sh failed"; exit 1; }
 python="$root/.venv/bin/python"
 logs="$(mktemp -d)"
 trap 'rm -rf "$logs"' EXIT
