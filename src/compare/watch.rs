@@ -31,6 +31,11 @@ impl DefectWatch {
         }
     }
 
+    /// A new hold time, from the next window on (the run above the bound so far still counts).
+    pub fn set_hold(&mut self, hold_s: f64) {
+        self.hold_s = hold_s;
+    }
+
     /// A window from `start_s` to `end_s` that was (`above`) or was not above its bound. A
     /// window without a comparison (no samples or no prediction) resets the watch: an alarm
     /// stands only on evidence.

@@ -1,11 +1,13 @@
 //! The `metro_ride_node` DDS node: start-up ([`startup`]), discovery from the environment
 //! ([`discovery`], with [`port_guard`] keeping RustDDS on a participant id whose ports are its
-//! own), the `--demo` feed ([`demo`]), the `--record` bag sink ([`recorder`]) and the async
-//! select loop itself ([`node`]), which hands every sample and tick to [`crate::engine`].
+//! own), the `--demo` feed ([`demo`]), the `--record` bag sink ([`recorder`]), the parameter services
+//! ([`parameters`]) and the async select loop itself ([`node`]), which hands every sample,
+//! tick and parameter request to [`crate::engine`].
 
 pub mod demo;
 pub mod discovery;
 pub mod node;
+pub mod parameters;
 pub mod port_guard;
 pub mod recorder;
 pub mod startup;

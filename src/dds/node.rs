@@ -23,8 +23,7 @@ use ros2_client::builtin_interfaces::Time;
 use ros2_client::dds::rustdds::{dds::CreateError, Topic, TopicKind};
 use ros2_client::log::Log;
 use ros2_client::{
-    Context, MessageInfo, Name, Node, NodeName, NodeOptions, ParameterValue, Publisher, QosProfile,
-    Subscription,
+    Context, MessageInfo, Name, Node, NodeName, NodeOptions, Publisher, QosProfile, Subscription,
 };
 use serde::Serialize;
 
@@ -34,8 +33,9 @@ use crate::shutdown::{Shutdown, StopSignal};
 
 use crate::dds::demo::{synthetic_imu, DemoError, Player, Profile, DEMO_IMU_RATE_HZ};
 use crate::dds::discovery::Discovery;
+use crate::dds::parameters::{self, ParameterServices};
 use crate::engine::input::InputKind;
-use crate::engine::logging::NodeLog;
+use crate::engine::logging::{site, NodeLog};
 use crate::engine::outputs::{Fanout, Message, OutputError, Outputs, Record};
 use crate::engine::synthetic_imu::imu_message;
 use crate::engine::Engine;
@@ -156,7 +156,8 @@ pub async fn run(
     let feed = demo.as_mut().and_then(|d| d.feed.take());
     let io = Io::new(&mut node, &settings, feed)?;
     let outputs = fanout(&context, &mut node, &settings, extra)?;
-    spawn_spinner(&mut node)?;
+    let parameters =
+        ParameterServices::new(&mut node).map_err(|e| dds_error("parameter services", e))?;
     let demo_text = io.demo.as_ref().map(|d| d.describe(&settings));
     let mut engine = Engine::new(settings, evaluator, initial, log, outputs)?;
     let network = match &options.enclave {
@@ -168,9 +169,14 @@ pub async fn run(
         None => discovery.describe(),
     };
     engine.log_start(&network, demo_text);
-    let signal = main_loop(&mut engine, io, &mut shutdown).await;
+    let services = Services {
+        node: &node,
+        parameters: &parameters,
+    };
+    let signal = main_loop(&mut engine, io, &services, &mut shutdown).await;
     engine.finish(signal);
     drop(engine);
+    drop(parameters);
     drop(node);
     drop(context);
     drop(demo);
@@ -247,6 +253,7 @@ fn build_evaluator(
             p.display().to_string()
         });
     log.info(
+        site!(),
         Time::now(),
         &format!(
             "model: {model}; modal decomposition at load {:.2} and first evaluation took {:.0} ms",
@@ -292,37 +299,24 @@ fn context(d: &Discovery, enclave: Option<&Path>) -> Result<Context, NodeError> 
     Context::from_domain_participant(participant).map_err(|e| dds_error("ROS context", e))
 }
 
-/// The node, with its parameters declared (read-only while it runs). Its `/rosout` writer is
-/// [`rosout_publisher`], not ros2-client's: that one has no resource limit.
+/// The node, with its parameters declared: ros2-client keeps them for `/parameter_events`,
+/// while the node's own services ([`ParameterServices`]) answer and check every request. Its
+/// `/rosout` writer is [`rosout_publisher`], not ros2-client's: that one has no resource limit.
+/// No spinner runs: its only use here would be a `/clock` reader of the wrong type
+/// (`builtin_interfaces/msg/Time`) that it creates whatever `use_sim_time` says; the node's
+/// own `/clock` subscription exists only with `use_sim_time`.
 fn create_node(context: &Context, s: &NodeSettings) -> Result<Node, NodeError> {
     let name = NodeName::new(&s.namespace, &s.node_name)
         .map_err(|e| dds_error(format!("node name {}", s.fully_qualified_name()), e))?;
-    let startup = s.values.clone();
-    let read_only = move |name: &str, value: &ParameterValue| match startup.get(name) {
-        Some(v) if v == value => Ok(()),
-        Some(_) => Err(format!(
-            "parameter {name} is read at start-up only; restart the node with -p {name}:=..."
-        )),
-        None => Err(format!("unknown parameter {name}")),
-    };
     let mut options = NodeOptions::new()
         .enable_rosout(false)
-        .start_parameter_services(true)
-        .parameter_validator(Box::new(read_only));
+        .start_parameter_services(false);
     for (k, v) in &s.values {
         options = options.declare_parameter(k, v.clone());
     }
     context
         .new_node(name, options)
         .map_err(|e| dds_error("node", e))
-}
-
-fn spawn_spinner(node: &mut Node) -> Result<(), NodeError> {
-    let spinner = node.spinner().map_err(|e| dds_error("spinner", e))?;
-    tokio::spawn(async move {
-        let _ = spinner.spin().await;
-    });
-    Ok(())
 }
 
 fn topic<T: RosMessage>(
@@ -647,6 +641,12 @@ impl Io {
     }
 }
 
+/// The node's services, answered in the loop.
+struct Services<'a> {
+    node: &'a Node,
+    parameters: &'a ParameterServices,
+}
+
 /// What woke the loop.
 enum Event {
     Stop(StopSignal),
@@ -657,6 +657,7 @@ enum Event {
     Demo,
     Tick,
     Timer,
+    Parameters(parameters::Request),
 }
 
 /// Most samples taken from one subscription in one wake-up (more than its queue holds).
@@ -720,14 +721,20 @@ fn drain_imu(
 fn feed_demo(engine: &mut Engine, demo: &mut Option<DemoFeed>) {
     let Some(d) = demo else { return };
     if let Err(e) = d.feed(Instant::now()) {
-        engine.warn_throttled(&e);
+        engine.warn_throttled(site!(), &e);
     }
     if d.ended {
-        engine.info("demo: the profile ended (demo_loop is false)");
+        engine.info(site!(), "demo: the profile ended (demo_loop is false)");
     }
 }
 
-async fn main_loop(engine: &mut Engine, mut io: Io, shutdown: &mut Shutdown) -> StopSignal {
+async fn main_loop(
+    engine: &mut Engine,
+    mut io: Io,
+    services: &Services<'_>,
+    shutdown: &mut Shutdown,
+) -> StopSignal {
+    let mut parameter_requests = services.parameters.requests();
     let speed = io.speed.async_stream();
     let load = io.load.async_stream();
     let imu = io.imu.async_stream();
@@ -743,6 +750,7 @@ async fn main_loop(engine: &mut Engine, mut io: Io, shutdown: &mut Shutdown) -> 
             Some(r) = load.next() => Event::Input(InputKind::Load, r),
             Some(r) = next_or_pending(&mut clock) => Event::Clock(r),
             Some(r) = imu.next() => Event::Imu(Box::new(r)),
+            Some(r) = parameter_requests.next() => Event::Parameters(r),
             _ = demo_tick(&mut io.demo) => Event::Demo,
             _ = tick.tick() => Event::Tick,
             _ = tokio::time::sleep_until(wake) => Event::Timer,
@@ -761,6 +769,7 @@ async fn main_loop(engine: &mut Engine, mut io: Io, shutdown: &mut Shutdown) -> 
             Event::Demo => feed_demo(engine, &mut io.demo),
             Event::Tick => engine.tick_outputs(),
             Event::Timer => {}
+            Event::Parameters(r) => services.parameters.answer(r, engine, services.node),
         }
         engine.step(Instant::now());
     }

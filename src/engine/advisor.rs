@@ -46,6 +46,15 @@ impl Advisor {
         &self.settings
     }
 
+    /// New search and warning settings: the kept advice was swept with the old ones, so the
+    /// next report sweeps again.
+    pub fn set_settings(&mut self, settings: AdviceSettings) {
+        if settings != self.settings {
+            self.settings = settings;
+            self.advice = None;
+        }
+    }
+
     /// How many sweeps ran (one per model load).
     pub fn runs(&self) -> u64 {
         self.runs

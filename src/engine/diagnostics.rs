@@ -13,6 +13,7 @@ use crate::engine::outputs::Message;
 use crate::msg::{DiagnosticStatus, KeyValue};
 
 use super::Engine;
+use crate::engine::logging::site;
 
 impl Engine {
     /// Publishes the diagnostics; output failures since the previous ones are reported in them.
@@ -22,7 +23,8 @@ impl Engine {
         msg.status.extend(self.outputs.statuses());
         let failed = self.output_error.take().is_some();
         if !failed && self.logged_output_error.take().is_some() {
-            self.log.info(self.time.now(), "outputs work again");
+            self.log
+                .info(site!(), self.time.now(), "outputs work again");
         }
         self.emit(Message::Diagnostics(&msg));
         self.input.mark_diagnostics(now);

@@ -125,6 +125,20 @@ impl Dosimeter {
         })
     }
 
+    /// The same shift's exposure under new settings (parameters set while the node runs): the
+    /// dose so far is kept and classified against the new limits; a new shift start applies
+    /// from the next evaluation, which starts a new period if the time falls in another shift
+    /// of the new schedule.
+    pub fn with_settings(&self, settings: &ExposureSettings) -> Result<Dosimeter, ExposureError> {
+        let meter = &self.exposure.meter;
+        let mut next = self.clone();
+        next.exposure.meter =
+            ExposureMeter::with_dose(settings.limits, meter.dose(), meter.duration_s())?;
+        next.exposure.schedule = settings.schedule;
+        next.max_interval_s = settings.max_interval_s;
+        Ok(next)
+    }
+
     /// The meter.
     pub fn meter(&self) -> &ExposureMeter {
         &self.exposure.meter

@@ -166,6 +166,13 @@ impl InputState {
         }
     }
 
+    /// New timing and thresholds (parameters set while the node runs), from the next decision
+    /// on; the inputs and the last evaluation are kept.
+    pub fn set_rules(&mut self, timing: Timing, thresholds: Thresholds) {
+        self.timing = timing;
+        self.thresholds = thresholds;
+    }
+
     /// Offers a speed sample (m/s) received at `now`.
     pub fn offer_speed(
         &mut self,

@@ -14,6 +14,42 @@ use ros2_client::builtin_interfaces::Time;
 use ros2_client::log::{Log, LogLevel};
 use ros2_client::Publisher;
 
+/// Where a log line was written, as rcl's `Log` record names it: the source file, the
+/// enclosing function and the line. Made by [`site!`](crate::engine::logging::site) at the call.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Site {
+    /// Source file, relative to the crate (`src/engine/mod.rs`).
+    pub file: &'static str,
+    /// The enclosing function's path (`metro_ride::engine::Engine::evaluate`).
+    pub function: &'static str,
+    /// Line in `file`.
+    pub line: u32,
+}
+
+impl Site {
+    /// The site of a marker function `marker_fn` (`…::f`) declared at `file:line`.
+    pub fn new(file: &'static str, line: u32, marker_fn: &'static str) -> Site {
+        let function = marker_fn.strip_suffix("::f").unwrap_or(marker_fn);
+        // A closure adds `::{{closure}}`; rcl's function is the named one.
+        let function = function.trim_end_matches("::{{closure}}");
+        Site {
+            file,
+            function,
+            line,
+        }
+    }
+}
+
+/// The [`Site`] of the call: the file and line of the macro's use, and the function it is in
+/// (from the type name of a marker function declared there).
+macro_rules! site {
+    () => {{
+        fn f() {}
+        $crate::engine::logging::Site::new(file!(), line!(), std::any::type_name_of_val(&f))
+    }};
+}
+pub(crate) use site;
+
 /// Severity of a log line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Level {
@@ -47,10 +83,13 @@ impl Level {
     }
 }
 
-/// Writes to stderr and, once the node exists, to `/rosout`.
+/// Writes to stderr and, once the node exists, to `/rosout`; the lines written before it
+/// exists (the model's start-up) are kept and published when `/rosout` is attached.
 pub struct NodeLog {
     name: String,
     rosout: Option<Publisher<Log>>,
+    /// Records logged before [`NodeLog::attach`], at most [`MAX_PENDING`].
+    pending: Mutex<Vec<Log>>,
     stderr: bool,
     /// Every line, kept for a test (see [`NodeLog::capturing`]).
     capture: Option<Arc<Mutex<Vec<String>>>>,
@@ -62,6 +101,7 @@ impl NodeLog {
         NodeLog {
             name: name.to_string(),
             rosout: None,
+            pending: Mutex::new(Vec::new()),
             stderr: true,
             capture: None,
         }
@@ -87,13 +127,22 @@ impl NodeLog {
         }
     }
 
-    /// Also publishes to `/rosout` from now on.
+    /// Also publishes to `/rosout` from now on, starting with the records logged so far.
     pub fn attach(&mut self, rosout: Publisher<Log>) {
+        let pending = self
+            .pending
+            .get_mut()
+            .map(std::mem::take)
+            .unwrap_or_default();
+        for record in pending {
+            // As in `log`: a full send window drops the record; stderr had the line.
+            let _ = rosout.publish(record);
+        }
         self.rosout = Some(rosout);
     }
 
-    /// Logs `msg` at `level`, stamped `stamp`.
-    pub fn log(&self, level: Level, stamp: Time, msg: &str) {
+    /// Logs `msg` at `level`, stamped `stamp`, written at `site`.
+    pub fn log(&self, site: Site, level: Level, stamp: Time, msg: &str) {
         if let Some(lines) = &self.capture {
             if let Ok(mut l) = lines.lock() {
                 l.push(format!("[{}] {msg}", level.tag()));
@@ -107,35 +156,49 @@ impl NodeLog {
         if self.stderr {
             let _ = std::io::stderr().write_all(line.as_bytes());
         }
-        if let Some(rosout) = &self.rosout {
+        let record = Log {
+            stamp,
+            level: level.ros() as u8,
+            name: self.name.clone(),
+            msg: msg.to_owned(),
+            file: site.file.to_owned(),
+            function: site.function.to_owned(),
+            line: site.line,
+        };
+        match &self.rosout {
             // A full send window (a stuck reader) drops the record; stderr has the line.
-            let _ = rosout.publish(Log {
-                stamp,
-                level: level.ros() as u8,
-                name: self.name.clone(),
-                msg: msg.to_owned(),
-                file: file!().to_owned(),
-                function: "metro_ride_node".to_owned(),
-                line: line!(),
-            });
+            Some(rosout) => {
+                let _ = rosout.publish(record);
+            }
+            None if self.stderr => {
+                if let Ok(mut pending) = self.pending.lock() {
+                    if pending.len() < MAX_PENDING {
+                        pending.push(record);
+                    }
+                }
+            }
+            None => {}
         }
     }
 
     /// [`Level::Info`].
-    pub fn info(&self, stamp: Time, msg: &str) {
-        self.log(Level::Info, stamp, msg);
+    pub fn info(&self, site: Site, stamp: Time, msg: &str) {
+        self.log(site, Level::Info, stamp, msg);
     }
 
     /// [`Level::Warn`].
-    pub fn warn(&self, stamp: Time, msg: &str) {
-        self.log(Level::Warn, stamp, msg);
+    pub fn warn(&self, site: Site, stamp: Time, msg: &str) {
+        self.log(site, Level::Warn, stamp, msg);
     }
 
     /// [`Level::Error`].
-    pub fn error(&self, stamp: Time, msg: &str) {
-        self.log(Level::Error, stamp, msg);
+    pub fn error(&self, site: Site, stamp: Time, msg: &str) {
+        self.log(site, Level::Error, stamp, msg);
     }
 }
+
+/// Most records kept for `/rosout` before it exists (the start-up lines are a handful).
+pub const MAX_PENDING: usize = 64;
 
 /// Lets an event through at most once per interval and counts the ones held back.
 #[derive(Debug, Clone)]
@@ -192,9 +255,24 @@ mod tests {
     #[test]
     fn log_without_rosout_only_prints() {
         let log = NodeLog::new("metro_ride");
-        log.info(Time::from_nanos(1), "hello");
-        log.warn(Time::ZERO, "careful");
-        log.error(Time::ZERO, "failed");
-        log.log(Level::Debug, Time::ZERO, "detail");
+        log.info(site!(), Time::from_nanos(1), "hello");
+        log.warn(site!(), Time::ZERO, "careful");
+        log.error(site!(), Time::ZERO, "failed");
+        log.log(site!(), Level::Debug, Time::ZERO, "detail");
+    }
+
+    #[test]
+    fn a_site_names_the_file_function_and_line_of_the_call() {
+        let here = site!();
+        assert_eq!(here.file, "src/engine/logging.rs");
+        assert_eq!(
+            here.function,
+            "metro_ride::engine::logging::tests::a_site_names_the_file_function_and_line_of_the_call"
+        );
+        assert_eq!(here.line, line!() - 6);
+        let in_closure = (|| site!())();
+        assert!(in_closure
+            .function
+            .ends_with("::a_site_names_the_file_function_and_line_of_the_call"));
     }
 }

@@ -30,6 +30,9 @@ pub struct MeasuredSide {
     last_stamp_s: Option<f64>,
     window_start_s: Option<f64>,
     harmonics: Vec<u32>,
+    /// Harmonics set while a window is open: its lines were chosen at its start, so they take
+    /// effect from the next window on.
+    next_harmonics: Option<Vec<u32>>,
     /// The latest window's comparison and watch state, for the diagnostics.
     latest: Option<(Comparison, WatchState)>,
 }
@@ -52,9 +55,26 @@ impl MeasuredSide {
             last_stamp_s: None,
             window_start_s: None,
             harmonics: (1..=settings.harmonics).collect(),
+            next_harmonics: None,
             latest: None,
             settings,
         })
+    }
+
+    /// New settings while the node runs: the margin and hold time from the window that closes
+    /// next, the gap limit from the next sample, the harmonics from the next window on. The
+    /// window length is read at start-up only (a window in progress has no other length).
+    pub fn set_settings(&mut self, settings: MeasuredSettings) -> Result<(), MeterError> {
+        self.meter.set_gap_limit(settings.gap_limit_s)?;
+        self.watch.set_hold(settings.hold_s);
+        if settings.harmonics != self.settings.harmonics {
+            self.next_harmonics = Some((1..=settings.harmonics).collect());
+        }
+        self.settings = MeasuredSettings {
+            window_s: self.settings.window_s,
+            ..settings
+        };
+        Ok(())
     }
 
     /// The latest window's comparison and the watch's state.
@@ -123,6 +143,11 @@ impl MeasuredSide {
             _ => self.watch.update(start_s, end_s, false),
         };
         let wheel_frequency_hz = self.current.as_ref().map(|(r, _)| r.wheel_frequency_hz);
+        if let Some(h) = self.next_harmonics.take() {
+            self.harmonics = h;
+            // No line of the old set may outlive it (an empty set is always accepted).
+            let _ = self.meter.set_line_frequencies(&[]);
+        }
         self.set_lines(wheel_frequency_hz);
         self.window_start_s = Some(end_s);
         let header = Header {

@@ -30,6 +30,7 @@ pub mod input;
 pub mod logging;
 pub mod measured;
 pub mod outputs;
+mod reconfigure;
 mod start_log;
 pub mod synthetic_imu;
 
@@ -46,7 +47,7 @@ use crate::engine::advisor::Advisor;
 use crate::engine::clock::TimeSource;
 use crate::engine::dosimeter::{Dosimeter, Interval};
 use crate::engine::input::{Due, InputKind, InputState, Reason, Rejection};
-use crate::engine::logging::{NodeLog, Throttle};
+use crate::engine::logging::{site, NodeLog, Site, Throttle};
 use crate::engine::measured::MeasuredSide;
 use crate::engine::outputs::{Evaluation, Fanout, Message, OutputError, Outputs, Record};
 use crate::meter::stream::Restart;
@@ -169,15 +170,15 @@ impl Engine {
         self.evaluator
     }
 
-    /// Logs at INFO with the node's time.
-    pub fn info(&self, text: &str) {
-        self.log.info(self.time.now(), text);
+    /// Logs at INFO with the node's time, as written at `site`.
+    pub fn info(&self, site: Site, text: &str) {
+        self.log.info(site, self.time.now(), text);
     }
 
-    /// Logs at WARN, at most once per second across calls.
-    pub fn warn_throttled(&mut self, text: &str) {
+    /// Logs at WARN, at most once per second across calls, as written at `site`.
+    pub fn warn_throttled(&mut self, site: Site, text: &str) {
         if self.read_error_log.allow(Instant::now()).is_some() {
-            self.log.warn(self.time.now(), text);
+            self.log.warn(site, self.time.now(), text);
         }
     }
 
@@ -232,13 +233,14 @@ impl Engine {
                 InputKind::Load => &self.settings.topics.load,
             };
             let text = format!("{r} (on {topic}; keeping the last good value){more}");
-            self.log.warn(self.time.now(), &text);
+            self.log.warn(site!(), self.time.now(), &text);
         }
     }
 
     fn read_error(&mut self, what: &str, e: &str, now: Instant) {
         if self.read_error_log.allow(now).is_some() {
             self.log.warn(
+                site!(),
                 self.time.now(),
                 &format!("cannot read a {what} sample: {e}"),
             );
@@ -273,7 +275,7 @@ impl Engine {
             Pushed::Buffered | Pushed::Accepted { .. } => return,
             Pushed::Started { rate_hz } => {
                 let text = format!("IMU on {topic} at {rate_hz:.1} Hz: the meter runs");
-                return self.log.info(self.time.now(), &text);
+                return self.log.info(site!(), self.time.now(), &text);
             }
             Pushed::Dropped {
                 first_in_burst: false,
@@ -293,7 +295,7 @@ impl Engine {
             }
         };
         if self.imu_log.allow(now).is_some() {
-            self.log.warn(self.time.now(), &text);
+            self.log.warn(site!(), self.time.now(), &text);
         }
     }
 
@@ -305,10 +307,10 @@ impl Engine {
         }
         self.defect_suspected = suspected;
         if suspected {
-            self.log.warn(self.time.now(), text);
+            self.log.warn(site!(), self.time.now(), text);
         } else {
             let line = format!("measured vibration: {text}");
-            self.log.info(self.time.now(), &line);
+            self.log.info(site!(), self.time.now(), &line);
         }
     }
 
@@ -326,7 +328,8 @@ impl Engine {
                 self.note_output(result);
                 if let Err(refused) = self.time.on_clock(msg.clock, now) {
                     if self.read_error_log.allow(now).is_some() {
-                        self.log.warn(self.time.now(), &refused.to_string());
+                        self.log
+                            .warn(site!(), self.time.now(), &refused.to_string());
                     }
                 }
             }
@@ -390,6 +393,7 @@ impl Engine {
             String::new()
         };
         self.log.info(
+            site!(),
             self.time.now(),
             &format!("load changed {from:.3} -> {to:.3}: rebuilding the modal model{more}"),
         );
@@ -451,6 +455,7 @@ impl Engine {
         if self.advisor.runs() != runs {
             let ms = self.advisor.last_sweep().unwrap_or_default().as_secs_f64() * 1e3;
             self.log.info(
+                site!(),
                 self.time.now(),
                 &format!(
                     "speed advice for load {load:.3}: band {:.2}-{:.2} m/s, lowest {:.3} m/s² at {:.2} m/s{} ({} speeds swept in {ms:.0} ms)",
@@ -475,18 +480,21 @@ impl Engine {
         let stamp = self.time.now();
         match update.interval {
             Interval::Backwards { seconds } => self.log.warn(
+                site!(),
                 stamp,
                 &format!(
                     "time went back {seconds:.3} s (a restarted /clock?): that interval adds no exposure; accumulating from the new time"
                 ),
             ),
             Interval::Reset { previous_a8, .. } => self.log.info(
+                site!(),
                 stamp,
                 &format!(
                     "shift start: a new exposure period begins (A(8) of the period that ended: {previous_a8:.4} m/s²)"
                 ),
             ),
             Interval::Gap { seconds } => self.log.warn(
+                site!(),
                 stamp,
                 &format!(
                     "{seconds:.3} s since the previous evaluation, longer than exposure_max_interval_s ({} s): that interval adds no exposure (a /clock jump or a gap in the data?)",
@@ -540,7 +548,7 @@ impl Engine {
         if let Err(e) = result {
             let text = e.to_string();
             if self.logged_output_error.as_deref() != Some(text.as_str()) {
-                self.log.error(self.time.now(), &text);
+                self.log.error(site!(), self.time.now(), &text);
                 self.logged_output_error = Some(text.clone());
             }
             self.output_error = Some(text);
@@ -549,14 +557,15 @@ impl Engine {
 
     fn set_eval_error(&mut self, text: String) {
         if self.eval_error.as_deref() != Some(text.as_str()) {
-            self.log.error(self.time.now(), &text);
+            self.log.error(site!(), self.time.now(), &text);
         }
         self.eval_error = Some(text);
     }
 
     fn clear_eval_error(&mut self) {
         if self.eval_error.take().is_some() {
-            self.log.info(self.time.now(), "evaluation works again");
+            self.log
+                .info(site!(), self.time.now(), "evaluation works again");
         }
     }
 
@@ -576,9 +585,9 @@ impl Engine {
         };
         let stamp = self.time.now();
         if stale {
-            self.log.warn(stamp, &text);
+            self.log.warn(site!(), stamp, &text);
         } else {
-            self.log.info(stamp, &text);
+            self.log.info(site!(), stamp, &text);
         }
     }
 
@@ -591,12 +600,13 @@ impl Engine {
     /// Logs the shutdown and finishes the outputs.
     pub fn finish(&mut self, signal: StopSignal) {
         self.log.info(
+            site!(),
             self.time.now(),
             &format!("{}: shutting down", signal.name()),
         );
         let result = self.outputs.finish();
         if let Err(e) = result {
-            self.log.error(self.time.now(), &e.to_string());
+            self.log.error(site!(), self.time.now(), &e.to_string());
         }
     }
 }

@@ -5,30 +5,37 @@
 use crate::node_config::qos;
 
 use super::Engine;
+use crate::engine::logging::site;
 
 impl Engine {
     /// Logs the node's name, how it discovers peers (`discovery`, one line from the DDS
     /// side), its endpoints, timing and (if any) the demo feed.
     pub fn log_start(&self, discovery: &str, demo: Option<String>) {
         let s = &self.settings;
-        self.info(&format!(
-            "metro_ride_node {} started as {}; {}",
-            env!("CARGO_PKG_VERSION"),
-            s.fully_qualified_name(),
-            discovery
-        ));
+        self.info(
+            site!(),
+            &format!(
+                "metro_ride_node {} started as {}; {}",
+                env!("CARGO_PKG_VERSION"),
+                s.fully_qualified_name(),
+                discovery
+            ),
+        );
         for e in qos::endpoints(&s.topics, s.use_sim_time) {
             let role = match e.role {
                 qos::Role::Subscription => "subscribing to",
                 qos::Role::Publisher => "publishing",
             };
             let q = qos::describe(&e.qos);
-            self.info(&format!("{role} {} [{}] ({q})", e.topic, e.type_name));
+            self.info(
+                site!(),
+                &format!("{role} {} [{}] ({q})", e.topic, e.type_name),
+            );
         }
-        self.info(&self.timing_text());
-        self.info(&self.advice_exposure_text());
+        self.info(site!(), &self.timing_text());
+        self.info(site!(), &self.advice_exposure_text());
         if let Some(text) = demo {
-            self.info(&text);
+            self.info(site!(), &text);
         }
     }
 

@@ -184,6 +184,11 @@ impl Channel {
         Ok(())
     }
 
+    /// A new gap limit: holes longer than it restart the filters from the next sample on.
+    pub fn set_gap_limit(&mut self, gap_limit_s: f64) {
+        self.gap_steps = (gap_limit_s / self.period_s).floor() as u64;
+    }
+
     fn input_kind(&self) -> Input {
         match self.quantity {
             Quantity::Acceleration => Input::Acceleration,

@@ -194,6 +194,23 @@ impl Meter {
         self.time.period_s().map(|p| 1.0 / p)
     }
 
+    /// A new gap limit (s) from the next sample on: the run, its period and the window go on.
+    pub fn set_gap_limit(&mut self, gap_limit_s: f64) -> Result<(), MeterError> {
+        let stream = StreamConfig {
+            gap_limit_s,
+            ..self.config.stream
+        };
+        stream.validate()?;
+        self.config.stream = stream;
+        self.time.set_config(stream);
+        if let Some(ch) = &mut self.channels {
+            for c in ch.all() {
+                c.set_gap_limit(gap_limit_s);
+            }
+        }
+        Ok(())
+    }
+
     /// Frequencies whose mean square each window reports per axis (e.g. k·f_w); from the next
     /// sample on.
     pub fn set_line_frequencies(&mut self, freqs_hz: &[f64]) -> Result<(), MeterError> {

@@ -179,6 +179,12 @@ impl TimeBase {
         self.period_s
     }
 
+    /// New stream rules (an already validated config) from the next stamp on; the learnt
+    /// period and the last stamp are kept.
+    pub fn set_config(&mut self, config: StreamConfig) {
+        self.config = config;
+    }
+
     /// Forgets the last stamp, so the next sample starts a run (the start-up buffer's replay).
     pub fn rewind(&mut self) {
         self.last_stamp_s = None;

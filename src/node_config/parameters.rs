@@ -41,7 +41,17 @@ impl Default {
     }
 }
 
-/// One node parameter: name, default, unit and meaning.
+/// When a parameter's value may change.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Change {
+    /// Read once at start-up (topics, QoS, names, files, the fleet link, security): its
+    /// descriptor says `read_only`, and a set is refused.
+    Startup,
+    /// Takes effect as soon as a set is accepted, with the start-up checks.
+    Runtime,
+}
+
+/// One node parameter: name, default, unit, meaning and when it may change.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ParamSpec {
     /// Parameter name.
@@ -52,8 +62,11 @@ pub struct ParamSpec {
     pub unit: &'static str,
     /// What it does.
     pub doc: &'static str,
+    /// Whether it may be set while the node runs.
+    pub change: Change,
 }
 
+/// A parameter read at start-up only.
 const fn spec(
     name: &'static str,
     default: Default,
@@ -65,6 +78,20 @@ const fn spec(
         default,
         unit,
         doc,
+        change: Change::Startup,
+    }
+}
+
+/// A parameter that may be set while the node runs.
+const fn live(
+    name: &'static str,
+    default: Default,
+    unit: &'static str,
+    doc: &'static str,
+) -> ParamSpec {
+    ParamSpec {
+        change: Change::Runtime,
+        ..spec(name, default, unit, doc)
     }
 }
 
@@ -85,31 +112,31 @@ pub const PARAMETERS: &[ParamSpec] = &[
     spec("imu_topic", Default::Str(DEFAULT_IMU_TOPIC), "", "input sensor_msgs/msg/Imu, the car's floor accelerometer behind the operator (best effort)"),
     spec("measured_topic", Default::Str("/ride/measured"), "", "output ride_msgs/msg/RideMeasured, measured against predicted, once per measurement window"),
     spec("measured_window_s", Default::F64(10.0), "s", "measurement window of the IMU metrics (ISO 2631-1 a_w, MTVV, VDV, ...), in the IMU's stamps"),
-    spec("measured_margin", Default::F64(0.25), "fraction", "measured above (1 + this) x the predicted worst case counts as above the bound"),
-    spec("measured_hold_s", Default::F64(30.0), "s", "above the bound for this long: WARN, probable wheel or track defect"),
-    spec("measured_harmonics", Default::Int(4), "", "wheel harmonics k = 1..N whose measured line is compared with the bound (1..20)"),
-    spec("imu_gap_limit_s", Default::F64(0.25), "s", "a longer hole in the IMU stamps restarts the weighting filters (counted)"),
-    spec("evaluation_rate_hz", Default::F64(1.0), "Hz", "periodic evaluation rate (at least one evaluation per period)"),
-    spec("max_evaluation_rate_hz", Default::F64(10.0), "Hz", "cap on evaluations triggered by input changes (bursts are coalesced)"),
-    spec("speed_change_threshold_m_per_s", Default::F64(0.25), "m/s", "speed change since the last evaluation that triggers a new one (0: any change)"),
-    spec("load_change_threshold", Default::F64(0.02), "fraction", "load change that rebuilds the modal model and triggers an evaluation (0: any change)"),
-    spec("stale_timeout_s", Default::F64(3.0), "s", "speed input is STALE after this long without a valid speed"),
+    live("measured_margin", Default::F64(0.25), "fraction", "measured above (1 + this) x the predicted worst case counts as above the bound"),
+    live("measured_hold_s", Default::F64(30.0), "s", "above the bound for this long: WARN, probable wheel or track defect"),
+    live("measured_harmonics", Default::Int(4), "", "wheel harmonics k = 1..N whose measured line is compared with the bound (1..20)"),
+    live("imu_gap_limit_s", Default::F64(0.25), "s", "a longer hole in the IMU stamps restarts the weighting filters (counted)"),
+    live("evaluation_rate_hz", Default::F64(1.0), "Hz", "periodic evaluation rate (at least one evaluation per period)"),
+    live("max_evaluation_rate_hz", Default::F64(10.0), "Hz", "cap on evaluations triggered by input changes (bursts are coalesced)"),
+    live("speed_change_threshold_m_per_s", Default::F64(0.25), "m/s", "speed change since the last evaluation that triggers a new one (0: any change)"),
+    live("load_change_threshold", Default::F64(0.02), "fraction", "load change that rebuilds the modal model and triggers an evaluation (0: any change)"),
+    live("stale_timeout_s", Default::F64(3.0), "s", "speed input is STALE after this long without a valid speed"),
     spec("initial_speed_m_per_s", Default::F64(0.0), "m/s", "speed used until the first speed message"),
     spec("initial_load_fraction", Default::F64(1.0), "fraction", "load used until the first load message"),
     spec("frame_id", Default::Str("operator_floor"), "", "header frame_id of the outputs"),
     spec("hardware_id", Default::Str("MR-73"), "", "diagnostic hardware_id"),
     spec("use_sim_time", Default::Bool(false), "", "stamp outputs with /clock (rosgraph_msgs/msg/Clock) time"),
-    spec("advice_min_speed_m_per_s", Default::F64(30.0 / KMH_PER_M_PER_S), "m/s", "speed advice: lowest speed of the range searched (default 30 km/h)"),
-    spec("advice_max_speed_m_per_s", Default::F64(80.0 / KMH_PER_M_PER_S), "m/s", "speed advice: highest speed of the range searched (default 80 km/h; at most the model's operation.max_speed_m_per_s)"),
-    spec("advice_step_m_per_s", Default::F64(0.5 / KMH_PER_M_PER_S), "m/s", "speed advice: sweep step (default 0.5 km/h; at most 1000 speeds, each one evaluation at every load change)"),
-    spec("advice_band_tolerance", Default::F64(0.1), "fraction", "speed advice: the band keeps speeds whose predicted rms is at most (1 + this) x the lowest"),
-    spec("resonance_margin", Default::F64(0.05), "fraction", "resonance warning when k*f_w is within this relative margin of a lightly damped mode (0 <= margin < 1)"),
-    spec("resonance_harmonics", Default::Int(2), "", "wheel harmonics k = 1..N checked by the resonance warning (1..20)"),
-    spec("exposure_shift_start", Default::Str("04:00"), "", "local time HH:MM at which the daily exposure A(8) starts again (a new shift)"),
-    spec("exposure_utc_offset_s", Default::F64(0.0), "s", "local time minus UTC for exposure_shift_start (e.g. -18000 for UTC-5; within +-14 h)"),
-    spec("exposure_max_interval_s", Default::F64(60.0), "s", "longest interval between two evaluations the daily exposure adds; a longer one (a /clock jump, a gap) adds nothing and WARNs (at least 2 evaluation periods)"),
-    spec("exposure_caution_lower_m_per_s2", Default::F64(HGCZ_LOWER_8H_M_PER_S2), "m/s^2", "ISO 2631-1 Annex B health guidance caution zone (8 h), lower bound"),
-    spec("exposure_caution_upper_m_per_s2", Default::F64(HGCZ_UPPER_8H_M_PER_S2), "m/s^2", "ISO 2631-1 Annex B health guidance caution zone (8 h), upper bound"),
+    live("advice_min_speed_m_per_s", Default::F64(30.0 / KMH_PER_M_PER_S), "m/s", "speed advice: lowest speed of the range searched (default 30 km/h)"),
+    live("advice_max_speed_m_per_s", Default::F64(80.0 / KMH_PER_M_PER_S), "m/s", "speed advice: highest speed of the range searched (default 80 km/h; at most the model's operation.max_speed_m_per_s)"),
+    live("advice_step_m_per_s", Default::F64(0.5 / KMH_PER_M_PER_S), "m/s", "speed advice: sweep step (default 0.5 km/h; at most 1000 speeds, each one evaluation at every load change)"),
+    live("advice_band_tolerance", Default::F64(0.1), "fraction", "speed advice: the band keeps speeds whose predicted rms is at most (1 + this) x the lowest"),
+    live("resonance_margin", Default::F64(0.05), "fraction", "resonance warning when k*f_w is within this relative margin of a lightly damped mode (0 <= margin < 1)"),
+    live("resonance_harmonics", Default::Int(2), "", "wheel harmonics k = 1..N checked by the resonance warning (1..20)"),
+    live("exposure_shift_start", Default::Str("04:00"), "", "local time HH:MM at which the daily exposure A(8) starts again (a new shift)"),
+    live("exposure_utc_offset_s", Default::F64(0.0), "s", "local time minus UTC for exposure_shift_start (e.g. -18000 for UTC-5; within +-14 h)"),
+    live("exposure_max_interval_s", Default::F64(60.0), "s", "longest interval between two evaluations the daily exposure adds; a longer one (a /clock jump, a gap) adds nothing and WARNs (at least 2 evaluation periods)"),
+    live("exposure_caution_lower_m_per_s2", Default::F64(HGCZ_LOWER_8H_M_PER_S2), "m/s^2", "ISO 2631-1 Annex B health guidance caution zone (8 h), lower bound"),
+    live("exposure_caution_upper_m_per_s2", Default::F64(HGCZ_UPPER_8H_M_PER_S2), "m/s^2", "ISO 2631-1 Annex B health guidance caution zone (8 h), upper bound"),
     spec("stdout_format", Default::Str("none"), "", "per-evaluation output on stdout: none, text (one readable line) or json (every published message); --demo defaults to text"),
     spec("demo_profile", Default::Str(""), "", "--demo: speed/load profile CSV (time_s, speed_m_per_s, load_fraction); empty: config/demo_profile.csv"),
     spec("demo_duration_s", Default::F64(0.0), "s", "--demo: play the profile in this long (time-scaled); 0: in real time"),

@@ -11,10 +11,11 @@
 //! | `/clock` (subscription, with `use_sim_time`) | best effort | volatile | keep last 1 |
 //! | `/ride/comfort`, `/ride/rms`, `/ride/advice`, `/ride/exposure`, `/diagnostics` | reliable | volatile | keep last 10 |
 //! | `/ride/modes` | reliable | transient local | keep last 1, at most [`DURABLE_MAX_SAMPLES`] retained |
-//! | `/rosout` | reliable | transient local | keep last 1, lifespan 10 s, at most [`DURABLE_MAX_SAMPLES`] retained |
+//! | `/rosout` | reliable | transient local | keep last [`DURABLE_MAX_SAMPLES`], lifespan 10 s |
 //! | `--demo` feed of speed and load (publishers) | reliable | volatile | keep last 10 |
 //! | the floor IMU (subscription; and the `--demo` IMU publisher) | best effort | volatile | keep last 1000 |
 //! | `/ride/measured` | reliable | volatile | keep last 10 |
+//! | the node's services (`~/get_parameters`, ...) | reliable | volatile | keep last 10 |
 //! | `--demo` synthetic IMU on `/ride/measured/imu` (publisher; also `metro_ride synth`'s bag) | best effort | volatile | keep last 1000 |
 //!
 //! Best-effort readers match both reliable and best-effort writers (`ros2 topic pub` is
@@ -78,6 +79,12 @@ pub fn output() -> QosProfile {
         .history(keep_last(10))
 }
 
+/// The node's services (requests read, replies written): rmw's services profile, reliable,
+/// volatile, keep last 10.
+pub fn service() -> QosProfile {
+    output()
+}
+
 /// `/ride/modes`: latched for late joiners.
 pub fn latched() -> QosProfile {
     output()
@@ -85,14 +92,16 @@ pub fn latched() -> QosProfile {
         .history(keep_last(1))
 }
 
-/// `/rosout`: ros2-client's profile for it (rcl's, at depth 1).
+/// `/rosout`: rcl's profile for it (reliable, transient local, lifespan 10 s), at the depth
+/// that bounds a durable writer ([`DURABLE_MAX_SAMPLES`]; rcl keeps 1000): a reader that joins
+/// within the lifespan gets the start-up lines, not only the last record.
 pub fn rosout() -> QosProfile {
     QosProfile {
         reliability: Reliability::Reliable {
             when_full: WhenFull::Fail,
         },
         lifespan: Some(ROSOUT_LIFESPAN),
-        ..latched()
+        ..latched().history(keep_last(DURABLE_MAX_SAMPLES as usize))
     }
 }
 

@@ -46,6 +46,33 @@ pub const MEASURED_HOLD_S: Range = Range::closed(0.0, 86_400.0, "s");
 /// Gap limit of the IMU stamps, s.
 pub const IMU_GAP_LIMIT_S: Range = Range::closed(0.001, 10.0, "s");
 
+/// A closed range of integers, `min..=max`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct IntRange {
+    /// Lowest value.
+    pub min: i64,
+    /// Highest value (included).
+    pub max: i64,
+}
+
+impl IntRange {
+    /// Whether `v` is in the range.
+    pub fn contains(&self, v: i64) -> bool {
+        (self.min..=self.max).contains(&v)
+    }
+}
+
+/// Wheel harmonics k = 1..N compared or checked (the resonance warning, the measured lines).
+pub const HARMONICS: IntRange = IntRange { min: 1, max: 20 };
+
+/// The range of integer parameter `name`; `None` for a parameter that is not an integer.
+pub fn integer_range_of(name: &str) -> Option<IntRange> {
+    match name {
+        "measured_harmonics" | "resonance_harmonics" => Some(HARMONICS),
+        _ => None,
+    }
+}
+
 /// The range of numeric parameter `name`; `None` for a parameter that is not a number.
 pub fn range_of(name: &str) -> Option<Range> {
     Some(match name {
@@ -73,6 +100,21 @@ pub fn range_of(name: &str) -> Option<Range> {
 mod tests {
     use super::*;
     use crate::node_config::parameters::{Default, PARAMETERS};
+
+    #[test]
+    fn every_integer_parameter_has_a_range_holding_its_default() {
+        for p in PARAMETERS {
+            if let Default::Int(i) = p.default {
+                let range =
+                    integer_range_of(p.name).unwrap_or_else(|| panic!("{} has no range", p.name));
+                assert!(
+                    range.contains(i),
+                    "{} default {i} outside {range:?}",
+                    p.name
+                );
+            }
+        }
+    }
 
     #[test]
     fn every_numeric_parameter_has_a_range_holding_its_default() {

@@ -1,7 +1,7 @@
 //! The settings of the node's meter: the measurement window, the defect watch's margin and
 //! hold time, the wheel harmonics compared, and the IMU stamps' gap limit.
 
-use super::{invalid, SettingsError, Values, MAX_HARMONICS};
+use super::{SettingsError, Values};
 
 /// The meter on the floor IMU and its comparison with the prediction.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -19,17 +19,12 @@ pub struct MeasuredSettings {
 }
 
 pub(super) fn settings(v: &Values) -> Result<MeasuredSettings, SettingsError> {
-    let name = "measured_harmonics";
-    let harmonics = v.integer(name)?;
-    if !(1..=MAX_HARMONICS).contains(&harmonics) {
-        let reason = format!("must be 1 to {MAX_HARMONICS}");
-        return Err(invalid(name, v.get(name), &reason));
-    }
+    let harmonics = v.harmonics("measured_harmonics")?;
     Ok(MeasuredSettings {
         window_s: v.positive("measured_window_s")?,
         margin: v.non_negative("measured_margin")?,
         hold_s: v.non_negative("measured_hold_s")?,
-        harmonics: harmonics as u32,
+        harmonics,
         gap_limit_s: v.positive("imu_gap_limit_s")?,
     })
 }

@@ -19,7 +19,7 @@ use crate::exposure::{ExposureLimits, ShiftSchedule};
 
 use crate::node_config::args::RosArgs;
 use crate::node_config::names::validate_topic_name;
-use crate::node_config::parameters::{show, spec_of, PARAMETERS};
+use crate::node_config::parameters::{show, spec_of, Change, PARAMETERS};
 
 mod fleet;
 mod measured;
@@ -55,6 +55,12 @@ pub enum SettingsError {
         expected: &'static str,
         /// The value given.
         value: String,
+    },
+    /// A set, while the node runs, of a parameter read at start-up only.
+    #[error("parameter `{name}` is read at start-up only; restart the node with -p {name}:=...")]
+    ReadOnly {
+        /// The parameter.
+        name: String,
     },
     /// A value out of range or malformed.
     #[error("parameter `{name}` = {value}: {reason}")]
@@ -104,6 +110,25 @@ pub struct Topics {
     pub imu: String,
     /// Output: measured against predicted.
     pub measured: String,
+}
+
+impl Topics {
+    /// Each topic parameter's name with its resolved topic (all but the clock).
+    fn by_parameter(&self) -> [(&'static str, &String); 10] {
+        let t = self;
+        [
+            ("speed_topic", &t.speed),
+            ("load_topic", &t.load),
+            ("comfort_topic", &t.comfort),
+            ("rms_topic", &t.rms),
+            ("modes_topic", &t.modes),
+            ("diagnostics_topic", &t.diagnostics),
+            ("advice_topic", &t.advice),
+            ("exposure_topic", &t.exposure),
+            ("imu_topic", &t.imu),
+            ("measured_topic", &t.measured),
+        ]
+    }
 }
 
 /// How often the node evaluates and when it calls the speed stale.
@@ -244,6 +269,58 @@ impl NodeSettings {
         })
     }
 
+    /// These settings with `changes` applied while the node runs: every changed parameter must
+    /// be a [`Change::Runtime`] one, and the whole set passes the start-up checks (ranges,
+    /// types, the rules between parameters) or nothing changes. Names, topics and the other
+    /// start-up values are kept as they are.
+    pub fn updated(
+        &self,
+        changes: &[(String, ParameterValue)],
+    ) -> Result<NodeSettings, SettingsError> {
+        let mut given = self.values.clone();
+        for (name, value) in changes {
+            let spec = spec_of(name).ok_or_else(|| SettingsError::Unknown {
+                name: name.clone(),
+                value: show(value),
+                known: known_names(),
+            })?;
+            if spec.change == Change::Startup {
+                return Err(SettingsError::ReadOnly { name: name.clone() });
+            }
+            given.insert(name.clone(), value.clone());
+        }
+        // `given` holds every parameter, so `demo` (the stdout default) does not matter; the
+        // topics cannot change, so each resolves as it did at start-up.
+        let resolved = self.resolved_topic_names();
+        let remap = |name: &str| {
+            resolved
+                .get(name)
+                .cloned()
+                .unwrap_or_else(|| name.to_string())
+        };
+        let fresh = NodeSettings::from_parameters(&given, false, remap)?;
+        Ok(NodeSettings {
+            node_name: self.node_name.clone(),
+            namespace: self.namespace.clone(),
+            ..fresh
+        })
+    }
+
+    /// Each topic name as given (parameter value, or `/clock`) → as resolved and remapped.
+    fn resolved_topic_names(&self) -> BTreeMap<String, String> {
+        let t = &self.topics;
+        let mut map: BTreeMap<String, String> = t
+            .by_parameter()
+            .iter()
+            .filter_map(|(param, resolved)| match self.values.get(*param) {
+                Some(ParameterValue::String(given)) => Some((given.clone(), (*resolved).clone())),
+                _ => None,
+            })
+            .collect();
+        map.insert(CLOCK_TOPIC.to_string(), t.clock.clone());
+        map
+    }
+
     /// The fully qualified node name, e.g. `/metro_ride`.
     pub fn fully_qualified_name(&self) -> String {
         let ns = self.namespace.trim_end_matches('/');
@@ -277,18 +354,7 @@ fn topics(v: &Values, remap: &impl Fn(&str) -> String) -> Result<Topics, Setting
     // Every endpoint has its own topic: one topic with two types (an input on one of the
     // node's outputs, two outputs on one name) is refused before any DDS traffic.
     let t = &topics;
-    let named = [
-        ("speed_topic", &t.speed),
-        ("load_topic", &t.load),
-        ("comfort_topic", &t.comfort),
-        ("rms_topic", &t.rms),
-        ("modes_topic", &t.modes),
-        ("diagnostics_topic", &t.diagnostics),
-        ("advice_topic", &t.advice),
-        ("exposure_topic", &t.exposure),
-        ("imu_topic", &t.imu),
-        ("measured_topic", &t.measured),
-    ];
+    let named = t.by_parameter();
     for (i, (name, topic)) in named.iter().enumerate() {
         let clash = named[i + 1..]
             .iter()
@@ -329,8 +395,6 @@ fn resolved_topics(v: &Values, remap: &impl Fn(&str) -> String) -> Result<Topics
 
 /// Most speeds one advice sweep may hold (each is one evaluation at every load change).
 const MAX_ADVICE_SPEEDS: f64 = 1000.0;
-/// Highest wheel harmonic the resonance warning may check.
-const MAX_HARMONICS: i64 = 20;
 /// Largest |local time - UTC| accepted, s (UTC-12 to UTC+14 exist).
 const MAX_UTC_OFFSET_S: f64 = 14.0 * 3600.0;
 
@@ -374,15 +438,8 @@ fn advice_settings(v: &Values) -> Result<AdviceSettings, SettingsError> {
 
 fn harmonics(v: &Values) -> Result<usize, SettingsError> {
     let name = "resonance_harmonics";
-    let k = v.integer(name)?;
-    match usize::try_from(k) {
-        Ok(n) if (1..=MAX_HARMONICS).contains(&k) => Ok(n),
-        _ => Err(invalid(
-            name,
-            v.get(name),
-            &format!("must be 1 to {MAX_HARMONICS}"),
-        )),
-    }
+    let k = v.harmonics(name)?;
+    Ok(k as usize)
 }
 
 fn exposure_settings(v: &Values) -> Result<ExposureSettings, SettingsError> {
@@ -483,6 +540,25 @@ fn demo_settings(v: &Values) -> Result<DemoSettings, SettingsError> {
     })
 }
 
+/// `value` as parameter `name` holds it: an integer given for a double (`-p rate:=2`) is that
+/// double, so the parameter keeps one type for `ros2 param describe` and later sets.
+fn as_declared(name: &str, value: &ParameterValue) -> ParameterValue {
+    match (spec_of(name).map(|p| p.default), value) {
+        (Some(crate::node_config::parameters::Default::F64(_)), ParameterValue::Integer(i)) => {
+            ParameterValue::Double(*i as f64)
+        }
+        _ => value.clone(),
+    }
+}
+
+fn known_names() -> String {
+    PARAMETERS
+        .iter()
+        .map(|p| p.name)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 fn invalid(name: &str, value: &ParameterValue, reason: &str) -> SettingsError {
     SettingsError::Invalid {
         name: name.to_string(),
@@ -505,11 +581,7 @@ impl Values {
             return Err(SettingsError::Unknown {
                 name: name.clone(),
                 value: show(value),
-                known: PARAMETERS
-                    .iter()
-                    .map(|p| p.name)
-                    .collect::<Vec<_>>()
-                    .join(", "),
+                known: known_names(),
             });
         }
         let mut map: BTreeMap<String, ParameterValue> = PARAMETERS
@@ -522,7 +594,7 @@ impl Values {
                 ParameterValue::String("text".into()),
             );
         }
-        map.extend(given.iter().map(|(k, v)| (k.clone(), v.clone())));
+        map.extend(given.iter().map(|(k, v)| (k.clone(), as_declared(k, v))));
         Ok(Values { map })
     }
 
@@ -550,6 +622,20 @@ impl Values {
             reason: format!("must be {}", e.range),
         })?;
         Ok(s.clone())
+    }
+
+    /// A count of wheel harmonics, within [`ranges::HARMONICS`](crate::node_config::ranges::HARMONICS).
+    fn harmonics(&self, name: &str) -> Result<u32, SettingsError> {
+        let range = crate::node_config::ranges::HARMONICS;
+        let k = self.integer(name)?;
+        match u32::try_from(k) {
+            Ok(n) if range.contains(k) => Ok(n),
+            _ => Err(invalid(
+                name,
+                self.get(name),
+                &format!("must be {} to {}", range.min, range.max),
+            )),
+        }
     }
 
     /// An integer (a double is refused, as rclcpp does for an integer parameter).

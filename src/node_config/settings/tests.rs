@@ -99,6 +99,11 @@ fn command_line_parameters() {
         s.values.get("evaluation_rate_hz"),
         Some(&ParameterValue::Double(2.0))
     );
+    // Given as an integer, kept as the double the parameter is.
+    assert_eq!(
+        s.values.get("stale_timeout_s"),
+        Some(&ParameterValue::Double(2.0))
+    );
     // An explicit stdout_format beats the --demo default.
     let d = parse(&["--ros-args", "-p", "stdout_format:=none"], true).expect("ok");
     assert_eq!(d.stdout_format, StdoutFormat::None);
