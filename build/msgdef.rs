@@ -1,6 +1,8 @@
-//! The `.msg` files as data, for `build.rs`: a parser for the part of the ROS 2 interface
-//! grammar the shipped definitions use (and the common rest), the registry of every shipped
-//! definition, the rosbag2/MCAP `ros2msg` schema text, and the RIHS01 type hash of REP-2016.
+//! The `.msg` and `.srv` files as data, for `build.rs`: a parser for the part of the ROS 2
+//! interface grammar the shipped definitions use (and the common rest), the registry of every
+//! shipped definition (a service as rosidl sees it: its request, response and event messages and
+//! the service type holding the three), the rosbag2/MCAP `ros2msg` schema text, the type
+//! description of type_description_interfaces, and the RIHS01 type hash of REP-2016.
 //!
 //! `tests/msg_types.rs` includes this file too, to hash public ROS 2 types whose published
 //! hashes are known; it needs nothing but `std` and `sha2`.
@@ -117,15 +119,32 @@ pub struct Item {
     pub doc: Vec<String>,
 }
 
-/// A parsed `.msg` file.
+/// What a definition is, for the code and the type sources made from it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// A `.msg` file.
+    Message,
+    /// The request or response of a `.srv` file, `pkg/srv/Name_Request` / `_Response`.
+    ServiceMessage,
+    /// The event message rosidl derives for a service, `pkg/srv/Name_Event`: the
+    /// `service_msgs/ServiceEventInfo info` and at most one request and one response.
+    ServiceEvent,
+    /// The service itself, `pkg/srv/Name`: as rosidl describes and hashes it, a type whose
+    /// fields are its request, response and event messages.
+    Service,
+}
+
+/// A parsed `.msg` file, or one of the types of a `.srv` file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MsgDef {
-    /// `pkg/msg/Type`.
+    /// `pkg/msg/Type`, or `pkg/srv/Name[_Request|_Response|_Event]`.
     pub full_name: String,
     pub package: String,
     pub name: String,
-    /// The file's text, as it goes into schemas.
+    /// The file's text, as it goes into schemas (a service's: the whole `.srv`; its request's
+    /// and response's: their part of it; an event's: empty).
     pub text: String,
+    pub kind: Kind,
     /// The comment that opens the file, when it describes the message rather than a field.
     pub doc: Vec<String>,
     /// Fields and constants in file order.
@@ -151,11 +170,26 @@ impl MsgDef {
     /// after it carries its own trailing comment.
     pub fn parse(package: &str, name: &str, text: &str) -> Result<MsgDef, String> {
         let full_name = format!("{package}/msg/{name}");
+        let label = format!("{full_name}.msg");
+        Self::parse_as(full_name, package, name, text, Kind::Message, (&label, 0))
+    }
+
+    /// Parses `text` as the fields and constants of `full_name`; errors name `label` and the
+    /// line, counted from `first_line` + 1.
+    fn parse_as(
+        full_name: String,
+        package: &str,
+        name: &str,
+        text: &str,
+        kind: Kind,
+        (label, first_line): (&str, usize),
+    ) -> Result<MsgDef, String> {
         let mut def = MsgDef {
-            full_name: full_name.clone(),
+            full_name,
             package: package.to_string(),
             name: name.to_string(),
             text: text.to_string(),
+            kind,
             doc: Vec::new(),
             items: Vec::new(),
         };
@@ -164,7 +198,8 @@ impl MsgDef {
         let mut first_block = true;
         let mut names = BTreeSet::new();
         for (i, raw) in text.lines().enumerate() {
-            let err = |reason: String| format!("{full_name}.msg line {}: {reason}: `{raw}`", i + 1);
+            let err =
+                |reason: String| format!("{label} line {}: {reason}: `{raw}`", first_line + i + 1);
             let line = raw.trim();
             if line.is_empty() {
                 if !block.is_empty() {
@@ -287,21 +322,42 @@ fn is_constant_name(s: &str) -> bool {
         && chars.all(|c| c.is_ascii_uppercase() || c.is_ascii_digit() || c == '_')
 }
 
-/// A set of definitions whose nested types all resolve within the set, by `pkg/msg/Type`.
+/// A set of definitions whose nested types all resolve within the set, by full name.
 #[derive(Debug, Default)]
 pub struct Registry {
     pub defs: BTreeMap<String, MsgDef>,
 }
 
+/// The type rosidl puts in every service's event message.
+const SERVICE_EVENT_INFO: &str = "service_msgs/msg/ServiceEventInfo";
+
 impl Registry {
     /// Parses `(package, type, text)` triples and checks that every nested type is present.
+    #[allow(
+        dead_code,
+        reason = "tests/msg_types.rs builds registries of public types with it"
+    )]
     pub fn from_sources<'a>(
         sources: impl IntoIterator<Item = (&'a str, &'a str, &'a str)>,
     ) -> Result<Registry, String> {
+        Self::from_files(sources, [])
+    }
+
+    /// Parses `.msg` and `.srv` texts, `(package, type, text)` each, and checks that every
+    /// nested type is present.
+    pub fn from_files<'a>(
+        messages: impl IntoIterator<Item = (&'a str, &'a str, &'a str)>,
+        services: impl IntoIterator<Item = (&'a str, &'a str, &'a str)>,
+    ) -> Result<Registry, String> {
         let mut reg = Registry::default();
-        for (package, name, text) in sources {
+        for (package, name, text) in messages {
             let def = MsgDef::parse(package, name, text)?;
             reg.defs.insert(def.full_name.clone(), def);
+        }
+        for (package, name, text) in services {
+            for def in service_types(package, name, text)? {
+                reg.defs.insert(def.full_name.clone(), def);
+            }
         }
         for def in reg.defs.values() {
             for f in def.fields() {
@@ -319,7 +375,7 @@ impl Registry {
     }
 
     /// The definitions under `msg_dir`: `msg/*.msg` of the package named in `package.xml`, and
-    /// `deps/<pkg>/msg/*.msg`.
+    /// `deps/<pkg>/msg/*.msg` and `deps/<pkg>/srv/*.srv`.
     pub fn load(msg_dir: &Path) -> Result<Registry, String> {
         let read =
             |p: &Path| std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()));
@@ -329,32 +385,40 @@ impl Registry {
             .and_then(|(_, rest)| rest.split_once("</name>"))
             .map(|(name, _)| name.trim().to_string())
             .ok_or("msg/package.xml has no <name>")?;
-        let mut dirs = vec![(own, msg_dir.join("msg"))];
+        let mut dirs = vec![(own, msg_dir.to_path_buf())];
         let deps = msg_dir.join("deps");
         for entry in std::fs::read_dir(&deps).map_err(|e| format!("{}: {e}", deps.display()))? {
             let entry = entry.map_err(|e| e.to_string())?;
             let pkg = entry.file_name().to_string_lossy().into_owned();
-            dirs.push((pkg, entry.path().join("msg")));
+            dirs.push((pkg, entry.path()));
         }
-        let mut texts = Vec::new();
+        let (mut msgs, mut srvs) = (Vec::new(), Vec::new());
         for (pkg, dir) in dirs {
-            let mut paths: Vec<_> = std::fs::read_dir(&dir)
-                .map_err(|e| format!("{}: {e}", dir.display()))?
-                .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|p| p.extension().is_some_and(|x| x == "msg"))
-                .collect();
-            paths.sort();
-            for path in paths {
-                let name = path
-                    .file_stem()
-                    .map(|s| s.to_string_lossy().into_owned())
-                    .unwrap_or_default();
-                texts.push((pkg.clone(), name, read(&path)?));
+            for (kind, out) in [("msg", &mut msgs), ("srv", &mut srvs)] {
+                let sub = dir.join(kind);
+                // Every package has messages; services are optional.
+                if kind == "srv" && !sub.is_dir() {
+                    continue;
+                }
+                let mut paths: Vec<_> = std::fs::read_dir(&sub)
+                    .map_err(|e| format!("{}: {e}", sub.display()))?
+                    .filter_map(|e| e.ok().map(|e| e.path()))
+                    .filter(|p| p.extension().is_some_and(|x| x == kind))
+                    .collect();
+                paths.sort();
+                for path in paths {
+                    let name = path
+                        .file_stem()
+                        .map(|s| s.to_string_lossy().into_owned())
+                        .unwrap_or_default();
+                    out.push((pkg.clone(), name, read(&path)?));
+                }
             }
         }
-        Registry::from_sources(
-            texts
-                .iter()
+        Registry::from_files(
+            msgs.iter()
+                .map(|(p, n, t)| (p.as_str(), n.as_str(), t.as_str())),
+            srvs.iter()
                 .map(|(p, n, t)| (p.as_str(), n.as_str(), t.as_str())),
         )
     }
@@ -411,49 +475,25 @@ impl Registry {
     /// type it refers to, sorted by name, without default values, in Python's `json.dumps`
     /// layout with `separators=(', ', ': ')` and ASCII escapes.
     pub fn hashable_description(&self, root: &str) -> Result<String, String> {
-        let mut referenced: BTreeSet<String> = self.dependencies(root)?.into_iter().collect();
-        referenced.remove(root);
         let mut out = String::from("{\"type_description\": ");
-        self.individual_description(self.get(root)?, &mut out);
+        individual_description(self.get(root)?, &mut out)?;
         out.push_str(", \"referenced_type_descriptions\": [");
-        for (i, name) in referenced.iter().enumerate() {
+        for (i, name) in self.referenced(root)?.iter().enumerate() {
             if i > 0 {
                 out.push_str(", ");
             }
-            self.individual_description(self.get(name)?, &mut out);
+            individual_description(self.get(name)?, &mut out)?;
         }
         out.push_str("]}");
         Ok(out)
     }
 
-    fn individual_description(&self, def: &MsgDef, out: &mut String) {
-        out.push_str("{\"type_name\": ");
-        json_string(&def.full_name, out);
-        out.push_str(", \"fields\": [");
-        let fields: Vec<&Item> = def.fields().collect();
-        if fields.is_empty() {
-            // rosidl gives a message without fields one `uint8` member, and hashes it.
-            out.push_str(
-                "{\"name\": \"structure_needs_at_least_one_member\", \"type\": {\"type_id\": 3, \
-                 \"capacity\": 0, \"string_capacity\": 0, \"nested_type_name\": \"\"}}",
-            );
-        }
-        for (i, f) in fields.iter().enumerate() {
-            if i > 0 {
-                out.push_str(", ");
-            }
-            let (type_id, capacity, string_capacity, nested) = field_type(&f.ty);
-            out.push_str("{\"name\": ");
-            json_string(&f.name, out);
-            let _ = write!(
-                out,
-                ", \"type\": {{\"type_id\": {type_id}, \"capacity\": {capacity}, \
-                 \"string_capacity\": {string_capacity}, \"nested_type_name\": "
-            );
-            json_string(nested, out);
-            out.push_str("}}");
-        }
-        out.push_str("]}");
+    /// Every type `root` refers to, directly or not, each once, sorted by name: rosidl's
+    /// `referenced_type_descriptions` (and type sources after the root's own).
+    pub fn referenced(&self, root: &str) -> Result<Vec<String>, String> {
+        let mut referenced: BTreeSet<String> = self.dependencies(root)?.into_iter().collect();
+        referenced.remove(root);
+        Ok(referenced.into_iter().collect())
     }
 
     /// The RIHS01 type hash of `root` (REP-2016): `RIHS01_` and the lower-case hex SHA-256 of
@@ -502,6 +542,224 @@ fn field_type(ty: &Type) -> (u32, usize, usize, &str) {
         Array::Bounded(n) => (id + 96, n, string_capacity, nested),
         Array::Unbounded => (id + 144, 0, string_capacity, nested),
     }
+}
+
+/// One field as type_description_interfaces' `Field` describes it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FieldDescription {
+    pub name: String,
+    pub type_id: u32,
+    pub capacity: usize,
+    pub string_capacity: usize,
+    pub nested_type_name: String,
+    /// The default value as rosidl writes it (Python's `str` of the value); empty without one.
+    pub default_value: String,
+}
+
+/// The fields of `def` as rosidl describes them, in order. rosidl gives a type without fields
+/// one `uint8 structure_needs_at_least_one_member`, which is described and hashed too.
+pub fn field_descriptions(def: &MsgDef) -> Result<Vec<FieldDescription>, String> {
+    described_fields(def, true)
+}
+
+/// [`field_descriptions`], with the default values (`defaults`) or without them (as hashed:
+/// then any default is accepted).
+fn described_fields(def: &MsgDef, defaults: bool) -> Result<Vec<FieldDescription>, String> {
+    let mut out = Vec::new();
+    for f in def.fields() {
+        let (type_id, capacity, string_capacity, nested) = field_type(&f.ty);
+        out.push(FieldDescription {
+            name: f.name.clone(),
+            type_id,
+            capacity,
+            string_capacity,
+            nested_type_name: nested.to_string(),
+            default_value: if defaults {
+                python_default(f).map_err(|e| format!("{}: {e}", def.full_name))?
+            } else {
+                String::new()
+            },
+        });
+    }
+    if out.is_empty() {
+        out.push(FieldDescription {
+            name: "structure_needs_at_least_one_member".into(),
+            type_id: 3,
+            capacity: 0,
+            string_capacity: 0,
+            nested_type_name: String::new(),
+            default_value: String::new(),
+        });
+    }
+    Ok(out)
+}
+
+fn individual_description(def: &MsgDef, out: &mut String) -> Result<(), String> {
+    out.push_str("{\"type_name\": ");
+    json_string(&def.full_name, out);
+    out.push_str(", \"fields\": [");
+    for (i, f) in described_fields(def, false)?.iter().enumerate() {
+        if i > 0 {
+            out.push_str(", ");
+        }
+        out.push_str("{\"name\": ");
+        json_string(&f.name, out);
+        let _ = write!(
+            out,
+            ", \"type\": {{\"type_id\": {}, \"capacity\": {}, \"string_capacity\": {}, \
+             \"nested_type_name\": ",
+            f.type_id, f.capacity, f.string_capacity
+        );
+        json_string(&f.nested_type_name, out);
+        out.push_str("}}");
+    }
+    out.push_str("]}");
+    Ok(())
+}
+
+/// A field's default as rosidl's type description writes it: Python's `str` of the value its
+/// parser makes of the text (`1` of a `float64` is `1.0`, `true` of a `bool` is `True`).
+/// Primitive scalars only, the only defaults the generated code supports.
+fn python_default(item: &Item) -> Result<String, String> {
+    let Some(text) = &item.default else {
+        return Ok(String::new());
+    };
+    let refuse = || {
+        format!(
+            "default `{text}` of field `{}` ({}): only primitive scalar defaults are supported",
+            item.name, item.type_text
+        )
+    };
+    let (Base::Primitive(p), Array::Scalar) = (&item.ty.base, item.ty.array) else {
+        return Err(refuse());
+    };
+    match *p {
+        "float32" | "float64" => text.parse::<f64>().map(python_float).map_err(|_| refuse()),
+        "bool" => match text.to_ascii_lowercase().as_str() {
+            "true" | "1" => Ok("True".into()),
+            "false" | "0" => Ok("False".into()),
+            _ => Err(refuse()),
+        },
+        _ => text
+            .parse::<i128>()
+            .map(|v| v.to_string())
+            .map_err(|_| refuse()),
+    }
+}
+
+/// Python's `repr` of a float: the shortest digits that read back to it (as Rust's), positional
+/// for decimal exponents -4 to 15 and always with a fraction (`1.0`), else `1e-05`, `1e+16`.
+fn python_float(v: f64) -> String {
+    if v.is_nan() {
+        return "nan".into();
+    }
+    if v.is_infinite() {
+        return if v > 0.0 { "inf" } else { "-inf" }.into();
+    }
+    let sci = format!("{v:e}");
+    let (mantissa, exp) = sci.split_once('e').unwrap_or((&sci, "0"));
+    let exp: i32 = exp.parse().unwrap_or(0);
+    let (sign, mantissa) = match mantissa.strip_prefix('-') {
+        Some(m) => ("-", m),
+        None => ("", mantissa),
+    };
+    let digits = mantissa.replace('.', "");
+    if (-4..16).contains(&exp) {
+        if exp >= 0 {
+            let int_len = exp as usize + 1;
+            if digits.len() <= int_len {
+                format!("{sign}{digits}{}.0", "0".repeat(int_len - digits.len()))
+            } else {
+                format!("{sign}{}.{}", &digits[..int_len], &digits[int_len..])
+            }
+        } else {
+            format!("{sign}0.{}{digits}", "0".repeat((-exp - 1) as usize))
+        }
+    } else {
+        let (first, rest) = digits.split_at(1);
+        let frac = if rest.is_empty() {
+            String::new()
+        } else {
+            format!(".{rest}")
+        };
+        let exp_sign = if exp < 0 { '-' } else { '+' };
+        format!("{sign}{first}{frac}e{exp_sign}{:02}", exp.abs())
+    }
+}
+
+/// The four types rosidl makes of the `.srv` text of `package/srv/name`: the request and the
+/// response (the text before and after its `---` line), the event message and the service.
+fn service_types(package: &str, name: &str, text: &str) -> Result<Vec<MsgDef>, String> {
+    let full = format!("{package}/srv/{name}");
+    let label = format!("{full}.srv");
+    let lines: Vec<&str> = text.lines().collect();
+    let separators: Vec<usize> = (0..lines.len())
+        .filter(|&i| lines[i].trim() == "---")
+        .collect();
+    let [sep] = separators[..] else {
+        return Err(format!(
+            "{label}: needs exactly one `---` line between request and response, has {}",
+            separators.len()
+        ));
+    };
+    let part = |range: &[&str]| -> String { range.iter().map(|l| format!("{l}\n")).collect() };
+    let request = MsgDef::parse_as(
+        format!("{full}_Request"),
+        package,
+        &format!("{name}_Request"),
+        &part(&lines[..sep]),
+        Kind::ServiceMessage,
+        (&label, 0),
+    )?;
+    let response = MsgDef::parse_as(
+        format!("{full}_Response"),
+        package,
+        &format!("{name}_Response"),
+        &part(&lines[sep + 1..]),
+        Kind::ServiceMessage,
+        (&label, sep + 1),
+    )?;
+    let nested = |field: &str, ty: &str, array: Array| Item {
+        type_text: ty.to_string(),
+        ty: Type {
+            base: Base::Msg(ty.to_string()),
+            array,
+        },
+        name: field.to_string(),
+        constant: None,
+        default: None,
+        doc: Vec::new(),
+    };
+    let derived = |suffix: &str, text: &str, kind: Kind, items: Vec<Item>| MsgDef {
+        full_name: format!("{full}{suffix}"),
+        package: package.to_string(),
+        name: format!("{name}{suffix}"),
+        text: text.to_string(),
+        kind,
+        doc: Vec::new(),
+        items,
+    };
+    let event = derived(
+        "_Event",
+        "",
+        Kind::ServiceEvent,
+        vec![
+            nested("info", SERVICE_EVENT_INFO, Array::Scalar),
+            nested("request", &request.full_name, Array::Bounded(1)),
+            nested("response", &response.full_name, Array::Bounded(1)),
+        ],
+    );
+    let service = derived(
+        "",
+        text,
+        Kind::Service,
+        vec![
+            nested("request_message", &request.full_name, Array::Scalar),
+            nested("response_message", &response.full_name, Array::Scalar),
+            nested("event_message", &event.full_name, Array::Scalar),
+        ],
+    );
+    Ok(vec![request, response, event, service])
 }
 
 /// A JSON string as Python's `json.dumps(ensure_ascii=True)` writes it.

@@ -14,7 +14,11 @@
 //!   `type_description_hash` of `test_msgs/msg/Strings` in
 //!   `rosbag2_tests/resources/mcap/bag_with_topics_and_service_events/metadata.yaml`;
 //! * [H] computed with the `rosbags` package (0.11.9, tests/interop/requirements.txt) from its
-//!   own ROS 2 Jazzy definitions: `get_typestore(Stores.ROS2_JAZZY).hash_rihs01(name)`.
+//!   own ROS 2 Jazzy definitions: `get_typestore(Stores.ROS2_JAZZY).hash_rihs01(name)`;
+//! * [W] the `type_hashes` of the `share/<package>/{msg,srv}/*.json` files rosidl installs, in the
+//!   PyPI wheels `ros-type-description-interfaces`, `ros-service-msgs` and `ros-rcl-interfaces`
+//!   2.3.0 (ROS 2 Kilted builds; these types are unchanged since Jazzy, whose GetTypeDescription
+//!   hash [J] lists too).
 
 #[path = "../build/msgdef.rs"]
 #[allow(dead_code)]
@@ -188,6 +192,11 @@ fn shipped_ros2_types_have_their_published_jazzy_hashes() {
         (
             Vector3::TYPE_HASH,
             "RIHS01_cc12fe83e4c02719f1ce8070bfd14aecd40f75a96696a67a2a1f37f7dbb0765d",
+        ),
+        // [B], [J], [W]: `/rosout`.
+        (
+            <ros2_client::log::Log as RosMessage>::TYPE_HASH,
+            "RIHS01_e28ce254ca8abc06abf92773b74602cdbf116ed34fbaf294fb9f81da9f318eac",
         ),
     ];
     for (ours, want) in published {
@@ -554,4 +563,145 @@ fn msg_default_values_are_the_rust_defaults() {
     assert_eq!(Imu::default().orientation, q);
     let v = Vector3::default();
     assert_eq!((v.x, v.y, v.z), (0.0, 0.0, 0.0));
+}
+
+#[test]
+fn type_description_interfaces_and_its_service_have_the_hashes_of_the_package_json_files() {
+    use metro_ride::msg::description::described;
+    // [W]: every type_hashes entry of GetTypeDescription.json (which lists the service, its
+    // three implicit types and everything they refer to).
+    let published = [
+        (
+            "type_description_interfaces/srv/GetTypeDescription",
+            "RIHS01_69b9c19c1021405984cc60dbbb1edceb147a6538b411d812ba6afabeed962cd5",
+        ),
+        (
+            "builtin_interfaces/msg/Time",
+            "RIHS01_b106235e25a4c5ed35098aa0a61a3ee9c9b18d197f398b0e4206cea9acf9c197",
+        ),
+        (
+            "service_msgs/msg/ServiceEventInfo",
+            "RIHS01_41bcbbe07a75c9b52bc96bfd5c24d7f0fc0a08c0cb7921b3373c5732345a6f45",
+        ),
+        (
+            "type_description_interfaces/msg/Field",
+            "RIHS01_c0b01379cd4226281285ccaf6be46653968f855f7c5e41614ff5d7a854efef7c",
+        ),
+        (
+            "type_description_interfaces/msg/FieldType",
+            "RIHS01_a70b6dd919645a03a3586f7f821defbc886ea3e531a1d95cc0f380a3973ccaa6",
+        ),
+        (
+            "type_description_interfaces/msg/IndividualTypeDescription",
+            "RIHS01_55c827d86c3c141bdd318fe6c22e11190e4d3b37c8f4f9751a084aa05ce96560",
+        ),
+        (
+            "type_description_interfaces/msg/KeyValue",
+            "RIHS01_274fe56bf14f33c7512e34c646a37579ee36779f745f049a9760763e817f0c42",
+        ),
+        (
+            "type_description_interfaces/msg/TypeDescription",
+            "RIHS01_739f2508c9fa3a6f330913ff5b9d25fb74159a077da71e1087f51a60c12a080b",
+        ),
+        (
+            "type_description_interfaces/msg/TypeSource",
+            "RIHS01_faeaec7596c04ecf5b6e99ad225e4c7cbb997ad5435f793526fb3984d011aae5",
+        ),
+        (
+            "type_description_interfaces/srv/GetTypeDescription_Event",
+            "RIHS01_491e3350e7a0b11918fb16a523cf01a22d76fdaa53c43b52164fea14aabb5612",
+        ),
+        (
+            "type_description_interfaces/srv/GetTypeDescription_Request",
+            "RIHS01_470f56ccbcf13d55c78c8b735fb12da03e639e5acded994426c89d94778d9e28",
+        ),
+        (
+            "type_description_interfaces/srv/GetTypeDescription_Response",
+            "RIHS01_648c49d976240861a482f961c5621ddd0d2135d8cce6f297a76d4f6376d93b75",
+        ),
+    ];
+    let mut wrong = Vec::new();
+    for (name, hash) in published {
+        match described(name) {
+            Some(d) if d.type_hash == hash => {}
+            Some(d) => wrong.push(format!("{name}: ours {}, published {hash}", d.type_hash)),
+            None => wrong.push(format!("{name}: not shipped")),
+        }
+    }
+    assert!(wrong.is_empty(), "{wrong:#?}");
+    // The service refers to the other eleven, as rosidl's description lists them.
+    let service = described(published[0].0).expect("shipped");
+    let mut others: Vec<&str> = published[1..].iter().map(|(n, _)| *n).collect();
+    others.sort();
+    assert_eq!(service.referenced, others.as_slice());
+}
+
+#[test]
+fn description_defaults_are_pythons_str_of_the_parsed_value() {
+    let text = "float64 a 1\nfloat64 b 1e16\nfloat32 c 0.00001\nfloat64 d -2.5\n\
+                float64 e 123456.789\nbool f true\nbool g 0\nint32 h -7\nuint8 i 0\nfloat64 j\n";
+    let reg = msgdef::Registry::from_sources([("p", "D", text)]).expect("parses");
+    let fields = msgdef::field_descriptions(&reg.defs["p/msg/D"]).expect("described");
+    let defaults: Vec<&str> = fields.iter().map(|f| f.default_value.as_str()).collect();
+    assert_eq!(
+        defaults,
+        [
+            "1.0",
+            "1e+16",
+            "1e-05",
+            "-2.5",
+            "123456.789",
+            "True",
+            "False",
+            "-7",
+            "0",
+            ""
+        ]
+    );
+    // A type without fields is described as rosidl generates it.
+    let empty = msgdef::Registry::from_sources([("p", "E", "# nothing\n")]).expect("parses");
+    let fields = msgdef::field_descriptions(&empty.defs["p/msg/E"]).expect("described");
+    assert_eq!(fields.len(), 1);
+    assert_eq!(
+        (fields[0].name.as_str(), fields[0].type_id),
+        ("structure_needs_at_least_one_member", 3)
+    );
+}
+
+#[test]
+fn a_srv_is_split_at_its_one_separator_line() {
+    let reg = msgdef::Registry::from_files(
+        [
+            ("builtin_interfaces", "Time", "int32 sec\nuint32 nanosec\n"),
+            (
+                "service_msgs",
+                "ServiceEventInfo",
+                "uint8 event_type\nbuiltin_interfaces/Time stamp\nchar[16] client_gid\n\
+                 int64 sequence_number\n",
+            ),
+        ],
+        [("p", "S", "int32 a\n---\nstring b\n")],
+    )
+    .expect("parses");
+    let names: Vec<&str> = reg.defs.keys().map(String::as_str).collect();
+    assert_eq!(
+        names,
+        [
+            "builtin_interfaces/msg/Time",
+            "p/srv/S",
+            "p/srv/S_Event",
+            "p/srv/S_Request",
+            "p/srv/S_Response",
+            "service_msgs/msg/ServiceEventInfo"
+        ]
+    );
+    assert_eq!(reg.defs["p/srv/S_Response"].fields().count(), 1);
+    for (bad, why) in [
+        ("int32 a\n", "has 0"),
+        ("int32 a\n---\n---\n", "has 2"),
+        ("int32 a\n---\nstring B\n", "p/srv/S.srv line 3"),
+    ] {
+        let e = msgdef::Registry::from_files([], [("p", "S", bad)]).expect_err(bad);
+        assert!(e.contains(why), "{bad:?}: {e}");
+    }
 }

@@ -1,7 +1,7 @@
 //! The ROS 2 message types the node publishes, subscribes to and records: serde structs that
 //! ros2-client 0.12 serialises to ROS-compatible CDR, generated at build time from the `.msg`
-//! files under `msg/` (our `ride_msgs` package in `msg/msg/`, copies of the public ROS 2
-//! definitions in `msg/deps/`), so the files are the one source of the wire format.
+//! (and `.srv`) files under `msg/` (our `ride_msgs` package in `msg/msg/`, our copies of the
+//! public ROS 2 definitions in `msg/deps/`), so the files are the one source of the wire format.
 //!
 //! How it fits: this is the lowest layer on the ROS side and imports nothing else from the
 //! crate. The node's DDS runtime (`dds`) creates its publishers and subscriptions with these
@@ -14,7 +14,11 @@
 //! order and CDR has no field names, so order *is* the format), the `.msg` constants as
 //! associated `const`s, and `impl RosMessage` with the type name, the schema text and the
 //! RIHS01 type hash that ROS 2 Jazzy computes (REP-2016). `tests/msg_types.rs` checks the hashes
-//! against published ones and the schema text against rosbag2's concatenation rule.
+//! against published ones and the schema text against rosbag2's concatenation rule. A `.srv`
+//! gives the structs of its request and response (`GetTypeDescriptionRequest`, ...), and every
+//! type, services included, is described in [`description`] for `~/get_type_description`.
+//! `builtin_interfaces/Time` and `rcl_interfaces/Log` are ros2-client's own types
+//! ([`Time`], [`ros2_client::log::Log`]), which get only the `RosMessage` implementation.
 //!
 //! CDR as ros2-client writes it: structs are their fields in order with no framing; `Vec<T>` is
 //! a `uint32` count then the elements; `String` is a `uint32` count including the NUL, the
@@ -30,6 +34,8 @@
 
 use ros2_client::builtin_interfaces::Time;
 use serde::Serialize;
+
+pub mod description;
 
 include!(concat!(env!("OUT_DIR"), "/messages.rs"));
 

@@ -1,0 +1,4 @@
+# A key and its value.
+
+string key
+string value
