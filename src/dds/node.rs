@@ -34,6 +34,7 @@ use crate::shutdown::{Shutdown, StopSignal};
 
 use crate::dds::demo::{synthetic_imu, DemoError, Player, Profile, DEMO_IMU_RATE_HZ};
 use crate::dds::discovery::Discovery;
+use crate::dds::type_hash;
 use crate::engine::input::InputKind;
 use crate::engine::logging::NodeLog;
 use crate::engine::outputs::{Fanout, Message, OutputError, Outputs, Record};
@@ -331,8 +332,10 @@ fn topic<T: RosMessage>(
     qos: &QosProfile,
 ) -> Result<ros2_client::dds::rustdds::Topic, NodeError> {
     let parsed = Name::parse(name).map_err(|e| dds_error(format!("topic {name}"), e))?;
-    node.create_topic(&parsed, message_type_name::<T>(), qos)
-        .map_err(|e| dds_error(format!("topic {name}"), e))
+    let t = node
+        .create_topic(&parsed, message_type_name::<T>(), qos)
+        .map_err(|e| dds_error(format!("topic {name}"), e))?;
+    type_hash::with_type_hash(&t, T::TYPE_HASH).map_err(|e| dds_error(format!("topic {name}"), e))
 }
 
 fn publisher<T: RosMessage + Serialize>(
@@ -363,6 +366,7 @@ fn durable_publisher<T: RosMessage + Serialize>(
         dds_type_name::<T>(),
         &qos,
     )
+    .and_then(|t| type_hash::with_type_hash(&t, T::TYPE_HASH))
     .map_err(|e| dds_error(format!("topic {name}"), e))?;
     node.create_publisher(&t, Some(qos))
         .map_err(|e| dds_error(format!("publisher {name}"), e))
@@ -377,6 +381,7 @@ fn rosout_publisher(context: &Context, node: &mut Node) -> Result<Publisher<Log>
         ROSOUT_DDS_TYPE.to_owned(),
         &qos,
     )
+    .and_then(|t| type_hash::with_type_hash(&t, Log::TYPE_HASH))
     .map_err(|e| dds_error("topic /rosout", e))?;
     node.create_publisher(&t, Some(qos))
         .map_err(|e| dds_error("publisher /rosout", e))
