@@ -127,6 +127,12 @@ fn metadata_yaml_and_the_rosbag2_record_describe_the_bag() {
             (meta.type_name.as_str(), meta.serialization_format.as_str()),
             (type_name, "cdr")
         );
+        // rosbag2's `type_description_hash`: the type's RIHS01 hash.
+        let hash = metro_ride::msg::lookup(type_name)
+            .expect("shipped")
+            .type_hash;
+        assert!(hash.starts_with("RIHS01_"), "{hash}");
+        assert_eq!(meta.type_description_hash, hash, "{topic}");
     }
     let modes = info
         .topics_with_message_count
@@ -173,7 +179,16 @@ fn the_mcap_file_is_ros2_profile_with_schemas_from_the_msg_files() {
     }
     for channel in summary.channels.values() {
         assert_eq!(channel.message_encoding, "cdr");
-        assert_eq!(channel.metadata["topic_type_hash"], "");
+        let schema = channel.schema.as_ref().expect("a schema");
+        let hash = metro_ride::msg::lookup(&schema.name)
+            .expect("shipped type")
+            .type_hash;
+        assert!(hash.starts_with("RIHS01_"), "{hash}");
+        assert_eq!(
+            channel.metadata["topic_type_hash"], hash,
+            "{}",
+            channel.topic
+        );
         assert!(channel.metadata["offered_qos_profiles"].starts_with("- history: keep_last\n"));
     }
     assert!(summary.chunk_indexes.len() >= 3);
@@ -362,6 +377,18 @@ fn a_killed_recording_keeps_what_was_flushed() {
     assert!(recovery.damage.is_some());
     let reader = BagReader::open(&fixed).expect("open the recovered bag");
     assert!(reader.is_indexed(), "the recovered bag is finished");
+    // The copy keeps each channel's type hash.
+    for channel in reader.channels() {
+        let hash = metro_ride::msg::lookup(&channel.schema_name)
+            .expect("shipped type")
+            .type_hash;
+        assert_eq!(
+            channel.metadata.get("topic_type_hash").map(String::as_str),
+            Some(hash),
+            "{}",
+            channel.topic
+        );
+    }
     let (again, err) = read_all(reader);
     assert!(err.is_none(), "{err:?}");
     assert_eq!(

@@ -188,7 +188,7 @@ pub struct TopicMetadata {
     pub serialization_format: String,
     /// The profiles the topic was offered with.
     pub offered_qos_profiles: Vec<Qos>,
-    /// RIHS01 type hash; empty (not computed).
+    /// The type's RIHS01 hash (`RIHS01_` and 64 hex digits); empty in bags that lack it.
     pub type_description_hash: String,
 }
 

@@ -4,7 +4,9 @@
 //! [`BagWriter`] per recording, registers each topic once with [`BagWriter::add_topic`] (one
 //! `ros2msg` schema per type, taken from the `.msg` files via
 //! [`crate::msg::RosMessage::FULL_DEFINITION`], and one `cdr` channel per topic with
-//! rosbag2's `offered_qos_profiles` / `topic_type_hash` metadata), then calls
+//! rosbag2's `offered_qos_profiles` / `topic_type_hash` metadata, the hash being the type's
+//! RIHS01 [`crate::msg::RosMessage::TYPE_HASH`], also `metadata.yaml`'s
+//! `type_description_hash`), then calls
 //! [`BagWriter::write`] for every message it receives (log time = receive time) or publishes
 //! (publish time = the header stamp), [`BagWriter::flush_if_due`] from a timer, and
 //! [`BagWriter::finish`] on shutdown, including SIGINT/SIGTERM.
@@ -75,6 +77,8 @@ pub struct RawTopic {
 struct TopicRecord {
     name: String,
     type_name: String,
+    /// The RIHS01 type hash (empty for a copied topic whose bag had none).
+    type_hash: String,
     qos: Vec<Qos>,
     channel_id: u16,
     count: u64,
@@ -176,15 +180,21 @@ impl BagWriter {
             .offered_profiles_yaml()
             .map_err(|e| self.metadata_text_error(e))?;
         let schema = || Ok(T::FULL_DEFINITION.to_string());
-        let index = self.register(topic, T::TYPE_NAME, schema, vec![qos], qos_yaml)?;
+        let index = self.register(
+            topic,
+            (T::TYPE_NAME, T::TYPE_HASH),
+            schema,
+            vec![qos],
+            qos_yaml,
+        )?;
         Ok(Topic {
             index,
             _type: PhantomData,
         })
     }
 
-    /// Registers a topic of another bag as it was recorded there (type, schema text and
-    /// `offered_qos_profiles` kept verbatim), for copying its raw messages with
+    /// Registers a topic of another bag as it was recorded there (type, schema text,
+    /// `offered_qos_profiles` and `topic_type_hash` kept verbatim), for copying its raw messages with
     /// [`Self::write_raw`], e.g. when recovering a damaged bag.
     pub fn add_recorded_topic(&mut self, channel: &ChannelInfo) -> Result<RawTopic, BagError> {
         if channel.message_encoding != "cdr" || channel.schema_encoding != "ros2msg" {
@@ -200,16 +210,27 @@ impl BagWriter {
             .cloned()
             .unwrap_or_default();
         let qos: Vec<Qos> = serde_yaml_ng::from_str(&qos_yaml).unwrap_or_default();
+        let type_hash = channel
+            .metadata
+            .get("topic_type_hash")
+            .map_or("", String::as_str);
         let schema = || Ok(channel.schema_text.clone());
-        let index = self.register(&channel.topic, &channel.schema_name, schema, qos, qos_yaml)?;
+        let index = self.register(
+            &channel.topic,
+            (&channel.schema_name, type_hash),
+            schema,
+            qos,
+            qos_yaml,
+        )?;
         Ok(RawTopic { index })
     }
 
-    /// The index of `topic`, registering its schema (once per type) and channel if new.
+    /// The index of `topic`, registering its schema (once per type) and channel if new;
+    /// `(type_name, type_hash)` is its type.
     fn register(
         &mut self,
         topic: &str,
-        type_name: &str,
+        (type_name, type_hash): (&str, &str),
         schema_text: impl FnOnce() -> Result<String, BagError>,
         qos: Vec<Qos>,
         qos_yaml: String,
@@ -226,10 +247,11 @@ impl BagWriter {
                 id
             }
         };
-        let channel_id = self.add_channel(schema_id, topic, qos_yaml)?;
+        let channel_id = self.add_channel(schema_id, topic, qos_yaml, type_hash)?;
         self.topics.push(TopicRecord {
             name: topic.to_owned(),
             type_name: type_name.to_owned(),
+            type_hash: type_hash.to_owned(),
             qos,
             channel_id,
             count: 0,
@@ -255,10 +277,11 @@ impl BagWriter {
         schema_id: u16,
         topic: &str,
         qos_yaml: String,
+        type_hash: &str,
     ) -> Result<u16, BagError> {
         let metadata = BTreeMap::from([
             ("offered_qos_profiles".to_string(), qos_yaml),
-            ("topic_type_hash".to_string(), String::new()),
+            ("topic_type_hash".to_string(), type_hash.to_owned()),
         ]);
         self.with_mcap(|m| m.add_channel(schema_id, topic, "cdr", &metadata))
     }
@@ -409,7 +432,7 @@ impl BagWriter {
                     type_name: t.type_name.clone(),
                     serialization_format: "cdr".into(),
                     offered_qos_profiles: t.qos.clone(),
-                    type_description_hash: String::new(),
+                    type_description_hash: t.type_hash.clone(),
                 },
                 message_count: t.count,
             })
