@@ -6,7 +6,9 @@ what it recorded. This test reads the bag with:
 
 * the Python `mcap` library + `mcap-ros2-support`: every message decodes from the schema embedded
   in the file and its fields equal the sidecar; the schema text is the `.msg` files of `msg/`;
-  the summary has Statistics, zstd chunk indexes and the `rosbag2` metadata record;
+  the summary has Statistics, zstd chunk indexes and the `rosbag2` metadata record; each
+  channel's `topic_type_hash` (and `metadata.yaml`'s `type_description_hash`) is the RIHS01 hash
+  rosbags computes from the channel's schema;
 * `rosbags` (`AnyReader` and the rosbag2 `Reader` on the directory, i.e. through
   `metadata.yaml`): every message deserialises and equals the sidecar;
 * the `mcap` CLI (`mcap info`, `mcap doctor`) when it is installed (it is a Go program that no
@@ -170,13 +172,30 @@ def test_summary_statistics_chunks_and_rosbag2_metadata(bag):
     assert info["message_count"] == len(expected)
 
 
-def test_channels_carry_rosbag2_qos_metadata(bag):
+def rihs01_of_schema(name: str, text: str) -> str:
+    """The RIHS01 hash rosbags computes from a `ros2msg` schema (the type and its dependencies)."""
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    store = get_typestore(Stores.EMPTY)
+    store.register(get_types_from_msg(text, name))
+    return store.hash_rihs01(name)
+
+
+def test_channels_carry_rosbag2_qos_metadata_and_the_type_hash(bag):
     bag_dir, expected = bag
     durability = {m["topic"]: m["qos_durability"] for m in expected}
     with mcap_file(bag_dir).open("rb") as f:
-        channels = make_reader(f).get_summary().channels.values()
-    for channel in channels:
-        assert channel.metadata["topic_type_hash"] == ""
+        summary = make_reader(f).get_summary()
+    topics = YAML(typ="safe").load((bag_dir / "metadata.yaml").read_text())[
+        "rosbag2_bagfile_information"]["topics_with_message_count"]
+    yaml_hash = {t["topic_metadata"]["name"]: t["topic_metadata"]["type_description_hash"]
+                 for t in topics}
+    for channel in summary.channels.values():
+        schema = summary.schemas[channel.schema_id]
+        # rosbag2's topic_type_hash: the RIHS01 hash, as rosbags computes it from the schema.
+        want = rihs01_of_schema(schema.name, schema.data.decode())
+        assert channel.metadata["topic_type_hash"] == want
+        assert yaml_hash[channel.topic] == want
         (qos,) = YAML(typ="safe").load(channel.metadata["offered_qos_profiles"])
         assert set(qos) == {
             "history", "depth", "reliability", "durability", "deadline", "lifespan",
