@@ -34,7 +34,7 @@ use crate::shutdown::{Shutdown, StopSignal};
 
 use crate::dds::demo::{synthetic_imu, DemoError, Player, Profile, DEMO_IMU_RATE_HZ};
 use crate::dds::discovery::Discovery;
-use crate::dds::type_hash;
+use crate::dds::{type_description, type_hash};
 use crate::engine::input::InputKind;
 use crate::engine::logging::NodeLog;
 use crate::engine::outputs::{Fanout, Message, OutputError, Outputs, Record};
@@ -158,6 +158,7 @@ pub async fn run(
     let io = Io::new(&mut node, &settings, feed)?;
     let outputs = fanout(&context, &mut node, &settings, extra)?;
     spawn_spinner(&mut node)?;
+    type_description::spawn(&mut node).map_err(|e| dds_error("~/get_type_description", e))?;
     let demo_text = io.demo.as_ref().map(|d| d.describe(&settings));
     let mut engine = Engine::new(settings, evaluator, initial, log, outputs)?;
     let network = match &options.enclave {
