@@ -229,7 +229,7 @@ def test_rosout_reaches_a_late_transient_local_reader(peer, bin_dir):
     profile rcl uses, and the one that carries the resource limit that keeps RustDDS from
     retaining every record, docs/node.md "Soak"): a reader that joins after start-up gets the
     latest records, named after the node, at the level they were logged, and the new ones."""
-    Log = rt.from_jazzy_store("rcl_interfaces/msg/Log")
+    Log = rt.Log
     with Proc(node_argv(bin_dir, "stale_timeout_s:=1.0"), lifetime=60) as node:
         node.wait_stderr("speed advice for load", timeout=30)
         rosout = peer.reader("/rosout", Log, qos=transient_local(100))

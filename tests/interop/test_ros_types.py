@@ -31,6 +31,14 @@ EXPECTED = {
     "sensor_msgs/msg/Imu",
     "geometry_msgs/msg/Quaternion",
     "geometry_msgs/msg/Vector3",
+    "rcl_interfaces/msg/Log",
+    "service_msgs/msg/ServiceEventInfo",
+    "type_description_interfaces/msg/Field",
+    "type_description_interfaces/msg/FieldType",
+    "type_description_interfaces/msg/IndividualTypeDescription",
+    "type_description_interfaces/msg/KeyValue",
+    "type_description_interfaces/msg/TypeDescription",
+    "type_description_interfaces/msg/TypeSource",
 }
 
 CDR_LE = bytes([0, 1, 0, 0])
@@ -53,7 +61,8 @@ def test_dds_typename_and_field_order(name):
     for line in text.splitlines():
         line = line.split("#", 1)[0].strip()
         m = re.match(r"^\S+\s+([a-z_][a-z0-9_]*)(\s+\S+)?\s*$", line)
-        if m and "=" not in line:
+        # A constant is `TYPE NAME=value` (`=` after the name; `string<=N` is a bounded type).
+        if m and not re.match(r"^\S+\s+\w+\s*=", line):
             names.append(m.group(1))
     assert list(cls.__annotations__) == names
 

@@ -2,7 +2,8 @@
 
 The ``.msg`` files under ``msg/`` are the single source of truth for the wire format:
 ``msg/msg/*.msg`` is our package ``ride_msgs``; ``msg/deps/<pkg>/msg/*.msg`` are copies of the
-public ROS 2 definitions we use (std_msgs, builtin_interfaces, diagnostic_msgs, rosgraph_msgs).
+public ROS 2 definitions we use (std_msgs, builtin_interfaces, diagnostic_msgs, rcl_interfaces,
+type_description_interfaces, ...).
 They are parsed here with rosbags' parser (``rosbags.typesys.get_types_from_msg``), which is
 independent of the crate's own parser (build/msgdef.rs), so a test that passes through both
 checks one against the other.
@@ -14,7 +15,9 @@ For every message ``pkg/msg/T`` this module provides:
   messages) so ``RideComfort()`` or ``RideComfort(speed=12.0)`` works; the ``.msg`` constants are
   class attributes (``RideComfort.FAIRLY_UNCOMFORTABLE == 2``);
 * the class under its short name as a module attribute (``ros_types.RideComfort``) and under its
-  full name in :data:`TYPES` (``TYPES["ride_msgs/msg/RideComfort"]``).
+  full name in :data:`TYPES` (``TYPES["ride_msgs/msg/RideComfort"]``); a short name two
+  packages share (``KeyValue`` of diagnostic_msgs and type_description_interfaces) is neither's:
+  those are reached by their full names only.
 
 Helpers: :func:`to_plain` (message -> JSON-like dicts/lists, also for rosbags' messages),
 :func:`from_plain` (the reverse), :func:`typestore` (a rosbags Typestore holding the same
@@ -110,27 +113,17 @@ for _name, (_consts, _fields) in DEFINITIONS.items():  # dependency order
     TYPES[_name] = _make_class(_name, _consts, _fields)
 
 _shorts: dict[str, str] = {}
-for _name, _cls in TYPES.items():
+_shared: set[str] = set()
+for _name in TYPES:
     _short = _name.rsplit("/", 1)[1]
-    if _short in _shorts:
-        raise RuntimeError(f"two messages named {_short}: {_shorts[_short]} and {_name}")
-    _shorts[_short] = _name
-    globals()[_short] = _cls
-del _name, _cls, _short, _consts, _fields
-
-
-def from_jazzy_store(name: str) -> type:
-    """A class for a public ROS 2 type we have no .msg copy of (``rcl_interfaces/msg/Log``),
-    from rosbags' own Jazzy definitions, for peers that only read it."""
-    # Kept apart from TYPES, which is exactly the repo's .msg files (tests compare it with them).
-    if name not in _JAZZY_ONLY:
-        from rosbags.typesys import Stores, get_typestore
-        consts, fields = get_typestore(Stores.ROS2_JAZZY).fielddefs[name]
-        _JAZZY_ONLY[name] = _make_class(name, consts, fields)
-    return _JAZZY_ONLY[name]
-
-
-_JAZZY_ONLY: dict[str, type] = {}
+    if _short in _shorts or _short in _shared:
+        _shorts.pop(_short, None)
+        _shared.add(_short)
+    else:
+        _shorts[_short] = _name
+for _short, _name in _shorts.items():
+    globals()[_short] = TYPES[_name]
+del _name, _short, _consts, _fields
 
 
 def get(name: str) -> type:
@@ -164,6 +157,12 @@ def to_plain(msg: Any) -> Any:
     return msg
 
 
+def _octets(kind: Nodetype, desc: Any) -> bool:
+    """Whether an element type is one octet wide (uint8, byte, char): Cyclone's Python binding
+    reads a fixed array of those back as ``bytes``."""
+    return kind == Nodetype.BASE and desc[0] in ("uint8", "byte", "char")
+
+
 def from_plain(cls: type | str, data: dict) -> Any:
     """Nested dicts/lists (as :func:`to_plain` gives) -> an instance of ``cls``; missing
     fields keep their defaults."""
@@ -179,6 +178,8 @@ def from_plain(cls: type | str, data: dict) -> Any:
             v = from_plain(TYPES[desc], v)
         elif kind in (Nodetype.ARRAY, Nodetype.SEQUENCE) and desc[0][0] == Nodetype.NAME:
             v = [from_plain(TYPES[desc[0][1]], x) for x in v]
+        elif kind == Nodetype.ARRAY and _octets(*desc[0]):
+            v = bytes(v)
         kw[fname] = v
     unknown = set(data) - {f for f, _ in fields}
     if unknown:
@@ -224,7 +225,8 @@ def example(cls: type | str, seed: int = 1) -> Any:
             return example(TYPES[desc], k)
         if kind == Nodetype.ARRAY:
             (sk, sd), n = desc
-            return [value(sk, sd, k + i) for i in range(n)]
+            items = [value(sk, sd, k + i) for i in range(n)]
+            return bytes(items) if _octets(sk, sd) else items
         if kind == Nodetype.SEQUENCE:
             (sk, sd), bound = desc
             return [value(sk, sd, k + i) for i in range(min(2, bound) if bound else 2)]
