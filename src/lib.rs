@@ -38,7 +38,7 @@
 //!   (`docs/validation.md`); the study's CSV, JSON, Markdown and SVG outputs with the sec. 6.3
 //!   conclusions checked against it (`study_report::findings`).
 //! - [`msg`]: the ROS 2 message types, generated from `msg/` (fields, constants, schema text,
-//!   type hash).
+//!   type hash, the type descriptions of `~/get_type_description`).
 //! - [`bag`]: rosbag2 MCAP bags: recording, reading (damaged files too), recovery.
 //! - [`node_config`]: the node's `--ros-args`, names and remapping, parameters file, settings
 //!   and endpoint QoS.
@@ -49,8 +49,8 @@
 //! - [`fleet`]: the fleet link over Zenoh: each car's outputs on `metro/<line>/<car_id>/...`
 //!   keys with rmw_zenoh attachments, mutual TLS with per-car access control, and the control
 //!   centre's view of the fleet.
-//! - [`dds`]: the `metro_ride_node` runtime: discovery, participant, endpoints, the select loop,
-//!   the `--record` sink and the `--demo` feed.
+//! - [`dds`]: the `metro_ride_node` runtime: discovery, participant, endpoints (with their type
+//!   hashes), the select loop, `~/get_type_description`, the `--record` sink and the `--demo` feed.
 //! - [`cli`]: the `metro_ride` command line, one file per command.
 #![allow(
     clippy::neg_cmp_op_on_partial_ord,
