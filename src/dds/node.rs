@@ -34,6 +34,7 @@ use crate::shutdown::{Shutdown, StopSignal};
 use crate::dds::demo::{synthetic_imu, DemoError, Player, Profile, DEMO_IMU_RATE_HZ};
 use crate::dds::discovery::Discovery;
 use crate::dds::parameters::{self, ParameterServices};
+use crate::dds::{type_description, type_hash};
 use crate::engine::input::InputKind;
 use crate::engine::logging::{site, NodeLog};
 use crate::engine::outputs::{Fanout, Message, OutputError, Outputs, Record};
@@ -158,6 +159,7 @@ pub async fn run(
     let outputs = fanout(&context, &mut node, &settings, extra)?;
     let parameters =
         ParameterServices::new(&mut node).map_err(|e| dds_error("parameter services", e))?;
+    type_description::spawn(&mut node).map_err(|e| dds_error("~/get_type_description", e))?;
     let demo_text = io.demo.as_ref().map(|d| d.describe(&settings));
     let mut engine = Engine::new(settings, evaluator, initial, log, outputs)?;
     let network = match &options.enclave {
@@ -325,8 +327,10 @@ fn topic<T: RosMessage>(
     qos: &QosProfile,
 ) -> Result<ros2_client::dds::rustdds::Topic, NodeError> {
     let parsed = Name::parse(name).map_err(|e| dds_error(format!("topic {name}"), e))?;
-    node.create_topic(&parsed, message_type_name::<T>(), qos)
-        .map_err(|e| dds_error(format!("topic {name}"), e))
+    let t = node
+        .create_topic(&parsed, message_type_name::<T>(), qos)
+        .map_err(|e| dds_error(format!("topic {name}"), e))?;
+    type_hash::with_type_hash(&t, T::TYPE_HASH).map_err(|e| dds_error(format!("topic {name}"), e))
 }
 
 fn publisher<T: RosMessage + Serialize>(
@@ -357,6 +361,7 @@ fn durable_publisher<T: RosMessage + Serialize>(
         dds_type_name::<T>(),
         &qos,
     )
+    .and_then(|t| type_hash::with_type_hash(&t, T::TYPE_HASH))
     .map_err(|e| dds_error(format!("topic {name}"), e))?;
     node.create_publisher(&t, Some(qos))
         .map_err(|e| dds_error(format!("publisher {name}"), e))
@@ -371,6 +376,7 @@ fn rosout_publisher(context: &Context, node: &mut Node) -> Result<Publisher<Log>
         ROSOUT_DDS_TYPE.to_owned(),
         &qos,
     )
+    .and_then(|t| type_hash::with_type_hash(&t, Log::TYPE_HASH))
     .map_err(|e| dds_error("topic /rosout", e))?;
     node.create_publisher(&t, Some(qos))
         .map_err(|e| dds_error("publisher /rosout", e))
