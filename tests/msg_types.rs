@@ -253,7 +253,8 @@ fn nested_types(package: &str, text: &str) -> Vec<String> {
     ];
     text.lines()
         .map(|l| l.split('#').next().unwrap_or("").trim())
-        .filter(|l| !l.is_empty() && !l.contains('='))
+        // A constant is `TYPE NAME=VALUE`; `=` in the type is a bound (`Range[<=1]`).
+        .filter(|l| !l.is_empty() && !l.split_whitespace().nth(1).is_some_and(|n| n.contains('=')))
         .filter_map(|l| l.split_whitespace().next())
         .map(|t| t.split(['[', '<']).next().unwrap_or(t))
         .filter(|t| !PRIMITIVE.contains(t))

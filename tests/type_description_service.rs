@@ -8,7 +8,6 @@
 //! loopback-only discovery.
 
 use std::net::Ipv4Addr;
-use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
 use metro_ride::msg::{
@@ -22,7 +21,11 @@ use ros2_client::{
 
 #[path = "common/lo_only.rs"]
 mod lo_only;
+#[path = "common/node_process.rs"]
+mod node_process;
+
 use lo_only::in_lo_only_namespace;
+use node_process::{domain_id, NodeProcess};
 
 const INSIDE: &str = "METRO_RIDE_TYPE_DESCRIPTION_TEST_IN_NETNS";
 
@@ -31,54 +34,6 @@ const MATCH_TIMEOUT: Duration = Duration::from_secs(40);
 /// Longest wait for one response; a call is tried this many times.
 const CALL_TIMEOUT: Duration = Duration::from_secs(3);
 const CALL_TRIES: usize = 5;
-
-/// The node process, killed when the test ends.
-struct NodeProcess {
-    child: Child,
-    stderr: std::path::PathBuf,
-}
-
-impl NodeProcess {
-    fn start(domain_id: u16) -> NodeProcess {
-        let stderr = std::env::temp_dir().join(format!(
-            "metro_ride_type_description_{}.stderr",
-            std::process::id()
-        ));
-        let file = std::fs::File::create(&stderr).expect("stderr file");
-        let child = Command::new(env!("CARGO_BIN_EXE_metro_ride_node"))
-            .args(["--ros-args", "-r", "__ns:=/car7"])
-            .env("ROS_DOMAIN_ID", domain_id.to_string())
-            .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-            .env_remove("ROS_LOCALHOST_ONLY")
-            .stdin(Stdio::null())
-            .stdout(Stdio::null())
-            .stderr(file)
-            .spawn()
-            .expect("start metro_ride_node");
-        NodeProcess { child, stderr }
-    }
-
-    fn stderr(&self) -> String {
-        std::fs::read_to_string(&self.stderr).unwrap_or_default()
-    }
-}
-
-impl Drop for NodeProcess {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-        let _ = std::fs::remove_file(&self.stderr);
-    }
-}
-
-/// A domain id that differs between runs (each run has its own namespace anyway).
-fn domain_id() -> u16 {
-    let nanos = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.subsec_nanos())
-        .unwrap_or(0);
-    ((nanos ^ std::process::id()) % 200 + 1) as u16
-}
 
 type TypeClient = Client<GetTypeDescriptionRequest, GetTypeDescriptionResponse>;
 
@@ -124,7 +79,7 @@ fn the_node_describes_its_types_and_refuses_wrong_hashes() {
 
 async fn scenario() {
     let domain = domain_id();
-    let node_process = NodeProcess::start(domain);
+    let node_process = NodeProcess::start("type_description", &["-r", "__ns:=/car7"], domain);
     let participant = DomainParticipantBuilder::new(domain)
         .with_only_networks([Ipv4Addr::LOCALHOST])
         .build()
@@ -191,7 +146,11 @@ async fn scenario() {
         ),
         (RideComfort::TYPE_NAME, "msg")
     );
-    assert_eq!(r.type_sources[0].raw_file_contents, file);
+    // rosidl keeps a source without its final newline.
+    assert_eq!(
+        r.type_sources[0].raw_file_contents,
+        file.strip_suffix('\n').unwrap_or(&file)
+    );
 
     // `/rosout`'s type, without sources.
     let r = call(

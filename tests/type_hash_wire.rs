@@ -10,7 +10,6 @@
 //! loopback-only discovery.
 
 use std::net::Ipv4Addr;
-use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use metro_ride::msg::{
@@ -23,60 +22,16 @@ use ros2_client::log::Log;
 
 #[path = "common/lo_only.rs"]
 mod lo_only;
+#[path = "common/node_process.rs"]
+mod node_process;
+
 use lo_only::in_lo_only_namespace;
+use node_process::{domain_id, NodeProcess};
 
 const INSIDE: &str = "METRO_RIDE_TYPE_HASH_TEST_IN_NETNS";
 
 /// Longest wait for the node's endpoints to be discovered.
 const DISCOVERY_TIMEOUT: Duration = Duration::from_secs(40);
-
-/// The node process, killed when the test ends.
-struct NodeProcess {
-    child: Child,
-    stderr: std::path::PathBuf,
-}
-
-impl NodeProcess {
-    fn start(domain_id: u16) -> NodeProcess {
-        let stderr = std::env::temp_dir().join(format!(
-            "metro_ride_type_hash_wire_{}.stderr",
-            std::process::id()
-        ));
-        let file = std::fs::File::create(&stderr).expect("stderr file");
-        let child = Command::new(env!("CARGO_BIN_EXE_metro_ride_node"))
-            .args(["--ros-args", "-p", "use_sim_time:=true"])
-            .env("ROS_DOMAIN_ID", domain_id.to_string())
-            .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-            .env_remove("ROS_LOCALHOST_ONLY")
-            .stdin(Stdio::null())
-            .stdout(Stdio::null())
-            .stderr(file)
-            .spawn()
-            .expect("start metro_ride_node");
-        NodeProcess { child, stderr }
-    }
-
-    fn stderr(&self) -> String {
-        std::fs::read_to_string(&self.stderr).unwrap_or_default()
-    }
-}
-
-impl Drop for NodeProcess {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-        let _ = std::fs::remove_file(&self.stderr);
-    }
-}
-
-/// A domain id that differs between runs (each run has its own namespace anyway).
-fn domain_id() -> u16 {
-    let nanos = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.subsec_nanos())
-        .unwrap_or(0);
-    ((nanos ^ std::process::id()) % 200 + 1) as u16
-}
 
 fn announced(hash: &str) -> Vec<u8> {
     format!("typehash={hash};").into_bytes()
@@ -93,7 +48,7 @@ fn every_topic_endpoint_of_the_node_announces_its_rihs01_type_hash_in_user_data(
 
 fn scenario() {
     let domain = domain_id();
-    let node = NodeProcess::start(domain);
+    let node = NodeProcess::start("type_hash_wire", &["-p", "use_sim_time:=true"], domain);
     let participant = DomainParticipantBuilder::new(domain)
         .with_only_networks([Ipv4Addr::LOCALHOST])
         .build()

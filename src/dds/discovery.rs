@@ -72,12 +72,15 @@ pub enum Range {
 }
 
 /// The discovery settings of the node.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Discovery {
     /// DDS domain.
     pub domain_id: u16,
     /// Discovery range.
     pub range: Range,
+    /// The node's enclave name, announced in the participant's USER_DATA as rmw does
+    /// (`enclave=/;`), where rcl reads it.
+    pub enclave_name: String,
 }
 
 /// A discovery environment variable with a value the node does not accept.
@@ -106,7 +109,11 @@ impl Discovery {
             (_, true) => Range::Localhost,
             (r, false) => r,
         };
-        Ok(Discovery { domain_id, range })
+        Ok(Discovery {
+            domain_id,
+            range,
+            enclave_name: "/".to_string(),
+        })
     }
 
     /// Whether discovery stays on 127.0.0.1.
@@ -149,7 +156,8 @@ impl Discovery {
 
     fn build_participant(&self, enclave: Option<&Path>) -> Result<DomainParticipant, CreateError> {
         let guard = PortGuard::reserve(self.domain_id);
-        let mut builder = DomainParticipantBuilder::new(self.domain_id);
+        let mut builder = DomainParticipantBuilder::new(self.domain_id)
+            .user_data(format!("enclave={};", self.enclave_name).into_bytes());
         if let Some(dir) = enclave {
             let files =
                 DomainParticipantSecurityConfigFiles::with_ros_default_names(dir, String::new());

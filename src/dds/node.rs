@@ -298,6 +298,7 @@ fn context(d: &Discovery, enclave: Option<&Path>) -> Result<Context, NodeError> 
         }
         None => dds_error("domain participant", e),
     })?;
+    type_hash::announce_library_endpoints(&participant).map_err(|e| dds_error("type hashes", e))?;
     Context::from_domain_participant(participant).map_err(|e| dds_error("ROS context", e))
 }
 

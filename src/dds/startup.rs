@@ -20,7 +20,7 @@ use crate::fleet::car::CarLink;
 use crate::fleet::sink::FleetSink;
 use crate::node_config::args::RosArgs;
 use crate::node_config::parameters::parameter_help;
-use crate::node_config::security::SecurityConfig;
+use crate::node_config::security::{enclave_name, SecurityConfig};
 use crate::node_config::settings::NodeSettings;
 
 /// How long the runtime may take to stop its remaining tasks after the node returned.
@@ -102,7 +102,10 @@ pub fn main(args: &RosArgs) -> Result<(), NodeError> {
         return Ok(());
     }
     let settings = NodeSettings::from_args(args, cli.demo)?;
-    let discovery = Discovery::from_env()?;
+    let discovery = Discovery {
+        enclave_name: enclave_name(args.enclave()).to_string(),
+        ..Discovery::from_env()?
+    };
     let enclave = secure_enclave(args, cli.demo)?;
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)

@@ -5,7 +5,7 @@
 //! types they have no definition of.
 //!
 //! How it fits: [`crate::dds::node::run`] calls [`spawn`] once the node exists; the service runs
-//! in its own tokio task next to ros2-client's spinner and ends with the runtime. The answers
+//! in its own tokio task and ends with the runtime. The answers
 //! come from [`crate::msg::description::answer`] (the build-time descriptions of every shipped
 //! type); this module only receives requests and sends responses. Service mapping and QoS are
 //! those of ros2-client's parameter services and rmw's service default: the enhanced mapping

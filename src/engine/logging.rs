@@ -20,7 +20,7 @@ use ros2_client::Publisher;
 pub struct Site {
     /// Source file, relative to the crate (`src/engine/mod.rs`).
     pub file: &'static str,
-    /// The enclosing function's path (`metro_ride::engine::Engine::evaluate`).
+    /// The enclosing function's name (`evaluate`).
     pub function: &'static str,
     /// Line in `file`.
     pub line: u32,
@@ -29,9 +29,11 @@ pub struct Site {
 impl Site {
     /// The site of a marker function `marker_fn` (`…::f`) declared at `file:line`.
     pub fn new(file: &'static str, line: u32, marker_fn: &'static str) -> Site {
-        let function = marker_fn.strip_suffix("::f").unwrap_or(marker_fn);
-        // A closure adds `::{{closure}}`; rcl's function is the named one.
-        let function = function.trim_end_matches("::{{closure}}");
+        let path = marker_fn.strip_suffix("::f").unwrap_or(marker_fn);
+        // A closure adds `::{{closure}}`; rcl's function is the named one, without its path
+        // (as `__func__` in rclcpp).
+        let path = path.trim_end_matches("::{{closure}}");
+        let function = path.rsplit("::").next().unwrap_or(path);
         Site {
             file,
             function,
@@ -267,12 +269,10 @@ mod tests {
         assert_eq!(here.file, "src/engine/logging.rs");
         assert_eq!(
             here.function,
-            "metro_ride::engine::logging::tests::a_site_names_the_file_function_and_line_of_the_call"
+            "a_site_names_the_file_function_and_line_of_the_call"
         );
         assert_eq!(here.line, line!() - 6);
         let in_closure = (|| site!())();
-        assert!(in_closure
-            .function
-            .ends_with("::a_site_names_the_file_function_and_line_of_the_call"));
+        assert_eq!(in_closure.function, here.function);
     }
 }

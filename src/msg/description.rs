@@ -108,7 +108,8 @@ impl Described {
             .map(|d: &Described| TypeSource {
                 type_name: d.type_name.to_string(),
                 encoding: d.encoding.to_string(),
-                raw_file_contents: d.source.to_string(),
+                // rosidl keeps a source without its final newline.
+                raw_file_contents: d.source.strip_suffix('\n').unwrap_or(d.source).to_string(),
             })
             .collect()
     }

@@ -159,6 +159,12 @@ pub fn suspect_files(reason: &str) -> &'static str {
     }
 }
 
+/// The node's enclave as rcl names it, secured or not: the `--enclave` argument, else the root
+/// enclave `/` (`ROS_SECURITY_ENCLAVE_OVERRIDE` only chooses the security files).
+pub fn enclave_name(enclave_arg: Option<&str>) -> &str {
+    enclave_arg.unwrap_or("/")
+}
+
 /// The enclave directory and name, with every file present.
 fn locate(
     var: &impl Fn(&str) -> Option<String>,

@@ -1,0 +1,4 @@
+# A closed range of integers with its step.
+int64 from_value
+int64 to_value
+uint64 step

@@ -1,0 +1,3 @@
+# The names listed, and their distinct prefixes.
+string[] names
+string[] prefixes

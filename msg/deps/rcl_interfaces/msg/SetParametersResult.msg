@@ -1,0 +1,3 @@
+# Whether a set was accepted, and why not.
+bool successful
+string reason
