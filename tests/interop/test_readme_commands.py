@@ -54,12 +54,7 @@ def test_the_readme_run_command_prints_predicted_and_measured(domain_id):
     # Exactly as printed: by its path from the repository root, so the kernel picks the
     # interpreter from the shebang (the failure this guards against: `sh` choking on a bash-only
     # line in a file it sources).
-    # METRO_RIDE_NO_BUILD: the script's own `cargo build --bin metro_ride_node` resolves the
-    # dependencies' features without the dev-dependencies that test_all.sh's --all-targets build
-    # unifies in, and so rebuilds about 70 crates (over 10 min on CI's 2 cores); the node it
-    # then runs is the one test_all.sh built.
-    env = dict(os.environ, METRO_RIDE_NO_BUILD="1")
-    with Proc(argv, lifetime=150, cwd=REPO, env=env, launcher=list) as p:
+    with Proc(argv, lifetime=150, cwd=REPO, launcher=list) as p:
         # The build step is a no-op after test_all.sh's build (same profile), but may take a
         # minute on a machine that has not built yet. The first measured window closes 10 s
         # (measured_window_s) after the IMU starts; its line carries "| measured a_w".
