@@ -27,14 +27,13 @@ pub fn spawn(node: &mut Node) -> Result<(), CreateError> {
             reason: format!("service name {SERVICE_NAME}: {e}"),
         }
     })?;
-    // rmw_qos_profile_services_default: reliable, volatile, keep last 10 (as the outputs).
     let server: Server<GetTypeDescriptionRequest, GetTypeDescriptionResponse> = node
         .create_server(
             ServiceMapping::Enhanced,
             &name,
             &ServiceTypeName::new("type_description_interfaces", "GetTypeDescription"),
-            qos::output(),
-            qos::output(),
+            qos::service(),
+            qos::service(),
         )?;
     tokio::spawn(async move { serve(&server).await });
     Ok(())

@@ -63,17 +63,14 @@ impl MeasuredSide {
 
     /// New settings while the node runs: the margin and hold time from the window that closes
     /// next, the gap limit from the next sample, the harmonics from the next window on. The
-    /// window length is read at start-up only (a window in progress has no other length).
+    /// window length is a start-up parameter, so it comes back unchanged.
     pub fn set_settings(&mut self, settings: MeasuredSettings) -> Result<(), MeterError> {
         self.meter.set_gap_limit(settings.gap_limit_s)?;
         self.watch.set_hold(settings.hold_s);
         if settings.harmonics != self.settings.harmonics {
             self.next_harmonics = Some((1..=settings.harmonics).collect());
         }
-        self.settings = MeasuredSettings {
-            window_s: self.settings.window_s,
-            ..settings
-        };
+        self.settings = settings;
         Ok(())
     }
 
