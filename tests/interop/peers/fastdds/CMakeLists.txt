@@ -22,13 +22,18 @@ get_filename_component(REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../../../.." ABSOL
 file(GLOB_RECURSE MSG_FILES CONFIGURE_DEPENDS "${REPO_ROOT}/msg/*.msg")
 
 set(GEN "${CMAKE_CURRENT_BINARY_DIR}/gen")
+# The list of .msg files as a file of its own, rewritten only when the list changes: a removed
+# .msg makes no remaining input newer than the IDL, but it changes this file.
+string(REPLACE ";" "\n" MSG_LIST "${MSG_FILES}")
+file(CONFIGURE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/msg_files.txt" CONTENT "${MSG_LIST}\n")
 set(GEN_SOURCES "${GEN}/ride_types.cxx" "${GEN}/ride_typesPubSubTypes.cxx")
 set(GEN_HEADERS "${GEN}/ride_types.h" "${GEN}/ride_typesPubSubTypes.h" "${GEN}/ride_types_json.hpp")
 
 add_custom_command(
   OUTPUT "${GEN}/ride_types.idl" "${GEN}/ride_types_json.hpp"
   COMMAND "${MSG2IDL_PYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/msg2idl.py" "${GEN}"
-  DEPENDS ${MSG_FILES} "${CMAKE_CURRENT_SOURCE_DIR}/msg2idl.py"
+  DEPENDS ${MSG_FILES} "${CMAKE_CURRENT_BINARY_DIR}/msg_files.txt"
+          "${CMAKE_CURRENT_SOURCE_DIR}/msg2idl.py"
           "${CMAKE_CURRENT_SOURCE_DIR}/../msg_defs.py"
   COMMENT "msg2idl: msg/**/*.msg -> ride_types.idl"
   VERBATIM)
