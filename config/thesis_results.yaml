@@ -19,8 +19,10 @@
 #   (unweighted 0.5-20 Hz), weighted (Wk / We, 0.5-20 Hz), band (unweighted 4-8 Hz).
 # - claim: percent (the stated signed change), up_to (a change of the stated sign no larger than
 #   the value), more_than (of the stated sign and at least the value), increase, decrease, small
-#   ("little", "no", "very small" or "minimal" change), larger_than (the change's magnitude exceeds
-#   that of the `other_*` selector's).
+#   ("little", "no", "very small" or "minimal" change), changes (a change either way: "is
+#   affected by"), larger_than (the change is larger than that of the `other_*` selector's in the
+#   claim's `direction`: `decrease` = the rms falls more, `increase` = it rises more, `either` =
+#   the magnitude of change is larger).
 # - reading: which reading of an ambiguous sentence the value uses; `alternative` records the other.
 
 source: ride-thesis.txt
@@ -136,19 +138,20 @@ mode_statements:
 
 # The tyre rolling ("angular speed") frequency f_w the thesis states at a speed. With its tyre
 # radius r these imply r = v/(2π f_w) = 0.442-0.491 m, so the statements are not consistent with
-# one radius; the model uses vehicle.tyre.radius_m.
+# one radius; the model uses vehicle.tyre.radius_m (the thesis's r = 0.45 m, sec. 2.4.3).
+# `precision_hz`: half a unit of the last digit the text prints ("6 Hz": 0.5, "4.5 Hz": 0.05).
 wheel_frequency:
-  - {section: "4.4", speed_kmh: 60.0, hz: 6.0,
+  - {section: "4.4", speed_kmh: 60.0, hz: 6.0, precision_hz: 0.5,
      wording: "Force due to mass-unbalance is modeled by a deterministic function with a single frequency component occurring at tire angular frequency of 6 Hz"}
-  - {section: "4.5", speed_kmh: 50.0, hz: 4.5,
+  - {section: "4.5", speed_kmh: 50.0, hz: 4.5, precision_hz: 0.05,
      wording: "when vehicle speed was near 50 km/h (tire rolling frequency near 4.5 Hz)"}
-  - {section: "4.5", speed_kmh: 62.0, hz: 6.0,
+  - {section: "4.5", speed_kmh: 62.0, hz: 6.0, precision_hz: 0.5,
      wording: "at 6 Hz over other segments when vehicle speed was near 62 km/h (tire rolling frequency near 6 Hz)"}
-  - {section: "5.3.1", speed_kmh: 45.0, hz: 4.5,
+  - {section: "5.3.1", speed_kmh: 45.0, hz: 4.5, precision_hz: 0.05,
      wording: "at 45 km/hr, tire angular speed is near 4.5 Hz which corresponds to the resonant frequency of bogie pitch mode"}
-  - {section: "6.3 bullet 4", speed_kmh: 45.0, hz: 4.2,
+  - {section: "6.3 bullet 4", speed_kmh: 45.0, hz: 4.2, precision_hz: 0.05,
      wording: "At 45 and 75 km/h the tire angular speed corresponds to 4.2 and 7.2 Hz, respectively"}
-  - {section: "6.3 bullet 4", speed_kmh: 75.0, hz: 7.2,
+  - {section: "6.3 bullet 4", speed_kmh: 75.0, hz: 7.2, precision_hz: 0.05,
      wording: "At 45 and 75 km/h the tire angular speed corresponds to 4.2 and 7.2 Hz, respectively"}
 
 # ------------------------------------------------------------------------- secs. 5.3.1, 5.3.2
@@ -311,7 +314,7 @@ design:
     claims:
       - {axes: [vertical, pitch], measures: [overall, weighted], levels: [80, 120], claim: increase}
       - {axes: [roll], measures: [overall, weighted], levels: [80, 120], claim: decrease}
-      - {axes: [roll], measures: [overall, weighted], levels: [80], claim: larger_than, other_level: 120}
+      - {axes: [roll], measures: [overall, weighted], levels: [80], claim: larger_than, direction: decrease, other_level: 120}
   - section: "5.3.5"
     figure: "5.5(c)"
     parameter: car_pitch_inertia
@@ -338,7 +341,7 @@ design:
     claims:
       - {axes: [vertical], measures: [band], levels: [120], claim: decrease}
       - {axes: [roll], measures: [band], levels: [120], claim: increase}
-      - {axes: [pitch], measures: [band], levels: [80, 120], claim: larger_than, other_measure: overall}
+      - {axes: [pitch], measures: [band], levels: [80, 120], claim: larger_than, direction: either, other_measure: overall}
 
   - section: "5.3.7"
     figure: "5.7(a, b, c)"
@@ -346,8 +349,8 @@ design:
     wording: "Figs. 5.7(a), 5.7(b) and 5.7(c) show similar trend in all three responses. Due to 20% increase in damping there is decrease in magnitudes of responses. This decrease is more prominent in roll acceleration as compared to vertical and pitch acceleration."
     claims:
       - {axes: [vertical, roll, pitch], measures: [overall, weighted, band], levels: [120], claim: decrease}
-      - {axes: [roll], measures: [overall, weighted, band], levels: [120], claim: larger_than, other_axis: vertical}
-      - {axes: [roll], measures: [overall, weighted, band], levels: [120], claim: larger_than, other_axis: pitch}
+      - {axes: [roll], measures: [overall, weighted, band], levels: [120], claim: larger_than, direction: decrease, other_axis: vertical}
+      - {axes: [roll], measures: [overall, weighted, band], levels: [120], claim: larger_than, direction: decrease, other_axis: pitch}
 
   - section: "5.3.8"
     figure: "5.8(a, b)"
@@ -355,7 +358,7 @@ design:
     wording: "Roll and pitch acceleration show similar respective trends in figure 5.8(a and b), where roll acceleration decrease due to change of bogie mass from reference value and decrease in magnitude is more at 80% of reference value. Pitch overall and weighted acceleration increases due to increase in bogie mass. Overall vertical acceleration increases due to decrease in reference value and vice-versa for increase in bogie mass."
     claims:
       - {axes: [roll], measures: [overall, weighted], levels: [80, 120], claim: decrease}
-      - {axes: [roll], measures: [overall, weighted], levels: [80], claim: larger_than, other_level: 120}
+      - {axes: [roll], measures: [overall, weighted], levels: [80], claim: larger_than, direction: decrease, other_level: 120}
       - {axes: [pitch], measures: [overall, weighted], levels: [120], claim: increase}
       - {axes: [vertical], measures: [overall], levels: [80], claim: increase}
       - {axes: [vertical], measures: [overall], levels: [120], claim: decrease}
@@ -373,7 +376,7 @@ design:
     claims:
       - {axes: [vertical, pitch], measures: [overall, weighted, band], levels: [80, 120], claim: small}
       - {axes: [roll], measures: [overall, weighted], levels: [80, 120], claim: decrease}
-      - {axes: [roll], measures: [overall, weighted], levels: [80], claim: larger_than, other_level: 120}
+      - {axes: [roll], measures: [overall, weighted], levels: [80], claim: larger_than, direction: decrease, other_level: 120}
       - {axes: [roll], measures: [band], levels: [120], claim: increase}
 
   - section: "5.3.10"
@@ -470,19 +473,23 @@ design:
 # The optimal set: per parameter one of 80 / 100 / 120 %, "The configuration which resulted in
 # maximum decrease in overall, weighted and band rms acceleration". The text does not list the
 # levels chosen (Fig. 5.17 shows only the reductions); sec. 6.3's recommendations below are the
-# directions to compare the set with.
+# directions to compare the set with. `restated`: the same bar of Fig. 5.17 quoted again elsewhere
+# with another number; the largest such gap is the thesis's reading precision of its percentages
+# (src/verdict/, `Precision`).
 optimal_set:
   section: "5.4, Fig. 5.17; 6.3 bullet 11"
   wording: "one configuration is chosen from a set of three configurations (80% of reference value, reference value and 120% of reference value) for each design parameter. The configuration which resulted in maximum decrease in overall, weighted and band rms acceleration, is chosen as an optimal design parameter."
   reductions:
     - {axis: vertical, measure: overall, percent: 12.1, section: "5.4, Fig. 5.17(a)",
        wording: "Vertical rms acceleration decreases by 12.1%",
-       alternative: "sec. 6.3 bullet 11 gives 11 % for the unweighted and weighted vertical rms"}
+       restated: {percent: 11.0, section: "6.3 bullet 11",
+                  wording: "lower values of unweighted and weighted (vertical: 11%, roll: 50%, pitch: 14%) rms acceleration can be obtained"}}
     - {axis: roll, measure: overall, percent: 50.0, section: "5.4, Fig. 5.17(a)",
        wording: "while the roll and pitch unweighted rms accelerations decrease by 50% and 14.5%, respectively"}
     - {axis: pitch, measure: overall, percent: 14.5, section: "5.4, Fig. 5.17(a)",
        wording: "while the roll and pitch unweighted rms accelerations decrease by 50% and 14.5%, respectively",
-       alternative: "sec. 6.3 bullet 11 gives 14 %"}
+       restated: {percent: 14.0, section: "6.3 bullet 11",
+                  wording: "lower values of unweighted and weighted (vertical: 11%, roll: 50%, pitch: 14%) rms acceleration can be obtained"}}
     - {axis: vertical, measure: weighted, percent: 11.0, section: "6.3 bullet 11 (Fig. 5.17(b))",
        wording: "lower values of unweighted and weighted (vertical: 11%, roll: 50%, pitch: 14%) rms acceleration can be obtained",
        alternative: "sec. 5.4 says only 'similar decrease' to the overall 12.1 %"}
@@ -500,23 +507,41 @@ optimal_set:
 # ------------------------------------------------------------------------------------ sec. 6.3
 # The conclusions, by bullet, with the sections behind them. `summary` is the one-line form the
 # study's summary table prints; `wording` the thesis's sentence(s).
+#
+# A bullet is judged only on rows about its own claim: its own `design` claims below (the
+# bullet's sentence read as changes at 80 / 120 %, in the form of the design claims above), the
+# rows of the other tables quoted from the bullet (section "6.3 bullet N": the speed orderings,
+# tyre rolling and mode frequencies of bullet 4, the load orderings of bullet 5, the range of
+# bullet 3, the recommended directions), and the tables named in `judged_by`
+# (`measured_frequencies`: Table 4.3's measured column and the text's measured frequencies;
+# `optimal_set`: the reductions of sec. 5.4 / Fig. 5.17).
 conclusions:
   - id: coupling
     bullet: 1
     sections: "5.3.4, 5.3.5"
     summary: "Roll rms is affected by the car pitch inertia and pitch rms by the car roll inertia: a 3-D model is needed for the couplings."
     wording: "roll rms acceleration of the car is affected by changes in pitch mass moment of inertia of the car and similarly, pitch rms acceleration is affected by changes in roll mass moment of inertia, which suggests that a three dimensional mathematical model is necessary to understand the dynamic couplings involved in different planes."
+    design:
+      - parameter: car_pitch_inertia
+        claims:
+          - {axes: [roll], measures: [overall, weighted], levels: [80, 120], claim: changes}
+      - parameter: car_roll_inertia
+        claims:
+          - {axes: [pitch], measures: [overall, weighted], levels: [80, 120], claim: changes}
   - id: validation
     bullet: 2
     sections: "ch. 4"
     summary: "The model reproduces all major frequency components of the measured response."
     wording: "The ride dynamic mathematical model of the metro car developed in this dissertation was able to reproduce all the major frequency components in the frequency range of interest."
+    judged_by: [measured_frequencies]
   - id: magnitude
     bullet: 3
     sections: "5.3.1, 5.3.2"
     summary: "The weighted vertical rms lies in 0.38-0.63 m/s²: a little to fairly uncomfortable (ISO 2631-1 Annex C)."
     wording: "The magnitude of weighted rms acceleration in the vertical direction for the metro car lies in the 0.38-0.63 m/s^2 range. [...] The weighted rms acceleration produced by the metro car lies in the little to fairly uncomfortable zone."
     range_m_per_s2: [0.38, 0.63]
+    # Printed to 0.01 m/s².
+    range_precision_m_per_s2: 0.005
     # The ISO 2631-1 Annex C ranges the bullet quotes.
     comfort_ranges:
       - {label: "a little uncomfortable", low_m_per_s2: 0.315, high_m_per_s2: 0.63}
@@ -531,41 +556,82 @@ conclusions:
     sections: "5.3.2, 5.3.3"
     summary: "Vertical rms is lowest at full load; more passenger load and car mass improve the ride."
     wording: "Thus, it could be concluded that increase in passenger load and car mass enhances the overall ride quality of the metro vehicle."
+    design:
+      - parameter: car_mass
+        claims:
+          - {axes: [vertical], measures: [overall, weighted], levels: [120], claim: decrease}
   - id: springs
     bullet: 6
     sections: "5.3.6, 5.3.7"
     summary: "Overall and weighted vertical rms decrease with softer and more damped elastomeric springs."
     wording: "Overall and weighted vertical ride rms acceleration decreases due to decrease in stiffness and increase in damping of the elastomeric springs. Therefore, the ride quality of the metro vehicle can be enhanced with a suspension system having softer springs and higher damping."
+    design:
+      - parameter: spring_stiffness
+        claims:
+          - {axes: [vertical], measures: [overall, weighted], levels: [80], claim: decrease}
+      - parameter: spring_damping
+        claims:
+          - {axes: [vertical], measures: [overall, weighted], levels: [120], claim: decrease}
   - id: car_roll_inertia
     bullet: 7
     sections: "5.3.4"
     summary: "Changing the car roll inertia either way from nominal decreases the roll rms."
     wording: "Change in car roll mass moment of inertia from its nominal value decreases roll rms acceleration."
+    design:
+      - parameter: car_roll_inertia
+        claims:
+          - {axes: [roll], measures: [overall, weighted], levels: [80, 120], claim: decrease}
   - id: unsprung_masses
     bullet: 8
     sections: "5.3.8, 5.3.13"
     summary: "Weighted vertical rms rises with either change of bogie and axle mass, but the 4-8 Hz band rms and the roll rms fall with 20 % lighter bogies and axles: lighter bogies and axles are better."
     wording: "The weighted rms acceleration in the vertical direction increases due to either increase or decrease in the nominal value of the bogie and axle mass. However, the rms acceleration in the 4-8 Hz frequency range decreases due to decrease in bogie and axle masses. The roll rms acceleration of the car also decreases due to 20% decrease in the masses of axle and bogie. It could thus be concluded that [...] lighter bogie and axles are required."
+    design:
+      - parameter: bogie_mass
+        claims: &unsprung_mass
+          - {axes: [vertical], measures: [weighted], levels: [80, 120], claim: increase}
+          - {axes: [vertical], measures: [band], levels: [80], claim: decrease}
+          - {axes: [roll], measures: [overall, weighted], levels: [80], claim: decrease}
+      - parameter: axle_mass
+        claims: *unsprung_mass
   - id: rubber_mounts
     bullet: 9
     sections: "5.3.11, 5.3.12"
     summary: "Weighted vertical rms is minimal at the nominal rubber-mount stiffness and damping; weighted roll rms falls with either change; stiffer, less damped mounts reduce roll at a small vertical cost."
     wording: "The weighted rms acceleration in the vertical direction are minimum at the nominal value of rubber mount stiffness and damping, while the weighted rms roll acceleration decreases significantly with either increase or decrease in the nominal value of rubber mount stiffness and damping. Therefore, roll vibration of the metro car can be reduced with a suspension element with higher stiffness and lower damping, at a small cost of increasing the vertical response."
+    design:
+      - parameter: rubber_mount_stiffness
+        claims: &rubber_mount
+          - {axes: [vertical], measures: [weighted], levels: [80, 120], claim: increase}
+          - {axes: [roll], measures: [weighted], levels: [80, 120], claim: decrease}
+      - parameter: rubber_mount_damping
+        claims: *rubber_mount
   - id: tyre_stiffness
     bullet: 10
     sections: "5.3.15"
     summary: "Softer tyres lower the overall and weighted vertical and roll rms (and stiffer tyres raise them, sec. 5.3.15)."
     wording: "Due to decrease in tire stiffness the overall and weighted vertical and roll rms acceleration decreases, suggesting a better ride quality of the metro car by employing tires with stiffness values lower when compared to the existing tires."
+    design:
+      - parameter: tyre_stiffness
+        claims:
+          - {axes: [vertical, roll], measures: [overall, weighted], levels: [80], claim: decrease}
   - id: tyre_damping
     bullet: 10
     sections: "5.3.16"
     summary: "Tyre damping matters more for roll than for vertical; less tyre damping lowers roll but slightly raises the 4-8 Hz vertical rms."
     wording: "The effect of tire damping is more pronounced in roll rms acceleration as compared to the vertical rms acceleration of the car. It is observed that in order to decrease the roll vibration of the car the damping value of the tire should be decreased, while, decreased damping would result in slight increase in the vertical rms acceleration in the 4-8 Hz frequency range."
+    design:
+      - parameter: tyre_damping
+        claims:
+          - {axes: [roll], measures: [overall, weighted], levels: [80, 120], claim: larger_than, direction: either, other_axis: vertical}
+          - {axes: [roll], measures: [overall, weighted], levels: [80], claim: decrease}
+          - {axes: [vertical], measures: [band], levels: [80], claim: increase}
   - id: optimal_set
     bullet: 11
     sections: "5.4, Fig. 5.17"
     summary: "The optimal ±20 % set lowers the overall and weighted rms by about 11 % vertical, 50 % roll, 14 % pitch, and the 4-8 Hz band rms by 27 %, 30 %, 9.6 %."
     wording: "By employing optimal set of parameters (varied in the range of ±20% of the nominal value) lower values of unweighted and weighted (vertical: 11%, roll: 50%, pitch: 14%) rms acceleration can be obtained in vertical, roll and pitch directions. The optimal parameters result in decreasing the vertical, roll and pitch acceleration by 27%, 30% and 9.6%, respectively, in the 4-8 Hz frequency range."
+    judged_by: [optimal_set]
 
 # The direction sec. 6.3 recommends for a design parameter (higher / lower than nominal, or
 # away_from_nominal: either way), compared with the levels of our optimal set. Parameters without

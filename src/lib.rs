@@ -34,6 +34,8 @@
 //! - [`study`]: the parametric study of the thesis's chapter 5 and the optimal parameter sets
 //!   (one table row per design parameter in `study::parameter`); it computes, nothing more.
 //! - [`thesis`]: the thesis's numeric results (`config/thesis_results.yaml`, their one source).
+//! - [`verdict`]: the rules that judge a model value against a thesis result, each tolerance
+//!   with its reason, and when a comparison cannot test the model or restates a calibration.
 //! - [`validate`] and [`study_report`]: the model against every thesis number
 //!   (`docs/validation.md`); the study's CSV, JSON, Markdown and SVG outputs with the sec. 6.3
 //!   conclusions checked against it (`study_report::findings`).
@@ -86,3 +88,4 @@ pub mod thesis;
 pub mod units;
 pub mod validate;
 mod vector_width;
+pub mod verdict;

@@ -126,6 +126,8 @@ pub struct WheelFrequency {
     pub section: String,
     pub speed_kmh: f64,
     pub hz: f64,
+    /// Half a unit of the last digit the text prints (Hz).
+    pub precision_hz: f64,
     pub wording: String,
 }
 
@@ -200,8 +202,22 @@ pub enum ChangeClaim {
     Decrease,
     /// Little or no change.
     Small,
-    /// |change| exceeds that of the `other_*` selector.
+    /// A change either way ("is affected by").
+    Changes,
+    /// The change exceeds that of the `other_*` selector in the claim's `direction`.
     LargerThan,
+}
+
+/// Which way a [`ChangeClaim::LargerThan`] compares two changes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ChangeDirection {
+    /// The rms rises more.
+    Increase,
+    /// The rms falls more.
+    Decrease,
+    /// The magnitude of change is larger, whichever way.
+    Either,
 }
 
 impl ChangeClaim {
@@ -243,6 +259,17 @@ pub struct DesignClaim {
     pub other_axis: Option<Axis>,
     #[serde(default)]
     pub other_measure: Option<Measure>,
+    /// Which way `larger_than` compares (that claim only).
+    #[serde(default)]
+    pub direction: Option<ChangeDirection>,
+}
+
+/// Design claims about one parameter (a sec. 6.3 conclusion's own claims).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParameterClaims {
+    pub parameter: Parameter,
+    pub claims: Vec<DesignClaim>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -264,6 +291,28 @@ pub struct ThesisReduction {
     pub wording: String,
     #[serde(default)]
     pub alternative: Option<String>,
+    /// The same reduction quoted again elsewhere in the thesis with another number.
+    #[serde(default)]
+    pub restated: Option<Restatement>,
+}
+
+/// A number the thesis quotes a second time, elsewhere.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Restatement {
+    pub percent: f64,
+    pub section: String,
+    pub wording: String,
+}
+
+/// A table of the validation report that a conclusion is judged on besides its own rows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RowGroup {
+    /// Table 4.3's measured column and the text's measured mode frequencies.
+    MeasuredFrequencies,
+    /// The optimal set's reductions (sec. 5.4, Fig. 5.17).
+    OptimalSet,
 }
 
 /// An ISO 2631-1 Annex C range as sec. 6.3 quotes it.
@@ -286,8 +335,17 @@ pub struct Conclusion {
     pub wording: String,
     #[serde(default)]
     pub range_m_per_s2: Option<[f64; 2]>,
+    /// Half a unit of the last digit of `range_m_per_s2` as printed (m/s²).
+    #[serde(default)]
+    pub range_precision_m_per_s2: Option<f64>,
     #[serde(default)]
     pub comfort_ranges: Vec<ComfortRange>,
+    /// The bullet's own claims, as changes at 80 / 120 % of nominal.
+    #[serde(default)]
+    pub design: Vec<ParameterClaims>,
+    /// Tables of the report the bullet is judged on besides its own rows.
+    #[serde(default)]
+    pub judged_by: Vec<RowGroup>,
 }
 
 impl Conclusion {
@@ -425,24 +483,39 @@ impl ThesisResults {
         }
         for (i, s) in self.design.iter().enumerate() {
             for (j, c) in s.claims.iter().enumerate() {
-                let at = format!("design[{i}].claims[{j}]");
-                if c.axes.is_empty() || c.measures.is_empty() || c.levels.is_empty() {
-                    return bad(format!("{at}: axes, measures and levels must not be empty"));
+                check_design_claim(c, &format!("design[{i}].claims[{j}]"))?;
+            }
+        }
+        for (i, c) in self.conclusions.iter().enumerate() {
+            for (j, p) in c.design.iter().enumerate() {
+                for (k, claim) in p.claims.iter().enumerate() {
+                    check_design_claim(
+                        claim,
+                        &format!("conclusions[{i}].design[{j}].claims[{k}]"),
+                    )?;
                 }
-                let levels = c.levels.iter().chain(c.other_level.iter());
-                if levels.clone().any(|l| *l != 80 && *l != 120) {
-                    return bad(format!("{at}: levels are 80 or 120 (% of nominal)"));
-                }
-                if c.claim.needs_value() != c.value.is_some() {
-                    return bad(format!(
-                        "{at}: a value goes with percent, up_to and more_than only"
-                    ));
-                }
-                let other =
-                    c.other_level.is_some() || c.other_axis.is_some() || c.other_measure.is_some();
-                if (c.claim == ChangeClaim::LargerThan) != other {
-                    return bad(format!("{at}: other_* go with larger_than only"));
-                }
+            }
+            if c.range_m_per_s2.is_some() != c.range_precision_m_per_s2.is_some() {
+                return bad(format!(
+                    "conclusions[{i}]: range_m_per_s2 and range_precision_m_per_s2 go together"
+                ));
+            }
+        }
+        // The percentages' reading precision is the gap between a restated bar's two numbers
+        // (src/verdict/, `Precision`): at least one must differ.
+        if !self
+            .optimal_set
+            .reductions
+            .iter()
+            .any(|r| r.restated.as_ref().is_some_and(|s| s.percent != r.percent))
+        {
+            return bad("optimal_set: no reduction is restated with another number".into());
+        }
+        for (i, w) in self.wheel_frequency.iter().enumerate() {
+            if !(w.precision_hz > 0.0 && w.precision_hz < w.hz) {
+                return bad(format!(
+                    "wheel_frequency[{i}]: precision_hz must be positive and below hz"
+                ));
             }
         }
         for (i, s) in self.operating.iter().enumerate() {
@@ -461,6 +534,27 @@ impl ThesisResults {
         }
         Ok(())
     }
+}
+
+/// What the types cannot say about one design claim.
+fn check_design_claim(c: &DesignClaim, at: &str) -> Result<(), ThesisError> {
+    let bad = |m: String| Err(ThesisError::Invalid(format!("{at}: {m}")));
+    if c.axes.is_empty() || c.measures.is_empty() || c.levels.is_empty() {
+        return bad("axes, measures and levels must not be empty".into());
+    }
+    let levels = c.levels.iter().chain(c.other_level.iter());
+    if levels.clone().any(|l| *l != 80 && *l != 120) {
+        return bad("levels are 80 or 120 (% of nominal)".into());
+    }
+    if c.claim.needs_value() != c.value.is_some() {
+        return bad("a value goes with percent, up_to and more_than only".into());
+    }
+    let other = c.other_level.is_some() || c.other_axis.is_some() || c.other_measure.is_some();
+    let larger = c.claim == ChangeClaim::LargerThan;
+    if larger != other || larger != c.direction.is_some() {
+        return bad("other_* and direction go with larger_than only, and it needs both".into());
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -526,6 +620,16 @@ mod tests {
         );
         assert!(ThesisResults::from_yaml_str(&text).is_err());
         let text = THESIS_RESULTS_YAML.replacen("family: car_roll,", "family: car_rol,", 1);
+        assert!(ThesisResults::from_yaml_str(&text).is_err());
+        // "Larger than" says which way; a conclusion's own claims are checked like the others.
+        let text =
+            THESIS_RESULTS_YAML.replacen("direction: decrease, other_level", "other_level", 1);
+        assert!(ThesisResults::from_yaml_str(&text).is_err());
+        let text = THESIS_RESULTS_YAML.replacen(
+            "{axes: [roll], measures: [overall, weighted], levels: [80, 120], claim: changes}",
+            "{axes: [roll], measures: [overall, weighted], levels: [80, 100], claim: changes}",
+            1,
+        );
         assert!(ThesisResults::from_yaml_str(&text).is_err());
     }
 }

@@ -25,7 +25,7 @@
 pub mod optimise;
 pub mod parameter;
 
-pub use parameter::{apply_factors, Group, Parameter, N_PARAMETER};
+pub use parameter::{apply_factors, Group, Parameter, Plane, N_PARAMETER};
 
 use crate::comfort::metrics::{PITCH_COMFORT_FACTOR_M_PER_RAD, ROLL_COMFORT_FACTOR_M_PER_RAD};
 use crate::evaluate::{AxisMetrics, EvaluateError, Evaluator, ModeSummary, OperatingPoint};

@@ -7,6 +7,7 @@
 //! [`Config`], from which the row derives both the YAML path string and the accessors, so the
 //! path that the tables print is the path that the case changes.
 
+use super::Axis;
 use crate::params::Config;
 use serde::{Deserialize, Serialize};
 
@@ -67,6 +68,31 @@ macro_rules! field {
     };
 }
 
+/// The motions a design parameter belongs to. The car is left/right symmetric but for the
+/// springs' small offsets (docs/study.md, bullet 1), so its motions split into two sets that
+/// barely couple: bounce and pitch (vertical plane, front/rear) and roll with lateral (transverse
+/// plane). A roll or pitch inertia belongs to one set; a mass, stiffness or damper to both.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Plane {
+    /// Bounce and pitch: the vertical and pitch axes.
+    BouncePitch,
+    /// Roll and lateral: the roll axis.
+    RollLateral,
+    /// Both sets.
+    Both,
+}
+
+impl Plane {
+    /// Whether motions of this set can reach `axis` (a one-set parameter reaches only its own).
+    pub fn reaches(self, axis: Axis) -> bool {
+        match self {
+            Plane::Both => true,
+            Plane::BouncePitch => matches!(axis, Axis::Vertical | Axis::Pitch),
+            Plane::RollLateral => axis == Axis::Roll,
+        }
+    }
+}
+
 /// Everything known about one design parameter: one row of [`PARAMETERS`].
 #[derive(Debug, Clone, Copy)]
 pub struct ParameterFacts {
@@ -75,6 +101,8 @@ pub struct ParameterFacts {
     /// SI unit of the field.
     pub unit: &'static str,
     pub field: Field,
+    /// The motions it belongs to.
+    pub plane: Plane,
 }
 
 /// The design parameters in the thesis's order (the order of [`Parameter`], checked at compile
@@ -95,6 +123,7 @@ pub const PARAMETERS: [ParameterFacts; N_PARAMETER] = [
         },
         unit: "kg",
         field: field!(vehicle.car_body.mass_kg),
+        plane: Plane::Both,
     },
     ParameterFacts {
         parameter: Parameter::CarRollInertia,
@@ -106,6 +135,7 @@ pub const PARAMETERS: [ParameterFacts; N_PARAMETER] = [
         },
         unit: "kg·m²",
         field: field!(vehicle.car_body.roll_inertia_kg_m2),
+        plane: Plane::RollLateral,
     },
     ParameterFacts {
         parameter: Parameter::CarPitchInertia,
@@ -117,6 +147,7 @@ pub const PARAMETERS: [ParameterFacts; N_PARAMETER] = [
         },
         unit: "kg·m²",
         field: field!(vehicle.car_body.pitch_inertia_kg_m2),
+        plane: Plane::BouncePitch,
     },
     ParameterFacts {
         parameter: Parameter::SpringStiffness,
@@ -128,6 +159,7 @@ pub const PARAMETERS: [ParameterFacts; N_PARAMETER] = [
         },
         unit: "N/m",
         field: field!(vehicle.elastomeric_spring.stiffness_n_per_m),
+        plane: Plane::Both,
     },
     ParameterFacts {
         parameter: Parameter::SpringDamping,
@@ -139,6 +171,7 @@ pub const PARAMETERS: [ParameterFacts; N_PARAMETER] = [
         },
         unit: "N·s/m",
         field: field!(vehicle.elastomeric_spring.damping_n_s_per_m),
+        plane: Plane::Both,
     },
     ParameterFacts {
         parameter: Parameter::BogieMass,
@@ -150,6 +183,7 @@ pub const PARAMETERS: [ParameterFacts; N_PARAMETER] = [
         },
         unit: "kg",
         field: field!(vehicle.bogie.mass_kg),
+        plane: Plane::Both,
     },
     ParameterFacts {
         parameter: Parameter::BogieRollInertia,
@@ -161,6 +195,7 @@ pub const PARAMETERS: [ParameterFacts; N_PARAMETER] = [
         },
         unit: "kg·m²",
         field: field!(vehicle.bogie.roll_inertia_kg_m2),
+        plane: Plane::RollLateral,
     },
     ParameterFacts {
         parameter: Parameter::BogiePitchInertia,
@@ -172,6 +207,7 @@ pub const PARAMETERS: [ParameterFacts; N_PARAMETER] = [
         },
         unit: "kg·m²",
         field: field!(vehicle.bogie.pitch_inertia_kg_m2),
+        plane: Plane::BouncePitch,
     },
     ParameterFacts {
         parameter: Parameter::RubberMountStiffness,
@@ -183,6 +219,7 @@ pub const PARAMETERS: [ParameterFacts; N_PARAMETER] = [
         },
         unit: "N/m",
         field: field!(vehicle.rubber_mount.stiffness_n_per_m),
+        plane: Plane::Both,
     },
     ParameterFacts {
         parameter: Parameter::RubberMountDamping,
@@ -194,6 +231,7 @@ pub const PARAMETERS: [ParameterFacts; N_PARAMETER] = [
         },
         unit: "N·s/m",
         field: field!(vehicle.rubber_mount.damping_n_s_per_m),
+        plane: Plane::Both,
     },
     ParameterFacts {
         parameter: Parameter::AxleMass,
@@ -205,6 +243,7 @@ pub const PARAMETERS: [ParameterFacts; N_PARAMETER] = [
         },
         unit: "kg",
         field: field!(vehicle.axle.mass_kg),
+        plane: Plane::Both,
     },
     ParameterFacts {
         parameter: Parameter::AxleRollInertia,
@@ -216,6 +255,7 @@ pub const PARAMETERS: [ParameterFacts; N_PARAMETER] = [
         },
         unit: "kg·m²",
         field: field!(vehicle.axle.roll_inertia_kg_m2),
+        plane: Plane::RollLateral,
     },
     ParameterFacts {
         parameter: Parameter::TyreStiffness,
@@ -227,6 +267,7 @@ pub const PARAMETERS: [ParameterFacts; N_PARAMETER] = [
         },
         unit: "N/m",
         field: field!(vehicle.tyre.stiffness_n_per_m),
+        plane: Plane::Both,
     },
     ParameterFacts {
         parameter: Parameter::TyreDamping,
@@ -238,6 +279,7 @@ pub const PARAMETERS: [ParameterFacts; N_PARAMETER] = [
         },
         unit: "N·s/m",
         field: field!(vehicle.tyre.damping_n_s_per_m),
+        plane: Plane::Both,
     },
 ];
 
@@ -301,6 +343,17 @@ impl Parameter {
     /// SI unit of the field.
     pub fn unit(self) -> &'static str {
         self.facts().unit
+    }
+
+    /// The motions it belongs to.
+    pub fn plane(self) -> Plane {
+        self.facts().plane
+    }
+
+    /// Whether it is a damping coefficient (unit N·s/m): under modal damping it changes no
+    /// mode's damping ratio.
+    pub fn is_damping(self) -> bool {
+        self.unit() == "N·s/m"
     }
 
     /// The field this parameter scales.

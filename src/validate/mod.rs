@@ -1,6 +1,6 @@
 //! The validation report (`metro_ride validate`, `docs/validation.md`): every result of the thesis
 //! in `config/thesis_results.yaml` ([`crate::thesis`]) beside the model's, under the default
-//! configuration and each [`Variant`], with a verdict by a stated rule ([`rules`]).
+//! configuration and each [`Variant`], with a verdict by a stated rule ([`crate::verdict`]).
 //!
 //! Per variant it runs what the thesis's numbers need and no more ([`run_variant`]): the modes at
 //! full load, the operating points of secs. 5.3.1-5.3.2 (one evaluator), the 28 design cases of
@@ -16,7 +16,6 @@
 //! byte-stable for a given configuration and build.
 
 pub mod report;
-pub mod rules;
 
 use crate::comfort::ComfortError;
 use crate::comfort::WeightingScheme;
@@ -27,6 +26,7 @@ use crate::study::optimise::{discrete_optimum, Optimum};
 use crate::study::{run_cases, CaseResult, Evaluation, Metrics, StudyError, StudySettings};
 use crate::thesis::{family, OperatingGroup, ThesisError, ThesisResults, THESIS_RESULTS_YAML};
 use crate::units::KMH_PER_M_PER_S;
+use crate::verdict::Precision;
 use indicatif::ProgressBar;
 use std::path::{Path, PathBuf};
 
@@ -207,6 +207,8 @@ pub struct LoadRow {
 #[derive(Debug, Clone)]
 pub struct Validation {
     pub thesis: ThesisResults,
+    /// The thesis's reading precision, from the data file.
+    pub precision: Precision,
     pub settings: StudySettings,
     pub runs: Vec<VariantRun>,
     /// The default reading (Table 4.1 at full load) and the empty-car reading.
@@ -383,6 +385,7 @@ pub fn settings() -> StudySettings {
 /// Runs every variant and both load readings on `base`.
 pub fn run(base: &Config) -> Result<Validation, ValidateError> {
     let thesis = ThesisResults::from_yaml_str(THESIS_RESULTS_YAML)?;
+    let precision = Precision::of(&thesis)?;
     let settings = settings();
     let runs = variants(base)
         .into_iter()
@@ -395,6 +398,7 @@ pub fn run(base: &Config) -> Result<Validation, ValidateError> {
     ];
     Ok(Validation {
         thesis,
+        precision,
         settings,
         runs,
         load_readings,

@@ -3,12 +3,14 @@
 //! the tallies per variant, the largest differences and the sec. 6.3 conclusions by bullet on
 //! top. Numbers have fixed digits so the file is byte-stable.
 
+mod claims;
 mod tables;
 
-use super::rules::{self, Verdict};
 use super::{ValidateError, Validation};
 use crate::study::Parameter;
-use crate::thesis::OrderClaim;
+use crate::thesis::{Conclusion, OrderClaim};
+use crate::verdict::{self, Verdict};
+use claims::*;
 use std::fmt::Write as _;
 use tables::*;
 
@@ -45,32 +47,85 @@ fn write_quotes(out: &mut String, quotes: &[String], from: usize) {
     out.push('\n');
 }
 
-fn tally(rows: &[&Row], variant: usize) -> [usize; 4] {
-    let mut n = [0; 4];
+/// The count of each verdict of [`Verdict::ALL`] in one variant's column.
+fn tally(rows: &[&Row], variant: usize) -> [usize; Verdict::ALL.len()] {
+    let mut n = [0; Verdict::ALL.len()];
     for r in rows {
         if let Some(c) = r.cells.get(variant) {
-            let k = Verdict::ALL
-                .iter()
-                .position(|x| *x == c.verdict)
-                .unwrap_or(3);
-            n[k] += 1;
+            if let Some(k) = Verdict::ALL.iter().position(|x| *x == c.verdict) {
+                n[k] += 1;
+            }
         }
     }
     n
 }
 
-fn tally_text(n: [usize; 4]) -> String {
-    format!("{} / {} / {} / {}", n[0], n[1], n[2], n[3])
+fn tally_text(n: [usize; Verdict::ALL.len()]) -> String {
+    n.map(|k| k.to_string()).join(" / ")
 }
 
-/// Whether a row's section belongs to a conclusion's list of sections ("5.3.4, 5.3.5").
-fn in_sections(row: &Row, sections: &str, bullet: u32) -> bool {
-    let bullet_tag = format!("6.3 bullet {bullet}");
-    row.section == bullet_tag
-        || sections
-            .split(',')
-            .map(str::trim)
-            .any(|s| row.section == s || (s == "ch. 4" && row.section == "4.2"))
+/// The verdicts in the tallies' order.
+fn tally_legend() -> String {
+    Verdict::ALL.map(Verdict::word).join(" / ")
+}
+
+/// Whether a row is about a conclusion's own claim: one of its own claims or a row quoted from
+/// the bullet (its section), or a row of a table the bullet is judged on.
+fn about(row: &Row, c: &Conclusion) -> bool {
+    let own_parameter = row
+        .parameter
+        .is_none_or(|p| c.design.iter().any(|d| d.parameter == p));
+    (row.section == format!("6.3 bullet {}", c.bullet) && own_parameter)
+        || row.group.is_some_and(|g| c.judged_by.contains(&g))
+}
+
+/// What a verdict means, when a comparison is not testable or calibrated, and each tolerance
+/// with its reason.
+fn write_rules(out: &mut String, v: &Validation) {
+    out.push_str("## Verdicts and rules\n\n");
+    out.push_str(
+        "Before its rule, each comparison is asked whether our value can say anything about the \
+         thesis's (`src/verdict/`):\n\n\
+         - *not testable*: the model has no mechanism for the effect, so our value can neither \
+         confirm nor refute it. A roll inertia read on the vertical or pitch rms, or a pitch inertia \
+         on the roll rms: bounce/pitch and roll are separate motions of the car (the springs' \
+         offsets couple them by less than 1e-4), which the model confirms case by case (a change \
+         below the tolerance below). A damper under modal damping: every mode keeps the ζ of \
+         `damping.modal_ratios`, so a damper's value reaches no ζ (the `elements` column tests \
+         these claims). Table 4.3's ζ under modal damping: an input. The note says why.\n\
+         - *calibrated*: the configuration was chosen to reproduce the value. Counted apart, never \
+         as agreement:\n",
+    );
+    for (family, why) in verdict::CALIBRATED_MODES {
+        let _ = writeln!(out, "  - {}: {}.", family.name(), escape(why));
+    }
+    out.push_str(
+        "\nOtherwise the rule decides: *agrees*; *sign only*, the direction right and the size \
+         outside the tolerance; *differs*; *n/a* where the model has no counterpart. The \
+         tolerances, each with its reason:\n\n| kind of result | tolerance | why |\n|---|---|---|\n",
+    );
+    for t in verdict::tolerances(&v.precision) {
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} |",
+            escape(t.kind),
+            escape(&t.tolerance),
+            escape(t.reason)
+        );
+    }
+    out.push_str(
+        "\n- Changes are 100·(rms at the level / nominal rms − 1) %, negative = lower. \"Up to x\" \
+         agrees with a change of x's sign of at least the minimum and at most |x| plus the \
+         tolerance; \"more than x\" with at least |x| less it. \"Falls more than\" (or \"rises more \
+         than\") needs a change that way of at least the minimum that also exceeds the other change \
+         that way by the minimum; the way right but not larger is *sign only*.\n\
+         - Reductions of the optimal set (positive = lower rms) are judged on their size alone: \
+         each level is the best of three for the objective, so a positive reduction is what the \
+         selection makes, not a finding. A recommended direction agrees when our optimal set moves \
+         the parameter that way.\n\
+         - Table 4.3's rows are matched to our modes by rank in frequency order (as `metro_ride \
+         modes`), and so are the text's mode frequencies, through the table row they are about.\n\n",
+    );
 }
 
 /// The whole report.
@@ -91,6 +146,7 @@ pub fn markdown(v: &Validation) -> Result<String, ValidateError> {
     let reds = reductions(v);
     let dirs = directions(v);
     let ecc = eccentricities(v);
+    let own = conclusions(v);
 
     let mut all: Vec<&Row> = Vec::new();
     for t in [
@@ -111,6 +167,7 @@ pub fn markdown(v: &Validation) -> Result<String, ValidateError> {
     }
     all.extend(reds.rows.iter());
     all.extend(dirs.rows.iter());
+    all.extend(own.rows.iter());
 
     let mut out = String::from("# Validation against the thesis\n\n");
     out.push_str(
@@ -145,41 +202,13 @@ pub fn markdown(v: &Validation) -> Result<String, ValidateError> {
         100.0 * s.design_load,
         s.objective.description()
     );
-    out.push_str("## Rules\n\n");
-    let _ = writeln!(
-        out,
-        "- Frequencies agree within {:.0} % relative; damping ratios within ±{:.3} or {:.0} % of the \
-         thesis's value, whichever is larger; rms magnitudes within {:.0} %.",
-        100.0 * rules::FREQUENCY_TOLERANCE,
-        rules::DAMPING_ABSOLUTE,
-        100.0 * rules::DAMPING_RELATIVE,
-        100.0 * rules::MAGNITUDE_TOLERANCE
-    );
-    let _ = writeln!(
-        out,
-        "- Changes are 100·(rms at the level / nominal rms − 1) %, negative = lower. A stated percentage \
-         agrees when ours has its sign and lies within {:.1} percentage points or {:.0} % of it, whichever \
-         is larger; with the sign right but the size not, the verdict is *sign only*. \"Up to x\" agrees \
-         with the sign of x and at most |x| plus that tolerance, \"more than x\" with at least |x| less it.",
-        rules::PERCENT_POINTS,
-        100.0 * rules::PERCENT_RELATIVE
-    );
-    let _ = writeln!(
-        out,
-        "- A stated direction (increase, decrease, an ordering of speeds or loads) needs a change of at \
-         least {:.0} % that way; \"little or no change\" agrees below {:.0} %; \"larger than\" compares \
-         magnitudes of change.",
-        rules::NEGLIGIBLE_PERCENT,
-        rules::SMALL_PERCENT
-    );
-    out.push_str(
-        "- Reductions of the optimal set follow the percentage rule (positive = lower rms). A \
-         recommended direction agrees when our optimal set moves the parameter that way.\n\
-         - Table 4.3's rows are matched to our modes by rank in frequency order (as `metro_ride modes`), \
-         and so are the text's mode frequencies, through the table row they are about.\n\n",
-    );
+    write_rules(&mut out, v);
 
-    out.push_str("## Summary\n\nVerdicts per variant: agrees / sign only / differs / n/a.\n\n");
+    let _ = writeln!(
+        out,
+        "## Summary\n\nVerdicts per variant: {}.\n",
+        tally_legend()
+    );
     out.push_str("| results |");
     for r in &v.runs {
         let _ = write!(out, " {} |", r.variant.key);
@@ -213,6 +242,10 @@ pub fn markdown(v: &Validation) -> Result<String, ValidateError> {
         (
             "optimal set: reductions and directions (5.4, 6.3)",
             reds.rows.iter().chain(dirs.rows.iter()).collect(),
+        ),
+        (
+            "sec. 6.3 conclusions' own claims",
+            own.rows.iter().collect(),
         ),
         ("all", all.clone()),
     ];
@@ -259,25 +292,32 @@ pub fn markdown(v: &Validation) -> Result<String, ValidateError> {
     write_reasons(&mut out, v);
 
     out.push_str("## Sec. 6.3 conclusions by bullet\n\n");
-    out.push_str(
-        "The rows behind each conclusion (those of its sections below), tallied per variant as \
-         agrees / sign only / differs / n/a.\n\n| bullet | conclusion |",
+    let _ = write!(
+        out,
+        "Each conclusion is judged on the rows about its own claim only: its own claims (the \
+         bullet's sentence as changes at 80 / 120 %, in \"Sec. 6.3 conclusions' own claims\" \
+         below), the rows quoted from the bullet in the other tables (its section), and the table it \
+         names (bullet 2: the measured frequencies; bullet 11: the optimal set's reductions). \
+         Tallied per variant as {}.\n\n| bullet | conclusion | rows |",
+        tally_legend()
     );
     for r in &v.runs {
         let _ = write!(out, " {} |", r.variant.key);
     }
-    out.push_str("\n|---|---|");
+    out.push_str("\n|---|---|---|");
     for _ in &v.runs {
         out.push_str("---|");
     }
     out.push('\n');
     for c in &v.thesis.conclusions {
-        let rows: Vec<&Row> = all
-            .iter()
-            .copied()
-            .filter(|r| in_sections(r, &c.sections, c.bullet))
-            .collect();
-        let _ = write!(out, "| {} | {} |", c.source(), escape(&c.summary));
+        let rows: Vec<&Row> = all.iter().copied().filter(|r| about(r, c)).collect();
+        let _ = write!(
+            out,
+            "| {} | {} | {} |",
+            c.source(),
+            escape(&c.summary),
+            rows.len()
+        );
         for i in 0..v.runs.len() {
             let _ = write!(out, " {} |", tally_text(tally(&rows, i)));
         }
@@ -379,6 +419,17 @@ pub fn markdown(v: &Validation) -> Result<String, ValidateError> {
     out.push_str("### Parameter directions against sec. 6.3's recommendations\n\n");
     write_table(&mut out, v, &dirs);
 
+    out.push_str("## Sec. 6.3 conclusions' own claims\n\n");
+    out.push_str(
+        "Each bullet's sentence read as changes against the nominal design at 80 / 120 % \
+         (`conclusions[].design` in the data file), by the same rules as secs. 5.3.3-5.3.16.\n\n",
+    );
+    write_table(&mut out, v, &own);
+    for c in v.thesis.conclusions.iter().filter(|c| !c.design.is_empty()) {
+        let _ = writeln!(out, "- {}: \"{}\"", c.source(), escape(&c.wording));
+    }
+    out.push('\n');
+
     out.push_str("## Slips of the text\n\n");
     for s in &v.thesis.slips {
         let _ = writeln!(
@@ -445,7 +496,7 @@ fn write_load_model(out: &mut String, v: &Validation) {
             .iter()
             .map(|r| r.metrics.vertical.overall.total)
             .collect();
-        let verdict = rules::order(OrderClaim::Decreasing, &values);
+        let judged = verdict::order(OrderClaim::Decreasing, &values, &v.precision);
         let _ = writeln!(
             out,
             "- Table 4.1 at {:.0} % load: vertical overall rms {} with load (sec. 5.3.2: falls): {}.",
@@ -455,7 +506,7 @@ fn write_load_model(out: &mut String, v: &Validation) {
                 .map(|x| format!("{x:.4}"))
                 .collect::<Vec<_>>()
                 .join(" / "),
-            verdict.word()
+            judged.word()
         );
     }
     out.push('\n');
@@ -502,11 +553,11 @@ fn write_reasons(out: &mut String, v: &Validation) {
     if modal {
         out.push_str(
             "- **Damping.** The default moves every mode to the ζ of `damping.modal_ratios` \
-             (Table 4.3's), so the ζ rows agree by construction and the damping parameters of \
-             secs. 5.3.7, 5.3.12 and 5.3.16 cannot change any mode's ζ: their rows show only the \
-             dampers' part in the road input and the mode shapes. The `elements` column, with \
-             Table 4.1's dampers as printed, is the one that shows what a damper change does \
-             (and its ζ rows show how far those dampers are from Table 4.3).\n",
+             (Table 4.3's), so its ζ rows restate the input and the damping parameters of \
+             secs. 5.3.7, 5.3.12 and 5.3.16 cannot change any mode's ζ: those rows are not \
+             testable under it. The `elements` column, with Table 4.1's dampers as printed, is the \
+             one that tests what a damper change does (and its ζ rows how far those dampers are \
+             from Table 4.3).\n",
         );
     }
     out.push_str(
@@ -516,8 +567,11 @@ fn write_reasons(out: &mut String, v: &Validation) {
          way' claims (a nominal design at a peak of the excitation) cannot come out of a smooth \
          spectrum and a linear model.\n\
          - **Roll-pitch coupling.** The car's roll and pitch are practically uncoupled with Table \
-         4.2's geometry (docs/study.md, bullet 1), so claims of roll changing with pitch inertia and \
-         vice versa differ.\n\
+         4.2's geometry (docs/study.md, bullet 1): a roll inertia moves the vertical and pitch rms, \
+         and a pitch inertia the roll rms, by less than 0.001 %. Claims about those pairs (sec. 6.3 \
+         bullet 1's coupling, the 'little change' of secs. 5.3.4, 5.3.9, 5.3.14, the 4.3 % roll of \
+         sec. 5.3.10) are therefore not testable here: the thesis's coupling is not reproducible \
+         from its own parameters with an input that excites bounce and roll separately.\n\
          - **Weighting.** The thesis squares Hs (eq. 5.11); the `eq. 5.11` column shows what that \
          does to every weighted row (Wk ≈ 0.25 instead of 0.5 below 2 Hz, so the car-body modes count \
          half as much).\n\

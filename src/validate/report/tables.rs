@@ -1,14 +1,16 @@
-//! The tables of `docs/validation.md`: one builder per kind of thesis result, each row the
-//! thesis's value beside ours under every variant with its verdict (`super` writes them).
+//! The tables of `docs/validation.md` for chs. 2-4 and secs. 5.3.1-5.3.2 and the types all
+//! tables share: one builder per kind of thesis result, each row the thesis's value beside ours
+//! under every variant with its verdict (`super` writes them; `claims` has those of secs.
+//! 5.3.3-6.3).
 
-use super::super::rules::{self, Verdict};
 use super::super::{family_of, ModeInfo, ValidateError, Validation, VariantRun};
 use crate::comfort::assess;
 use crate::excitation::wheel::eccentricity_from_oor_m;
-use crate::study::{Axis, CaseResult, Group, Measure, Parameter};
+use crate::study::Axis;
 use crate::thesis::{
-    ChangeClaim, DesignClaim, FrequencyKind, FrequencySource, OperatingGroup, OrderClaim,
+    FrequencyKind, FrequencySource, ModeRow, OperatingGroup, OrderClaim, RowGroup,
 };
+use crate::verdict::{self, mode_basis, Judgement, ModeQuantity, Verdict};
 use std::fmt::Write as _;
 
 /// One comparison.
@@ -16,6 +18,11 @@ use std::fmt::Write as _;
 pub(super) struct Row {
     /// The thesis section the value comes from (for the tallies by conclusion).
     pub(super) section: String,
+    /// The report table it belongs to, when a conclusion is judged on that table.
+    pub(super) group: Option<RowGroup>,
+    /// The design parameter it is about, if one: a bullet with two conclusions (bullet 10)
+    /// takes the rows of its own parameters.
+    pub(super) parameter: Option<crate::study::Parameter>,
     pub(super) place: String,
     pub(super) quantity: String,
     pub(super) thesis: String,
@@ -25,10 +32,44 @@ pub(super) struct Row {
     pub(super) note: String,
 }
 
+impl Row {
+    /// The note with the reasons of the cells whose verdict is not the rule's (not testable,
+    /// calibrated), each once, naming the variants when not all share it.
+    pub(super) fn explained(mut self, keys: &[&str]) -> Row {
+        let mut reasons: Vec<(Verdict, &str, Vec<&str>)> = Vec::new();
+        for (cell, key) in self.cells.iter().zip(keys) {
+            if let Some(why) = cell.why.as_deref() {
+                match reasons
+                    .iter_mut()
+                    .find(|(v, w, _)| *v == cell.verdict && *w == why)
+                {
+                    Some((_, _, ks)) => ks.push(key),
+                    None => reasons.push((cell.verdict, why, vec![key])),
+                }
+            }
+        }
+        let mut parts: Vec<String> = Vec::new();
+        if !self.note.is_empty() {
+            parts.push(self.note.clone());
+        }
+        for (v, why, ks) in reasons {
+            if ks.len() == keys.len() {
+                parts.push(format!("{}: {why}", v.word()));
+            } else {
+                parts.push(format!("{} ({}): {why}", v.word(), ks.join(", ")));
+            }
+        }
+        self.note = parts.join("; ");
+        self
+    }
+}
+
 #[derive(Debug, Clone)]
 pub(super) struct Cell {
     pub(super) text: String,
     pub(super) verdict: Verdict,
+    /// Why, when the verdict is not the rule's.
+    pub(super) why: Option<String>,
     pub(super) gap: Option<f64>,
 }
 
@@ -37,6 +78,16 @@ impl Cell {
         Cell {
             text,
             verdict,
+            why: None,
+            gap: None,
+        }
+    }
+
+    pub(super) fn judged(text: String, judgement: Judgement) -> Cell {
+        Cell {
+            text,
+            verdict: judgement.verdict,
+            why: judgement.why,
             gap: None,
         }
     }
@@ -45,10 +96,19 @@ impl Cell {
         Cell::new("–".into(), Verdict::NotAvailable)
     }
 
+    /// The signed difference from a stated value; only a tested value has one (a calibrated or
+    /// untestable one is not a difference of the model).
     pub(super) fn with_gap(mut self, gap: f64) -> Cell {
-        self.gap = Some(gap);
+        if self.why.is_none() {
+            self.gap = Some(gap);
+        }
         self
     }
+}
+
+/// The column keys, in the cells' order.
+pub(super) fn keys(v: &Validation) -> Vec<&str> {
+    v.runs.iter().map(|r| r.variant.key).collect()
 }
 
 /// A titled group of rows with the quotes its rows refer to.
@@ -63,6 +123,11 @@ pub(super) fn pct(v: f64) -> String {
 
 pub(super) fn hz(v: f64) -> String {
     format!("{v:.3}")
+}
+
+/// A thesis frequency with the band ours must fall in.
+fn within_text(hz_value: f64, tolerance_hz: f64) -> String {
+    format!("{} ± {}", hz(hz_value), hz(tolerance_hz))
 }
 
 pub(super) fn rms(axis: Axis, v: f64) -> String {
@@ -80,65 +145,6 @@ pub(super) fn escape(text: &str) -> String {
     text.replace('|', "\\|")
 }
 
-/// The change of `axis`/`measure` of the case `parameter` at `level` % against nominal (%), and
-/// of its track and wheel parts.
-pub(super) fn change(
-    run: &VariantRun,
-    parameter: Parameter,
-    level: u32,
-    axis: Axis,
-    measure: Measure,
-) -> Option<(f64, f64, f64)> {
-    let factor = f64::from(level) / 100.0;
-    let case = design_case(&run.cases, parameter, factor)?;
-    let pick = |m: &crate::study::Metrics| {
-        let a = m.axis(axis);
-        match measure {
-            Measure::Overall => a.overall,
-            Measure::Weighted => a.weighted,
-            Measure::Band => a.band,
-        }
-    };
-    let (n, c) = (pick(&run.nominal.metrics), pick(&case.evaluation.metrics));
-    let ch = |a: f64, b: f64| 100.0 * (b / a - 1.0);
-    Some((
-        ch(n.total, c.total),
-        ch(n.track, c.track),
-        ch(n.wheel, c.wheel),
-    ))
-}
-
-pub(super) fn design_case(cases: &[CaseResult], p: Parameter, factor: f64) -> Option<&CaseResult> {
-    cases
-        .iter()
-        .find(|c| c.case.group == Group::Design(p) && c.case.factor == factor)
-}
-
-pub(super) fn claim_text(c: &DesignClaim) -> String {
-    let v = c.value.unwrap_or(f64::NAN);
-    match c.claim {
-        ChangeClaim::Percent => pct(v),
-        ChangeClaim::UpTo => format!("up to {}", pct(v)),
-        ChangeClaim::MoreThan => format!("more than {}", pct(v)),
-        ChangeClaim::Increase => "increase".into(),
-        ChangeClaim::Decrease => "decrease".into(),
-        ChangeClaim::Small => format!("small (< {:.0} %)", rules::SMALL_PERCENT),
-        ChangeClaim::LargerThan => {
-            let mut other = Vec::new();
-            if let Some(l) = c.other_level {
-                other.push(format!("at {}", level_text(l)));
-            }
-            if let Some(a) = c.other_axis {
-                other.push(a.name().to_string());
-            }
-            if let Some(m) = c.other_measure {
-                other.push(m.name().to_string());
-            }
-            format!("|change| > |change {}|", other.join(", "))
-        }
-    }
-}
-
 // ------------------------------------------------------------------------------- eccentricity
 
 /// Table 2.1 against eq. 2.23 as the model evaluates it (`wheels.eccentricity_source:
@@ -151,7 +157,7 @@ pub(super) fn eccentricities(v: &Validation) -> Table {
         let ours_mm = 1e3 * eccentricity_from_oor_m(row.oor_mm * 1e-3);
         let cell = Cell::new(
             format!("{ours_mm:.4}"),
-            rules::magnitude(ours_mm, row.eccentricity_mm),
+            verdict::eccentricity(ours_mm, row.eccentricity_mm),
         )
         .with_gap(100.0 * (ours_mm / row.eccentricity_mm - 1.0));
         let note = wheels
@@ -175,6 +181,8 @@ pub(super) fn eccentricities(v: &Validation) -> Table {
             .unwrap_or_default();
         t.rows.push(Row {
             section: "2.4.2".into(),
+            group: None,
+            parameter: None,
             place: "Table 2.1".into(),
             quantity: format!("eccentricity at OOR {:.3} mm (mm)", row.oor_mm),
             thesis: format!("{:.4}", row.eccentricity_mm),
@@ -187,13 +195,37 @@ pub(super) fn eccentricities(v: &Validation) -> Table {
 
 // ------------------------------------------------------------------------------------ modes
 
+/// Table 4.3's rows by rank in frequency order, as `metro_ride modes` compares them.
+fn rows_by_frequency(v: &Validation) -> Vec<&ModeRow> {
+    let mut rows: Vec<&ModeRow> = v.thesis.table_4_3.rows.iter().collect();
+    rows.sort_by(|a, b| a.natural_hz.total_cmp(&b.natural_hz));
+    rows
+}
+
+/// A mode frequency of family `fam` under `run`, against the thesis's resonance (ζ `zeta`).
+fn frequency_cell(
+    run: &VariantRun,
+    fam: crate::modal::Family,
+    ours: f64,
+    thesis: f64,
+    zeta: f64,
+) -> Cell {
+    let basis = mode_basis(
+        fam,
+        ModeQuantity::Frequency,
+        run.variant.config.damping.model,
+    );
+    Cell::judged(
+        hz(ours),
+        Judgement::of(basis, || verdict::frequency(ours, thesis, zeta)),
+    )
+    .with_gap(100.0 * (ours / thesis - 1.0))
+}
+
 pub(super) fn table_4_3(v: &Validation) -> Result<[Table; 4], ValidateError> {
-    let mut rows: Vec<(usize, &crate::thesis::ModeRow)> =
-        v.thesis.table_4_3.rows.iter().enumerate().collect();
-    // Compared by rank in frequency order, as `metro_ride modes` does.
-    rows.sort_by(|a, b| a.1.natural_hz.total_cmp(&b.1.natural_hz));
+    let keys = keys(v);
     let mut out: [Table; 4] = Default::default();
-    for (rank, (_, row)) in rows.iter().enumerate() {
+    for (rank, row) in rows_by_frequency(v).into_iter().enumerate() {
         let fam = family_of(&row.family)?;
         let ours = |run: &VariantRun| run.modes.get(rank).cloned();
         let note = v.runs.first().and_then(ours).map_or(String::new(), |m| {
@@ -205,63 +237,110 @@ pub(super) fn table_4_3(v: &Validation) -> Result<[Table; 4], ValidateError> {
         });
         let place = format!("Table 4.3 #{}", rank + 1);
         let quantity = |what: &str| format!("{} {what}", row.label);
-        let cells = |f: &dyn Fn(&ModeInfo) -> Cell| -> Vec<Cell> {
+        let cells = |f: &dyn Fn(&VariantRun, &ModeInfo) -> Cell| -> Vec<Cell> {
             v.runs
                 .iter()
-                .map(|r| ours(r).map_or_else(Cell::missing, |m| f(&m)))
+                .map(|r| ours(r).map_or_else(Cell::missing, |m| f(r, &m)))
                 .collect()
         };
-        let freq_cell = |ours: f64, thesis: f64| {
-            Cell::new(hz(ours), rules::frequency(ours, thesis))
-                .with_gap(100.0 * (ours / thesis - 1.0))
-        };
-        out[0].rows.push(Row {
-            section: "4.2".into(),
-            place: place.clone(),
-            quantity: quantity("f_n (Hz)"),
-            thesis: hz(row.natural_hz),
-            cells: cells(&|m| freq_cell(m.natural_frequency_hz, row.natural_hz)),
-            note: note.clone(),
-        });
-        out[1].rows.push(Row {
-            section: "4.2".into(),
-            place: place.clone(),
-            quantity: quantity("f_d (Hz)"),
-            thesis: hz(row.damped_hz),
-            cells: cells(&|m| freq_cell(m.damped_frequency_hz, row.damped_hz)),
-            note: note.clone(),
-        });
-        out[2].rows.push(Row {
-            section: "4.2".into(),
-            place: place.clone(),
-            quantity: quantity("ζ"),
-            thesis: format!("{:.3}", row.damping_ratio),
-            cells: cells(&|m| {
-                Cell::new(
-                    format!("{:.4}", m.damping_ratio),
-                    rules::damping_ratio(m.damping_ratio, row.damping_ratio),
-                )
-            }),
-            note: note.clone(),
-        });
-        if let Some(measured) = row.measured_hz {
-            out[3].rows.push(Row {
+        let zeta = row.damping_ratio;
+        out[0].rows.push(
+            Row {
                 section: "4.2".into(),
-                place,
-                quantity: quantity("f_n vs measured (Hz)"),
-                thesis: format!("{} (thesis model {})", hz(measured), hz(row.natural_hz)),
-                cells: cells(&|m| freq_cell(m.natural_frequency_hz, measured)),
-                note,
-            });
+                group: None,
+                parameter: None,
+                place: place.clone(),
+                quantity: quantity("f_n (Hz)"),
+                thesis: within_text(
+                    row.natural_hz,
+                    verdict::half_bandwidth_hz(row.natural_hz, zeta),
+                ),
+                cells: cells(&|r, m| {
+                    frequency_cell(r, fam, m.natural_frequency_hz, row.natural_hz, zeta)
+                }),
+                note: note.clone(),
+            }
+            .explained(&keys),
+        );
+        out[1].rows.push(
+            Row {
+                section: "4.2".into(),
+                group: None,
+                parameter: None,
+                place: place.clone(),
+                quantity: quantity("f_d (Hz)"),
+                thesis: within_text(
+                    row.damped_hz,
+                    verdict::half_bandwidth_hz(row.damped_hz, zeta),
+                ),
+                cells: cells(&|r, m| {
+                    frequency_cell(r, fam, m.damped_frequency_hz, row.damped_hz, zeta)
+                }),
+                note: note.clone(),
+            }
+            .explained(&keys),
+        );
+        out[2].rows.push(
+            Row {
+                section: "4.2".into(),
+                group: None,
+                parameter: None,
+                place: place.clone(),
+                quantity: quantity("ζ"),
+                thesis: format!("{:.3} ± {}", row.damping_ratio, verdict::DAMPING_PRINTED),
+                cells: cells(&|r, m| {
+                    let basis = mode_basis(
+                        fam,
+                        ModeQuantity::DampingRatio,
+                        r.variant.config.damping.model,
+                    );
+                    Cell::judged(
+                        format!("{:.4}", m.damping_ratio),
+                        Judgement::of(basis, || {
+                            verdict::damping_ratio(m.damping_ratio, row.damping_ratio)
+                        }),
+                    )
+                }),
+                note: note.clone(),
+            }
+            .explained(&keys),
+        );
+        if let Some(measured) = row.measured_hz {
+            out[3].rows.push(
+                Row {
+                    section: "4.2".into(),
+                    group: Some(RowGroup::MeasuredFrequencies),
+                    parameter: None,
+                    place,
+                    quantity: quantity("f_n vs measured (Hz)"),
+                    thesis: format!(
+                        "{} (thesis model {})",
+                        within_text(measured, verdict::half_bandwidth_hz(measured, zeta)),
+                        hz(row.natural_hz)
+                    ),
+                    cells: cells(&|r, m| {
+                        frequency_cell(r, fam, m.natural_frequency_hz, measured, zeta)
+                    }),
+                    note,
+                }
+                .explained(&keys),
+            );
         }
     }
     Ok(out)
 }
 
 pub(super) fn mode_statements(v: &Validation) -> Result<Table, ValidateError> {
+    let keys = keys(v);
+    let by_frequency = rows_by_frequency(v);
     let mut t = Table::default();
     for (i, s) in v.thesis.mode_statements.iter().enumerate() {
         let fam = family_of(&s.family)?;
+        // The resonance's width is the thesis's, of the Table 4.3 row the statement is about
+        // (the data file checks the row exists).
+        let zeta = by_frequency
+            .get(s.table_row - 1)
+            .map_or(f64::NAN, |r| r.damping_ratio);
         let cells = v
             .runs
             .iter()
@@ -275,8 +354,7 @@ pub(super) fn mode_statements(v: &Validation) -> Result<Table, ValidateError> {
                         FrequencyKind::Natural => m.natural_frequency_hz,
                         FrequencyKind::Damped => m.damped_frequency_hz,
                     };
-                    Cell::new(hz(ours), rules::frequency(ours, s.hz))
-                        .with_gap(100.0 * (ours / s.hz - 1.0))
+                    frequency_cell(r, fam, ours, s.hz, zeta)
                 })
             })
             .collect();
@@ -305,18 +383,31 @@ pub(super) fn mode_statements(v: &Validation) -> Result<Table, ValidateError> {
             .flatten()
             .collect::<Vec<_>>()
             .join("; ");
-        t.rows.push(Row {
-            section: s.section.clone(),
-            place: s.section.clone(),
-            quantity: format!(
-                "{} (Table 4.3 #{}) {kind}{at} (Hz, {source})",
-                fam.name(),
-                s.table_row
-            ),
-            thesis: format!("{} — \"{}\"", hz(s.hz), s.wording),
-            cells,
-            note,
-        });
+        let group = match s.source {
+            FrequencySource::Measured => Some(RowGroup::MeasuredFrequencies),
+            FrequencySource::Model => None,
+        };
+        t.rows.push(
+            Row {
+                section: s.section.clone(),
+                group,
+                parameter: None,
+                place: s.section.clone(),
+                quantity: format!(
+                    "{} (Table 4.3 #{}) {kind}{at} (Hz, {source})",
+                    fam.name(),
+                    s.table_row
+                ),
+                thesis: format!(
+                    "{} — \"{}\"",
+                    within_text(s.hz, verdict::half_bandwidth_hz(s.hz, zeta)),
+                    s.wording
+                ),
+                cells,
+                note,
+            }
+            .explained(&keys),
+        );
     }
     Ok(t)
 }
@@ -329,17 +420,22 @@ pub(super) fn wheel_frequencies(v: &Validation) -> Table {
             .iter()
             .map(|r| {
                 r.wheel_hz.get(i).map_or_else(Cell::missing, |&ours| {
-                    Cell::new(hz(ours), rules::frequency(ours, w.hz))
-                        .with_gap(100.0 * (ours / w.hz - 1.0))
+                    Cell::new(
+                        hz(ours),
+                        verdict::wheel_frequency(ours, w.hz, w.precision_hz),
+                    )
+                    .with_gap(100.0 * (ours / w.hz - 1.0))
                 })
             })
             .collect();
         let radius = w.speed_kmh / crate::units::KMH_PER_M_PER_S / (std::f64::consts::TAU * w.hz);
         t.rows.push(Row {
             section: w.section.clone(),
+            group: None,
+            parameter: None,
             place: w.section.clone(),
             quantity: format!("f_w at {:.0} km/h (Hz)", w.speed_kmh),
-            thesis: format!("{} — \"{}\"", hz(w.hz), w.wording),
+            thesis: format!("{} — \"{}\"", within_text(w.hz, w.precision_hz), w.wording),
             cells,
             note: format!("implies r = {radius:.3} m"),
         });
@@ -364,7 +460,7 @@ pub(super) fn order_text(claim: OrderClaim, group: OperatingGroup, levels: &[f64
         OrderClaim::Increasing => format!("rises over {}", names.join(", ")),
         OrderClaim::Small => format!(
             "within {:.0} % of {} over {}",
-            rules::SMALL_PERCENT,
+            verdict::SMALL_PERCENT,
             names.last().map_or("", String::as_str),
             names.join(", ")
         ),
@@ -400,12 +496,14 @@ pub(super) fn operating(v: &Validation, quotes: &mut Vec<String>) -> Table {
                                     .map(|x| rms(axis, *x))
                                     .collect::<Vec<_>>()
                                     .join(" / ");
-                                Cell::new(text, rules::order(c.claim, &vals))
+                                Cell::new(text, verdict::order(c.claim, &vals, &v.precision))
                             })
                         })
                         .collect();
                     t.rows.push(Row {
                         section: s.section.clone(),
+                        group: None,
+                        parameter: None,
                         place: format!("{} Fig. {} [{n}]", s.section, s.figure),
                         quantity: format!("{} {} ({})", axis.name(), measure.name(), axis.unit()),
                         thesis: order_text(c.claim, s.group, &c.levels),
@@ -426,7 +524,7 @@ pub(super) fn magnitude(v: &Validation) -> Result<Table, ValidateError> {
     let Some(c) = v.thesis.conclusion("magnitude") else {
         return Ok(t);
     };
-    let Some([lo, hi]) = c.range_m_per_s2 else {
+    let (Some([lo, hi]), Some(precision)) = (c.range_m_per_s2, c.range_precision_m_per_s2) else {
         return Ok(t);
     };
     // The weighted vertical totals over the operating cases, as `pick` reads them.
@@ -458,17 +556,22 @@ pub(super) fn magnitude(v: &Validation) -> Result<Table, ValidateError> {
             .map(|r| {
                 let (min, max) = range(r);
                 let ours = if pick == 0 { min } else { max };
-                Cell::new(format!("{ours:.4}"), rules::magnitude(ours, thesis))
-                    .with_gap(100.0 * (ours / thesis - 1.0))
+                Cell::new(
+                    format!("{ours:.4}"),
+                    verdict::magnitude(ours, thesis, precision),
+                )
+                .with_gap(100.0 * (ours / thesis - 1.0))
             })
             .collect();
         t.rows.push(Row {
             section: "6.3 bullet 3".into(),
+            group: None,
+            parameter: None,
             place: source.clone(),
             quantity: format!(
                 "{name} weighted vertical rms over 45/60/75 km/h and 0/50/100 % (m/s²)"
             ),
-            thesis: format!("{thesis:.2}"),
+            thesis: format!("{thesis:.2} ± {precision:.3}"),
             cells,
             note: worst.map_or(String::new(), |(min, max)| {
                 format!(
@@ -509,6 +612,8 @@ pub(super) fn magnitude(v: &Validation) -> Result<Table, ValidateError> {
     }
     t.rows.push(Row {
         section: "6.3 bullet 3".into(),
+        group: None,
+        parameter: None,
         place: source,
         quantity: "comfort (ISO 2631-1 Annex C) of the lowest and highest".into(),
         thesis: labels.join(" to "),
@@ -516,191 +621,6 @@ pub(super) fn magnitude(v: &Validation) -> Result<Table, ValidateError> {
         note: String::new(),
     });
     Ok(t)
-}
-
-// ------------------------------------------------------------------------------ design
-
-pub(super) fn design(v: &Validation, p: Parameter, quotes: &mut Vec<String>) -> Table {
-    let mut t = Table::default();
-    for s in v.thesis.design.iter().filter(|s| s.parameter == p) {
-        quotes.push(quote(
-            &s.section,
-            &s.figure,
-            &s.wording,
-            &s.reading,
-            &s.alternative,
-        ));
-        let n = quotes.len();
-        for c in &s.claims {
-            for &level in &c.levels {
-                for &axis in &c.axes {
-                    for &measure in &c.measures {
-                        let other = |run: &VariantRun| {
-                            c.other_level
-                                .or(c.other_axis.map(|_| level))
-                                .or(c.other_measure.map(|_| level))
-                                .and_then(|l| {
-                                    change(
-                                        run,
-                                        p,
-                                        l,
-                                        c.other_axis.unwrap_or(axis),
-                                        c.other_measure.unwrap_or(measure),
-                                    )
-                                })
-                                .map(|x| x.0)
-                        };
-                        let cells = v
-                            .runs
-                            .iter()
-                            .map(|r| {
-                                change(r, p, level, axis, measure).map_or_else(
-                                    Cell::missing,
-                                    |(total, _, _)| {
-                                        let o = other(r);
-                                        let text = match o {
-                                            Some(o) => format!("{} vs {}", pct(total), pct(o)),
-                                            None => pct(total),
-                                        };
-                                        let cell = Cell::new(
-                                            text,
-                                            rules::change(c.claim, c.value, total, o),
-                                        );
-                                        match c.value {
-                                            Some(stated) if c.claim == ChangeClaim::Percent => {
-                                                cell.with_gap(total - stated)
-                                            }
-                                            _ => cell,
-                                        }
-                                    },
-                                )
-                            })
-                            .collect();
-                        let note = v
-                            .runs
-                            .first()
-                            .and_then(|r| change(r, p, level, axis, measure))
-                            .map_or(String::new(), |(_, track, wheel)| {
-                                format!("default: track {}, wheel {}", pct(track), pct(wheel))
-                            });
-                        t.rows.push(Row {
-                            section: s.section.clone(),
-                            place: format!("{} Fig. {} [{n}]", s.section, s.figure),
-                            quantity: format!(
-                                "{} {} at {}",
-                                axis.name(),
-                                measure.name(),
-                                level_text(level)
-                            ),
-                            thesis: claim_text(c),
-                            cells,
-                            note,
-                        });
-                    }
-                }
-            }
-        }
-    }
-    t
-}
-
-pub(super) fn moved_modes_text(run: &VariantRun, p: Parameter) -> String {
-    let mut parts = Vec::new();
-    for level in [80u32, 120] {
-        if let Some(c) = design_case(&run.cases, p, f64::from(level) / 100.0) {
-            let moved: Vec<String> = c
-                .moved_modes
-                .iter()
-                .filter(|m| m.nominal_hz <= 20.0)
-                .map(|m| format!("{} {:.2} → {:.2} Hz", m.label, m.nominal_hz, m.case_hz))
-                .collect();
-            parts.push(format!(
-                "at {}: {}",
-                level_text(level),
-                if moved.is_empty() {
-                    "none".to_string()
-                } else {
-                    moved.join("; ")
-                }
-            ));
-        }
-    }
-    parts.join(". ")
-}
-
-// ------------------------------------------------------------------------- optimal set
-
-pub(super) fn reductions(v: &Validation) -> Table {
-    let mut t = Table::default();
-    for r in &v.thesis.optimal_set.reductions {
-        let cells = v
-            .runs
-            .iter()
-            .map(|run| {
-                run.discrete
-                    .reductions
-                    .iter()
-                    .find(|x| x.axis == r.axis && x.measure == r.measure)
-                    .map_or_else(Cell::missing, |x| {
-                        Cell::new(
-                            pct(x.reduction_percent),
-                            rules::percent(x.reduction_percent, r.percent),
-                        )
-                        .with_gap(x.reduction_percent - r.percent)
-                    })
-            })
-            .collect();
-        t.rows.push(Row {
-            section: "5.4".into(),
-            place: r.section.clone(),
-            quantity: format!(
-                "reduction of {} {} (%, positive = lower rms)",
-                r.axis.name(),
-                r.measure.name()
-            ),
-            thesis: format!("{} — \"{}\"", pct(r.percent), r.wording),
-            cells,
-            note: r.alternative.clone().unwrap_or_default(),
-        });
-    }
-    t
-}
-
-pub(super) fn directions(v: &Validation) -> Table {
-    let mut t = Table::default();
-    for p in Parameter::ALL {
-        let rec = v.thesis.recommendation(p);
-        let cells = v
-            .runs
-            .iter()
-            .map(|run| {
-                let factor = run.discrete.factor_array()[p.index()];
-                let text = format!("{:.0} %", 100.0 * factor);
-                let verdict = match rec {
-                    Some(r) if r.direction.holds(factor) => Verdict::Agrees,
-                    Some(_) => Verdict::Differs,
-                    None => Verdict::NotAvailable,
-                };
-                Cell::new(text, verdict)
-            })
-            .collect();
-        let (thesis, section) = match rec {
-            Some(r) => (
-                format!("{} — \"{}\"", r.direction.words(), r.wording),
-                format!("6.3 bullet {}", r.bullet),
-            ),
-            None => ("no recommendation".into(), "6.3".into()),
-        };
-        t.rows.push(Row {
-            section: section.clone(),
-            place: section,
-            quantity: format!("{}: level in the optimal set", p.name()),
-            thesis,
-            cells,
-            note: String::new(),
-        });
-    }
-    t
 }
 
 // ----------------------------------------------------------------------------- output
