@@ -609,7 +609,7 @@ conclusions:
   - id: tyre_stiffness
     bullet: 10
     sections: "5.3.15"
-    summary: "Softer tyres lower the overall and weighted vertical and roll rms (and stiffer tyres raise them, sec. 5.3.15)."
+    summary: "Softer tyres lower the overall and weighted vertical and roll rms."
     wording: "Due to decrease in tire stiffness the overall and weighted vertical and roll rms acceleration decreases, suggesting a better ride quality of the metro car by employing tires with stiffness values lower when compared to the existing tires."
     design:
       - parameter: tyre_stiffness

@@ -1,19 +1,21 @@
 //! The parametric study (thesis ch. 5): each case changes exactly one configuration field, the
 //! 100 % cases equal the nominal evaluation, the optimised designs are stable and no worse than
-//! nominal (discrete) and than the discrete optimum (continuous), the thesis trends are checked
-//! and reported, and the whole study fits its 30 s budget. The full study runs once, shared by
+//! nominal (discrete) and than the discrete optimum (continuous), the sec. 6.3 findings say what
+//! the thesis and our numbers say, and the whole study fits its 30 s budget. The full study runs once, shared by
 //! the tests of this file.
 
 use indicatif::ProgressBar;
 use metro_ride::evaluate::{ModeSummary, OperatingPoint};
 use metro_ride::modal::ModalModel;
 use metro_ride::model::Model;
-use metro_ride::params::Config;
+use metro_ride::params::{Config, DampingModel};
 use metro_ride::study::{
     self, apply_factors, evaluate_config, moved_modes, Axis, Group, Measure, Parameter, Study,
     StudySettings, N_PARAMETER,
 };
 use metro_ride::study_report::{self, findings};
+use metro_ride::thesis::ThesisResults;
+use metro_ride::verdict::Verdict;
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::sync::OnceLock;
@@ -240,21 +242,35 @@ fn whole_study_fits_its_time_budget() {
     assert!(s.timing.total_s < 30.0, "{:.1} s", s.timing.total_s);
 }
 
+/// The change (%) of `axis`/`measure` with `p` at `factor` of nominal.
+fn change(s: &Study, p: Parameter, factor: f64, axis: Axis, measure: Measure) -> f64 {
+    let c = s.design_case(p, factor).expect("case");
+    study_report::change_percent(s, c, axis, measure)
+}
+
+/// The thesis's own precision, for margins: its two quotes of one bar of Fig. 5.17 differ by
+/// 1.1 points, so a change of 2 % or more is one it could read, and a gap of 2 points is beyond
+/// its reading.
+const READABLE_PERCENT: f64 = 2.0;
+
+/// The sec. 6.3 findings of the study summary, each against what the thesis says and what our
+/// numbers say, with margins beyond the thesis's reading precision so that no verdict rests on
+/// a rounding: the model's physics agrees with bullets 5 and 10 (tyre stiffness), contradicts
+/// bullets 3, 6, 7, 11 and the recommended directions, and cannot test bullets 1 and 10 (tyre
+/// damping).
 #[test]
-fn thesis_trends_are_checked_and_reported() {
+fn sec_6_3_findings_say_what_the_thesis_and_our_numbers_say() {
+    use Axis::*;
+    use Measure::*;
     let s = study();
     let found = findings(s);
-    // Every sec. 6.3 bullet is there (two for bullet 10), and the optimal set's directions
-    // against the recommendations.
+    let thesis = ThesisResults::embedded();
+    // Every sec. 6.3 bullet is there (two for bullet 10), and the optimal set's directions.
     assert_eq!(found.len(), 13);
     for f in &found {
         println!(
             "[{}] {}\n    thesis: {}\n    ours:   {}",
-            match f.agrees {
-                Some(true) => "agrees",
-                Some(false) => "DISAGREES",
-                None => "n/a",
-            },
+            f.verdict.word(),
             f.source,
             f.thesis,
             f.ours
@@ -265,22 +281,105 @@ fn thesis_trends_are_checked_and_reported() {
             f.source
         );
     }
-    // The physics-based ones are decided, whichever way.
-    for source in ["5.3.6", "5.3.15", "5.3.2"] {
-        assert!(found
+    let verdict = |id: &str| {
+        let source = thesis.conclusion(id).expect("conclusion").source();
+        found
             .iter()
-            .any(|f| f.source.contains(source) && f.agrees.is_some()));
-    }
-    // Reported, not forced: print the two trends the issue names.
-    let change = |p: Parameter| {
-        let c = s.design_case(p, 0.8).expect("case");
-        study_report::change_percent(s, c, Axis::Vertical, Measure::Weighted)
+            .find(|f| f.source == source)
+            .unwrap_or_else(|| panic!("finding {source}"))
+            .verdict
     };
-    println!(
-        "softer elastomeric springs (80 %): weighted vertical {:+.1} %; softer tyres (80 %): {:+.1} %",
-        change(Parameter::SpringStiffness),
-        change(Parameter::TyreStiffness)
+    assert_eq!(
+        s.config.damping.model,
+        DampingModel::Modal,
+        "the default study"
     );
+
+    // Bullet 5: the vertical rms falls with load (0.462 / 0.397 / 0.336 m/s²) and car mass.
+    let mut loads = s.group(Group::Load);
+    loads.sort_by(|a, b| {
+        let load = |c: &&study::CaseResult| c.case.operating_point.load_fraction;
+        load(a).total_cmp(&load(b))
+    });
+    let vertical: Vec<f64> = loads
+        .iter()
+        .map(|c| c.evaluation.metrics.vertical.overall.total)
+        .collect();
+    assert_eq!(vertical.len(), 3);
+    for w in vertical.windows(2) {
+        assert!(100.0 * (w[1] / w[0] - 1.0) < -5.0, "{vertical:?}");
+    }
+    assert!(change(s, Parameter::CarMass, 1.2, Vertical, Overall) < -READABLE_PERCENT);
+    assert!(change(s, Parameter::CarMass, 1.2, Vertical, Weighted) < -READABLE_PERCENT);
+    assert_eq!(verdict("load"), Verdict::Agrees);
+
+    // Bullet 10: softer tyres lower the overall and weighted vertical and roll rms.
+    for axis in [Vertical, Roll] {
+        for measure in [Overall, Weighted] {
+            let c = change(s, Parameter::TyreStiffness, 0.8, axis, measure);
+            assert!(c < -READABLE_PERCENT, "{axis:?} {measure:?} {c}");
+        }
+    }
+    assert_eq!(verdict("tyre_stiffness"), Verdict::Agrees);
+
+    // Bullet 6: softer springs raise the vertical rms here (the bogie mode meets f_w).
+    assert!(change(s, Parameter::SpringStiffness, 0.8, Vertical, Overall) > READABLE_PERCENT);
+    assert_eq!(verdict("springs"), Verdict::Differs);
+    // Bullet 7: a lighter car roll inertia raises the roll rms.
+    assert!(change(s, Parameter::CarRollInertia, 0.8, Roll, Overall) > READABLE_PERCENT);
+    assert_eq!(verdict("car_roll_inertia"), Verdict::Differs);
+
+    // Bullet 3: our lowest weighted vertical rms is below the thesis's 0.38 m/s² ± 0.005.
+    let lowest = s
+        .cases
+        .iter()
+        .filter(|c| matches!(c.case.group, Group::Speed | Group::Load))
+        .map(|c| c.evaluation.metrics.vertical.weighted.total)
+        .fold(f64::INFINITY, f64::min);
+    assert!(lowest < 0.38 - 0.005, "{lowest}");
+    assert_eq!(verdict("magnitude"), Verdict::Differs);
+
+    // Bullet 11: the optimal set's weighted vertical reduction is about four times the
+    // thesis's 11 %; positive, as the selection makes it, which is no agreement.
+    let thesis_weighted = thesis
+        .reduction_percent(Vertical, Weighted)
+        .expect("Fig. 5.17(b)");
+    let ours = s
+        .discrete
+        .reductions
+        .iter()
+        .find(|r| r.axis == Vertical && r.measure == Weighted)
+        .expect("reduction")
+        .reduction_percent;
+    assert!(ours - thesis_weighted > 10.0 * READABLE_PERCENT, "{ours}");
+    assert_eq!(verdict("optimal_set"), Verdict::Differs);
+
+    // Bullet 1: the car's roll and pitch do not move each other (below a thousandth of a
+    // percent): not testable, never "agrees".
+    for f in [0.8, 1.2] {
+        for measure in [Overall, Weighted] {
+            assert!(change(s, Parameter::CarRollInertia, f, Pitch, measure).abs() < 1e-3);
+            assert!(change(s, Parameter::CarPitchInertia, f, Roll, measure).abs() < 1e-3);
+        }
+    }
+    assert_eq!(verdict("coupling"), Verdict::NotTestable);
+    // Bullet 10, tyre damping: under modal damping a damper's value changes no ζ.
+    assert_eq!(verdict("tyre_damping"), Verdict::NotTestable);
+    // Bullet 2 is no study result.
+    assert_eq!(verdict("validation"), Verdict::NotAvailable);
+
+    // The directions: the optimal set takes stiffer springs, against "softer springs".
+    let spring = s
+        .discrete
+        .factors
+        .iter()
+        .find(|c| c.parameter == Parameter::SpringStiffness)
+        .expect("factor");
+    assert_eq!(spring.factor, 1.2);
+    let directions = found.last().expect("the directions finding");
+    assert!(directions.source.contains("against 5.4"));
+    assert_eq!(directions.verdict, Verdict::Differs);
+    assert!(directions.ours.contains("not testable under modal damping"));
 }
 
 #[test]

@@ -1,16 +1,19 @@
 //! The analysis behind the summary's last table: each conclusion of the thesis's sec. 6.3 (and
 //! the physics-based trends of secs. 5.3.x behind them) checked against a [`Study`] and
 //! reported, agreeing or not. The checks only read the results; nothing is forced. The thesis's
-//! wording and numbers come from `config/thesis_results.yaml` ([`crate::thesis`]); the row by
-//! row comparison of every thesis number is `metro_ride validate` (docs/validation.md), and
-//! docs/study.md discusses why the findings differ where they do.
+//! wording and numbers come from `config/thesis_results.yaml` ([`crate::thesis`]), the verdicts
+//! from the validation's rules ([`crate::verdict`]): a conclusion with its own claims in the data
+//! file is judged on them exactly as docs/validation.md judges them. The row by row comparison
+//! of every thesis number is `metro_ride validate` (docs/validation.md), and docs/study.md
+//! discusses why the findings differ where they do.
 //!
 //! Also here: the changes against nominal that the writers print.
 
 use crate::comfort::assess;
 use crate::study::{Axis, CaseResult, Group, Measure, Parameter, Study};
-use crate::thesis::ThesisResults;
+use crate::thesis::{OrderClaim, ThesisResults};
 use crate::units::KMH_PER_M_PER_S;
+use crate::verdict::{self, design_row, recommendation_basis, Judgement, Precision, Verdict};
 use serde::Serialize;
 
 /// Below this change (%) a measure counts as insensitive to a parameter.
@@ -43,8 +46,46 @@ pub struct Finding {
     /// The conclusion in one line (`summary` in config/thesis_results.yaml).
     pub thesis: String,
     pub ours: String,
-    /// `Some(true)` agrees, `Some(false)` disagrees, `None` not decidable from the study.
-    pub agrees: Option<bool>,
+    /// By the validation's rules; `NotAvailable` when the study has no counterpart.
+    pub verdict: Verdict,
+}
+
+/// The verdict on conclusion `id`'s own claims (`design` in the data file) over the study's
+/// design cases, by the rules docs/validation.md applies to them.
+fn own_claims(study: &Study, results: &ThesisResults, id: &str) -> Verdict {
+    let Some(c) = results.conclusion(id) else {
+        return Verdict::NotAvailable;
+    };
+    let p = Precision::embedded();
+    let damping = study.config.damping.model;
+    let mut verdicts = Vec::new();
+    for pc in &c.design {
+        let change = |level: u32, axis: Axis, measure: Measure| {
+            study
+                .design_case(pc.parameter, f64::from(level) / 100.0)
+                .map(|case| change_percent(study, case, axis, measure))
+        };
+        for claim in &pc.claims {
+            for &level in &claim.levels {
+                for &axis in &claim.axes {
+                    for &measure in &claim.measures {
+                        let row = design_row(
+                            pc.parameter,
+                            claim,
+                            level,
+                            axis,
+                            measure,
+                            damping,
+                            &p,
+                            change,
+                        );
+                        verdicts.push(row.map_or(Verdict::NotAvailable, |r| r.judgement.verdict));
+                    }
+                }
+            }
+        }
+    }
+    Verdict::overall(verdicts)
 }
 
 /// A change in percent, signed, as the tables print it.
@@ -73,6 +114,7 @@ pub fn findings(study: &Study) -> Vec<Finding> {
             100.0 * (c.evaluation.metrics.vertical.weighted.track / n - 1.0)
         })
     };
+    let p = Precision::embedded();
     let mut out = Vec::new();
 
     // 1. Roll/pitch coupling through the inertias.
@@ -100,7 +142,7 @@ pub fn findings(study: &Study) -> Vec<Finding> {
         ours: format!(
             "±20 % car pitch inertia changes roll rms by at most {roll_by_pitch_inertia:.2} %; ±20 % car roll inertia changes pitch rms by at most {pitch_by_roll_inertia:.2} %."
         ),
-        agrees: Some(roll_by_pitch_inertia > INSENSITIVE_PERCENT && pitch_by_roll_inertia > INSENSITIVE_PERCENT),
+        verdict: own_claims(study, results, "coupling"),
     });
 
     // 2. Validation of the model.
@@ -108,7 +150,7 @@ pub fn findings(study: &Study) -> Vec<Finding> {
         source: said("validation").0,
         thesis: said("validation").1,
         ours: "Not a study result: the modes match Table 4.3 within 3.3 % (`metro_ride modes`, model tests); measured PSDs are not shipped.".into(),
-        agrees: None,
+        verdict: Verdict::NotAvailable,
     });
 
     // 3. Magnitude of the weighted vertical rms.
@@ -150,7 +192,11 @@ pub fn findings(study: &Study) -> Vec<Finding> {
             labels(lo),
             labels(hi)
         ),
-        agrees: Some(lo >= comfort_low && hi <= comfort_high),
+        verdict: if lo >= comfort_low && hi <= comfort_high {
+            Verdict::Agrees
+        } else {
+            Verdict::Differs
+        },
     });
 
     // 4. Speed.
@@ -192,25 +238,29 @@ pub fn findings(study: &Study) -> Vec<Finding> {
                 v(s45, Weighted), v(s60, Weighted), v(s75, Weighted),
                 near(s45), near(s60), near(s75)
             ),
-            agrees: Some(v(s45, Overall) > v(s60, Overall) && v(s75, Overall) > v(s60, Overall)),
+            verdict: Verdict::overall([
+                verdict::order(OrderClaim::Higher, &[v(s45, Overall), v(s60, Overall)], &p),
+                verdict::order(OrderClaim::Higher, &[v(s75, Overall), v(s60, Overall)], &p),
+            ]),
         });
     }
 
     // 5. Load and car mass.
-    let load = study.group(Group::Load);
-    let heaviest = load.iter().max_by(|a, b| {
+    let mut load = study.group(Group::Load);
+    load.sort_by(|a, b| {
         a.case
             .operating_point
             .load_fraction
             .total_cmp(&b.case.operating_point.load_fraction)
     });
-    let quietest = load.iter().min_by(|a, b| {
-        a.evaluation
-            .metrics
-            .vertical
-            .overall
-            .total
-            .total_cmp(&b.evaluation.metrics.vertical.overall.total)
+    // "Minimum when the passenger load was maximum": each lighter load visibly above the full.
+    let vertical = |c: &CaseResult| c.evaluation.metrics.vertical.overall.total;
+    let lowest_at_full_load = load.split_last().map(|(full, lighter)| {
+        Verdict::overall(
+            lighter
+                .iter()
+                .map(|c| verdict::order(OrderClaim::Higher, &[vertical(c), vertical(full)], &p)),
+        )
     });
     let load_text = load
         .iter()
@@ -232,10 +282,11 @@ pub fn findings(study: &Study) -> Vec<Finding> {
             pct(d(CarMass, 1.2, Vertical, Weighted)),
             pct(d(CarMass, 0.8, Vertical, Overall))
         ),
-        agrees: match (heaviest, quietest) {
-            (Some(h), Some(q)) => Some(h.case.id == q.case.id && car_mass_up < 0.0),
-            _ => None,
-        },
+        verdict: Verdict::overall(
+            lowest_at_full_load
+                .into_iter()
+                .chain([own_claims(study, results, "load")]),
+        ),
     });
 
     // 6. Elastomeric springs.
@@ -255,7 +306,7 @@ pub fn findings(study: &Study) -> Vec<Finding> {
             pct(soft[0]), pct(soft[1]), pct(track(SpringStiffness, 0.8)),
             pct(damped[0]), pct(damped[1]), pct(track(SpringDamping, 1.2))
         ),
-        agrees: Some(soft.iter().chain(&damped).all(|v| *v < 0.0)),
+        verdict: own_claims(study, results, "springs"),
     });
 
     // 7. Car roll inertia.
@@ -271,16 +322,10 @@ pub fn findings(study: &Study) -> Vec<Finding> {
             pct(roll[0]),
             pct(roll[1])
         ),
-        agrees: Some(roll[0] < 0.0 && roll[1] < 0.0),
+        verdict: own_claims(study, results, "car_roll_inertia"),
     });
 
     // 8. Bogie and axle masses.
-    let masses = [BogieMass, AxleMass];
-    let weighted_both = masses
-        .iter()
-        .all(|&p| d(p, 0.8, Vertical, Weighted) > 0.0 && d(p, 1.2, Vertical, Weighted) > 0.0);
-    let band_lighter = masses.iter().all(|&p| d(p, 0.8, Vertical, Band) < 0.0);
-    let roll_lighter = masses.iter().all(|&p| d(p, 0.8, Roll, Overall) < 0.0);
     out.push(Finding {
         source: said("unsprung_masses").0,
         thesis: said("unsprung_masses").1,
@@ -293,17 +338,10 @@ pub fn findings(study: &Study) -> Vec<Finding> {
             pct(d(AxleMass, 0.8, Vertical, Band)), pct(d(AxleMass, 1.2, Vertical, Band)),
             pct(d(AxleMass, 0.8, Roll, Overall)), pct(d(AxleMass, 1.2, Roll, Overall)),
         ),
-        agrees: Some(weighted_both && band_lighter && roll_lighter),
+        verdict: own_claims(study, results, "unsprung_masses"),
     });
 
     // 9. Rubber mounts.
-    let mounts = [RubberMountStiffness, RubberMountDamping];
-    let vertical_min_at_nominal = mounts
-        .iter()
-        .all(|&p| d(p, 0.8, Vertical, Weighted) > 0.0 && d(p, 1.2, Vertical, Weighted) > 0.0);
-    let roll_either = mounts
-        .iter()
-        .all(|&p| d(p, 0.8, Roll, Weighted) < 0.0 && d(p, 1.2, Roll, Weighted) < 0.0);
     out.push(Finding {
         source: said("rubber_mounts").0,
         thesis: said("rubber_mounts").1,
@@ -314,11 +352,11 @@ pub fn findings(study: &Study) -> Vec<Finding> {
             pct(d(RubberMountDamping, 0.8, Vertical, Weighted)), pct(d(RubberMountDamping, 1.2, Vertical, Weighted)),
             pct(d(RubberMountDamping, 0.8, Roll, Weighted)), pct(d(RubberMountDamping, 1.2, Roll, Weighted)),
         ),
-        agrees: Some(vertical_min_at_nominal && roll_either),
+        verdict: own_claims(study, results, "rubber_mounts"),
     });
 
-    // 10a. Tyre stiffness: softer tyres lower, and (sec. 5.3.15: "and vice-versa") stiffer tyres
-    // raise, the overall and weighted vertical and roll rms.
+    // 10a. Tyre stiffness: softer tyres lower the overall and weighted vertical and roll rms (the
+    // verdict); sec. 5.3.15's "vice-versa" at 120 % is shown beside it.
     let tyre = |f: f64| {
         [
             d(TyreStiffness, f, Vertical, Overall),
@@ -337,7 +375,7 @@ pub fn findings(study: &Study) -> Vec<Finding> {
             pct(soft_tyre[2]), pct(soft_tyre[3]),
             pct(stiff_tyre[0]), pct(stiff_tyre[1]), pct(stiff_tyre[2]), pct(stiff_tyre[3])
         ),
-        agrees: Some(soft_tyre.iter().all(|v| *v < 0.0) && stiff_tyre.iter().all(|v| *v > 0.0)),
+        verdict: own_claims(study, results, "tyre_stiffness"),
     });
 
     // 10b. Tyre damping.
@@ -358,7 +396,7 @@ pub fn findings(study: &Study) -> Vec<Finding> {
             "largest change ±20 %: roll overall {roll_effect:.2} %, vertical overall {vertical_effect:.2} %; damping 80 %: roll overall {}, vertical band {}.",
             pct(less_damping_roll), pct(less_damping_band)
         ),
-        agrees: Some(roll_effect > vertical_effect && less_damping_roll < 0.0 && less_damping_band > 0.0),
+        verdict: own_claims(study, results, "tyre_damping"),
     });
 
     // 11. Optimal set.
@@ -370,10 +408,14 @@ pub fn findings(study: &Study) -> Vec<Finding> {
             .find(|r| r.measure == m && r.axis == a)
             .map_or(f64::NAN, |r| r.reduction_percent)
     };
-    let reds: Vec<f64> = Axis::ALL
-        .iter()
-        .flat_map(|&a| Measure::ALL.map(|m| red(m, a)))
-        .collect();
+    // Each reduction against the thesis's, on its size alone (verdict::reduction says why).
+    let against_thesis = Verdict::overall(
+        results
+            .optimal_set
+            .reductions
+            .iter()
+            .map(|r| verdict::reduction(red(r.measure, r.axis), r.percent, &p)),
+    );
     out.push(Finding {
         source: said("optimal_set").0,
         thesis: said("optimal_set").1,
@@ -384,25 +426,42 @@ pub fn findings(study: &Study) -> Vec<Finding> {
             red(Band, Vertical), red(Band, Roll), red(Band, Pitch),
             study.continuous.objective_reduction_percent
         ),
-        agrees: Some(reds.iter().all(|v| *v > 0.0)),
+        verdict: against_thesis,
     });
 
-    // 12. The optimal set's parameter directions against sec. 6.3's recommendations.
+    // 12. The optimal set's parameter directions against sec. 6.3's recommendations; a damper's
+    // under modal damping is not testable (its level cannot change any ζ).
     let factors = study.discrete.factor_array();
-    let against: Vec<String> = results
+    let judged: Vec<(&crate::thesis::Recommendation, Judgement)> = results
         .recommendations
         .iter()
-        .filter(|r| !r.direction.holds(factors[r.parameter.index()]))
         .map(|r| {
-            format!(
-                "{} {:.0} % (6.3: {})",
-                r.parameter.name(),
-                100.0 * factors[r.parameter.index()],
-                r.direction.words()
+            let factor = factors[r.parameter.index()];
+            let basis = recommendation_basis(r.parameter, study.config.damping.model);
+            (
+                r,
+                Judgement::of(basis, || verdict::recommended(r.direction, factor)),
             )
         })
         .collect();
-    let following = results.recommendations.len() - against.len();
+    let named = |keep: fn(Verdict) -> bool| -> Vec<String> {
+        judged
+            .iter()
+            .filter(|(_, j)| keep(j.verdict))
+            .map(|(r, _)| {
+                format!(
+                    "{} {:.0} % (6.3: {})",
+                    r.parameter.name(),
+                    100.0 * factors[r.parameter.index()],
+                    r.direction.words()
+                )
+            })
+            .collect()
+    };
+    let against = named(|v| v == Verdict::Differs);
+    let untested = named(|v| v == Verdict::NotTestable);
+    let tested = judged.len() - untested.len();
+    let following = tested - against.len();
     out.push(Finding {
         source: "6.3 bullets 5-10 against 5.4".into(),
         thesis: format!(
@@ -415,15 +474,22 @@ pub fn findings(study: &Study) -> Vec<Finding> {
                 .join(", ")
         ),
         ours: format!(
-            "the discrete optimal set follows {following} of the {} recommendations{}",
-            results.recommendations.len(),
+            "the discrete optimal set follows {following} of the {tested} recommendations it can test{}{}",
             if against.is_empty() {
+                String::new()
+            } else {
+                format!("; against: {}", against.join(", "))
+            },
+            if untested.is_empty() {
                 ".".to_string()
             } else {
-                format!("; against: {}.", against.join(", "))
+                format!(
+                    "; not testable under modal damping (a damper's level changes no ζ): {}.",
+                    untested.join(", ")
+                )
             }
         ),
-        agrees: Some(against.is_empty()),
+        verdict: Verdict::overall(judged.iter().map(|(_, j)| j.verdict)),
     });
     out
 }

@@ -163,14 +163,6 @@ fn moved_text(c: &CaseResult) -> String {
 
 // --------------------------------------------------------------------------------- Markdown
 
-fn verdict(v: Option<bool>) -> &'static str {
-    match v {
-        Some(true) => "agrees",
-        Some(false) => "disagrees",
-        None => "n/a",
-    }
-}
-
 /// The level of `p` that lowers `measure` on `axis` most, in words with its change.
 fn helps(study: &Study, p: Parameter, axis: Axis, measure: Measure) -> String {
     let best = study
@@ -402,7 +394,7 @@ pub fn markdown(study: &Study) -> String {
             f.source,
             f.thesis,
             f.ours.replace('|', "/"),
-            verdict(f.agrees)
+            f.verdict.word()
         );
     }
     out
