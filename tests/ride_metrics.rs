@@ -2,6 +2,7 @@
 
 use metro_ride::evaluate::{EvaluateError, Evaluator, OperatingPoint, RideReport};
 use metro_ride::params::Config;
+use metro_ride::thesis::ThesisResults;
 
 fn at(config: Config, kmh: f64, load: f64) -> RideReport {
     Evaluator::new(config)
@@ -13,13 +14,31 @@ fn at(config: Config, kmh: f64, load: f64) -> RideReport {
         .expect("evaluate")
 }
 
+/// The thesis gives 0.38-0.63 m/s² over its speeds and loads on its measured track (sec. 6.3
+/// bullet 3, printed to 0.01 m/s²). Ours at its design point, on the assumed power-law track,
+/// lies below that range, as docs/validation.md reports: this pins the figure the README's
+/// `metro_ride rms --speed-kmh 60` prints (0.3365 m/s², to its last digit) and the deviation
+/// from the thesis, so that a change of either has to update the documents that state them.
 #[test]
-fn weighted_vertical_rms_at_60_kmh_is_in_the_thesis_range() {
-    // The thesis reports 0.38-0.63 m/s² on its measured track; our track spectrum is an
-    // assumption, so this is a sanity band (0.3-0.7), not a target.
+fn weighted_vertical_rms_at_60_kmh_is_below_the_thesis_range() {
     let r = at(Config::mr73(), 60.0, 1.0);
     let a = r.vertical.weighted.total;
-    assert!((0.3..=0.7).contains(&a), "weighted vertical rms {a}");
+    assert!((a - 0.3365).abs() <= 0.00005, "weighted vertical rms {a}");
+    let thesis = ThesisResults::embedded()
+        .conclusion("magnitude")
+        .expect("sec. 6.3 bullet 3");
+    let ([low, _], Some(printed)) = (
+        thesis.range_m_per_s2.expect("range"),
+        thesis.range_precision_m_per_s2,
+    ) else {
+        panic!("bullet 3 states its range and precision");
+    };
+    // Below the thesis's lowest value by more than the thesis's own precision: 11 % low.
+    assert!(a < low - printed, "{a} against the thesis's {low}");
+    println!(
+        "60 km/h: {a:.4} m/s², {:+.1} % against the thesis's lowest {low}",
+        100.0 * (a / low - 1.0)
+    );
     let parts = r.vertical.weighted;
     assert!((parts.total.powi(2) - parts.track.powi(2) - parts.wheel.powi(2)).abs() < 1e-12);
 }
