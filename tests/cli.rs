@@ -126,10 +126,19 @@ fn plots_are_written() {
     ])
     .status
     .success());
-    for f in [&frf, &psd, &sweep] {
+    // Each figure is an SVG with its own x axis: frequency for the FRF and the PSD, speed for
+    // the sweep.
+    for (f, x_label) in [
+        (&frf, "frequency (Hz)"),
+        (&psd, "frequency (Hz)"),
+        (&sweep, "speed (km/h)"),
+    ] {
         let svg = std::fs::read_to_string(f).unwrap();
+        assert!(svg.contains("<svg"), "{}: not an SVG", f.display());
         assert!(
-            svg.contains("<svg") && svg.contains("frequency (Hz)") || svg.contains("speed (km/h)")
+            svg.contains(x_label),
+            "{}: no x axis {x_label:?}",
+            f.display()
         );
     }
     assert!(dir.join("psd_lines.csv").exists());
