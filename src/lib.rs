@@ -3,9 +3,11 @@
 //! # Layout
 //! One bullet per layer, from the ground up in the order the data flows; a module uses only
 //! modules of the bullets above its own (`tests/layers.rs` checks this map against the code).
-//! - [`limits`], [`units`], [`shutdown`], [`plot`] and `vector_width`: the ground. The stated
-//!   range of every input and the resource budgets with the bounded file reads; SI ↔ km/h at
-//!   the human edges; SIGINT/SIGTERM as a clean stop; SVG figures; the grid loops at AVX2 width.
+//! - [`limits`], [`units`], [`shutdown`] and `vector_width`: the ground. The stated range of
+//!   every input and the resource budgets with the bounded file reads and the output files
+//!   renamed into place; SI ↔ km/h at the human edges; SIGINT/SIGTERM as a clean stop; the
+//!   grid loops at AVX2 width.
+//! - [`plot`]: SVG figures, written through `limits`.
 //! - [`params`]: the YAML configuration, validated against its stated ranges (paths named in
 //!   errors); the passenger load enters here as car-body mass and inertias.
 //! - [`model`]: the 23 DOFs (`Dof`), the elements (stiffness, damping, deformation vector) and

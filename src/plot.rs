@@ -3,8 +3,10 @@
 //! axis (measured against predicted running rms, one panel per axis), and grouped bar charts of
 //! the parametric study (like Figs. 5.1-5.17).
 //!
-//! Plots are drawn with `plotters`' SVG backend; every axis carries its quantity and unit, log
-//! axes are used where the thesis uses them, and every series has a legend entry.
+//! Plots are drawn with `plotters`' SVG backend into memory and written through
+//! [`crate::limits::write::replace`] (a failed write keeps the previous figure); every axis
+//! carries its quantity and unit, log axes are used where the thesis uses them, and every
+//! series has a legend entry.
 
 use plotters::coord::combinators::IntoLogRange;
 use plotters::prelude::*;
@@ -45,6 +47,22 @@ fn err(path: &Path, e: impl std::fmt::Display) -> PlotError {
         path: path.display().to_string(),
         message: e.to_string(),
     }
+}
+
+/// Draws with `draw` on an SVG canvas of `size` and writes the SVG to `path`.
+fn render(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(&Area<'_>) -> Result<(), PlotError>,
+) -> Result<(), PlotError> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(path, e))?;
+        draw(&root)?;
+        root.present().map_err(|e| err(path, e))?;
+    }
+    crate::limits::write::replace(path, svg.as_bytes()).map_err(|e| err(path, e))
 }
 
 fn range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
@@ -93,10 +111,9 @@ pub fn line_plot(
     series: &[Series<'_>],
     markers: &[Markers],
 ) -> Result<(), PlotError> {
-    let root = SVGBackend::new(path, (960, 640)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(path, e))?;
-    draw_scaled(&root, figure, series, markers).map_err(|e| err(path, e))?;
-    root.present().map_err(|e| err(path, e))
+    render(path, (960, 640), |root| {
+        draw_scaled(root, figure, series, markers).map_err(|e| err(path, e))
+    })
 }
 
 /// One panel of [`panels_plot`]: its axes and curves.
@@ -109,12 +126,12 @@ pub struct Panel<'a> {
 pub fn panels_plot(path: &Path, panels: &[Panel<'_>]) -> Result<(), PlotError> {
     let rows = panels.len().max(1);
     let height = u32::try_from(360 * rows).unwrap_or(u32::MAX);
-    let root = SVGBackend::new(path, (960, height)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(path, e))?;
-    for (area, panel) in root.split_evenly((rows, 1)).iter().zip(panels) {
-        draw_scaled(area, &panel.figure, &panel.series, &[]).map_err(|e| err(path, e))?;
-    }
-    root.present().map_err(|e| err(path, e))
+    render(path, (960, height), |root| {
+        for (area, panel) in root.split_evenly((rows, 1)).iter().zip(panels) {
+            draw_scaled(area, &panel.figure, &panel.series, &[]).map_err(|e| err(path, e))?;
+        }
+        Ok(())
+    })
 }
 
 /// [`draw`] with the ranges of the data and the figure's scales.
@@ -270,19 +287,19 @@ pub fn bar_chart(path: &Path, chart: &BarChart<'_>) -> Result<(), PlotError> {
         pw * columns as u32,
         ph * rows as u32 + 40 + LEGEND_HEIGHT as u32,
     );
-    let root = SVGBackend::new(path, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(path, e))?;
-    let body = root
-        .titled(chart.title, ("sans-serif", 22))
-        .map_err(|e| err(path, e))?;
-    let (legend, body) = body.split_vertically(LEGEND_HEIGHT);
-    draw_bar_legend(&legend, chart.series).map_err(|e| err(path, e))?;
-    let areas = body.split_evenly((rows, columns));
-    for (panel, area) in chart.panels.iter().zip(&areas) {
-        draw_bar_panel(area, panel, chart.series.len(), chart.value_labels)
+    render(path, size, |root| {
+        let body = root
+            .titled(chart.title, ("sans-serif", 22))
             .map_err(|e| err(path, e))?;
-    }
-    root.present().map_err(|e| err(path, e))
+        let (legend, body) = body.split_vertically(LEGEND_HEIGHT);
+        draw_bar_legend(&legend, chart.series).map_err(|e| err(path, e))?;
+        let areas = body.split_evenly((rows, columns));
+        for (panel, area) in chart.panels.iter().zip(&areas) {
+            draw_bar_panel(area, panel, chart.series.len(), chart.value_labels)
+                .map_err(|e| err(path, e))?;
+        }
+        Ok(())
+    })
 }
 
 fn draw_bar_legend<'b>(

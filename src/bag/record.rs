@@ -30,7 +30,7 @@
 
 use std::collections::{BTreeMap, HashMap};
 use std::fs::{self, File, OpenOptions};
-use std::io::{BufWriter, Write};
+use std::io::BufWriter;
 use std::marker::PhantomData;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -547,16 +547,9 @@ fn bag_name(dir: &Path) -> String {
         .unwrap_or_else(|| "bag".into())
 }
 
-/// Writes `path` through a temporary file, synced, then renamed over it.
+/// Writes `path` through a synced temporary file renamed over it ([`crate::limits::write`]).
 fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), BagError> {
-    let tmp = path.with_extension("yaml.tmp");
-    let mut file = File::create(&tmp).map_err(|e| io_error("create", &tmp, e))?;
-    let written = file.write_all(bytes).and_then(|()| file.sync_data());
-    if let Err(e) = written {
-        let _ = fs::remove_file(&tmp);
-        return Err(io_error("write", &tmp, e));
-    }
-    fs::rename(&tmp, path).map_err(|e| io_error("rename into", path, e))
+    crate::limits::write::replace(path, bytes).map_err(|e| io_error("write", path, e))
 }
 
 fn io_error(action: &'static str, path: &Path, source: std::io::Error) -> BagError {

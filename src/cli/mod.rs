@@ -260,7 +260,7 @@ fn operating_point(common: &Common, speed: &Speed) -> Result<OperatingPoint, Cli
 }
 
 fn write_file(path: &Path, text: &str) -> Result<(), CliError> {
-    std::fs::write(path, text).map_err(|source| CliError::Io {
+    crate::limits::write::replace(path, text.as_bytes()).map_err(|source| CliError::Io {
         path: path.to_path_buf(),
         source,
     })

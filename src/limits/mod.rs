@@ -1,15 +1,18 @@
-//! The stated range type, the resource budgets of every input size and the bounded file reads:
-//! the ground every checking layer stands on.
+//! The stated range type, the resource budgets of every input size, the bounded file reads and
+//! the output files written beside and renamed into place: the ground every checking layer
+//! stands on.
 //!
 //! How it fits: the model configuration checks each of its values against its own range table
 //! (`params::ranges`), the node each parameter against its table, and the CLI its own numbers
 //! (frequency ranges, floor points, speed-ups) against the ranges here; every file the crate
-//! reads goes through [`read`] (regular files only, a size cap, a YAML nesting cap). Each
+//! reads goes through [`read`] (regular files only, a size cap, a YAML nesting cap) and every
+//! file it writes through [`write`] (a failed write keeps the previous copy). Each
 //! refusal is a [`RangeError`] naming the field, the value and the range:
 //! `vehicle.axle.mass_kg = 1e12: must be within [10, 20000] kg`. `docs/node.md` ("Ranges and
 //! limits") lists them all.
 
 pub mod read;
+pub mod write;
 
 use std::fmt;
 

@@ -45,7 +45,7 @@ pub fn thesis_reduction_percent(axis: Axis, measure: Measure) -> f64 {
 // ------------------------------------------------------------------------------------ files
 
 fn write(path: &Path, text: &str) -> Result<(), ReportError> {
-    std::fs::write(path, text).map_err(|source| ReportError::Io {
+    crate::limits::write::replace(path, text.as_bytes()).map_err(|source| ReportError::Io {
         path: path.to_path_buf(),
         source,
     })

@@ -415,7 +415,7 @@ pub fn write_report(base: &Config, dir: &Path) -> Result<PathBuf, ValidateError>
         source,
     })?;
     let path = dir.join(REPORT_FILE);
-    std::fs::write(&path, text).map_err(|source| ValidateError::Io {
+    crate::limits::write::replace(&path, text.as_bytes()).map_err(|source| ValidateError::Io {
         path: path.clone(),
         source,
     })?;
