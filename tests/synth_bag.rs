@@ -148,7 +148,7 @@ fn bad_arguments_are_refused_with_the_value() {
             vec!["--speed-kmh", "60", "--defect-wheel", "0"],
             "--defect-wheel = 0",
         ),
-        (vec!["--speed-kmh", "60", "--rate", "5"], "rate_hz = 5"),
+        (vec!["--speed-kmh", "60", "--rate", "5"], "--rate = 5"),
         (vec!["--speed-kmh", "60", "--then", "45"], "--then 45"),
         (
             vec!["--speed-kmh", "60", "--duration=-3"],

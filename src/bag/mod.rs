@@ -33,8 +33,8 @@ use std::path::PathBuf;
 
 pub use metadata::Qos;
 pub use read::{
-    read_float64_topics, read_input_topics, read_messages, BagReader, ImuInput, InputLog,
-    InputSample, RawMessage,
+    read_float64_topics, read_input_topics, read_messages, BagReader, ImuInput, Input, InputBag,
+    InputCounts, InputLog, InputSample, InputStream, RawMessage, Undecodable,
 };
 pub use record::{BagWriter, RawTopic, Topic};
 pub use recover::{recover, Recovery};

@@ -8,6 +8,7 @@ use num_complex::Complex64;
 
 use super::args::{Common, DataFormat};
 use super::{columns_csv, evaluator, print, usage, CliError};
+use crate::limits::show_number;
 use crate::model::{car_floor_point, dof_output, Dof, DofVector, Side, Wheel, N_WHEEL};
 use crate::plot::{line_plot, Figure, Series};
 
@@ -100,7 +101,10 @@ pub fn parse_input(text: &str) -> Result<[f64; N_WHEEL], CliError> {
 fn frequencies(from: f64, to: f64, step: f64) -> Result<Vec<f64>, CliError> {
     if !(from > 0.0 && to > from && step > 0.0 && from.is_finite() && to.is_finite()) {
         return Err(usage(format!(
-            "--from/--to/--step: need 0 < from < to and step > 0, got {from}, {to}, {step}"
+            "--from/--to/--step: need 0 < from < to and step > 0, got {}, {}, {}",
+            show_number(from),
+            show_number(to),
+            show_number(step)
         )));
     }
     let range = crate::limits::FRF_FREQUENCY_HZ;
@@ -111,7 +115,11 @@ fn frequencies(from: f64, to: f64, step: f64) -> Result<Vec<f64>, CliError> {
     let max = crate::limits::MAX_FRF_POINTS;
     if points > max as f64 {
         return Err(usage(format!(
-            "--step {step}: {points:.0} frequencies from {from} to {to} Hz; at most {max}"
+            "--step {}: {} frequencies from {} to {} Hz; at most {max}",
+            show_number(step),
+            show_number(points.round()),
+            show_number(from),
+            show_number(to)
         )));
     }
     let n = ((to - from) / step).round() as usize + 1;

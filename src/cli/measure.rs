@@ -12,8 +12,7 @@ use std::rc::Rc;
 use std::time::{Duration, Instant};
 
 use super::{load_config, print, usage, CliError};
-use crate::bag::read::BagReader;
-use crate::bag::BagError;
+use crate::bag::read::{Input, InputBag};
 use crate::engine::input::InputKind;
 use crate::engine::logging::NodeLog;
 use crate::engine::measured::sample_of;
@@ -22,7 +21,7 @@ use crate::engine::Engine;
 use crate::evaluate::{Evaluator, OperatingPoint};
 use crate::meter::stream::StreamConfig;
 use crate::meter::{AxisWindow, Meter, MeterConfig, Pushed};
-use crate::msg::{from_cdr, AxisRms, Float64, Imu, RideMeasured, RideRms, RosMessage};
+use crate::msg::{AxisRms, Float64, Imu, RideMeasured, RideRms};
 use crate::node_config::settings::NodeSettings;
 use crate::plot::{panels_plot, Figure, Panel, Series};
 
@@ -79,38 +78,46 @@ pub fn run(args: &MeasureArgs<'_>) -> Result<(), CliError> {
         origin,
     )?
     .without_wall_clock_values();
-    let mut first_ns = None;
-    let mut imu_count = 0u64;
-    for item in BagReader::open(args.bag)?.into_messages() {
-        let msg = item?;
-        let first = *first_ns.get_or_insert(msg.log_time_ns);
-        let now = origin + Duration::from_nanos(msg.log_time_ns.saturating_sub(first));
-        let topic = msg.topic();
-        if topic == args.imu_topic {
-            let imu: Imu = decode(&msg.data, topic, msg.log_time_ns)?;
-            imu_count += 1;
-            let t_s = msg.log_time_ns.saturating_sub(first) as f64 * 1e-9;
-            trace.push(&imu, t_s, seen.borrow().latest_rms.as_ref());
-            engine.on_imu(Ok(imu), now);
-        } else if topic == args.speed_topic || topic == args.load_topic {
-            let value: Float64 = decode(&msg.data, topic, msg.log_time_ns)?;
-            let kind = if topic == args.speed_topic {
-                InputKind::Speed
-            } else {
-                InputKind::Load
-            };
-            engine.on_sample(kind, Ok(value), now);
-        }
-        engine.step(now);
+    let bag = open_checked(args)?;
+    let counts = &bag.counts;
+    if let Some(w) = counts.damage_warning() {
+        eprintln!("measure: warning: {w}");
     }
-    let windows = seen.take().windows;
-    if imu_count == 0 {
+    if counts.imu == 0 {
         return Err(usage(format!(
             "{}: no message on {} (give the IMU topic with --imu-topic)",
             args.bag.display(),
             args.imu_topic
         )));
     }
+    let mut first_ns = None;
+    let mut imu_count = 0u64;
+    let mut stream = bag.inputs()?;
+    for input in stream.by_ref() {
+        let first = *first_ns.get_or_insert(input.log_time_ns());
+        let since_first = input.log_time_ns().saturating_sub(first);
+        let now = origin + Duration::from_nanos(since_first);
+        match input {
+            Input::Imu(m) => {
+                imu_count += 1;
+                let t_s = since_first as f64 * 1e-9;
+                trace.push(&m.message, t_s, seen.borrow().latest_rms.as_ref());
+                engine.on_imu(Ok(m.message), now);
+            }
+            Input::Float(s) => {
+                let kind = match s.topic_index {
+                    0 => InputKind::Speed,
+                    _ => InputKind::Load,
+                };
+                engine.on_sample(kind, Ok(Float64 { data: s.value }), now);
+            }
+        }
+        engine.step(now);
+    }
+    if let Some(dropped) = stream.undecodable().summary() {
+        eprintln!("measure: warning: {dropped}");
+    }
+    let windows = seen.take().windows;
     if let Some(path) = args.svg {
         trace.draw(path)?;
         eprintln!(
@@ -127,17 +134,19 @@ pub fn run(args: &MeasureArgs<'_>) -> Result<(), CliError> {
     Ok(())
 }
 
-fn decode<T: RosMessage + serde::de::DeserializeOwned>(
-    data: &[u8],
-    topic: &str,
-    log_time_ns: u64,
-) -> Result<T, BagError> {
-    from_cdr::<T>(data).map_err(|e| BagError::Payload {
-        topic: topic.to_owned(),
-        log_time_ns,
-        type_name: T::TYPE_NAME.into(),
-        reason: e.to_string(),
-    })
+/// The bag's inputs, their topics distinct and of the right types (an error naming the topic
+/// and its type otherwise).
+fn open_checked(args: &MeasureArgs<'_>) -> Result<InputBag, CliError> {
+    let topics = [args.speed_topic, args.load_topic, args.imu_topic];
+    for (i, a) in topics.iter().enumerate() {
+        if topics[..i].contains(a) {
+            return Err(usage(format!(
+                "--speed-topic, --load-topic and --imu-topic must differ; {a} is given twice"
+            )));
+        }
+    }
+    let bag = InputBag::open(args.bag, &topics[..2], Some(args.imu_topic))?;
+    Ok(bag)
 }
 
 /// What the sink keeps: the measured windows and the latest prediction published.

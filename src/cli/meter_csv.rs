@@ -26,7 +26,8 @@ struct Output {
 pub fn run(path: &Path, settle_s: f64, lines_hz: &[f64]) -> Result<(), CliError> {
     if !(settle_s >= 0.0 && settle_s.is_finite()) {
         return Err(usage(format!(
-            "--settle-s must be finite and >= 0, got {settle_s}"
+            "--settle-s must be finite and >= 0, got {}",
+            crate::limits::show_number(settle_s)
         )));
     }
     let io = |source| CliError::Io {
@@ -37,6 +38,7 @@ pub fn run(path: &Path, settle_s: f64, lines_hz: &[f64]) -> Result<(), CliError>
     let mut meter = Meter::new(MeterConfig::default())?;
     meter.set_line_frequencies(lines_hz)?;
     let mut reader = csv::Reader::from_reader(file);
+    check_header(&mut reader, path)?;
     let mut settling = None;
     let mut start = None;
     for (index, record) in reader.records().enumerate() {
@@ -55,6 +57,37 @@ pub fn run(path: &Path, settle_s: f64, lines_hz: &[f64]) -> Result<(), CliError>
     };
     print(&(serde_json::to_string_pretty(&output)? + "\n"));
     Ok(())
+}
+
+/// The columns, in order, that the first line must name.
+const HEADER: [&str; 4] = [
+    "stamp_s",
+    "vertical_m_per_s2",
+    "roll_rate_rad_per_s",
+    "pitch_rate_rad_per_s",
+];
+
+/// The first line must be the header: a file whose first line is data would otherwise lose
+/// that sample without a word.
+fn check_header(reader: &mut csv::Reader<std::fs::File>, path: &Path) -> Result<(), CliError> {
+    let found = reader
+        .headers()
+        .map_err(|e| usage(format!("{}: line 1: {e}", path.display())))?;
+    let names: Vec<&str> = found.iter().map(str::trim).collect();
+    if names == HEADER {
+        return Ok(());
+    }
+    let is_data = names.first().is_some_and(|f| f.parse::<f64>().is_ok());
+    let what = if is_data {
+        "is a sample, not the header".to_string()
+    } else {
+        format!("names the columns {names:?}")
+    };
+    Err(usage(format!(
+        "{}: line 1 {what}; the first line must be the header {}",
+        path.display(),
+        HEADER.join(",")
+    )))
 }
 
 /// One row: the stamp must parse; an empty axis field is absent, text that is no number an

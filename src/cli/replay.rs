@@ -15,7 +15,7 @@ use super::{load_config, CliError};
 use crate::evaluate::Evaluator;
 use crate::node_config::settings::NodeSettings;
 use crate::params::Config;
-use crate::replay::{check, read_inputs_with_imu, replay_to_bag, Pace};
+use crate::replay::{check, open_inputs, replay_stream_to_bag, Pace};
 
 /// The parsed `replay` arguments.
 #[derive(Debug)]
@@ -51,6 +51,13 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     crate::limits::CHECK_TOLERANCE
         .check("--tolerance", a.tolerance)
         .map_err(|e| CliError::Usage(e.to_string()))?;
+    let topics = [&a.speed_topic, &a.load_topic, &a.imu_topic];
+    if let Some(twice) = topics.iter().enumerate().find(|(i, t)| topics[..*i].contains(t)) {
+        return Err(CliError::Usage(format!(
+            "--speed-topic, --load-topic and --imu-topic must differ; {} is given twice",
+            twice.1
+        )));
+    }
     let config = a.model.apply(load_config(a.config.as_deref())?);
     let mut settings = NodeSettings::from_parameters(&BTreeMap::new(), false, |t| t.to_string())
         .map_err(|e| CliError::Usage(e.to_string()))?;
@@ -171,7 +178,8 @@ fn replay_into(
     show_bar: bool,
 ) -> Result<usize, CliError> {
     let mut evaluator = Evaluator::new(config.clone())?;
-    let log = read_inputs_with_imu(bag, &a.speed_topic, &a.load_topic, &a.imu_topic)?;
+    let inputs = open_inputs(bag, &a.speed_topic, &a.load_topic, &a.imu_topic)?;
+    let log = &inputs.counts;
     if let Some(s) = log.skipped_summary() {
         eprintln!("replay: {s}");
     }
@@ -190,7 +198,7 @@ fn replay_into(
             t.rms
         )));
     }
-    if log.samples.is_empty() && a.check && out_bag.is_none() {
+    if log.float_samples() == 0 && a.check && out_bag.is_none() {
         eprintln!(
             "replay: no input messages on {} or {}; checking the recorded outputs only",
             a.speed_topic, a.load_topic
@@ -199,7 +207,7 @@ fn replay_into(
         return Ok(0);
     }
     let pace = a.speedup.map_or(Pace::AsFastAsPossible, Pace::Speedup);
-    let total = log.samples.len() + log.imu.len();
+    let total = usize::try_from(log.total()).unwrap_or(usize::MAX);
     let bar = show_bar.then(|| {
         let b = indicatif::ProgressBar::new(total as u64);
         b.set_style(
@@ -216,9 +224,12 @@ fn replay_into(
             }
         }
     };
-    // Streamed: the outputs go to the bag as they come, nothing accumulates.
-    let (out, summary) = replay_to_bag(
-        &log,
+    // Streamed: the inputs come from the file and go to the bag with the outputs as they
+    // come; nothing accumulates.
+    let mut stream = inputs.inputs()?;
+    let (out, summary) = replay_stream_to_bag(
+        log,
+        stream.by_ref(),
         &mut evaluator,
         settings,
         pace,
@@ -229,13 +240,16 @@ fn replay_into(
     if let Some(b) = bar {
         b.finish_and_clear();
     }
+    if let Some(dropped) = stream.undecodable().summary() {
+        eprintln!("replay: warning: {dropped}");
+    }
     let _ = writeln!(
         text,
         "replayed {} input messages ({} speed, {} load, {} IMU) in {:.3} s ({:.0} messages/s): {} evaluations ({} computed), {} comfort, {} rms, {} advice, {} exposure, {} modes, {} diagnostics, {} measured messages",
         out.inputs,
-        log.count(0),
-        log.count(1),
-        log.imu.len(),
+        log.samples.first().copied().unwrap_or(0),
+        log.samples.get(1).copied().unwrap_or(0),
+        log.imu,
         secs,
         out.inputs as f64 / secs.max(1e-9),
         out.comfort,

@@ -19,6 +19,7 @@ use crate::evaluate::{Evaluator, OperatingPoint};
 use crate::msg::{Float64, Imu};
 use crate::node_config::qos;
 use crate::synthetic::{generate, Defect, History, Record, Segment, SynthSpec, TimedPoint};
+use crate::limits::show_number;
 use crate::units::KMH_PER_M_PER_S;
 
 /// The input topics written (the node's defaults).
@@ -50,10 +51,16 @@ pub fn run(args: &SynthArgs) -> Result<(), CliError> {
         radius_spread: args.radius_spread,
         ..SynthSpec::default()
     };
+    // --rate first: a bad --rate must not be blamed on --input-rate, which is checked
+    // against it.
+    crate::synthetic::RATE_HZ
+        .check("--rate", args.rate)
+        .map_err(|e| usage(e.to_string()))?;
     if !(args.input_rate > 0.0 && args.input_rate <= args.rate) {
         return Err(usage(format!(
             "--input-rate = {}: must be above 0 and at most --rate ({})",
-            args.input_rate, args.rate
+            show_number(args.input_rate),
+            show_number(args.rate)
         )));
     }
     let mut evaluator = Evaluator::new(config)?;
@@ -139,7 +146,8 @@ fn bag_history(bag: &Path, args: &SynthArgs) -> Result<(History, u64), CliError>
 fn start_time_ns(start_s: f64) -> Result<u64, CliError> {
     if !(start_s.is_finite() && (0.0..=2.0e9).contains(&start_s)) {
         return Err(usage(format!(
-            "--start-time = {start_s}: must be within [0, 2e9] s"
+            "--start-time = {}: must be within [0, 2e9] s",
+            show_number(start_s)
         )));
     }
     Ok((start_s * 1e9).round() as u64)

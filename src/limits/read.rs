@@ -1,7 +1,8 @@
-//! Bounded file reads: every file the crate reads (the model configuration, a params file, a
-//! track profile or demo profile CSV, a bag's `metadata.yaml` and `.mcap`) goes through
-//! [`read_bytes`] or [`read_text`], and every YAML text through [`check_yaml_depth`] before it
-//! is parsed.
+//! Bounded file reads: every file the crate reads whole (the model configuration, a params
+//! file, a track profile or demo profile CSV, a bag's `metadata.yaml`) goes through
+//! [`read_bytes`] or [`read_text`], every YAML text through [`check_yaml_depth`] before it is
+//! parsed, and a bag's `.mcap` (read by position, never whole) is opened with
+//! [`open_regular`].
 //!
 //! - Only a regular file is opened: a FIFO, a device (`/dev/zero`), a socket or a directory is
 //!   refused from its metadata, before `open` (which blocks on a FIFO without a writer). The
@@ -32,8 +33,6 @@ pub const MAX_SAMPLES_CSV_BYTES: u64 = 256 << 20;
 pub const MAX_DEMO_PROFILE_BYTES: u64 = 16 << 20;
 /// Size cap of a bag's `metadata.yaml`.
 pub const MAX_BAG_METADATA_BYTES: u64 = 1 << 20;
-/// Size cap of a bag's `.mcap` file (read whole: about 20 h of the node's own recording).
-pub const MAX_BAG_BYTES: u64 = 512 << 20;
 /// Deepest YAML nesting accepted (block indentation levels, `- ` entries and flow brackets
 /// together; the configuration needs 4, a params file 5).
 pub const MAX_YAML_DEPTH: usize = 64;

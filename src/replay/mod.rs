@@ -2,8 +2,9 @@
 //! memory, [`replay_to_bag`] streamed to a new bag, [`write_outputs`], and the check of
 //! recorded outputs ([`check()`]).
 //!
-//! How it fits: the inputs come from [`read_input_topics`] (speed and load, and the floor
-//! IMU when the bag has it; log-time order) and drive the node's own [`Engine`], the DDS-free
+//! How it fits: the inputs come from [`InputBag`] (streamed: speed and load, and the floor
+//! IMU when the bag has it; log-time order; memory independent of the bag's length) or, for
+//! tests, from an [`InputLog`] in memory, and drive the node's own [`Engine`], the DDS-free
 //! core of `metro_ride_node`: each sample is handed to [`Engine::on_sample`] (an IMU message
 //! to [`Engine::on_imu`]) at a synthetic [`Instant`] = origin + (log time − first log
 //! time), and between two inputs the replay fires the timer wake-ups the node would
@@ -32,7 +33,7 @@ use std::time::{Duration, Instant};
 use ros2_client::builtin_interfaces::Time;
 
 use crate::advice::AdviceError;
-use crate::bag::read::{read_input_topics, ImuInput, InputLog, InputSample};
+use crate::bag::read::{read_input_topics, Input, InputBag, InputCounts, InputLog};
 use crate::bag::record::{BagWriter, RecordSummary, Topic};
 use crate::bag::BagError;
 use crate::engine::input::InputKind;
@@ -178,13 +179,14 @@ pub fn replay(
     let keep = Rc::clone(&collected);
     let sink = Sink::new(move |ns, out| keep.borrow_mut().push(ns, out));
     let counts = drive(
-        log,
+        &log.counts(),
+        log.inputs(),
         evaluator,
         settings,
         pace,
         progress,
         Box::new(sink),
-        || Ok(()),
+        |_| Ok(()),
     )?;
     let mut out = collected.take();
     out.inputs = counts.inputs;
@@ -193,10 +195,9 @@ pub fn replay(
     Ok(out)
 }
 
-/// Replays `log` as [`replay`] does and streams the outputs to a new bag `out` (laid out as
-/// [`write_outputs`] lays them out, byte for byte), or only counts them when `out` is `None`.
-/// Memory is bounded by the input log and the messages of one stamp, not by the replay's
-/// length.
+/// Replays `log` as [`replay`] does and streams the outputs to a new bag `out` (the same
+/// messages in the same order as [`write_outputs`] writes), or only counts them when `out` is
+/// `None`. See [`replay_stream_to_bag`] for a bag streamed from its file.
 pub fn replay_to_bag(
     log: &InputLog,
     evaluator: &mut Evaluator,
@@ -205,8 +206,25 @@ pub fn replay_to_bag(
     progress: impl FnMut(usize),
     out: Option<&Path>,
 ) -> Result<(ReplayCounts, Option<RecordSummary>), ReplayError> {
+    let counts = log.counts();
+    replay_stream_to_bag(&counts, log.inputs(), evaluator, settings, pace, progress, out)
+}
+
+/// [`replay_to_bag`] on inputs that arrive one at a time (an [`InputBag`]'s stream, whose
+/// `counts` were taken at open): each input is written to `out` as it is replayed and the
+/// outputs as they come, so memory is bounded by the messages of one stamp, not by the
+/// replay's length.
+pub fn replay_stream_to_bag(
+    counts: &InputCounts,
+    inputs: impl Iterator<Item = Input>,
+    evaluator: &mut Evaluator,
+    settings: &NodeSettings,
+    pace: Pace,
+    progress: impl FnMut(usize),
+    out: Option<&Path>,
+) -> Result<(ReplayCounts, Option<RecordSummary>), ReplayError> {
     let bag = out
-        .map(|dir| OutputBag::create(dir, log, settings))
+        .map(|dir| OutputBag::create(dir, counts, settings))
         .transpose()?;
     let state = Rc::new(RefCell::new(Streamer {
         bag,
@@ -220,15 +238,26 @@ pub fn replay_to_bag(
         Some(e) => Err(ReplayError::Bag(e)),
         None => Ok(()),
     };
+    let record_input = |input: &Input| -> Result<(), ReplayError> {
+        match &mut state.borrow_mut().bag {
+            Some(bag) => Ok(bag.write_input(input)?),
+            None => Ok(()),
+        }
+    };
     let run = drive(
-        log,
+        counts,
+        inputs,
         evaluator,
         settings,
         pace,
         progress,
         Box::new(sink),
-        failed,
+        |input| {
+            failed()?;
+            record_input(input)
+        },
     )?;
+    failed()?;
     let mut streamer = state.take();
     streamer.flush()?;
     let mut counts = streamer.counts;
@@ -239,60 +268,27 @@ pub fn replay_to_bag(
     Ok((counts, summary))
 }
 
-/// One input of the replay.
-#[derive(Clone, Copy)]
-enum Input<'a> {
-    Float(&'a InputSample),
-    Imu(&'a ImuInput),
-}
-
-impl Input<'_> {
-    fn log_time_ns(&self) -> u64 {
-        match self {
-            Input::Float(s) => s.log_time_ns,
-            Input::Imu(m) => m.log_time_ns,
-        }
-    }
-}
-
-/// The speed/load samples and the IMU messages merged in log-time order (at equal log times
-/// the speed and load first).
-fn merged(log: &InputLog) -> Vec<Input<'_>> {
-    let mut out = Vec::with_capacity(log.samples.len() + log.imu.len());
-    let (mut floats, mut imu) = (log.samples.iter().peekable(), log.imu.iter().peekable());
-    loop {
-        let take_float = match (floats.peek(), imu.peek()) {
-            (Some(f), Some(m)) => f.log_time_ns <= m.log_time_ns,
-            (Some(_), None) => true,
-            (None, Some(_)) => false,
-            (None, None) => return out,
-        };
-        if take_float {
-            out.extend(floats.next().map(Input::Float));
-        } else {
-            out.extend(imu.next().map(Input::Imu));
-        }
-    }
-}
-
-/// The replay loop: the engine on the bag's clock, publishing into `sink`; `failed` is polled
-/// after each input and stops the replay with its error.
+/// The replay loop: the engine on the bag's clock, publishing into `sink`; `before_input` is
+/// called with each input before the engine takes it (the streamed replay writes it to the
+/// new bag there, and stops on the error of an earlier write).
+#[allow(clippy::too_many_arguments, reason = "the replay's whole context, each used once")]
 fn drive(
-    log: &InputLog,
+    counts: &InputCounts,
+    inputs: impl Iterator<Item = Input>,
     evaluator: &mut Evaluator,
     settings: &NodeSettings,
     pace: Pace,
     mut progress: impl FnMut(usize),
     sink: Box<dyn Outputs>,
-    failed: impl Fn() -> Result<(), ReplayError>,
+    mut before_input: impl FnMut(&Input) -> Result<(), ReplayError>,
 ) -> Result<ReplayCounts, ReplayError> {
-    if log.samples.is_empty() {
+    if counts.float_samples() == 0 {
         return Err(ReplayError::Empty(
             "no speed or load message in the bag".into(),
         ));
     }
-    let inputs = merged(log);
-    let first = inputs.first().map_or(0, Input::log_time_ns);
+    let mut inputs = inputs.peekable();
+    let first = inputs.peek().map_or(0, Input::log_time_ns);
     let initial = OperatingPoint {
         speed_m_per_s: settings.initial_speed_m_per_s,
         load_fraction: settings.initial_load_fraction,
@@ -345,7 +341,9 @@ fn drive(
     let mut now = at(first, 0);
     let mut previous_ns = first;
     step(&mut engine, now, 0);
-    for (i, input) in inputs.iter().enumerate() {
+    let mut replayed = 0;
+    for input in inputs {
+        before_input(&input)?;
         let log_ns = input.log_time_ns().max(first);
         // A gap longer than the horizon: the timer runs up to the horizon, the rest is skipped.
         let gap = log_ns.saturating_sub(previous_ns);
@@ -382,17 +380,17 @@ fn drive(
             Input::Imu(m) => {
                 // The clock first: a window it closes is published at this log time.
                 clock(&mut engine, now, skipped_ns);
-                engine.on_imu(Ok(m.message.clone()), now);
+                engine.on_imu(Ok(m.message), now);
             }
         }
         step(&mut engine, now, skipped_ns);
-        failed()?;
-        progress(i + 1);
+        replayed += 1;
+        progress(replayed);
     }
     let computed = engine.computed_evaluations();
     *evaluator = engine.into_evaluator();
     Ok(ReplayCounts {
-        inputs: inputs.len(),
+        inputs: replayed,
         computed,
         skipped_ns,
         ..ReplayCounts::default()
@@ -545,6 +543,8 @@ impl Streamer {
 /// the node's offered QoS, written as they come.
 struct OutputBag {
     w: BagWriter,
+    input_topics: Vec<Topic<Float64>>,
+    imu: Option<Topic<Imu>>,
     comfort: Topic<RideComfort>,
     rms: Topic<RideRms>,
     advice: Topic<RideAdvice>,
@@ -558,7 +558,7 @@ struct OutputBag {
 impl OutputBag {
     fn create(
         dir: &Path,
-        inputs: &InputLog,
+        inputs: &InputCounts,
         settings: &NodeSettings,
     ) -> Result<OutputBag, BagError> {
         let t = &settings.topics;
@@ -567,24 +567,14 @@ impl OutputBag {
         for name in &inputs.topics {
             input_topics.push(w.add_topic::<Float64>(name, qos::bag_qos(&qos::input()))?);
         }
-        for s in &inputs.samples {
-            let msg = Float64 { data: s.value };
-            w.write(
-                input_topics[s.topic_index],
-                s.log_time_ns,
-                s.log_time_ns,
-                &msg,
-            )?;
-        }
-        let mut measured = None;
-        if let (Some(name), false) = (&inputs.imu_topic, inputs.imu.is_empty()) {
-            let imu = w.add_topic::<Imu>(name, qos::bag_qos(&qos::imu_feed()))?;
-            for m in &inputs.imu {
-                w.write(imu, m.log_time_ns, m.log_time_ns, &m.message)?;
-            }
+        let (mut imu, mut measured) = (None, None);
+        if let (Some(name), true) = (&inputs.imu_topic, inputs.imu > 0) {
+            imu = Some(w.add_topic::<Imu>(name, qos::bag_qos(&qos::imu_feed()))?);
             measured = Some(w.add_topic(&t.measured, qos::bag_qos(&qos::output()))?);
         }
         Ok(OutputBag {
+            input_topics,
+            imu,
             measured,
             comfort: w.add_topic(&t.comfort, qos::bag_qos(&qos::output()))?,
             rms: w.add_topic(&t.rms, qos::bag_qos(&qos::output()))?,
@@ -594,6 +584,23 @@ impl OutputBag {
             diag: w.add_topic(&t.diagnostics, qos::bag_qos(&qos::output()))?,
             w,
         })
+    }
+
+    /// An input message, with its log time.
+    fn write_input(&mut self, input: &Input) -> Result<(), BagError> {
+        match input {
+            Input::Float(s) => match self.input_topics.get(s.topic_index) {
+                Some(&topic) => {
+                    let msg = Float64 { data: s.value };
+                    self.w.write(topic, s.log_time_ns, s.log_time_ns, &msg)
+                }
+                None => Ok(()),
+            },
+            Input::Imu(m) => match self.imu {
+                Some(topic) => self.w.write(topic, m.log_time_ns, m.log_time_ns, &m.message),
+                None => Ok(()),
+            },
+        }
     }
 
     fn write(&mut self, tn: u64, out: &Out) -> Result<(), BagError> {
@@ -627,7 +634,10 @@ pub fn write_outputs(
     dir: &Path,
     settings: &NodeSettings,
 ) -> Result<RecordSummary, BagError> {
-    let mut bag = OutputBag::create(dir, inputs, settings)?;
+    let mut bag = OutputBag::create(dir, &inputs.counts(), settings)?;
+    for input in inputs.inputs() {
+        bag.write_input(&input)?;
+    }
     for (tn, kind, i) in publishing_order(out) {
         let msg = match kind {
             Kind::Comfort => Out::Comfort(out.comfort[i].1.clone()),
@@ -671,6 +681,17 @@ fn publishing_order(out: &ReplayOutputs) -> Vec<(u64, Kind, usize)> {
         .collect();
     order.sort();
     order
+}
+
+/// Opens `bag` for a streamed replay of `speed_topic`, `load_topic` and `imu_topic` (see
+/// [`InputBag`]): counts and type-checks them, holding none.
+pub fn open_inputs(
+    bag: &Path,
+    speed_topic: &str,
+    load_topic: &str,
+    imu_topic: &str,
+) -> Result<InputBag, BagError> {
+    InputBag::open(bag, &[speed_topic, load_topic], Some(imu_topic))
 }
 
 /// Reads the inputs of `bag` on `speed_topic` and `load_topic`.

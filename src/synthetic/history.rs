@@ -1,13 +1,17 @@
 //! The speed/load history of a synthetic record: constant segments one after the other, given
 //! directly or cut from a sampled speed/load series (a bag's inputs, the demo's profile).
 
-use super::{SynthError, DURATION_S};
+use super::{SynthError, DURATION_S, MAX_SAMPLES, RATE_HZ};
 use crate::evaluate::OperatingPoint;
-use crate::limits::Range;
+use crate::limits::{show_number, Range, RangeError};
 
 /// Lengths accepted for the stretches a series is cut into (s): at least a second, so that
 /// each has Fourier lines closer than the car's lowest mode's half-power width allows.
 pub const SERIES_SEGMENT_S: Range = Range::closed(1.0, 3600.0, "s");
+
+/// Longest series a record can be cut from: [`MAX_SAMPLES`] at the lowest rate, checked
+/// before any segment is made (a bag whose log times span decades must not build 10⁸ of them).
+pub const MAX_SERIES_S: f64 = MAX_SAMPLES as f64 / RATE_HZ.min;
 
 /// A stretch at one constant operating point.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -86,6 +90,19 @@ impl History {
         let Some(first) = points.first() else {
             return Err(SynthError::EmptyHistory);
         };
+        let span_s = end_s - first.time_s;
+        if !(span_s <= MAX_SERIES_S) {
+            return Err(RangeError::budget(
+                "speed/load series duration (s)",
+                show_number(span_s),
+                format!(
+                    "at most {} s ({MAX_SAMPLES} samples at {} Hz)",
+                    show_number(MAX_SERIES_S),
+                    RATE_HZ.min
+                ),
+            )
+            .into());
+        }
         for (i, w) in points.windows(2).enumerate() {
             if !(w[1].time_s >= w[0].time_s) {
                 return Err(SynthError::SeriesOrder {

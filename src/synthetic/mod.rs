@@ -168,11 +168,11 @@ fn segment_samples(history: &History, rate_hz: f64) -> Result<Vec<usize>, SynthE
         counts.push(end.saturating_sub(start));
         start = end.max(start);
     }
-    if start > MAX_SAMPLES {
+    if !(2..=MAX_SAMPLES).contains(&start) {
         return Err(RangeError::budget(
-            "duration × rate",
+            "duration × rate (samples)",
             start,
-            format!("at most {MAX_SAMPLES} samples"),
+            format!("[2, {MAX_SAMPLES}] samples"),
         )
         .into());
     }

@@ -8,7 +8,8 @@ use mcap::records::{op, Record};
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
 use super::records::{chunk_records_fit, damage, parse};
-use super::{ChannelInfo, ChunkSpan, RawMessage, MAX_CHUNK_BYTES, MAX_CHUNK_RATIO, PREFIX};
+use super::records::u64_at;
+use super::{ChannelInfo, ChunkSpan, RawMessage, MAX_CHUNK_BYTES, PREFIX};
 use crate::bag::Damage;
 
 #[derive(Debug)]
@@ -91,37 +92,45 @@ impl ChannelTable {
     }
 }
 
-/// The messages of the chunk record at `offset`, after its CRC matched; schema and channel
-/// records inside it go into `channels`.
+/// The messages of the chunk record `record` (opcode and length prefix included) found at
+/// `offset` in the file, after its CRC matched; schema and channel records inside it go into
+/// `channels`.
 pub(super) fn decode_chunk(
-    bytes: &[u8],
+    record: &[u8],
     offset: u64,
-    length: u64,
     channels: &mut ChannelTable,
 ) -> Result<Vec<RawMessage>, Damage> {
     let start = usize::try_from(offset).unwrap_or(usize::MAX);
-    let record = usize::try_from(length)
-        .ok()
-        .and_then(|len| start.checked_add(len))
-        .and_then(|end| bytes.get(start..end));
-    let Some(mut rest) = record.filter(|r| r.first() == Some(&op::CHUNK)) else {
+    if record.first() != Some(&op::CHUNK) {
         return Err(damage(
             start,
             "no chunk record where the chunk index points",
         ));
-    };
-    if !chunk_records_fit(rest.get(PREFIX..).unwrap_or_default()) {
+    }
+    let declared = u64_at(record, PREFIX + 16).unwrap_or(u64::MAX);
+    if declared > MAX_CHUNK_BYTES as u64 {
+        return Err(damage(
+            start,
+            format!(
+                "chunk declares {declared} bytes uncompressed; this reader decodes chunks of \
+                 at most {} MiB",
+                MAX_CHUNK_BYTES >> 20
+            ),
+        ));
+    }
+    if !chunk_records_fit(record.get(PREFIX..).unwrap_or_default()) {
         return Err(damage(
             start,
             "chunk unusable: a record inside it runs past the chunk's end",
         ));
     }
+    let mut rest = record;
     let mut reader = LinearReader::new_with_options(
         LinearReaderOptions::default()
             .with_skip_start_magic(true)
             .with_skip_end_magic(true)
             .with_prevalidate_chunk_crcs(true)
-            .with_record_length_limit(chunk_limit(rest.len())),
+            .with_record_length_limit(MAX_CHUNK_BYTES),
     );
     let mut out = Vec::new();
     let chunk_damage = |reason: String| damage(start, format!("chunk unusable: {reason}"));
@@ -141,13 +150,6 @@ pub(super) fn decode_chunk(
         }
     }
     Ok(out)
-}
-
-/// The most bytes a chunk of `record_len` bytes may decompress to.
-pub(super) fn chunk_limit(record_len: usize) -> usize {
-    record_len
-        .saturating_mul(MAX_CHUNK_RATIO)
-        .clamp(1 << 20, MAX_CHUNK_BYTES)
 }
 
 /// Groups chunks into runs whose log-time ranges overlap, in time order, so that sorting each

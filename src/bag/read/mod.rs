@@ -11,9 +11,14 @@
 //! by log time, so a replay is deterministic. A well-formed file (end magic, footer, summary
 //! and data-section CRCs good) is read through its summary: channels from the summary, chunks
 //! from the chunk indexes, decoded a run of time-overlapping chunks at a time. Any other file
-//! (killed recording, truncated, bytes flipped, or simply written without a summary) is read
-//! by a linear scan that keeps every message of every complete, CRC-valid chunk and stops at
-//! the first record it cannot use, reported as a [`Damage`] after the messages.
+//! (killed recording, truncated, bytes flipped, or simply written without a summary) is first
+//! scanned record by record: every complete, CRC-valid chunk (and every run of loose message
+//! records) becomes a span with its time range, up to the first record it cannot use, reported
+//! as a [`Damage`] after the messages; the spans are then read like chunk indexes.
+//!
+//! Memory: the file is read by position ([`source`]), never whole; what is held is the index
+//! (a few words per chunk) and the messages of one run of time-overlapping spans, whatever the
+//! bag's length. A chunk is decoded up to its declared size, at most `MAX_CHUNK_BYTES`.
 //!
 //! The `mcap` crate's ready-made readers are not safe on damaged files (`docs/bags.md`, "Why
 //! the reader frames records itself"), so records are framed here with checked arithmetic
@@ -22,6 +27,7 @@
 
 use std::collections::{BTreeMap, VecDeque};
 use std::fs;
+use std::io;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -30,19 +36,23 @@ use mcap::records::op;
 mod chunks;
 mod inputs;
 mod records;
+mod source;
 mod summary;
 
 use super::metadata::BagFileList;
 use super::{BagError, Damage};
 use chunks::{decode_chunk, time_runs, ChannelTable};
-pub use inputs::{read_float64_topics, read_input_topics, ImuInput, InputLog, InputSample};
-use records::{damage, frame_at, u32_at, Frame};
+pub use inputs::{
+    read_float64_topics, read_input_topics, ImuInput, Input, InputBag, InputCounts, InputLog,
+    InputSample, InputStream, Undecodable,
+};
+use records::{u32_at, u64_at};
+use source::Source;
 use summary::{data_crc_damage, index, NotIndexed};
 
-/// Largest uncompressed chunk accepted (a corrupt size must not allocate more).
+/// Largest uncompressed chunk decoded: memory is bounded by each chunk's declared size, never
+/// by a ratio (a chunk of one repeated message compresses a thousandfold and is valid).
 const MAX_CHUNK_BYTES: usize = 256 << 20;
-/// Largest uncompressed/compressed ratio accepted for a chunk (above the 1 MiB floor).
-const MAX_CHUNK_RATIO: usize = 1024;
 /// Opcode and length prefix of every record.
 const PREFIX: usize = 9;
 /// Footer record and end magic.
@@ -99,7 +109,7 @@ impl RawMessage {
 /// A bag opened for reading.
 pub struct BagReader {
     mcap_path: PathBuf,
-    bytes: Vec<u8>,
+    src: Source,
     layout: Layout,
 }
 
@@ -118,16 +128,26 @@ struct Index {
 
 struct Scan {
     channels: ChannelTable,
-    messages: Vec<RawMessage>,
+    spans: Vec<ChunkSpan>,
+    messages: u64,
     damage: Option<Damage>,
 }
 
+/// A stretch of the file holding messages, with their log-time range: a chunk record, or (in
+/// a scanned file) a run of consecutive loose message records.
 #[derive(Debug, Clone, Copy)]
 struct ChunkSpan {
     offset: u64,
     length: u64,
     start: u64,
     end: u64,
+    kind: SpanKind,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum SpanKind {
+    Chunk,
+    LooseMessages,
 }
 
 impl BagReader {
@@ -135,32 +155,36 @@ impl BagReader {
     /// MCAP file; damage inside the file is reported by the message iterator instead.
     pub fn open(path: impl AsRef<Path>) -> Result<BagReader, BagError> {
         let mcap_path = resolve_mcap(path.as_ref())?;
-        let max = crate::limits::read::MAX_BAG_BYTES;
-        let bytes =
-            crate::limits::read::read_bytes(&mcap_path, max).map_err(|source| BagError::Io {
-                action: "read",
-                path: mcap_path.clone(),
-                source,
-            })?;
-        BagReader::from_bytes(mcap_path, bytes)
+        let io_error = |source: io::Error| BagError::Io {
+            action: "read",
+            path: mcap_path.clone(),
+            source,
+        };
+        let file = crate::limits::read::open_regular(&mcap_path, u64::MAX).map_err(io_error)?;
+        let src = Source::file(file).map_err(io_error)?;
+        BagReader::from_source(mcap_path, src)
     }
 
     /// Reads an MCAP file already in memory; `name` stands for it in messages.
     pub fn from_bytes(name: impl Into<PathBuf>, bytes: Vec<u8>) -> Result<BagReader, BagError> {
-        let mcap_path = name.into();
-        if !bytes.starts_with(mcap::MAGIC) {
+        BagReader::from_source(name.into(), Source::Memory(bytes))
+    }
+
+    fn from_source(mcap_path: PathBuf, src: Source) -> Result<BagReader, BagError> {
+        let magic = src.read_at(0, mcap::MAGIC.len());
+        if magic.as_deref().ok() != Some(mcap::MAGIC) {
             return Err(BagError::NotMcap {
                 path: mcap_path,
                 reason: "it does not start with the MCAP magic bytes".into(),
             });
         }
-        let layout = match index(&bytes) {
+        let layout = match index(&src) {
             Ok(index) => Layout::Indexed(index),
-            Err(why) => Layout::Scanned(scan(&bytes, why)),
+            Err(why) => Layout::Scanned(scan(&src, why)),
         };
         Ok(BagReader {
             mcap_path,
-            bytes,
+            src,
             layout,
         })
     }
@@ -195,15 +219,15 @@ impl BagReader {
                 runs: time_runs(index.chunks),
                 channels: index.channels,
                 expected: index.message_count,
-                ..Messages::empty(path, self.bytes)
+                ..Messages::empty(path, self.src)
             },
             Layout::Scanned(scan) => Messages {
-                ready: scan.messages.into(),
-                pending: scan.damage.map(|damage| BagError::Damaged {
-                    path: path.clone(),
-                    damage,
-                }),
-                ..Messages::empty(path, Vec::new())
+                runs: time_runs(scan.spans),
+                channels: scan.channels,
+                expected: Some(scan.messages),
+                counted_by: "the scan at open counted",
+                after_runs: scan.damage,
+                ..Messages::empty(path, self.src)
             },
         }
     }
@@ -212,32 +236,38 @@ impl BagReader {
 /// Iterator over the messages of a bag, see [`BagReader::into_messages`].
 pub struct Messages {
     path: PathBuf,
-    bytes: Vec<u8>,
+    src: Source,
     runs: VecDeque<Vec<ChunkSpan>>,
     channels: ChannelTable,
     ready: VecDeque<RawMessage>,
     pending: Option<BagError>,
+    /// The scan's damage, told after every message before it.
+    after_runs: Option<Damage>,
     expected: Option<u64>,
+    /// What counted `expected`: the summary, or the scan at open.
+    counted_by: &'static str,
     delivered: u64,
     done: bool,
 }
 
 impl Messages {
-    fn empty(path: PathBuf, bytes: Vec<u8>) -> Messages {
+    fn empty(path: PathBuf, src: Source) -> Messages {
         Messages {
             path,
-            bytes,
+            src,
             runs: VecDeque::new(),
             channels: ChannelTable::default(),
             ready: VecDeque::new(),
             pending: None,
+            after_runs: None,
             expected: None,
+            counted_by: "the summary counts",
             delivered: 0,
             done: false,
         }
     }
 
-    /// Decodes the next run of time-overlapping chunks, in file order, sorted by log time.
+    /// Decodes the next run of time-overlapping spans, in file order, sorted by log time.
     fn load_next_run(&mut self) -> bool {
         let Some(mut run) = self.runs.pop_front() else {
             return false;
@@ -245,7 +275,7 @@ impl Messages {
         run.sort_by_key(|c| c.offset);
         let mut messages = Vec::new();
         for span in run {
-            match decode_chunk(&self.bytes, span.offset, span.length, &mut self.channels) {
+            match read_span(&self.src, span, &mut self.channels) {
                 Ok(mut m) => messages.append(&mut m),
                 Err(damage) => {
                     self.set_damage(damage);
@@ -261,25 +291,61 @@ impl Messages {
     fn set_damage(&mut self, damage: Damage) {
         self.runs.clear();
         self.expected = None;
+        self.after_runs = None;
         self.pending = Some(BagError::Damaged {
             path: self.path.clone(),
             damage,
         });
     }
 
-    /// After the last run: the summary's message count must match what the chunks held.
-    fn check_count(&mut self) {
+    /// After the last run: the summary's (or the scan's) message count must match what the
+    /// spans held; then the scan's damage, if any.
+    fn finish_runs(&mut self) {
         if let Some(expected) = self.expected.take() {
             if expected != self.delivered {
-                let offset = self.bytes.len() as u64;
+                let offset = self.src.len();
                 self.set_damage(Damage {
                     offset,
                     reason: format!(
-                        "the summary counts {expected} messages but the chunks held {}",
-                        self.delivered
+                        "{} {expected} messages but the chunks held {}",
+                        self.counted_by, self.delivered
                     ),
                 });
+                return;
             }
+        }
+        if let Some(damage) = self.after_runs.take() {
+            self.set_damage(damage);
+        }
+    }
+}
+
+/// The messages of one span: a chunk decoded, or a run of loose message records parsed.
+fn read_span(
+    src: &Source,
+    span: ChunkSpan,
+    channels: &mut ChannelTable,
+) -> Result<Vec<RawMessage>, Damage> {
+    check_record_len(span.offset, op::CHUNK, span.length.saturating_sub(PREFIX as u64))?;
+    let bytes = src.read_at(span.offset, span.length as usize)?;
+    match span.kind {
+        SpanKind::Chunk => decode_chunk(&bytes, span.offset, channels),
+        SpanKind::LooseMessages => {
+            let mut out = Vec::new();
+            let mut pos = 0;
+            while pos < bytes.len() {
+                let at = span.offset + pos as u64;
+                let frame = records::frame_at(&bytes, pos).map_err(|d| Damage {
+                    offset: span.offset + d.offset,
+                    ..d
+                })?;
+                let message = channels
+                    .message(frame.body)
+                    .map_err(|reason| Damage { offset: at, reason })?;
+                out.push(message);
+                pos = frame.end;
+            }
+            Ok(out)
         }
     }
 }
@@ -298,7 +364,7 @@ impl Iterator for Messages {
                 return Some(Err(err));
             }
             if !self.load_next_run() {
-                self.check_count();
+                self.finish_runs();
                 self.done = self.pending.is_none();
             }
         }
@@ -313,7 +379,7 @@ pub fn read_messages(path: impl AsRef<Path>) -> Messages {
         Ok(reader) => reader.into_messages(),
         Err(err) => Messages {
             pending: Some(err),
-            ..Messages::empty(path.as_ref().to_path_buf(), Vec::new())
+            ..Messages::empty(path.as_ref().to_path_buf(), Source::Memory(Vec::new()))
         },
     }
 }
@@ -388,48 +454,127 @@ fn mcap_files_in(dir: &Path) -> Result<Vec<PathBuf>, BagError> {
 // ---------------------------------------------------------------------------------------------
 // The linear scan
 
-/// Reads the data section record by record, keeping every message of every complete chunk,
-/// and stops at the first record it cannot use.
-fn scan(bytes: &[u8], not_indexed: NotIndexed) -> Scan {
+/// Largest record body the scan reads (a chunk stored uncompressed is its records plus a
+/// header); a longer one is refused as beyond the reader, not read.
+const MAX_SCANNED_RECORD: u64 = MAX_CHUNK_BYTES as u64 + 4096;
+/// Loose message records joined into one span, at most (bytes of file).
+const LOOSE_SPAN_BYTES: u64 = 1 << 20;
+
+/// Reads the data section record by record, noting every complete chunk and every run of
+/// loose messages as a span, and stops at the first record it cannot use. Holds no message.
+fn scan(src: &Source, not_indexed: NotIndexed) -> Scan {
     let mut scan = Scan {
         channels: ChannelTable::default(),
-        messages: Vec::new(),
+        spans: Vec::new(),
+        messages: 0,
         damage: None,
     };
-    let mut pos = mcap::MAGIC.len();
+    let mut pos = mcap::MAGIC.len() as u64;
     scan.damage = loop {
-        if pos == bytes.len() {
-            break Some(damage(pos, unfinished_reason(&scan)));
+        if pos == src.len() {
+            break Some(scan_damage(pos, unfinished_reason(&scan)));
         }
-        let frame = match frame_at(bytes, pos) {
-            Ok(frame) => frame,
+        let header = match record_header(src, pos) {
+            Ok(header) => header,
             Err(d) => break Some(d),
         };
-        if frame.opcode == op::DATA_END {
-            break data_end_verdict(bytes, pos, frame.body, not_indexed);
+        if header.opcode == op::DATA_END {
+            break data_end_verdict(src, pos, header, not_indexed);
         }
-        if let Err(d) = scan_record(bytes, pos, &frame, &mut scan) {
+        if let Err(d) = scan_record(src, pos, header, &mut scan) {
             break Some(d);
         }
-        pos = frame.end;
+        pos = header.end;
     };
-    scan.messages.sort_by_key(|m| m.log_time_ns);
     scan
 }
 
-fn scan_record(bytes: &[u8], pos: usize, frame: &Frame<'_>, scan: &mut Scan) -> Result<(), Damage> {
-    let bad = |reason: String| damage(pos, reason);
-    match frame.opcode {
-        op::SCHEMA | op::CHANNEL => scan.channels.add(frame.opcode, frame.body).map_err(bad),
+/// Opcode and extent of the record at `pos`, checked against the file's length.
+#[derive(Clone, Copy)]
+struct RecordHeader {
+    opcode: u8,
+    end: u64,
+}
+
+impl RecordHeader {
+    fn body_len(self, pos: u64) -> u64 {
+        self.end - pos - PREFIX as u64
+    }
+}
+
+fn scan_damage(offset: u64, reason: impl Into<String>) -> Damage {
+    Damage {
+        offset,
+        reason: reason.into(),
+    }
+}
+
+fn record_header(src: &Source, pos: u64) -> Result<RecordHeader, Damage> {
+    let prefix = src.read_at(pos, PREFIX).map_err(|_| {
+        scan_damage(pos, "file cut off inside a record header (truncated)")
+    })?;
+    let opcode = prefix[0];
+    let len = u64_at(&prefix, 1).unwrap_or(u64::MAX);
+    let end = (pos + PREFIX as u64)
+        .checked_add(len)
+        .filter(|&end| end <= src.len());
+    let Some(end) = end else {
+        let reason = format!(
+            "record (opcode 0x{opcode:02x}) of {len} bytes runs past the end of the \
+             {}-byte file (truncated, or its length is corrupt)",
+            src.len()
+        );
+        return Err(scan_damage(pos, reason));
+    };
+    Ok(RecordHeader { opcode, end })
+}
+
+/// The record at `offset` of `len` body bytes, if the reader reads records that long.
+fn check_record_len(offset: u64, opcode: u8, len: u64) -> Result<(), Damage> {
+    if len <= MAX_SCANNED_RECORD {
+        return Ok(());
+    }
+    Err(scan_damage(
+        offset,
+        format!(
+            "record (opcode 0x{opcode:02x}) of {len} bytes is larger than this reader reads \
+             ({} MiB)",
+            MAX_SCANNED_RECORD >> 20
+        ),
+    ))
+}
+
+/// The body of the record at `pos` (bounded by [`MAX_SCANNED_RECORD`]).
+fn record_body(src: &Source, pos: u64, header: RecordHeader) -> Result<Vec<u8>, Damage> {
+    let len = header.body_len(pos);
+    check_record_len(pos, header.opcode, len)?;
+    src.read_at(pos + PREFIX as u64, len as usize)
+}
+
+fn scan_record(
+    src: &Source,
+    pos: u64,
+    header: RecordHeader,
+    scan: &mut Scan,
+) -> Result<(), Damage> {
+    let bad = |reason: String| scan_damage(pos, reason);
+    match header.opcode {
+        op::SCHEMA | op::CHANNEL => {
+            let body = record_body(src, pos, header)?;
+            scan.channels.add(header.opcode, &body).map_err(bad)
+        }
         op::MESSAGE => {
-            let message = scan.channels.message(frame.body).map_err(bad)?;
-            scan.messages.push(message);
+            let body = record_body(src, pos, header)?;
+            let message = scan.channels.message(&body).map_err(bad)?;
+            scan.add_loose(pos, header.end, message.log_time_ns);
             Ok(())
         }
         op::CHUNK => {
-            let length = (frame.end - pos) as u64;
-            let mut messages = decode_chunk(bytes, pos as u64, length, &mut scan.channels)?;
-            scan.messages.append(&mut messages);
+            let length = header.end - pos;
+            check_record_len(pos, header.opcode, header.body_len(pos))?;
+            let record = src.read_at(pos, length as usize)?;
+            let messages = decode_chunk(&record, pos, &mut scan.channels)?;
+            scan.add_chunk(pos, length, &messages);
             Ok(())
         }
         op::FOOTER => Err(bad("footer record before the data-end record".into())),
@@ -449,26 +594,75 @@ fn scan_record(bytes: &[u8], pos: usize, frame: &Frame<'_>, scan: &mut Scan) -> 
     }
 }
 
+impl Scan {
+    fn add_chunk(&mut self, offset: u64, length: u64, messages: &[RawMessage]) {
+        let times = messages.iter().map(|m| m.log_time_ns);
+        let (Some(start), Some(end)) = (times.clone().min(), times.max()) else {
+            return;
+        };
+        self.messages += messages.len() as u64;
+        self.spans.push(ChunkSpan {
+            offset,
+            length,
+            start,
+            end,
+            kind: SpanKind::Chunk,
+        });
+    }
+
+    /// A loose message record `[offset, end)`: joins the last span when it ends right here.
+    fn add_loose(&mut self, offset: u64, end: u64, log_time_ns: u64) {
+        self.messages += 1;
+        if let Some(last) = self.spans.last_mut() {
+            let joins = last.kind == SpanKind::LooseMessages
+                && last.offset + last.length == offset
+                && last.length < LOOSE_SPAN_BYTES;
+            if joins {
+                last.length = end - last.offset;
+                last.start = last.start.min(log_time_ns);
+                last.end = last.end.max(log_time_ns);
+                return;
+            }
+        }
+        self.spans.push(ChunkSpan {
+            offset,
+            length: end - offset,
+            start: log_time_ns,
+            end: log_time_ns,
+            kind: SpanKind::LooseMessages,
+        });
+    }
+}
+
 fn unfinished_reason(scan: &Scan) -> String {
     format!(
         "the file ends after {} messages in complete chunks, with no data-end record, summary \
          or footer: the recording was not finished (killed or crashed)",
-        scan.messages.len()
+        scan.messages
     )
 }
 
 /// At the data-end record: a data-section CRC mismatch is damage; otherwise the data is
 /// complete and only the reason the summary was not used remains to be told.
 fn data_end_verdict(
-    bytes: &[u8],
-    pos: usize,
-    body: &[u8],
+    src: &Source,
+    pos: u64,
+    header: RecordHeader,
     not_indexed: NotIndexed,
 ) -> Option<Damage> {
-    let saved = u32_at(body, 0).unwrap_or(0);
-    let calculated = crc32fast::hash(&bytes[..pos]);
-    if saved != 0 && saved != calculated {
-        return Some(data_crc_damage(pos, saved, calculated));
+    let body = match record_body(src, pos, header) {
+        Ok(body) => body,
+        Err(d) => return Some(d),
+    };
+    let saved = u32_at(&body, 0).unwrap_or(0);
+    if saved != 0 {
+        match src.crc(0, pos) {
+            Ok(calculated) if calculated != saved => {
+                return Some(data_crc_damage(pos, saved, calculated))
+            }
+            Ok(_) => {}
+            Err(d) => return Some(d),
+        }
     }
     not_indexed.map(|d| Damage {
         reason: format!("{}; every chunk was still read by a linear scan", d.reason),
@@ -478,7 +672,7 @@ fn data_end_verdict(
 
 #[cfg(test)]
 mod tests {
-    use super::records::{lengths_fit, parse};
+    use super::records::{frame_at, lengths_fit, parse};
     use super::*;
 
     fn span(offset: u64, start: u64, end: u64) -> ChunkSpan {
@@ -487,6 +681,7 @@ mod tests {
             length: 0,
             start,
             end,
+            kind: SpanKind::Chunk,
         }
     }
 
