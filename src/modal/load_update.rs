@@ -91,7 +91,7 @@ impl LoadReference {
             return None;
         }
         let secular = Secular::new(self, &changed);
-        let roots = secular.aberth(self)?;
+        let (roots, sweeps) = secular.aberth(self)?;
         let eigenvalues: Vec<c64> = roots
             .iter()
             .flat_map(|r| [r.value, r.value.conj()])
@@ -113,6 +113,7 @@ impl LoadReference {
         Some(Update {
             eigenvalues,
             shapes,
+            sweeps,
         })
     }
 }
@@ -123,6 +124,9 @@ impl LoadReference {
 pub(super) struct Update {
     pub(super) eigenvalues: Vec<c64>,
     pub(super) shapes: Vec<Option<[c64; N_DOF]>>,
+    /// Aberth sweeps it took (docs/model-notes.md quotes them; a test bounds them).
+    #[cfg_attr(not(test), expect(dead_code, reason = "read by the convergence test only"))]
+    pub(super) sweeps: usize,
 }
 
 /// One root found by [`Secular::aberth`]: its value, the reference eigenvalue it started
@@ -289,19 +293,19 @@ impl Secular {
     /// values form a close pair move as a pair ([`Secular::joint_step`]) until each is nearer
     /// its own root than the other: seen from afar a close pair acts as a double root, where
     /// single-root steps converge only linearly (the close axle-lateral pair at 37-41 Hz).
-    fn aberth(&self, reference: &LoadReference) -> Option<Vec<Root>> {
+    fn aberth(&self, reference: &LoadReference) -> Option<(Vec<Root>, usize)> {
         let upper: Vec<usize> = (0..N_STATE).filter(|&r| self.poles.im[r] > 0.0).collect();
         let (mut z, kept) = self.predictions(reference, &upper);
         let mut partner = self.partners(&upper, &z, &kept);
         let mut done = kept.clone();
-        for _ in 0..MAX_SWEEPS {
+        for sweep in 0..MAX_SWEEPS {
             if done.iter().all(|&d| d) {
                 let roots = (0..z.len()).map(|i| Root {
                     value: z[i],
                     pole: upper[i],
                     kept: kept[i],
                 });
-                return distinct(&z, &kept).then(|| roots.collect());
+                return distinct(&z, &kept).then(|| (roots.collect(), sweep));
             }
             for i in 0..z.len() {
                 match partner[i] {
@@ -537,6 +541,21 @@ mod tests {
             .expect("conjugate");
         wrong[conj] = eigenvalues[keep].conj();
         assert!(!power_sums_match(&model.matrices, &wrong));
+    }
+
+    /// docs/model-notes.md: from the 100 % reference, every load of 0-150 % converges in 3-4
+    /// full sweeps (measured: 4 at 0-50 % and 150 %, 3 at 75-125 %).
+    #[test]
+    fn load_changes_converge_within_four_sweeps() {
+        let config = Config::mr73();
+        let reference = ModalModel::new(&Model::new(&config, 1.0).expect("model")).expect("modal");
+        let mut seen = Vec::new();
+        for load in [0.0, 0.25, 0.5, 0.75, 0.9, 1.1, 1.25, 1.5] {
+            let other = Model::new(&config, load).expect("model");
+            let update = reference.reference.at(&other.matrices).expect("the update applies");
+            seen.push((load, update.sweeps));
+        }
+        assert!(seen.iter().all(|&(_, n)| (3..=4).contains(&n)), "{seen:?}");
     }
 
     #[test]
