@@ -34,6 +34,19 @@ def pytest_configure(config: pytest.Config) -> None:
     netns.ensure_private_netns()  # does not return
 
 
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item: pytest.Item, call: pytest.CallInfo):
+    """Under CI (CI set, as .ci/run sets it) a skipped test is a failed one, whatever the
+    reason: a machine without what .ci/run installs, or a namespace that cannot be made, must
+    not pass by skipping (issue 31). Outside CI a skip stays a skip, with its reason."""
+    outcome = yield
+    report = outcome.get_result()
+    if os.environ.get("CI") and report.skipped and not hasattr(report, "wasxfail"):
+        reason = report.longrepr[2] if isinstance(report.longrepr, tuple) else report.longrepr
+        report.outcome = "failed"
+        report.longrepr = f"skipped under CI, which counts as a failure: {reason}"
+
+
 def pytest_report_header(config: pytest.Config) -> str:
     return f"network namespace interfaces: {netns.interfaces()} (loopback-only DDS config)"
 

@@ -11,8 +11,6 @@ what it recorded. This test reads the bag with:
   rosbags computes from the channel's schema;
 * `rosbags` (`AnyReader` and the rosbag2 `Reader` on the directory, i.e. through
   `metadata.yaml`): every message deserialises and equals the sidecar;
-* the `mcap` CLI (`mcap info`, `mcap doctor`) when it is installed (it is a Go program that no
-  registry reachable here ships, so that test usually skips);
 * crash safety with the example's `--live` mode: after `kill -9` the flushed chunks are read by
   the Python stream reader and, once `metro_ride bag recover` has made a finished copy, by
   rosbags and the `mcap` library; after SIGTERM the bag is finished and complete.
@@ -28,7 +26,6 @@ import dataclasses
 import json
 import math
 import os
-import shutil
 import signal
 import subprocess
 import time
@@ -278,22 +275,6 @@ def test_rosbags_reader_takes_metadata_yaml(bag):
 
 
 # ------------------------------------------------------------------------------------------
-# the mcap CLI, if there is one
-
-
-@pytest.mark.skipif(shutil.which("mcap") is None,
-                    reason="the mcap CLI (a Go program) is not installed: no package registry "
-                           "reachable here (PyPI, crates.io, npm, Debian) ships it")
-def test_mcap_cli_info_and_doctor(bag):
-    bag_dir, expected = bag
-    path = str(mcap_file(bag_dir))
-    info = subprocess.run(["mcap", "info", path], check=True, capture_output=True, text=True)
-    assert str(len(expected)) in info.stdout
-    doctor = subprocess.run(["mcap", "doctor", path], capture_output=True, text=True)
-    assert doctor.returncode == 0, doctor.stdout + doctor.stderr
-
-
-# ------------------------------------------------------------------------------------------
 # crash safety
 
 
@@ -380,23 +361,24 @@ def test_sigint_finishes_the_bag_too(example, tmp_path):
 
 def test_a_full_disk_stops_the_recording_with_a_clear_error(example, tmp_path):
     """Records into a 24 kB tmpfs (in a private mount namespace) until it is full."""
-    if shutil.which("unshare") is None:
-        pytest.skip("no unshare(1) to mount a small tmpfs privately")
     mnt, copy = tmp_path / "small", tmp_path / "copy"
     mnt.mkdir()
     script = (f"mount -t tmpfs -o size=24k tmpfs {mnt} || exit 99; "
               f"{example} --live {mnt}/bag; status=$?; cp -r {mnt}/bag {copy}; exit $status")
     proc = subprocess.run(["unshare", "-m", "sh", "-c", script], capture_output=True,
                           text=True, timeout=120)
-    if proc.returncode == 99 or "ready" not in proc.stdout:
+    if proc.returncode == 99:
         pytest.skip(f"cannot mount a private tmpfs here: {proc.stderr.strip()}")
+    # A crash before recording (no "ready") is a failure, not a reason to skip.
+    assert "ready" in proc.stdout, proc.stdout + proc.stderr
     assert proc.returncode == 1
     assert "disk full" in proc.stderr and str(mnt) in proc.stderr, proc.stderr
     flushed = [int(line.split()[1]) for line in proc.stdout.splitlines()
                if line.startswith("flushed ")]
     count, err = stream_messages(mcap_file(copy))
     assert err is not None and count >= flushed[-1] > 0
-    assert not list(copy.glob("*.tmp")), "no temporary file left behind"
+    left = list(copy.glob("*.tmp")) + list(copy.glob(".*.tmp-*"))
+    assert not left, f"no temporary file left behind: {left}"
 
 
 if __name__ == "__main__":
