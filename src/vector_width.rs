@@ -13,10 +13,31 @@
 pub(crate) fn at_avx2_width<R>(body: impl FnOnce() -> R) -> R {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
+        #[cfg(test)]
+        tests::AVX2_CALLS.with(|n| n.set(n.get() + 1));
         // SAFETY: the CPU has AVX2 (checked just above), the only feature `avx2_call` enables.
         return unsafe { avx2_call(body) };
     }
     body()
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use std::cell::Cell;
+
+    thread_local! {
+        /// Bodies run through the AVX2 build on this thread: the same-bits tests check that
+        /// their wide side really took that path (on a CPU without AVX2 they fail, rather than
+        /// compare the baseline with itself).
+        pub(crate) static AVX2_CALLS: Cell<usize> = const { Cell::new(0) };
+    }
+
+    /// Runs `f` and says whether exactly one body went through the AVX2 build meanwhile.
+    pub(crate) fn took_avx2_path<R>(f: impl FnOnce() -> R) -> (R, bool) {
+        let before = AVX2_CALLS.with(Cell::get);
+        let r = f();
+        (r, AVX2_CALLS.with(Cell::get) == before + 1)
+    }
 }
 
 #[cfg(target_arch = "x86_64")]

@@ -378,7 +378,7 @@ fn load_update_falls_back_for_another_car() {
 }
 
 /// The basis functions filled by the AVX2 build are the baseline build's bits (lane-wise IEEE
-/// operations, divisions included; no FMA). On a CPU without AVX2 both are the baseline.
+/// operations, divisions included; no FMA). The wide side is checked to have run that build.
 #[test]
 fn basis_fill_is_the_same_bits_at_any_vector_width() {
     let group = BasisGroup {
@@ -396,10 +396,13 @@ fn basis_fill_is_the_same_bits_at_any_vector_width() {
         out
     }
     let baseline = fill(&group, &omega, &scales);
-    let wide = at_avx2_width(
-        #[inline(always)]
-        || fill(&group, &omega, &scales),
-    );
+    let (wide, wide_ran) = crate::vector_width::tests::took_avx2_path(|| {
+        at_avx2_width(
+            #[inline(always)]
+            || fill(&group, &omega, &scales),
+        )
+    });
+    assert!(wide_ran, "the AVX2 build must run (this CPU has no AVX2?)");
     assert_eq!(baseline.len(), 4 * omega.len());
     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&baseline), bits(&wide));

@@ -406,7 +406,7 @@ mod tests {
 
     /// The AVX2 build of the products gives the baseline build's bits (lane-wise IEEE
     /// operations, no FMA), so a report does not depend on the CPU. Odd length: the tail
-    /// lanes too. On a CPU without AVX2 both sides are the baseline build.
+    /// lanes too. The wide side is checked to have run the AVX2 build.
     #[test]
     fn class_products_are_the_same_bits_at_any_vector_width() {
         use crate::excitation::track::synthetic::SplitMix64;
@@ -424,10 +424,13 @@ mod tests {
         let classes = delay_classes([6.199, 4.561, -4.561, -6.199]);
         let pairs = class_pairs(&classes);
         let baseline = ClassProducts::new(&input, &pairs, classes.len(), n);
-        let wide = at_avx2_width(
-            #[inline(always)]
-            || ClassProducts::new(&input, &pairs, classes.len(), n),
-        );
+        let (wide, wide_ran) = crate::vector_width::tests::took_avx2_path(|| {
+            at_avx2_width(
+                #[inline(always)]
+                || ClassProducts::new(&input, &pairs, classes.len(), n),
+            )
+        });
+        assert!(wide_ran, "the AVX2 build must run (this CPU has no AVX2?)");
         let bits = |p: &ClassProducts| -> Vec<u64> {
             let columns = std::iter::once(&p.q0).chain(&p.re).chain(&p.im);
             columns.flatten().map(|x| x.to_bits()).collect()
