@@ -161,9 +161,18 @@ fn the_fleet_link_admits_only_its_cars_each_on_its_own_keys_and_sends_cars_nothi
 async fn scenario() {
     let ks = keystore();
     let port = free_port();
+    endpoint_suffixes_are_refused(&ks, port).await;
     let centre = Centre::start(centre_options(&ks, port))
         .await
         .expect("centre starts");
+    assert!(
+        centre
+            .in_force()
+            .contains("mutual TLS (client certificates required)")
+            && centre.in_force().contains("access control on (default deny"),
+        "{}",
+        centre.in_force()
+    );
 
     // A console reads the summary.
     let console = bare_client(&ks, &Role::Console, port).await;
@@ -180,6 +189,33 @@ async fn scenario() {
     centre.stop().await.expect("centre stops");
     a_new_centre_gets_the_cars_history(&ks).await;
     let _ = std::fs::remove_dir_all(&ks);
+}
+
+/// A `?metadata` or `#configuration` suffix beside a keystore would override its TLS settings
+/// (`#enable_mtls=false` admits clients without a certificate): refused, naming the option and
+/// the value, on both --listen and --connect.
+async fn endpoint_suffixes_are_refused(ks: &Path, port: u16) {
+    for suffix in ["#enable_mtls=false", "?iface=lo", "?x=1#enable_mtls=false"] {
+        let endpoint = format!("{}{suffix}", tls_endpoint(port));
+        let mut listen = centre_options(ks, port);
+        listen.listen = vec![endpoint.clone()];
+        let mut connect = centre_options(ks, port);
+        connect.connect = vec![endpoint.clone()];
+        for (field, options) in [("--listen", listen), ("--connect", connect)] {
+            let error = match Centre::start(options).await {
+                Ok(centre) => {
+                    let in_force = centre.in_force().to_string();
+                    centre.stop().await.expect("centre stops");
+                    panic!("{field} {endpoint} was accepted; in force: {in_force}");
+                }
+                Err(e) => e.to_string(),
+            };
+            assert!(
+                error.starts_with(&format!("{field} {endpoint:?}")) && error.contains(suffix),
+                "{error}"
+            );
+        }
+    }
 }
 
 async fn foreign_car_is_refused(ks: &Path, port: u16, centre: &Centre) {

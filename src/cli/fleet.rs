@@ -34,13 +34,13 @@ async fn serve(args: FleetArgs) -> Result<(), CliError> {
         keystore: args.keystore,
         roster: args.roster,
     };
-    let listening = options.listen.join(", ");
-    let access = match options.roster_path() {
-        Some(roster) => format!("mutual TLS, access control by {}", roster.display()),
-        None => "plain TCP, no access control".to_string(),
-    };
+    let roster = options.roster_path();
     let centre = Centre::start(options).await?;
-    eprintln!("fleet: router listening on {listening} ({access})");
+    // Read back from the configuration the router was opened with, not from the options.
+    eprintln!("fleet: router {}", centre.in_force());
+    if let Some(roster) = roster {
+        eprintln!("fleet: roster {}", roster.display());
+    }
     if let Some(addr) = centre.http_addr() {
         eprintln!("fleet: fleet page on http://{addr}/");
     }

@@ -150,6 +150,7 @@ pub struct Centre {
     task: tokio::task::JoinHandle<Result<CentreReport, CentreError>>,
     http_addr: Option<SocketAddr>,
     view: Arc<View>,
+    in_force: String,
 }
 
 impl Centre {
@@ -161,9 +162,9 @@ impl Centre {
             .as_deref()
             .map(FleetRecorder::create)
             .transpose()?;
-        let session = zenoh::open(router_config(&options)?)
-            .await
-            .map_err(zenoh_error)?;
+        let config = router_config(&options)?;
+        let in_force = in_force(&config);
+        let session = zenoh::open(config).await.map_err(zenoh_error)?;
         let links = Links::declare(&session).await?;
         let (summary_tx, summary_rx) = watch::channel(Arc::new(Fleet::new().summary(now_ns())));
         let view = Arc::new(View {
@@ -193,12 +194,18 @@ impl Centre {
             task,
             http_addr,
             view,
+            in_force,
         })
     }
 
     /// The bound HTTP address (the port chosen when `--http` gave port 0).
     pub fn http_addr(&self) -> Option<SocketAddr> {
         self.http_addr
+    }
+
+    /// What the router's configuration puts in force ([`in_force`]), for the start-up line.
+    pub fn in_force(&self) -> &str {
+        &self.in_force
     }
 
     /// The state and latest summary.
@@ -276,7 +283,46 @@ fn check_endpoint(field: &'static str, endpoint: &str, tls: bool) -> Result<(), 
             "with --keystore every endpoint is tls/<host>:<port>".into(),
         ));
     }
+    // Zenoh applies an endpoint's `?metadata#configuration` over the session's settings, so
+    // `#enable_mtls=false` would open that link to clients without a certificate.
+    if let Some(at) = endpoint.find(['?', '#']).filter(|_| tls) {
+        return Err(refuse(format!(
+            "with --keystore an endpoint is exactly tls/<host>:<port>; the suffix {:?} would override the keystore's TLS settings",
+            &endpoint[at..]
+        )));
+    }
     Ok(())
+}
+
+/// What a configuration really puts in force, read back from it (not from the options): the
+/// endpoints, whether TLS asks for client certificates, and the access control. The centre's
+/// start-up line prints it.
+pub fn in_force(config: &zenoh::Config) -> String {
+    let get = |key: &str| config.get_json(key).unwrap_or_else(|_| "?".into());
+    let listen = get("listen/endpoints");
+    let connect = get("connect/endpoints");
+    let tls = get("listen/endpoints").contains(TLS_TRANSPORT);
+    let transport = match (tls, get("transport/link/tls/enable_mtls").as_str()) {
+        (false, _) => "plain TCP (no authentication)".to_string(),
+        (true, "true") => "mutual TLS (client certificates required)".to_string(),
+        (true, other) => format!("TLS WITHOUT client certificates (enable_mtls = {other})"),
+    };
+    let access = match get("access_control/enabled").as_str() {
+        "true" => {
+            let subjects = config
+                .get_json("access_control/subjects")
+                .ok()
+                .and_then(|s| serde_json::from_str::<serde_json::Value>(&s).ok())
+                .and_then(|s| s.as_array().map(Vec::len))
+                .unwrap_or(0);
+            format!(
+                "access control on (default {}, {subjects} subjects)",
+                get("access_control/default_permission").trim_matches('"')
+            )
+        }
+        _ => "no access control".to_string(),
+    };
+    format!("listen {listen}, connect {connect}: {transport}, {access}")
 }
 
 /// Mutual TLS with the centre's certificate and the roster's rules.

@@ -130,6 +130,15 @@ fn check_endpoint(endpoint: &str, tls: bool) -> Result<(), String> {
             )),
         };
     };
+    // `?metadata` and `#configuration` are Zenoh's per-endpoint settings, applied over the
+    // session's: `#enable_mtls=false` beside a keystore would turn mutual TLS off for that link.
+    if let Some(suffix) = address.find(['?', '#']).map(|at| &address[at..]) {
+        if tls {
+            return bad(&format!(
+                "carries the Zenoh suffix {suffix:?}: with fleet.keystore an endpoint is exactly tls/<host>:<port> (a suffix would override the keystore's TLS settings)"
+            ));
+        }
+    }
     let address = address.split(['?', '#']).next().unwrap_or_default();
     let Some((host, port)) = address.rsplit_once(':') else {
         return bad("has no :<port>");
@@ -279,6 +288,22 @@ mod tests {
                 "{tls} without a keystore"
             );
         }
+        for suffix in ["#enable_mtls=false", "?iface=lo", "#root_ca_certificate=/tmp/x"] {
+            let tls = format!("tls/10.77.0.1:7447{suffix}");
+            let e = check_endpoint(&tls, true).expect_err(&tls);
+            assert!(e.contains(suffix) && e.contains("fleet.keystore"), "{e}");
+        }
+        let e = refusal(&[
+            "--ros-args",
+            "-p",
+            "fleet.keystore:=/ks",
+            "-p",
+            "fleet.connect:=['tls/10.0.0.1:7447#enable_mtls=false']",
+        ]);
+        assert!(
+            e.starts_with("parameter `fleet.connect` = [\"tls/10.0.0.1:7447#enable_mtls=false\"]"),
+            "{e}"
+        );
         for bad in [
             "udp/10.0.0.1:7447",
             "tcp/10.0.0.1",
