@@ -88,6 +88,11 @@ impl FakeCar {
 
     async fn put(&self, output: Output, cdr: Vec<u8>, sequence: i64) -> i64 {
         let stamp = now_ns();
+        self.put_stamped(output, cdr, sequence, stamp).await;
+        stamp
+    }
+
+    async fn put_stamped(&self, output: Output, cdr: Vec<u8>, sequence: i64, stamp: i64) {
         let attachment = Attachment {
             sequence_number: sequence,
             source_timestamp_ns: stamp,
@@ -98,7 +103,6 @@ impl FakeCar {
             .attachment(attachment.encode())
             .await
             .expect("put");
-        stamp
     }
 }
 
@@ -367,4 +371,123 @@ fn check_bag(dir: &Path, mcap: &Path) {
     assert!(std::fs::read_to_string(dir.join("metadata.yaml"))
         .expect("metadata.yaml")
         .contains("message_count: 8"));
+}
+
+#[test]
+fn a_hostile_car_is_refused_counted_and_reported_and_the_others_flow() {
+    in_lo_only_namespace(
+        "a_hostile_car_is_refused_counted_and_reported_and_the_others_flow",
+        INSIDE,
+        || {
+            let runtime = tokio::runtime::Runtime::new().expect("runtime");
+            runtime.block_on(hostile());
+        },
+    );
+}
+
+/// Waits (up to 20 s) until the summary shows `id`'s speed at `speed`: the good car's sample
+/// arrived after everything the hostile car sent before it.
+async fn until_speed(
+    summaries: &zenoh::pubsub::Subscriber<
+        zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>,
+    >,
+    id: &str,
+    speed: f64,
+) -> FleetSummary {
+    summary_where(summaries, Duration::from_secs(20), |s| {
+        car_of(s, id).is_some_and(|c| c.speed == speed)
+    })
+    .await
+    .0
+}
+
+async fn hostile() {
+    let port = free_port();
+    let centre = Centre::start(CentreOptions {
+        listen: vec![format!("tcp/127.0.0.1:{port}")],
+        connect: vec![],
+        http: Some("127.0.0.1:0".parse().expect("addr")),
+        record: None,
+        keystore: None,
+        roster: None,
+    })
+    .await
+    .expect("centre starts");
+    let http = centre.http_addr().expect("HTTP bound");
+    let watcher = client(port).await;
+    let summaries = watcher
+        .declare_subscriber(SUMMARY)
+        .await
+        .expect("summary subscriber");
+    let good = FakeCar::start(port, "green", "good").await;
+    let bad = FakeCar::start(port, "green", "bad").await;
+    summary_where(&summaries, Duration::from_secs(5), |s| s.cars_online == 2).await;
+    for car in [&good, &bad] {
+        car.until_matched(Output::Comfort).await;
+    }
+    let mut seq = 0;
+    let mut good_put = |speed: f64| {
+        seq += 1;
+        good.put(Output::Comfort, comfort(1, "a little uncomfortable", 0.4, speed), seq)
+    };
+    good_put(10.0).await;
+    bad.put(Output::Comfort, comfort(1, "fine", 0.3, 5.0), 5).await;
+    until_speed(&summaries, "bad", 5.0).await;
+
+    // Each refused, counted by kind; none changes the state.
+    let now = now_ns();
+    let sent: [(&str, Vec<u8>, i64, i64); 7] = [
+        ("RideComfort.comfort_class", comfort(254, "worst", 9.0, 6.0), 6, now),
+        ("RideComfort.comfort_label", comfort(2, &"L".repeat(65), 0.5, 6.0), 7, now),
+        ("ride_msgs/msg/RideComfort payload", comfort(2, &"L".repeat(10_000), 0.5, 6.0), 8, now),
+        ("attachment sequence_number", comfort(2, "x", 0.5, 6.0), i64::MAX, now),
+        ("attachment sequence_number", comfort(2, "x", 0.5, 6.0), -1, now),
+        ("attachment source_timestamp_ns", comfort(2, "x", 0.5, 6.0), 9, i64::MIN),
+        ("RideComfort.speed", comfort(2, "x", 0.5, f64::INFINITY), 10, now),
+    ];
+    for (_, cdr, sequence, stamp) in &sent {
+        bad.put_stamped(Output::Comfort, cdr.clone(), *sequence, *stamp).await;
+    }
+    // 64 MiB: Zenoh drops it in its defragmentation (MAX_MESSAGE_BYTES), before the loop.
+    let huge = comfort(2, &"H".repeat(64 << 20), 0.5, 6.0);
+    bad.put(Output::Comfort, huge, 11).await;
+    good_put(11.0).await;
+    let s = until_speed(&summaries, "good", 11.0).await;
+    let b = car_of(&s, "bad").expect("bad listed");
+    assert_eq!(
+        (b.comfort_class, b.speed, b.samples_missed, b.last_source_stamp.to_nanos() > 0),
+        (1, 5.0, 0, true),
+        "nothing refused was taken: {b:?}"
+    );
+    assert_eq!(s.worst_comfort_car, "green/bad", "class 1 of the two");
+    assert_eq!(s.worst_comfort_class, 1);
+    assert_eq!(b.bad_payloads, sent.len() as u64);
+
+    let (status, body) = http_get(http, "/api/summary");
+    assert_eq!(status, 200);
+    assert!(body.len() < 4096, "/api/summary is {} bytes", body.len());
+    let (status, body) = http_get(http, "/api/refused");
+    assert_eq!(status, 200, "{body}");
+    let refused: serde_json::Value = serde_json::from_str(&body).expect("refused JSON");
+    let cars = refused["cars"].as_array().expect("cars");
+    assert_eq!(cars.len(), 1, "{body}");
+    assert_eq!(cars[0]["car"], "green/bad");
+    for (kind, ..) in &sent {
+        assert!(cars[0]["by_kind"][kind].as_u64() >= Some(1), "{kind}: {body}");
+    }
+
+    // A flood far over the budget: refused past it, the good car's next sample still arrives.
+    for i in 0..2_000 {
+        bad.put(Output::Comfort, comfort(1, "fine", 0.3, 7.0), 12 + i).await;
+    }
+    good_put(12.0).await;
+    until_speed(&summaries, "good", 12.0).await;
+    let (_, body) = http_get(http, "/api/refused");
+    let refused: serde_json::Value = serde_json::from_str(&body).expect("refused JSON");
+    let over = refused["cars"][0]["by_kind"]["over budget"].as_u64().unwrap_or(0);
+    assert!(over > 0, "{body}");
+    assert!(refused["cars"].as_array().is_some_and(|c| c.len() == 1), "{body}");
+    let report = centre.stop().await.expect("clean stop");
+    assert!(report.bad_samples >= sent.len() as u64 + over, "{report:?}");
+    drop((good, bad, watcher));
 }

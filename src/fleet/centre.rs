@@ -37,10 +37,10 @@ use zenoh_ext::{
 
 use super::acl::{centre_rules, Roster, RosterError};
 use super::attachment::{Attachment, Gid};
-use super::keys::{parse_alive_key, Car, ALL_ALIVE, ALL_OUTPUTS, SUMMARY};
-use super::received::{decode, Received};
+use super::keys::{parse_alive_key, parse_output_key, Car, ALL_ALIVE, ALL_OUTPUTS, SUMMARY};
+use super::received::{check_size, decode, Received};
 use super::recording::FleetRecorder;
-use super::state::{Arrival, Fleet};
+use super::state::{Admission, Arrival, Fleet, MAX_CARS};
 use super::tls::{Identity, Role, TlsError, TLS_TRANSPORT};
 use super::view::{now_ns, View};
 use super::web;
@@ -56,6 +56,14 @@ pub const HEARTBEAT: Duration = Duration::from_secs(1);
 
 /// Samples queued between Zenoh's receive threads and the loop.
 const QUEUE: usize = 8192;
+
+/// Publisher ids remembered for attributing zenoh-ext's sample misses (16 per car).
+const MAX_SOURCES: usize = 16 * MAX_CARS;
+
+/// The largest message Zenoh reassembles for the centre: larger ones are dropped by its
+/// defragmentation, per link, without closing it, before they reach the loop (every output's
+/// payload cap is far below; a joined centre's summary of 1,024 cars is about 0.3 MB).
+pub const MAX_MESSAGE_BYTES: usize = 1 << 20;
 
 /// The default endpoint the centre listens on.
 pub const DEFAULT_LISTEN: &str = "tcp/0.0.0.0:7447";
@@ -164,11 +172,16 @@ impl Centre {
             .transpose()?;
         let config = router_config(&options)?;
         let in_force = in_force(&config);
+        // With a roster every car of it has a place (the access control keeps other names out).
+        let capacity = match options.roster_path() {
+            Some(roster) => MAX_CARS.max(Roster::load(&roster)?.cars.len()),
+            None => MAX_CARS,
+        };
         let session = zenoh::open(config).await.map_err(zenoh_error)?;
         let links = Links::declare(&session).await?;
         let (summary_tx, summary_rx) = watch::channel(Arc::new(Fleet::new().summary(now_ns())));
         let view = Arc::new(View {
-            fleet: Mutex::new(Fleet::new()),
+            fleet: Mutex::new(Fleet::with_capacity(capacity)),
             summary: summary_rx,
         });
         let (http_addr, http_stop) = match options.http {
@@ -250,6 +263,12 @@ pub fn router_config(options: &CentreOptions) -> Result<zenoh::Config, CentreErr
         "timestamping",
         "timestamping/enabled",
         "false".into(),
+    )?;
+    set(
+        &mut config,
+        "max message size",
+        "transport/link/rx/max_message_size",
+        MAX_MESSAGE_BYTES.to_string(),
     )?;
     for (field, key, endpoints) in [
         ("--listen", "listen/endpoints", &options.listen),
@@ -478,36 +497,74 @@ impl Loop {
         self.finish(session, http_stop).await
     }
 
-    /// Takes one output sample; returns whether the state changed.
+    /// Takes one output sample; returns whether the state changed. The cheap checks (the key,
+    /// the car's budget, the payload's size) come before the payload is copied or decoded, so a
+    /// car sending too much or too large costs the loop next to nothing.
     fn on_sample(
         &mut self,
         sample: &Sample,
         sources: &mut HashMap<EntityGlobalId, Car>,
     ) -> Result<bool, CentreError> {
         let received_ns = now_ns();
-        let payload = sample.payload().to_bytes();
-        let received = match decode(sample.key_expr().as_str(), &payload, sample.attachment()) {
-            Ok(received) => received,
+        let key = sample.key_expr().as_str();
+        let Some(output_key) = parse_output_key(key) else {
+            self.report.bad_samples += 1;
+            self.view.fleet().on_foreign_sample();
+            return Ok(false);
+        };
+        let admission = self
+            .view
+            .fleet()
+            .admit_sample(&output_key.car, received_ns);
+        if let Admission::Refused(log) = admission {
+            self.refused(log);
+            return Ok(true);
+        }
+        let decoded = check_size(key, sample.payload().len()).and_then(|_| {
+            let payload = sample.payload().to_bytes();
+            decode(key, &payload, sample.attachment()).map(|received| (received, payload))
+        });
+        let (received, payload) = match decoded {
+            Ok(decoded) => decoded,
             Err(e) => {
-                self.report.bad_samples += 1;
-                let first = e
-                    .car()
-                    .is_some_and(|car| self.view.fleet().on_bad_sample(car));
-                if first {
-                    eprintln!("fleet: dropped a sample (logged once per car): {e}");
-                }
-                return Ok(e.car().is_some());
+                let text = e.to_string();
+                let first = self
+                    .view
+                    .fleet()
+                    .on_refused(&output_key.car, &e.kind(), &text, received_ns);
+                self.refused(first.then_some(text));
+                return Ok(true);
             }
         };
         if let Some(info) = sample.source_info() {
+            // Bounded: a car declaring publisher after publisher cannot grow it for ever; once
+            // full it is rebuilt from the samples that follow.
+            if sources.len() >= MAX_SOURCES {
+                sources.clear();
+            }
             sources.insert(*info.source_id(), received.key.car.clone());
         }
-        if self.view.fleet().on_sample(&received, received_ns) == Arrival::Repeat {
-            return Ok(false);
+        let arrival = self.view.fleet().on_sample(&received, received_ns);
+        match arrival {
+            Arrival::Repeat => return Ok(false),
+            Arrival::Refused(log) => {
+                self.refused(log);
+                return Ok(true);
+            }
+            Arrival::New => {}
         }
         self.report.samples += 1;
         self.record(&received, received_ns, &payload);
         Ok(true)
+    }
+
+    /// Counts a refused sample; logs the first of each kind per car (the rest are counted in
+    /// `bad_payloads` and `/api/refused`).
+    fn refused(&mut self, log: Option<String>) {
+        self.report.bad_samples += 1;
+        if let Some(text) = log {
+            eprintln!("fleet: refused a sample (first of its kind for this car; all are counted in /api/refused): {text}");
+        }
     }
 
     fn on_alive(&mut self, sample: &Sample) -> bool {
@@ -516,7 +573,13 @@ impl Loop {
         };
         let mut fleet = self.view.fleet();
         match sample.kind() {
-            SampleKind::Put => fleet.on_alive(&car),
+            SampleKind::Put => {
+                let changed = fleet.on_alive(&car, now_ns());
+                if let Some(text) = fleet.no_room_log() {
+                    eprintln!("fleet: refused car {car}'s token: {text}");
+                }
+                changed
+            }
             SampleKind::Delete => fleet.on_gone(&car),
         }
     }

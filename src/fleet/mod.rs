@@ -12,10 +12,11 @@
 //!
 //! Security: with a keystore the link is mutual TLS ([`tls`]) and each side enforces Zenoh
 //! access-control rules ([`acl`]): a car publishes under its own prefix only, the centre sends
-//! nothing to a car.
+//! a car no sample, reply or token (only declarations and queries, to read its cache).
 //!
 //! The control centre (`metro_ride fleet`): [`centre`] runs the embedded router and the loop,
-//! [`received`] decodes a sample, [`state`] is the fleet state and summary without I/O (with
+//! [`received`] decodes a sample, [`checks`] bounds every field a car sends, [`state`] is the
+//! fleet state and summary without I/O (with
 //! [`history`], a car's last hour of weighted rms), [`recording`] the `--record` bag and
 //! [`web`] the fleet page and JSON API, reading the shared [`view`].
 
@@ -23,6 +24,7 @@ pub mod acl;
 pub mod attachment;
 pub mod car;
 pub mod centre;
+pub mod checks;
 pub mod history;
 pub mod keys;
 pub mod queue;

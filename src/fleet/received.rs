@@ -7,6 +7,7 @@
 use thiserror::Error;
 
 use super::attachment::{Attachment, AttachmentError};
+use super::checks::{check_message, check_payload_size, Invalid};
 use super::keys::{parse_output_key, Car, Output, OutputKey};
 use crate::msg::{
     from_cdr, FromCdrError, RideAdvice, RideComfort, RideExposure, RideMeasured, RideModes, RideRms,
@@ -85,6 +86,16 @@ pub enum ReceiveError {
         /// The reason.
         source: AttachmentError,
     },
+    /// The payload is too large or a field is out of its bounds ([`super::checks`]).
+    #[error("{car} {output}: {source}")]
+    Invalid {
+        /// The car.
+        car: Car,
+        /// Its output.
+        output: &'static str,
+        /// The field and its rule.
+        source: Invalid,
+    },
 }
 
 impl ReceiveError {
@@ -92,20 +103,46 @@ impl ReceiveError {
     pub fn car(&self) -> Option<&Car> {
         match self {
             ReceiveError::Key { .. } => None,
-            ReceiveError::Payload { car, .. } | ReceiveError::Attachment { car, .. } => Some(car),
+            ReceiveError::Payload { car, .. }
+            | ReceiveError::Attachment { car, .. }
+            | ReceiveError::Invalid { car, .. } => Some(car),
+        }
+    }
+
+    /// What kind of refusal, for counting per car: the field that failed a check, or the
+    /// decoding step (a small, fixed set).
+    pub fn kind(&self) -> String {
+        match self {
+            ReceiveError::Key { .. } => "key".into(),
+            ReceiveError::Payload { .. } => "payload does not decode".into(),
+            ReceiveError::Attachment { .. } => "attachment layout".into(),
+            ReceiveError::Invalid { source, .. } => source.field.clone(),
         }
     }
 }
 
-/// Decodes one sample: its key, its CDR payload and its optional attachment.
+/// The output key of `key`, refusing a payload of `len` bytes larger than the output's cap:
+/// called with the sample's length before its payload is copied or decoded.
+pub fn check_size(key: &str, len: usize) -> Result<OutputKey, ReceiveError> {
+    let key = parse_output_key(key).ok_or_else(|| ReceiveError::Key {
+        key: crate::limits::shorten(key),
+    })?;
+    check_payload_size(key.output, len).map_err(|source| ReceiveError::Invalid {
+        car: key.car.clone(),
+        output: key.output.name(),
+        source,
+    })?;
+    Ok(key)
+}
+
+/// Decodes one sample: its key, its CDR payload (at most its output's cap) and its optional
+/// attachment; the message's fields are checked ([`check_message`]).
 pub fn decode(
     key: &str,
     payload: &[u8],
     attachment: Option<&zenoh::bytes::ZBytes>,
 ) -> Result<Received, ReceiveError> {
-    let key = parse_output_key(key).ok_or_else(|| ReceiveError::Key {
-        key: key.to_owned(),
-    })?;
+    let key = check_size(key, payload.len())?;
     let output = key.output.name();
     let message =
         RideMessage::from_cdr(key.output, payload).map_err(|source| ReceiveError::Payload {
@@ -114,6 +151,11 @@ pub fn decode(
             len: payload.len(),
             source,
         })?;
+    check_message(&message).map_err(|source| ReceiveError::Invalid {
+        car: key.car.clone(),
+        output,
+        source,
+    })?;
     let attachment = attachment
         .map(Attachment::decode)
         .transpose()
@@ -156,6 +198,21 @@ mod tests {
             .expect_err("key")
             .car()
             .is_none());
+        let big = to_cdr(&RideComfort {
+            comfort_label: "z".repeat(5000),
+            ..Default::default()
+        })
+        .expect("serialises");
+        let e = decode("metro/green/car01/ride/comfort", &big, None).expect_err("too large");
+        assert_eq!(e.kind(), "ride_msgs/msg/RideComfort payload", "{e}");
+        let class = to_cdr(&RideComfort {
+            comfort_class: 254,
+            ..Default::default()
+        })
+        .expect("serialises");
+        let e = decode("metro/green/car01/ride/comfort", &class, None).expect_err("class");
+        assert_eq!(e.kind(), "RideComfort.comfort_class", "{e}");
+        assert!(e.to_string().contains("= 254: 0 to 5"), "{e}");
         let short = zenoh::bytes::ZBytes::from(vec![0u8; 5]);
         assert!(matches!(
             decode("metro/green/car01/ride/comfort", &cdr, Some(&short)),

@@ -73,6 +73,7 @@ pub fn router(view: Arc<View>) -> Router {
         .route("/api/summary", get(summary))
         .route("/api/cars", get(cars))
         .route("/api/cars/{line}/{car_id}/history", get(history))
+        .route("/api/refused", get(refused))
         .with_state(view)
 }
 
@@ -86,6 +87,12 @@ async fn summary(State(view): State<Arc<View>>) -> Response {
 
 async fn cars(State(view): State<Arc<View>>) -> Response {
     Json(view.summary.borrow().cars.clone()).into_response()
+}
+
+/// What the centre refused, per car (docs/fleet.md, "What the centre accepts").
+async fn refused(State(view): State<Arc<View>>) -> Response {
+    let refusals = view.fleet().refusals();
+    Json(refusals).into_response()
 }
 
 async fn history(

@@ -54,7 +54,7 @@ fn exposure(a8: f64, eu_level: u8) -> RideMessage {
 fn the_summary_takes_the_worst_of_the_online_cars_only() {
     let mut fleet = Fleet::new();
     for (id, class, a8) in [("c1", 1, 0.30), ("c2", 3, 0.20), ("c3", 4, 0.90)] {
-        fleet.on_alive(&car(id));
+        fleet.on_alive(&car(id), T0);
         fleet.on_sample(
             &sample(id, comfort(class, 0.1 * f64::from(class), 12.5), 1),
             T0,
@@ -104,8 +104,8 @@ fn the_summary_takes_the_worst_of_the_online_cars_only() {
 #[test]
 fn a_car_with_nothing_received_has_no_values() {
     let mut fleet = Fleet::new();
-    assert!(fleet.on_alive(&car("c1")));
-    assert!(!fleet.on_alive(&car("c1")));
+    assert!(fleet.on_alive(&car("c1"), T0));
+    assert!(!fleet.on_alive(&car("c1"), T0));
     let s = fleet.summary(T0);
     assert_eq!(s.worst_comfort_class, FleetCar::COMFORT_UNKNOWN);
     assert!(s.worst_comfort_car.is_empty() && s.highest_a8_car.is_empty());
@@ -119,7 +119,7 @@ fn a_car_with_nothing_received_has_no_values() {
 #[test]
 fn sequence_gaps_are_samples_missed_and_repeats_change_nothing() {
     let mut fleet = Fleet::new();
-    fleet.on_alive(&car("c1"));
+    fleet.on_alive(&car("c1"), T0);
     assert_eq!(
         fleet.on_sample(&sample("c1", comfort(1, 0.4, 10.0), 1), T0),
         Arrival::New
@@ -159,7 +159,7 @@ fn sequence_gaps_are_samples_missed_and_repeats_change_nothing() {
 fn alarms_come_from_a_suspected_defect_or_the_eu_limit() {
     let mut fleet = Fleet::new();
     for id in ["c1", "c2", "c3"] {
-        fleet.on_alive(&car(id));
+        fleet.on_alive(&car(id), T0);
     }
     let measured = |status| {
         RideMessage::Measured(RideMeasured {
@@ -197,8 +197,8 @@ fn alarms_come_from_a_suspected_defect_or_the_eu_limit() {
 #[test]
 fn bad_samples_are_counted_and_logged_once() {
     let mut fleet = Fleet::new();
-    assert!(fleet.on_bad_sample(&car("c1")));
-    assert!(!fleet.on_bad_sample(&car("c1")));
+    assert!(fleet.on_refused(&car("c1"), "payload does not decode", "short", T0));
+    assert!(!fleet.on_refused(&car("c1"), "payload does not decode", "short", T0));
     assert_eq!(fleet.car(&car("c1")).expect("seen").bad_payloads, 2);
     assert!(!fleet.car(&car("c1")).expect("seen").online);
 }
@@ -213,4 +213,96 @@ fn the_history_follows_the_comfort_samples() {
     assert_eq!(points.iter().map(|p| p.samples).sum::<u32>(), 30);
     assert!(points.iter().all(|p| (p.a_w - 0.5).abs() < 1e-12));
     assert!(fleet.history(&car("c9"), T0).is_none());
+}
+
+#[test]
+fn sequence_numbers_out_of_range_are_refused_and_never_wrap() {
+    let mut fleet = Fleet::new();
+    fleet.on_sample(&sample("c1", comfort(1, 0.4, 10.0), 5), T0);
+    // A jump to i64::MAX, then sequence numbers below 1: refused, nothing counted as missed.
+    for bad in [i64::MAX, 0, -1, i64::MIN] {
+        let mut s = sample("c1", comfort(5, 9.0, 0.0), 1);
+        s.attachment.as_mut().expect("attached").sequence_number = bad;
+        assert!(
+            matches!(fleet.on_sample(&s, T0 + S), Arrival::Refused(_)),
+            "{bad}"
+        );
+    }
+    let c = fleet.car(&car("c1")).expect("seen");
+    assert_eq!((c.samples_missed, c.comfort_class, c.bad_payloads), (0, 1, 4));
+    // The largest real gap still counts.
+    let jump = 5 + crate::fleet::checks::MAX_SEQUENCE_JUMP;
+    let mut s = sample("c1", comfort(2, 0.6, 10.0), 1);
+    s.attachment.as_mut().expect("attached").sequence_number = jump;
+    s.attachment.as_mut().expect("attached").source_timestamp_ns = T0;
+    assert_eq!(fleet.on_sample(&s, T0 + S), Arrival::New);
+    let missed = fleet.car(&car("c1")).expect("seen").samples_missed;
+    assert_eq!(missed, crate::fleet::checks::MAX_SEQUENCE_JUMP as u64 - 1);
+    let refusals = fleet.refusals();
+    assert_eq!(refusals.cars[0].by_kind["attachment sequence_number"], 4);
+}
+
+#[test]
+fn source_times_out_of_range_are_refused() {
+    let mut fleet = Fleet::new();
+    for (i, bad) in [i64::MIN, -1, 0, T0 + 2 * 3600 * S, i64::MAX].into_iter().enumerate() {
+        let mut s = sample("c1", comfort(1, 0.4, 10.0), i as i64 + 1);
+        s.attachment.as_mut().expect("attached").source_timestamp_ns = bad;
+        match fleet.on_sample(&s, T0) {
+            Arrival::Refused(log) => assert_eq!(log.is_some(), i == 0, "logged once"),
+            other => panic!("{bad} taken: {other:?}"),
+        }
+    }
+    let c = fleet.car(&car("c1")).expect("counted");
+    assert_eq!((c.last_source_stamp.to_nanos(), c.bad_payloads), (0, 5));
+    assert_eq!(c.comfort_class, FleetCar::COMFORT_UNKNOWN);
+    assert!(fleet.refusals().cars[0].last.contains("source_timestamp_ns"));
+}
+
+#[test]
+fn a_car_over_its_budget_is_refused_and_the_others_are_not() {
+    let mut fleet = Fleet::new();
+    let (flood, quiet) = (car("flood"), car("quiet"));
+    let taken = (0..1000)
+        .filter(|_| fleet.admit_sample(&flood, T0) == Admission::Admitted)
+        .count();
+    assert_eq!(taken, SAMPLE_BURST as usize, "the burst, then nothing");
+    assert_eq!(fleet.admit_sample(&quiet, T0), Admission::Admitted);
+    // A second refills the rate.
+    let later = (0..1000)
+        .filter(|_| fleet.admit_sample(&flood, T0 + S) == Admission::Admitted)
+        .count();
+    assert_eq!(later, SAMPLE_RATE as usize);
+    let refusals = fleet.refusals();
+    assert_eq!(refusals.cars.len(), 1);
+    assert_eq!(refusals.cars[0].car, "green/flood");
+    assert_eq!(refusals.cars[0].by_kind["over budget"], 1000 - 200 + 1000 - 100);
+}
+
+#[test]
+fn names_are_bounded_offline_cars_make_room_online_ones_keep_theirs() {
+    let mut fleet = Fleet::with_capacity(3);
+    fleet.on_alive(&car("on1"), T0);
+    fleet.on_alive(&car("on2"), T0);
+    fleet.on_sample(&sample("off1", comfort(1, 0.4, 10.0), 1), T0);
+    // A fourth name: the offline car goes.
+    assert_eq!(fleet.admit_sample(&car("new1"), T0 + S), Admission::Admitted);
+    assert!(fleet.car(&car("off1")).is_none());
+    assert_eq!(fleet.len(), 3);
+    // Every place online: a fifth name is refused (logged the first time), the others stay.
+    fleet.on_alive(&car("new1"), T0 + S);
+    assert!(matches!(
+        fleet.admit_sample(&car("new2"), T0 + S),
+        Admission::Refused(Some(_))
+    ));
+    assert!(!fleet.on_alive(&car("new3"), T0 + S));
+    assert_eq!(fleet.len(), 3);
+    let r = fleet.refusals();
+    assert_eq!((r.new_cars_refused, r.cars_forgotten, r.capacity), (2, 1, 3));
+    // 100 000 fake names never grow the state.
+    let mut big = Fleet::new();
+    for i in 0..100_000 {
+        big.on_alive(&car(&format!("fake{i}")), T0 + i);
+    }
+    assert_eq!(big.len(), MAX_CARS);
 }
