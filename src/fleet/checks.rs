@@ -158,7 +158,11 @@ fn count(field: &str, len: usize, max: usize) -> Result<(), Invalid> {
     if len <= max {
         return Ok(());
     }
-    Err(invalid(field, format!("{len} items"), format!("at most {max}")))
+    Err(invalid(
+        field,
+        format!("{len} items"),
+        format!("at most {max}"),
+    ))
 }
 
 fn class(field: &str, value: u8, highest: u8) -> Result<(), Invalid> {
@@ -177,7 +181,11 @@ fn value(field: &str, v: f64, max: f64) -> Result<(), Invalid> {
 }
 
 fn header(ty: &str, h: &Header) -> Result<(), Invalid> {
-    text(&format!("{ty}.header.frame_id"), &h.frame_id, MAX_TEXT_BYTES)
+    text(
+        &format!("{ty}.header.frame_id"),
+        &h.frame_id,
+        MAX_TEXT_BYTES,
+    )
 }
 
 const COMFORT: &str = "RideComfort";
@@ -419,7 +427,14 @@ mod tests {
         let now = 1_766_000_000 * NS_PER_S;
         assert!(check_source_time(now, now).is_ok());
         assert!(check_source_time(now + MAX_CLOCK_AHEAD_NS, now).is_ok());
-        for bad in [i64::MIN, -1, 0, MIN_SOURCE_NS - 1, now + MAX_CLOCK_AHEAD_NS + 1, i64::MAX] {
+        for bad in [
+            i64::MIN,
+            -1,
+            0,
+            MIN_SOURCE_NS - 1,
+            now + MAX_CLOCK_AHEAD_NS + 1,
+            i64::MAX,
+        ] {
             assert!(check_source_time(bad, now).is_err(), "{bad}");
         }
     }

@@ -189,8 +189,7 @@ impl CarState {
     fn refuse(&mut self, kind: &str, text: &str, now_ns: i64) -> bool {
         self.bad_payloads = self.bad_payloads.saturating_add(1);
         self.last_refusal = Some((text.to_string(), now_ns));
-        let kind = if self.refusals.len() < MAX_REFUSAL_KINDS || self.refusals.contains_key(kind)
-        {
+        let kind = if self.refusals.len() < MAX_REFUSAL_KINDS || self.refusals.contains_key(kind) {
             kind
         } else {
             "other"
@@ -355,7 +354,6 @@ impl Fleet {
         ))
     }
 
-
     /// Whether `car` may send one more sample at `now_ns` (its budget; room for a new car).
     /// Called before the sample is copied or decoded.
     pub fn admit_sample(&mut self, car: &Car, now_ns: i64) -> Admission {
@@ -382,9 +380,8 @@ impl Fleet {
         if let Some(attachment) = &sample.attachment {
             let output = sample.key.output;
             let last = car.sequences.get(&output).copied();
-            let checked = check_sequence(attachment.sequence_number, last).and_then(|()| {
-                check_source_time(attachment.source_timestamp_ns, received_ns)
-            });
+            let checked = check_sequence(attachment.sequence_number, last)
+                .and_then(|()| check_source_time(attachment.source_timestamp_ns, received_ns));
             if let Err(invalid) = checked {
                 let text = format!("{car_name} {}: {invalid}", output.name());
                 let first = car.refuse(&invalid.field, &text, received_ns);

@@ -229,7 +229,10 @@ fn sequence_numbers_out_of_range_are_refused_and_never_wrap() {
         );
     }
     let c = fleet.car(&car("c1")).expect("seen");
-    assert_eq!((c.samples_missed, c.comfort_class, c.bad_payloads), (0, 1, 4));
+    assert_eq!(
+        (c.samples_missed, c.comfort_class, c.bad_payloads),
+        (0, 1, 4)
+    );
     // The largest real gap still counts.
     let jump = 5 + crate::fleet::checks::MAX_SEQUENCE_JUMP;
     let mut s = sample("c1", comfort(2, 0.6, 10.0), 1);
@@ -245,7 +248,10 @@ fn sequence_numbers_out_of_range_are_refused_and_never_wrap() {
 #[test]
 fn source_times_out_of_range_are_refused() {
     let mut fleet = Fleet::new();
-    for (i, bad) in [i64::MIN, -1, 0, T0 + 2 * 3600 * S, i64::MAX].into_iter().enumerate() {
+    for (i, bad) in [i64::MIN, -1, 0, T0 + 2 * 3600 * S, i64::MAX]
+        .into_iter()
+        .enumerate()
+    {
         let mut s = sample("c1", comfort(1, 0.4, 10.0), i as i64 + 1);
         s.attachment.as_mut().expect("attached").source_timestamp_ns = bad;
         match fleet.on_sample(&s, T0) {
@@ -256,7 +262,9 @@ fn source_times_out_of_range_are_refused() {
     let c = fleet.car(&car("c1")).expect("counted");
     assert_eq!((c.last_source_stamp.to_nanos(), c.bad_payloads), (0, 5));
     assert_eq!(c.comfort_class, FleetCar::COMFORT_UNKNOWN);
-    assert!(fleet.refusals().cars[0].last.contains("source_timestamp_ns"));
+    assert!(fleet.refusals().cars[0]
+        .last
+        .contains("source_timestamp_ns"));
 }
 
 #[test]
@@ -276,7 +284,10 @@ fn a_car_over_its_budget_is_refused_and_the_others_are_not() {
     let refusals = fleet.refusals();
     assert_eq!(refusals.cars.len(), 1);
     assert_eq!(refusals.cars[0].car, "green/flood");
-    assert_eq!(refusals.cars[0].by_kind["over budget"], 1000 - 200 + 1000 - 100);
+    assert_eq!(
+        refusals.cars[0].by_kind["over budget"],
+        1000 - 200 + 1000 - 100
+    );
 }
 
 #[test]
@@ -286,7 +297,10 @@ fn names_are_bounded_offline_cars_make_room_online_ones_keep_theirs() {
     fleet.on_alive(&car("on2"), T0);
     fleet.on_sample(&sample("off1", comfort(1, 0.4, 10.0), 1), T0);
     // A fourth name: the offline car goes.
-    assert_eq!(fleet.admit_sample(&car("new1"), T0 + S), Admission::Admitted);
+    assert_eq!(
+        fleet.admit_sample(&car("new1"), T0 + S),
+        Admission::Admitted
+    );
     assert!(fleet.car(&car("off1")).is_none());
     assert_eq!(fleet.len(), 3);
     // Every place online: a fifth name is refused (logged the first time), the others stay.
@@ -298,7 +312,10 @@ fn names_are_bounded_offline_cars_make_room_online_ones_keep_theirs() {
     assert!(!fleet.on_alive(&car("new3"), T0 + S));
     assert_eq!(fleet.len(), 3);
     let r = fleet.refusals();
-    assert_eq!((r.new_cars_refused, r.cars_forgotten, r.capacity), (2, 1, 3));
+    assert_eq!(
+        (r.new_cars_refused, r.cars_forgotten, r.capacity),
+        (2, 1, 3)
+    );
     // 100 000 fake names never grow the state.
     let mut big = Fleet::new();
     for i in 0..100_000 {

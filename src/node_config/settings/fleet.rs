@@ -288,7 +288,11 @@ mod tests {
                 "{tls} without a keystore"
             );
         }
-        for suffix in ["#enable_mtls=false", "?iface=lo", "#root_ca_certificate=/tmp/x"] {
+        for suffix in [
+            "#enable_mtls=false",
+            "?iface=lo",
+            "#root_ca_certificate=/tmp/x",
+        ] {
             let tls = format!("tls/10.77.0.1:7447{suffix}");
             let e = check_endpoint(&tls, true).expect_err(&tls);
             assert!(e.contains(suffix) && e.contains("fleet.keystore"), "{e}");
