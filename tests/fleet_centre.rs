@@ -204,6 +204,8 @@ async fn scenario() {
         record: Some(bag.clone()),
         keystore: None,
         roster: None,
+        http_hosts: vec![],
+        http_remote: false,
     })
     .await
     .expect("centre starts");
@@ -410,6 +412,8 @@ async fn hostile() {
         record: None,
         keystore: None,
         roster: None,
+        http_hosts: vec![],
+        http_remote: false,
     })
     .await
     .expect("centre starts");
@@ -428,25 +432,66 @@ async fn hostile() {
     let mut seq = 0;
     let mut good_put = |speed: f64| {
         seq += 1;
-        good.put(Output::Comfort, comfort(1, "a little uncomfortable", 0.4, speed), seq)
+        good.put(
+            Output::Comfort,
+            comfort(1, "a little uncomfortable", 0.4, speed),
+            seq,
+        )
     };
     good_put(10.0).await;
-    bad.put(Output::Comfort, comfort(1, "fine", 0.3, 5.0), 5).await;
+    bad.put(Output::Comfort, comfort(1, "fine", 0.3, 5.0), 5)
+        .await;
     until_speed(&summaries, "bad", 5.0).await;
 
     // Each refused, counted by kind; none changes the state.
     let now = now_ns();
     let sent: [(&str, Vec<u8>, i64, i64); 7] = [
-        ("RideComfort.comfort_class", comfort(254, "worst", 9.0, 6.0), 6, now),
-        ("RideComfort.comfort_label", comfort(2, &"L".repeat(65), 0.5, 6.0), 7, now),
-        ("ride_msgs/msg/RideComfort payload", comfort(2, &"L".repeat(10_000), 0.5, 6.0), 8, now),
-        ("attachment sequence_number", comfort(2, "x", 0.5, 6.0), i64::MAX, now),
-        ("attachment sequence_number", comfort(2, "x", 0.5, 6.0), -1, now),
-        ("attachment source_timestamp_ns", comfort(2, "x", 0.5, 6.0), 9, i64::MIN),
-        ("RideComfort.speed", comfort(2, "x", 0.5, f64::INFINITY), 10, now),
+        (
+            "RideComfort.comfort_class",
+            comfort(254, "worst", 9.0, 6.0),
+            6,
+            now,
+        ),
+        (
+            "RideComfort.comfort_label",
+            comfort(2, &"L".repeat(65), 0.5, 6.0),
+            7,
+            now,
+        ),
+        (
+            "ride_msgs/msg/RideComfort payload",
+            comfort(2, &"L".repeat(10_000), 0.5, 6.0),
+            8,
+            now,
+        ),
+        (
+            "attachment sequence_number",
+            comfort(2, "x", 0.5, 6.0),
+            i64::MAX,
+            now,
+        ),
+        (
+            "attachment sequence_number",
+            comfort(2, "x", 0.5, 6.0),
+            -1,
+            now,
+        ),
+        (
+            "attachment source_timestamp_ns",
+            comfort(2, "x", 0.5, 6.0),
+            9,
+            i64::MIN,
+        ),
+        (
+            "RideComfort.speed",
+            comfort(2, "x", 0.5, f64::INFINITY),
+            10,
+            now,
+        ),
     ];
     for (_, cdr, sequence, stamp) in &sent {
-        bad.put_stamped(Output::Comfort, cdr.clone(), *sequence, *stamp).await;
+        bad.put_stamped(Output::Comfort, cdr.clone(), *sequence, *stamp)
+            .await;
     }
     // 64 MiB: Zenoh drops it in its defragmentation (MAX_MESSAGE_BYTES), before the loop.
     let huge = comfort(2, &"H".repeat(64 << 20), 0.5, 6.0);
@@ -455,7 +500,12 @@ async fn hostile() {
     let s = until_speed(&summaries, "good", 11.0).await;
     let b = car_of(&s, "bad").expect("bad listed");
     assert_eq!(
-        (b.comfort_class, b.speed, b.samples_missed, b.last_source_stamp.to_nanos() > 0),
+        (
+            b.comfort_class,
+            b.speed,
+            b.samples_missed,
+            b.last_source_stamp.to_nanos() > 0
+        ),
         (1, 5.0, 0, true),
         "nothing refused was taken: {b:?}"
     );
@@ -473,21 +523,231 @@ async fn hostile() {
     assert_eq!(cars.len(), 1, "{body}");
     assert_eq!(cars[0]["car"], "green/bad");
     for (kind, ..) in &sent {
-        assert!(cars[0]["by_kind"][kind].as_u64() >= Some(1), "{kind}: {body}");
+        assert!(
+            cars[0]["by_kind"][kind].as_u64() >= Some(1),
+            "{kind}: {body}"
+        );
     }
 
     // A flood far over the budget: refused past it, the good car's next sample still arrives.
     for i in 0..2_000 {
-        bad.put(Output::Comfort, comfort(1, "fine", 0.3, 7.0), 12 + i).await;
+        bad.put(Output::Comfort, comfort(1, "fine", 0.3, 7.0), 12 + i)
+            .await;
     }
     good_put(12.0).await;
     until_speed(&summaries, "good", 12.0).await;
     let (_, body) = http_get(http, "/api/refused");
     let refused: serde_json::Value = serde_json::from_str(&body).expect("refused JSON");
-    let over = refused["cars"][0]["by_kind"]["over budget"].as_u64().unwrap_or(0);
+    let over = refused["cars"][0]["by_kind"]["over budget"]
+        .as_u64()
+        .unwrap_or(0);
     assert!(over > 0, "{body}");
-    assert!(refused["cars"].as_array().is_some_and(|c| c.len() == 1), "{body}");
+    assert!(
+        refused["cars"].as_array().is_some_and(|c| c.len() == 1),
+        "{body}"
+    );
     let report = centre.stop().await.expect("clean stop");
     assert!(report.bad_samples >= sent.len() as u64 + over, "{report:?}");
     drop((good, bad, watcher));
+}
+
+#[test]
+fn http_refuses_foreign_hosts_caps_connections_and_drops_stalled_clients() {
+    in_lo_only_namespace(
+        "http_refuses_foreign_hosts_caps_connections_and_drops_stalled_clients",
+        INSIDE,
+        || {
+            let runtime = tokio::runtime::Runtime::new().expect("runtime");
+            runtime.block_on(http_bounds());
+        },
+    );
+}
+
+/// A raw GET with the given `Host`: the status.
+fn get_with_host(addr: SocketAddr, path: &str, host: &str) -> u16 {
+    let mut stream = TcpStream::connect(addr).expect("HTTP connect");
+    write!(
+        stream,
+        "GET {path} HTTP/1.1\r\nHost: {host}\r\nConnection: close\r\n\r\n"
+    )
+    .expect("request");
+    let mut text = String::new();
+    stream.read_to_string(&mut text).expect("response");
+    text.split_whitespace()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .expect("status line")
+}
+
+async fn http_bounds() {
+    use metro_ride::fleet::web::{HEADER_READ_TIMEOUT, MAX_CONNECTIONS, WRITE_STALL};
+    use tokio::io::AsyncWriteExt;
+
+    let options = |http: &str, remote: bool| CentreOptions {
+        listen: vec![format!("tcp/127.0.0.1:{}", free_port())],
+        connect: vec![],
+        http: Some(http.parse().expect("addr")),
+        record: None,
+        keystore: None,
+        roster: None,
+        http_hosts: vec!["fleet.example".into()],
+        http_remote: remote,
+    };
+    // Not loopback: refused unless asked for.
+    let refused = Centre::start(options("0.0.0.0:0", false)).await;
+    let e = refused
+        .err()
+        .expect("0.0.0.0 refused without --http-remote")
+        .to_string();
+    assert!(
+        e.starts_with("--http \"0.0.0.0:0\"") && e.contains("--http-remote"),
+        "{e}"
+    );
+
+    let base = options("127.0.0.1:0", false);
+    let port = base.listen[0]
+        .rsplit(':')
+        .next()
+        .and_then(|p| p.parse::<u16>().ok())
+        .expect("port");
+    let centre = Centre::start(base).await.expect("centre starts");
+    let http = centre.http_addr().expect("HTTP bound");
+    let p = http.port();
+
+    // Host: IP literals, localhost and the names given, with this port or none.
+    for (host, status) in [
+        (format!("127.0.0.1:{p}"), 200),
+        (format!("localhost:{p}"), 200),
+        ("localhost".to_string(), 200),
+        (format!("[::1]:{p}"), 200),
+        (format!("FLEET.example:{p}"), 200),
+        (format!("evil.example:{p}"), 421),
+        (format!("127.0.0.1:{}", p.wrapping_add(1)), 421),
+        ("".to_string(), 421),
+    ] {
+        assert_eq!(
+            get_with_host(http, "/api/summary", &host),
+            status,
+            "Host {host:?}"
+        );
+    }
+
+    // A console that never reads its event stream, while the summary is large and changes
+    // fast (100 cars): dropped after WRITE_STALL, having held a bounded amount.
+    let flood = client(port).await;
+    let cars: Vec<Car> = (0..100)
+        .map(|i| Car::new("load", &format!("c{i:03}")).expect("valid"))
+        .collect();
+    let publisher = flood
+        .declare_publisher(cars[0].output_key(Output::Comfort))
+        .await
+        .expect("publisher");
+    let deadline = Instant::now() + Duration::from_secs(5);
+    while !publisher
+        .matching_status()
+        .await
+        .expect("status")
+        .matching()
+    {
+        assert!(Instant::now() < deadline, "never matched");
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+    let socket = tokio::net::TcpSocket::new_v4().expect("socket");
+    socket.set_recv_buffer_size(16 << 10).expect("rcvbuf");
+    let mut sse = socket.connect(http).await.expect("SSE connect");
+    sse.write_all(format!("GET /events HTTP/1.1\r\nHost: 127.0.0.1:{p}\r\n\r\n").as_bytes())
+        .await
+        .expect("request");
+    let started = Instant::now();
+    let mut seq = 0;
+    while started.elapsed() < WRITE_STALL + Duration::from_secs(5) {
+        seq += 1;
+        for car in &cars {
+            let attachment = Attachment {
+                sequence_number: seq,
+                source_timestamp_ns: now_ns(),
+                source_gid: Gid::of_car(car),
+            };
+            let cdr = comfort(1, "a little uncomfortable", 0.4, seq as f64 % 100.0);
+            flood
+                .put(car.output_key(Output::Comfort), cdr)
+                .attachment(attachment.encode())
+                .await
+                .expect("put");
+        }
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    // Now read: what was buffered, then the end the server gave it.
+    let mut total = 0usize;
+    let mut buf = vec![0u8; 64 << 10];
+    let read_all = async {
+        loop {
+            match tokio::io::AsyncReadExt::read(&mut sse, &mut buf).await {
+                Ok(0) | Err(_) => break,
+                Ok(n) => total += n,
+            }
+        }
+    };
+    tokio::time::timeout(Duration::from_secs(20), read_all)
+        .await
+        .expect("the server never dropped the console that did not read");
+    eprintln!("the console that did not read: {total} bytes in all before the server closed it");
+    assert!(
+        total < 2 << 20,
+        "the stalled console was sent {total} bytes"
+    );
+    drop(flood);
+
+    // Never-finished requests past the cap: the oldest are closed for new ones, the API answers
+    // and a new car connects over Zenoh while they are open.
+    let mut waiting: Vec<TcpStream> = (0..MAX_CONNECTIONS + 44)
+        .map(|_| {
+            let mut s = TcpStream::connect(http).expect("connect");
+            s.write_all(b"GET /api/summary HTTP/1.1\r\nHost: 127.0.0.1\r\n")
+                .expect("partial header");
+            s
+        })
+        .collect();
+    let watcher = client(port).await;
+    let summaries = watcher
+        .declare_subscriber(SUMMARY)
+        .await
+        .expect("subscriber");
+    let car = FakeCar::start(port, "green", "late").await;
+    summary_where(&summaries, Duration::from_secs(10), |s| {
+        car_of(s, "late").is_some_and(|c| c.online)
+    })
+    .await;
+    let (status, _) = http_get(http, "/api/summary");
+    assert_eq!(status, 200);
+    // Each is closed: made room for, or after the header-read timeout.
+    let first = Instant::now();
+    for s in &mut waiting {
+        s.set_read_timeout(Some(HEADER_READ_TIMEOUT * 2))
+            .expect("timeout");
+        let mut rest = Vec::new();
+        // A reset is closed too; only a read that times out means it is still open.
+        let closed = s.read_to_end(&mut rest).map_or_else(
+            |e| {
+                !matches!(
+                    e.kind(),
+                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                )
+            },
+            |_| true,
+        );
+        assert!(
+            closed,
+            "a never-finished request was still open after {:?}",
+            first.elapsed()
+        );
+    }
+    eprintln!(
+        "{} never-finished requests: all closed {:?} after the API answered",
+        waiting.len(),
+        first.elapsed()
+    );
+    assert!(first.elapsed() < HEADER_READ_TIMEOUT * 2 + Duration::from_secs(5));
+    drop((car, watcher));
+    centre.stop().await.expect("clean stop");
 }

@@ -86,6 +86,8 @@ fn centre_options(ks: &Path, port: u16) -> CentreOptions {
         record: None,
         keystore: Some(ks.to_path_buf()),
         roster: None,
+        http_hosts: vec![],
+        http_remote: false,
     }
 }
 
@@ -169,7 +171,9 @@ async fn scenario() {
         centre
             .in_force()
             .contains("mutual TLS (client certificates required)")
-            && centre.in_force().contains("access control on (default deny"),
+            && centre
+                .in_force()
+                .contains("access control on (default deny"),
         "{}",
         centre.in_force()
     );

@@ -369,9 +369,18 @@ pub struct FleetArgs {
     /// Zenoh router to join (repeatable).
     #[arg(long, value_name = "ENDPOINT")]
     pub connect: Vec<String>,
-    /// Serve the fleet page and JSON API on this address, e.g. 127.0.0.1:8080.
+    /// Serve the fleet page and JSON API on this address, e.g. 127.0.0.1:8080 (loopback only,
+    /// unless --http-remote).
     #[arg(long, value_name = "ADDR")]
     pub http: Option<std::net::SocketAddr>,
+    /// A name the page may be reached by (the HTTP Host header), besides IP addresses and
+    /// localhost (repeatable); other names are refused (DNS rebinding).
+    #[arg(long, value_name = "NAME", requires = "http")]
+    pub http_host: Vec<String>,
+    /// Allow --http on an address that is not loopback: plain HTTP with no authentication,
+    /// readable by anyone who reaches it.
+    #[arg(long, requires = "http")]
+    pub http_remote: bool,
     /// Record every sample received to this new rosbag2 MCAP bag directory.
     #[arg(long, value_name = "DIR")]
     pub record: Option<PathBuf>,

@@ -33,6 +33,8 @@ async fn serve(args: FleetArgs) -> Result<(), CliError> {
         record: args.record,
         keystore: args.keystore,
         roster: args.roster,
+        http_hosts: args.http_host,
+        http_remote: args.http_remote,
     };
     let roster = options.roster_path();
     let centre = Centre::start(options).await?;

@@ -86,6 +86,11 @@ pub struct CentreOptions {
     pub keystore: Option<PathBuf>,
     /// The roster of admitted cars; default `<keystore>/fleet/roster.yaml`.
     pub roster: Option<PathBuf>,
+    /// Names the HTTP `Host` header may carry besides IP literals and `localhost`.
+    pub http_hosts: Vec<String>,
+    /// Serve the page and API (plain HTTP, no authentication) on an address that is not
+    /// loopback; refused without it.
+    pub http_remote: bool,
 }
 
 impl CentreOptions {
@@ -165,6 +170,16 @@ impl Centre {
     /// Opens the router, declares the subscriptions, binds the HTTP address, creates the bag,
     /// and starts the loop. Must be called inside a tokio runtime.
     pub async fn start(options: CentreOptions) -> Result<Centre, CentreError> {
+        // The page and API have no authentication: another address only when asked for.
+        if let Some(addr) = options.http.filter(|a| !a.ip().is_loopback()) {
+            if !options.http_remote {
+                return Err(CentreError::Setting {
+                    field: "--http",
+                    value: addr.to_string(),
+                    reason: "not a loopback address: the page and API have no authentication; serve them on 127.0.0.1 (reach them through an SSH tunnel) or add --http-remote".into(),
+                });
+            }
+        }
         let recorder = options
             .record
             .as_deref()
@@ -186,7 +201,8 @@ impl Centre {
         });
         let (http_addr, http_stop) = match options.http {
             Some(addr) => {
-                let (bound, stop) = web::serve(addr, view.clone()).await?;
+                let (bound, stop) =
+                    web::serve(addr, view.clone(), options.http_hosts.clone()).await?;
                 (Some(bound), Some(stop))
             }
             None => (None, None),
@@ -512,10 +528,7 @@ impl Loop {
             self.view.fleet().on_foreign_sample();
             return Ok(false);
         };
-        let admission = self
-            .view
-            .fleet()
-            .admit_sample(&output_key.car, received_ns);
+        let admission = self.view.fleet().admit_sample(&output_key.car, received_ns);
         if let Admission::Refused(log) = admission {
             self.refused(log);
             return Ok(true);
@@ -528,10 +541,10 @@ impl Loop {
             Ok(decoded) => decoded,
             Err(e) => {
                 let text = e.to_string();
-                let first = self
-                    .view
-                    .fleet()
-                    .on_refused(&output_key.car, &e.kind(), &text, received_ns);
+                let first =
+                    self.view
+                        .fleet()
+                        .on_refused(&output_key.car, &e.kind(), &text, received_ns);
                 self.refused(first.then_some(text));
                 return Ok(true);
             }

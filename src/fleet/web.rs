@@ -9,18 +9,31 @@
 //! on the page (the conversion factor is [`KMH_PER_M_PER_S`], written into the page here).
 
 use std::convert::Infallible;
-use std::net::SocketAddr;
-use std::sync::Arc;
+use std::future::Future;
+use std::io;
+use std::net::{IpAddr, SocketAddr};
+use std::pin::Pin;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, PoisonError};
+use std::task::{Context, Poll};
+use std::time::{Duration, Instant};
 
-use axum::extract::{Path, State};
-use axum::http::StatusCode;
+use axum::extract::{Path, Request, State};
+use axum::http::{header, StatusCode};
+use axum::middleware::{self, Next};
 use axum::response::sse::{Event, KeepAlive, Sse};
 use axum::response::{Html, IntoResponse, Response};
 use axum::routing::get;
 use axum::{Json, Router};
 use futures::Stream;
+use hyper::service::{service_fn, Service as _};
+use hyper_util::rt::{TokioIo, TokioTimer};
+use hyper_util::service::TowerToHyperService;
 use thiserror::Error;
-use tokio::sync::oneshot;
+use tokio::io::{AsyncRead, AsyncWrite, ReadBuf};
+use tokio::net::{TcpSocket, TcpStream};
+use tokio::sync::{oneshot, watch};
+use tokio::time::Sleep;
 
 use super::keys::Car;
 use super::view::{now_ns, View};
@@ -30,6 +43,25 @@ const PAGE: &str = include_str!("fleet_page.html");
 
 /// Where the page takes the speed factor from.
 const KMH_MARK: &str = "__KMH_PER_M_PER_S__";
+
+/// How long a client has to send a complete request header (also the idle time allowed
+/// between two requests on one connection).
+pub const HEADER_READ_TIMEOUT: Duration = Duration::from_secs(10);
+/// The most HTTP connections open at once (SSE consoles included); past it the oldest that
+/// has sent no complete request is closed for the new one, or, when all are serving, the new
+/// one is closed at once. Far below the process's descriptor limit (1,024 by default), which Zenoh
+/// shares.
+pub const MAX_CONNECTIONS: usize = 256;
+/// How long a response (or the event stream) may wait on a client that reads nothing before
+/// the connection is dropped.
+pub const WRITE_STALL: Duration = Duration::from_secs(10);
+/// Each connection's kernel send buffer (Linux doubles it): with hyper's own buffer
+/// ([`MAX_BUF_BYTES`]) what a client that never reads holds on to.
+pub const SEND_BUFFER_BYTES: u32 = 64 << 10;
+/// hyper's read and write buffer limit per connection.
+pub const MAX_BUF_BYTES: usize = 64 << 10;
+/// How often a repeated refusal (a flood) is logged again, with its count.
+const LOG_EVERY: Duration = Duration::from_secs(10);
 
 /// The HTTP address could not be bound.
 #[derive(Debug, Error)]
@@ -42,27 +74,337 @@ pub struct WebError {
 }
 
 /// Binds `addr` and serves the routes until the returned sender fires or is dropped; returns
-/// the bound address (the chosen port when `addr` has port 0).
+/// the bound address (the chosen port when `addr` has port 0). `hosts`: the names the `Host`
+/// header may carry besides IP literals and `localhost` (DNS rebinding: a page of another
+/// origin reaching this port carries its own name).
 pub async fn serve(
     addr: SocketAddr,
     view: Arc<View>,
+    hosts: Vec<String>,
 ) -> Result<(SocketAddr, oneshot::Sender<()>), WebError> {
-    let listener = tokio::net::TcpListener::bind(addr)
-        .await
-        .map_err(|source| WebError { addr, source })?;
-    let bound = listener
-        .local_addr()
-        .map_err(|source| WebError { addr, source })?;
+    let fail = |source| WebError { addr, source };
+    let socket = match addr.ip() {
+        IpAddr::V4(_) => TcpSocket::new_v4(),
+        IpAddr::V6(_) => TcpSocket::new_v6(),
+    }
+    .map_err(fail)?;
+    socket.set_reuseaddr(true).map_err(fail)?;
+    // Accepted sockets inherit it: bounds what a client that never reads keeps buffered.
+    socket
+        .set_send_buffer_size(SEND_BUFFER_BYTES)
+        .map_err(fail)?;
+    socket.bind(addr).map_err(fail)?;
+    let listener = socket.listen(1024).map_err(fail)?;
+    let bound = listener.local_addr().map_err(fail)?;
+    let allowed = Arc::new(Hosts {
+        port: bound.port(),
+        names: hosts.into_iter().map(|h| h.to_ascii_lowercase()).collect(),
+        log: Flood::default(),
+    });
+    let app = router(view).layer(middleware::from_fn_with_state(allowed, check_host));
     let (stop, stopped) = oneshot::channel::<()>();
-    let server = axum::serve(listener, router(view)).with_graceful_shutdown(async move {
-        let _ = stopped.await;
-    });
-    tokio::spawn(async move {
-        if let Err(e) = server.await {
-            eprintln!("fleet: HTTP server on {bound} failed: {e}");
-        }
-    });
+    tokio::spawn(accept(listener, app, stopped));
     Ok((bound, stop))
+}
+
+/// A refusal that may come in a flood: logged the first time, then at most every
+/// [`LOG_EVERY`] with the count since.
+#[derive(Default)]
+struct Flood {
+    state: Mutex<(u64, Option<Instant>)>,
+}
+
+impl Flood {
+    fn note(&self, what: impl FnOnce(u64) -> String) {
+        let mut state = self.state.lock().unwrap_or_else(PoisonError::into_inner);
+        state.0 += 1;
+        let due = state.1.is_none_or(|last| last.elapsed() >= LOG_EVERY);
+        if due {
+            eprintln!("fleet: HTTP: {}", what(state.0));
+            *state = (0, Some(Instant::now()));
+        }
+    }
+}
+
+/// The connections open: the cap counts them; at the cap the oldest one that has not yet sent
+/// a complete request (a client holding its header open) is closed to make room.
+#[derive(Default)]
+struct Open {
+    next_id: u64,
+    /// By id (oldest first): whether it has sent a request, and what closes it.
+    connections: std::collections::BTreeMap<u64, (Arc<AtomicBool>, oneshot::Sender<()>)>,
+}
+
+impl Open {
+    /// Registers a connection; `None` when at the cap with every connection serving requests.
+    /// Also returns whether a waiting one was closed for it.
+    fn admit(&mut self) -> Option<(u64, Arc<AtomicBool>, oneshot::Receiver<()>, bool)> {
+        let mut evicted = false;
+        if self.connections.len() >= MAX_CONNECTIONS {
+            let waiting = self
+                .connections
+                .iter()
+                .find(|(_, (served, _))| !served.load(Ordering::Relaxed))
+                .map(|(id, _)| *id)?;
+            if let Some((_, close)) = self.connections.remove(&waiting) {
+                let _ = close.send(());
+            }
+            evicted = true;
+        }
+        let id = self.next_id;
+        self.next_id += 1;
+        let served = Arc::new(AtomicBool::new(false));
+        let (close, closed) = oneshot::channel();
+        self.connections.insert(id, (served.clone(), close));
+        Some((id, served, closed, evicted))
+    }
+}
+
+/// The accept loop: a connection cap, hyper's header-read timeout, a stalled writer dropped.
+async fn accept(
+    listener: tokio::net::TcpListener,
+    app: Router,
+    mut stopped: oneshot::Receiver<()>,
+) {
+    let open = Arc::new(Mutex::new(Open::default()));
+    let (closing_tx, closing) = watch::channel(false);
+    let over_cap = Flood::default();
+    let evicted = Flood::default();
+    let failed = Arc::new(Flood::default());
+    loop {
+        let (stream, peer) = tokio::select! {
+            _ = &mut stopped => break,
+            accepted = listener.accept() => match accepted {
+                Ok(accepted) => accepted,
+                Err(e) => {
+                    // Out of descriptors (EMFILE) and the like: say so, let some close.
+                    over_cap.note(|n| format!("accept failed ({n} times): {e}"));
+                    tokio::time::sleep(Duration::from_millis(100)).await;
+                    continue;
+                }
+            },
+        };
+        let admitted = open.lock().unwrap_or_else(PoisonError::into_inner).admit();
+        let Some((id, served, closed, made_room)) = admitted else {
+            over_cap.note(|n| {
+                format!("refused {n} connection(s), the latest from {peer}: {MAX_CONNECTIONS} open, all serving (the cap)")
+            });
+            drop(stream);
+            continue;
+        };
+        if made_room {
+            evicted.note(|n| {
+                format!("{MAX_CONNECTIONS} connections open (the cap): closed {n} that had sent no complete request, for new ones (the latest from {peer})")
+            });
+        }
+        let inner = TowerToHyperService::new(app.clone());
+        let service = service_fn(move |request| {
+            served.store(true, Ordering::Relaxed);
+            inner.call(request)
+        });
+        let mut closing = closing.clone();
+        let failed = failed.clone();
+        let open = open.clone();
+        tokio::spawn(async move {
+            let mut http = hyper::server::conn::http1::Builder::new();
+            http.timer(TokioTimer::new())
+                .header_read_timeout(HEADER_READ_TIMEOUT)
+                .max_buf_size(MAX_BUF_BYTES);
+            let io = TokioIo::new(StallGuard::new(stream, WRITE_STALL));
+            let conn = http.serve_connection(io, service);
+            tokio::pin!(conn);
+            let result = tokio::select! {
+                r = conn.as_mut() => r,
+                // Closed to make room: dropping the connection closes the socket.
+                _ = closed => Ok(()),
+                _ = closing.changed() => {
+                    conn.as_mut().graceful_shutdown();
+                    tokio::time::timeout(Duration::from_secs(1), conn.as_mut())
+                        .await
+                        .unwrap_or(Ok(()))
+                }
+            };
+            if let Err(e) = result {
+                failed.note(|n| {
+                    format!(
+                        "closed {n} connection(s), the latest from {peer}: {}",
+                        why(&e)
+                    )
+                });
+            }
+            open.lock()
+                .unwrap_or_else(PoisonError::into_inner)
+                .connections
+                .remove(&id);
+        });
+    }
+    let _ = closing_tx.send(true);
+}
+
+/// A connection error in words.
+fn why(e: &hyper::Error) -> String {
+    if e.is_timeout() {
+        return format!(
+            "no complete request header within {} s",
+            HEADER_READ_TIMEOUT.as_secs()
+        );
+    }
+    let stalled = std::error::Error::source(e)
+        .and_then(|s| s.downcast_ref::<io::Error>())
+        .is_some_and(|io| io.kind() == io::ErrorKind::TimedOut);
+    if stalled {
+        return format!(
+            "the client read nothing for {} s (dropped)",
+            WRITE_STALL.as_secs()
+        );
+    }
+    e.to_string()
+}
+
+/// A TCP stream whose writes fail once the client has taken nothing for `stall`: a console
+/// that stops reading is dropped instead of holding its buffers for ever.
+struct StallGuard {
+    inner: TcpStream,
+    stall: Duration,
+    timer: Option<Pin<Box<Sleep>>>,
+}
+
+impl StallGuard {
+    fn new(inner: TcpStream, stall: Duration) -> StallGuard {
+        StallGuard {
+            inner,
+            stall,
+            timer: None,
+        }
+    }
+
+    /// The write could not proceed: pending until `stall` has passed since the first such
+    /// attempt, then an error.
+    fn stalled<T>(&mut self, cx: &mut Context<'_>) -> Poll<io::Result<T>> {
+        let stall = self.stall;
+        let timer = self
+            .timer
+            .get_or_insert_with(|| Box::pin(tokio::time::sleep(stall)));
+        match timer.as_mut().poll(cx) {
+            Poll::Ready(()) => Poll::Ready(Err(io::Error::new(
+                io::ErrorKind::TimedOut,
+                format!("the client read nothing for {} s", stall.as_secs()),
+            ))),
+            Poll::Pending => Poll::Pending,
+        }
+    }
+
+    fn progress<T>(
+        &mut self,
+        polled: Poll<io::Result<T>>,
+        cx: &mut Context<'_>,
+    ) -> Poll<io::Result<T>> {
+        match polled {
+            Poll::Ready(r) => {
+                self.timer = None;
+                Poll::Ready(r)
+            }
+            Poll::Pending => self.stalled(cx),
+        }
+    }
+}
+
+impl AsyncRead for StallGuard {
+    fn poll_read(
+        self: Pin<&mut Self>,
+        cx: &mut Context<'_>,
+        buf: &mut ReadBuf<'_>,
+    ) -> Poll<io::Result<()>> {
+        Pin::new(&mut self.get_mut().inner).poll_read(cx, buf)
+    }
+}
+
+impl AsyncWrite for StallGuard {
+    fn poll_write(
+        self: Pin<&mut Self>,
+        cx: &mut Context<'_>,
+        buf: &[u8],
+    ) -> Poll<io::Result<usize>> {
+        let this = self.get_mut();
+        let polled = Pin::new(&mut this.inner).poll_write(cx, buf);
+        this.progress(polled, cx)
+    }
+
+    fn poll_write_vectored(
+        self: Pin<&mut Self>,
+        cx: &mut Context<'_>,
+        bufs: &[io::IoSlice<'_>],
+    ) -> Poll<io::Result<usize>> {
+        let this = self.get_mut();
+        let polled = Pin::new(&mut this.inner).poll_write_vectored(cx, bufs);
+        this.progress(polled, cx)
+    }
+
+    fn is_write_vectored(&self) -> bool {
+        self.inner.is_write_vectored()
+    }
+
+    fn poll_flush(self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<io::Result<()>> {
+        let this = self.get_mut();
+        let polled = Pin::new(&mut this.inner).poll_flush(cx);
+        this.progress(polled, cx)
+    }
+
+    fn poll_shutdown(self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<io::Result<()>> {
+        Pin::new(&mut self.get_mut().inner).poll_shutdown(cx)
+    }
+}
+
+/// The `Host` names served: IP literals, `localhost`, the extra names given, each with the
+/// bound port or none.
+struct Hosts {
+    port: u16,
+    names: Vec<String>,
+    log: Flood,
+}
+
+impl Hosts {
+    fn allows(&self, host: &str) -> bool {
+        let host = host.to_ascii_lowercase();
+        // `[v6]:port`, `name:port`, `[v6]`, `name`, `v4`.
+        let (name, port) = match host.rsplit_once(':') {
+            Some((name, port))
+                if !name.is_empty() && (name.ends_with(']') || !name.contains(':')) =>
+            {
+                (name, Some(port))
+            }
+            _ => (host.as_str(), None),
+        };
+        if port.is_some_and(|p| p.parse::<u16>() != Ok(self.port)) {
+            return false;
+        }
+        let bare = name.trim_start_matches('[').trim_end_matches(']');
+        bare.parse::<IpAddr>().is_ok()
+            || name == "localhost"
+            || self.names.iter().any(|n| n == name)
+    }
+}
+
+/// Refuses a request whose `Host` is not served here (421), logging floods.
+async fn check_host(State(hosts): State<Arc<Hosts>>, request: Request, next: Next) -> Response {
+    let host = request
+        .headers()
+        .get(header::HOST)
+        .and_then(|h| h.to_str().ok())
+        .unwrap_or("")
+        .to_string();
+    if hosts.allows(&host) {
+        return next.run(request).await;
+    }
+    let shown = crate::limits::shorten(&host);
+    hosts
+        .log
+        .note(|n| format!("refused {n} request(s) for Host {shown:?} (not an address of this centre; add it with --http-host)"));
+    (
+        StatusCode::MISDIRECTED_REQUEST,
+        format!("Host {shown:?} is not served here\n"),
+    )
+        .into_response()
 }
 
 /// The routes.

@@ -27,6 +27,7 @@ import struct
 import subprocess
 import tempfile
 import time
+import urllib.error
 import urllib.request
 from pathlib import Path
 
@@ -263,3 +264,58 @@ def test_an_endpoint_suffix_cannot_turn_mutual_tls_off(bin_dir, keystore):
         assert rc != 0
         assert "--listen" in refused.stderr_text() and bad in refused.stderr_text(), \
             refused.stderr_text()
+
+
+def test_never_finished_requests_do_not_starve_the_api_or_the_cars(bin_dir):
+    """The issue's reproducer: 1,100 requests whose header never ends, against a centre with
+    the common 1,024-descriptor limit. The API still answers, a new car still connects over
+    Zenoh, every such connection is closed (made room for, or after the header-read timeout)
+    and the refusals are logged. A page of another origin (DNS rebinding: its own name in
+    Host) is refused."""
+    require_binary(bin_dir)
+    port, http = free_port(), free_port()
+    argv = ["sh", "-c", 'ulimit -n 1024 && exec "$@"', "sh", str(bin_dir / "metro_ride"),
+            "fleet", "--listen", f"tcp/127.0.0.1:{port}", "--http", f"127.0.0.1:{http}"]
+    comfort = Comfort()
+    with Proc(argv, lifetime=120) as centre:
+        centre.wait_stderr("fleet page on", timeout=WAIT_S)
+        waiting = []
+        try:
+            for _ in range(1100):
+                s = socket.create_connection(("127.0.0.1", http), timeout=5)
+                s.sendall(b"GET /api/summary HTTP/1.1\r\nHost: 127.0.0.1\r\n")
+                waiting.append(s)
+            t0 = time.monotonic()
+            summary, _ = get_json(http, "/api/summary")
+            assert "cars" in summary
+            car = Car(port, "green", "late")
+            try:
+                seq = iter(range(1, 10_000))
+                until_speed(centre, http, ("green", "late"), 9.0,
+                            lambda: car.put(comfort.cdr(1, "ok", 9.0), next(seq)))
+            finally:
+                car.close()
+            took = time.monotonic() - t0
+            still_open = 0
+            for s in waiting:
+                s.settimeout(25)
+                try:
+                    while s.recv(65536):
+                        pass
+                except ConnectionResetError:
+                    pass
+                except (TimeoutError, socket.timeout):
+                    still_open += 1
+            assert still_open == 0, f"{still_open} never-finished requests were still open"
+        finally:
+            for s in waiting:
+                s.close()
+        log = centre.stderr_text()
+        assert "connections open (the cap)" in log, log[-2000:]
+        assert took < WAIT_S
+        req = urllib.request.Request(f"http://127.0.0.1:{http}/api/summary",
+                                     headers={"Host": f"rebound.example:{http}"})
+        with pytest.raises(urllib.error.HTTPError) as refused:
+            urllib.request.urlopen(req, timeout=10)
+        assert refused.value.code == 421
+        assert "rebound.example" in centre.wait_stderr("refused", timeout=5) + centre.stderr_text()
