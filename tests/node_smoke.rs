@@ -483,3 +483,25 @@ fn start_up_errors_name_the_culprit_and_exit_non_zero() {
         );
     }
 }
+
+#[test]
+fn a_misspelt_ros_security_enable_warns_once() {
+    // rcl turns security on only for exactly `true`; `TRUE` runs unsecured, so say so.
+    let mut node = NodeProcess::start_with_env(
+        &[
+            "--demo",
+            "--ros-args",
+            "-p",
+            "demo_duration_s:=3.0",
+            "-p",
+            "evaluation_rate_hz:=2.0",
+        ],
+        &[("ROS_SECURITY_ENABLE", "TRUE")],
+    );
+    node.collect(|got| got.iter().any(|l| l.contains("km/h")));
+    node.assert_clean_exit();
+    let err = node.stderr();
+    let warning =
+        "WARN: ROS_SECURITY_ENABLE=\"TRUE\" is not exactly `true`, so DDS security is OFF";
+    assert_eq!(err.matches(warning).count(), 1, "{err}");
+}

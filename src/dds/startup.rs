@@ -75,6 +75,10 @@ fn parse_cli(args: &RosArgs) -> Result<Option<NodeCli>, NodeError> {
 fn secure_enclave(args: &RosArgs, demo: bool) -> Result<Option<std::path::PathBuf>, NodeError> {
     let security =
         SecurityConfig::from_env(args.enclave()).map_err(|e| NodeError::Security(e.to_string()))?;
+    let env = |name: &str| std::env::var_os(name).map(|v| v.to_string_lossy().into_owned());
+    if let Some(warning) = SecurityConfig::enable_misspelt(env) {
+        eprintln!("metro_ride_node: WARN: {warning}");
+    }
     if let SecurityConfig::PermissiveFallback { .. } = &security {
         eprintln!(
             "metro_ride_node: WARN: {} (set ROS_SECURITY_STRATEGY=Enforce to refuse instead)",

@@ -117,6 +117,19 @@ impl SecurityConfig {
         }
     }
 
+    /// The warning for a `ROS_SECURITY_ENABLE` that asks for security in another spelling
+    /// (`TRUE`, `1`, `yes`, ...): rcl turns security on only for exactly `true` and says
+    /// nothing, so such a node would run unsecured without a word. `None` otherwise.
+    pub fn enable_misspelt(var: impl Fn(&str) -> Option<String>) -> Option<String> {
+        let value = var("ROS_SECURITY_ENABLE")?;
+        let asks = ["true", "1", "yes", "on", "enable", "enabled"];
+        (value != "true" && asks.contains(&value.trim().to_ascii_lowercase().as_str())).then(|| {
+            format!(
+                "ROS_SECURITY_ENABLE={value:?} is not exactly `true`, so DDS security is OFF (rcl reads it the same way); set ROS_SECURITY_ENABLE=true to secure the node"
+            )
+        })
+    }
+
     /// [`SecurityConfig::from_vars`] on the process environment.
     pub fn from_env(enclave_arg: Option<&str>) -> Result<SecurityConfig, SecurityError> {
         Self::from_vars(
@@ -270,6 +283,23 @@ mod tests {
             );
         }
         assert_eq!(config(&[], Some("/x")), Ok(SecurityConfig::Disabled));
+    }
+
+    #[test]
+    fn a_misspelt_enable_is_named() {
+        let var =
+            |v: &'static str| move |n: &str| (n == "ROS_SECURITY_ENABLE").then(|| v.to_string());
+        for asks in ["TRUE", "True", "1", "yes", " on"] {
+            let warning = SecurityConfig::enable_misspelt(var(asks)).expect(asks);
+            assert!(
+                warning.contains(&format!("{asks:?}")) && warning.contains("OFF"),
+                "{warning}"
+            );
+        }
+        for not in ["true", "false", "0", "", "no"] {
+            assert_eq!(SecurityConfig::enable_misspelt(var(not)), None, "{not}");
+        }
+        assert_eq!(SecurityConfig::enable_misspelt(|_| None), None);
     }
 
     #[test]
