@@ -206,6 +206,7 @@ async fn scenario() {
         roster: None,
         http_hosts: vec![],
         http_remote: false,
+        https: None,
     })
     .await
     .expect("centre starts");
@@ -414,6 +415,7 @@ async fn hostile() {
         roster: None,
         http_hosts: vec![],
         http_remote: false,
+        https: None,
     })
     .await
     .expect("centre starts");
@@ -592,6 +594,7 @@ async fn http_bounds() {
         roster: None,
         http_hosts: vec!["fleet.example".into()],
         http_remote: remote,
+        https: None,
     };
     // Not loopback: refused unless asked for.
     let refused = Centre::start(options("0.0.0.0:0", false)).await;

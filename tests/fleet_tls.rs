@@ -88,6 +88,7 @@ fn centre_options(ks: &Path, port: u16) -> CentreOptions {
         roster: None,
         http_hosts: vec![],
         http_remote: false,
+        https: None,
     }
 }
 

@@ -375,12 +375,17 @@ pub struct FleetArgs {
     pub http: Option<std::net::SocketAddr>,
     /// A name the page may be reached by (the HTTP Host header), besides IP addresses and
     /// localhost (repeatable); other names are refused (DNS rebinding).
-    #[arg(long, value_name = "NAME", requires = "http")]
+    #[arg(long, value_name = "NAME")]
     pub http_host: Vec<String>,
     /// Allow --http on an address that is not loopback: plain HTTP with no authentication,
     /// readable by anyone who reaches it.
     #[arg(long, requires = "http")]
     pub http_remote: bool,
+    /// Serve the fleet page and JSON API over HTTPS on this address (any, e.g. 0.0.0.0:8443):
+    /// the keystore's centre certificate; only clients with the keystore's console
+    /// certificate (fleet/console/) are served.
+    #[arg(long, value_name = "ADDR", requires = "keystore")]
+    pub https: Option<std::net::SocketAddr>,
     /// Record every sample received to this new rosbag2 MCAP bag directory.
     #[arg(long, value_name = "DIR")]
     pub record: Option<PathBuf>,

@@ -35,6 +35,7 @@ async fn serve(args: FleetArgs) -> Result<(), CliError> {
         roster: args.roster,
         http_hosts: args.http_host,
         http_remote: args.http_remote,
+        https: args.https,
     };
     let roster = options.roster_path();
     let centre = Centre::start(options).await?;
@@ -45,6 +46,9 @@ async fn serve(args: FleetArgs) -> Result<(), CliError> {
     }
     if let Some(addr) = centre.http_addr() {
         eprintln!("fleet: fleet page on http://{addr}/");
+    }
+    if let Some(addr) = centre.https_addr() {
+        eprintln!("fleet: fleet page on https://{addr}/ (console certificate required)");
     }
     let signal = shutdown.recv().await;
     eprintln!("fleet: {}, stopping", signal.name());

@@ -91,6 +91,9 @@ pub struct CentreOptions {
     /// Serve the page and API (plain HTTP, no authentication) on an address that is not
     /// loopback; refused without it.
     pub http_remote: bool,
+    /// Serve them over HTTPS on this address, with the keystore: the centre's certificate, and
+    /// client certificates from the fleet CA with the console's common name only.
+    pub https: Option<SocketAddr>,
 }
 
 impl CentreOptions {
@@ -162,6 +165,7 @@ pub struct Centre {
     stop: oneshot::Sender<()>,
     task: tokio::task::JoinHandle<Result<CentreReport, CentreError>>,
     http_addr: Option<SocketAddr>,
+    https_addr: Option<SocketAddr>,
     view: Arc<View>,
     in_force: String,
 }
@@ -170,6 +174,13 @@ impl Centre {
     /// Opens the router, declares the subscriptions, binds the HTTP address, creates the bag,
     /// and starts the loop. Must be called inside a tokio runtime.
     pub async fn start(options: CentreOptions) -> Result<Centre, CentreError> {
+        if let (Some(addr), None) = (options.https, &options.keystore) {
+            return Err(CentreError::Setting {
+                field: "--https",
+                value: addr.to_string(),
+                reason: "needs --keystore (the centre's certificate and the console's CA)".into(),
+            });
+        }
         // The page and API have no authentication: another address only when asked for.
         if let Some(addr) = options.http.filter(|a| !a.ip().is_loopback()) {
             if !options.http_remote {
@@ -199,13 +210,25 @@ impl Centre {
             fleet: Mutex::new(Fleet::with_capacity(capacity)),
             summary: summary_rx,
         });
-        let (http_addr, http_stop) = match options.http {
+        let mut http_stop = Vec::new();
+        let http_addr = match options.http {
             Some(addr) => {
                 let (bound, stop) =
-                    web::serve(addr, view.clone(), options.http_hosts.clone()).await?;
-                (Some(bound), Some(stop))
+                    web::serve(addr, view.clone(), options.http_hosts.clone(), None).await?;
+                http_stop.push(stop);
+                Some(bound)
             }
-            None => (None, None),
+            None => None,
+        };
+        let https_addr = match (options.https, &options.keystore) {
+            (Some(addr), Some(keystore)) => {
+                let identity = Identity::in_keystore(keystore, &Role::Centre);
+                let hosts = options.http_hosts.clone();
+                let (bound, stop) = web::serve(addr, view.clone(), hosts, Some(&identity)).await?;
+                http_stop.push(stop);
+                Some(bound)
+            }
+            _ => None,
         };
         let gid = Gid(session.zid().to_le_bytes());
         let looped = Loop {
@@ -222,6 +245,7 @@ impl Centre {
             stop,
             task,
             http_addr,
+            https_addr,
             view,
             in_force,
         })
@@ -230,6 +254,11 @@ impl Centre {
     /// The bound HTTP address (the port chosen when `--http` gave port 0).
     pub fn http_addr(&self) -> Option<SocketAddr> {
         self.http_addr
+    }
+
+    /// The bound HTTPS address, with `--https`.
+    pub fn https_addr(&self) -> Option<SocketAddr> {
+        self.https_addr
     }
 
     /// What the router's configuration puts in force ([`in_force`]), for the start-up line.
@@ -465,7 +494,7 @@ impl Loop {
         mut self,
         mut stopped: oneshot::Receiver<()>,
         session: Session,
-        http_stop: Option<oneshot::Sender<()>>,
+        http_stop: Vec<oneshot::Sender<()>>,
     ) -> Result<CentreReport, CentreError> {
         let mut schedule = Schedule {
             last: Instant::now(),
@@ -652,9 +681,9 @@ impl Loop {
     async fn finish(
         mut self,
         session: Session,
-        http_stop: Option<oneshot::Sender<()>>,
+        http_stop: Vec<oneshot::Sender<()>>,
     ) -> Result<CentreReport, CentreError> {
-        if let Some(stop) = http_stop {
+        for stop in http_stop {
             let _ = stop.send(());
         }
         self.report.recording = self

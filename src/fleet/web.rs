@@ -29,14 +29,20 @@ use futures::Stream;
 use hyper::service::{service_fn, Service as _};
 use hyper_util::rt::{TokioIo, TokioTimer};
 use hyper_util::service::TowerToHyperService;
+use rustls::pki_types::CertificateDer;
+use rustls::server::WebPkiClientVerifier;
 use thiserror::Error;
 use tokio::io::{AsyncRead, AsyncWrite, ReadBuf};
-use tokio::net::{TcpSocket, TcpStream};
+use tokio::net::TcpSocket;
 use tokio::sync::{oneshot, watch};
 use tokio::time::Sleep;
+use tokio_rustls::TlsAcceptor;
+use x509_parser::prelude::{FromDer, X509Certificate};
 
 use super::keys::Car;
+use super::tls::{Identity, CONSOLE_COMMON_NAME};
 use super::view::{now_ns, View};
+use crate::limits::read::read_text;
 use crate::units::KMH_PER_M_PER_S;
 
 const PAGE: &str = include_str!("fleet_page.html");
@@ -63,13 +69,15 @@ pub const MAX_BUF_BYTES: usize = 64 << 10;
 /// How often a repeated refusal (a flood) is logged again, with its count.
 const LOG_EVERY: Duration = Duration::from_secs(10);
 
-/// The HTTP address could not be bound.
+/// The HTTP address could not be bound, or the HTTPS certificates not used.
 #[derive(Debug, Error)]
-#[error("--http {addr}: {source}")]
+#[error("{field} {addr}: {source}")]
 pub struct WebError {
+    /// `--http` or `--https`.
+    pub field: &'static str,
     /// The address.
     pub addr: SocketAddr,
-    /// The OS error.
+    /// The OS error, or what is wrong with a certificate file.
     pub source: std::io::Error,
 }
 
@@ -81,8 +89,18 @@ pub async fn serve(
     addr: SocketAddr,
     view: Arc<View>,
     hosts: Vec<String>,
+    tls: Option<&Identity>,
 ) -> Result<(SocketAddr, oneshot::Sender<()>), WebError> {
-    let fail = |source| WebError { addr, source };
+    let field = if tls.is_some() { "--https" } else { "--http" };
+    let fail = |source| WebError {
+        field,
+        addr,
+        source,
+    };
+    let acceptor = tls
+        .map(|identity| tls_config(identity).map(TlsAcceptor::from))
+        .transpose()
+        .map_err(|reason| fail(io::Error::other(reason)))?;
     let socket = match addr.ip() {
         IpAddr::V4(_) => TcpSocket::new_v4(),
         IpAddr::V6(_) => TcpSocket::new_v6(),
@@ -103,8 +121,59 @@ pub async fn serve(
     });
     let app = router(view).layer(middleware::from_fn_with_state(allowed, check_host));
     let (stop, stopped) = oneshot::channel::<()>();
-    tokio::spawn(accept(listener, app, stopped));
+    tokio::spawn(accept(listener, app, acceptor, stopped));
     Ok((bound, stop))
+}
+
+/// The HTTPS server's TLS: the centre's certificate and key, client certificates required and
+/// verified against the fleet CA (the console's common name is checked per connection).
+fn tls_config(identity: &Identity) -> Result<Arc<rustls::ServerConfig>, String> {
+    let pem = |path: &std::path::Path| {
+        read_text(path, 64 << 10).map_err(|e| format!("{}: {e}", path.display()))
+    };
+    let certs = |path: &std::path::Path| -> Result<Vec<CertificateDer<'static>>, String> {
+        let text = pem(path)?;
+        let certs = rustls_pemfile::certs(&mut text.as_bytes())
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        if certs.is_empty() {
+            return Err(format!("{}: holds no certificate", path.display()));
+        }
+        Ok(certs)
+    };
+    let mut roots = rustls::RootCertStore::empty();
+    for ca in certs(&identity.root_ca)? {
+        roots
+            .add(ca)
+            .map_err(|e| format!("{}: {e}", identity.root_ca.display()))?;
+    }
+    let key_text = pem(&identity.private_key)?;
+    let key = rustls_pemfile::private_key(&mut key_text.as_bytes())
+        .map_err(|e| format!("{}: {e}", identity.private_key.display()))?
+        .ok_or_else(|| format!("{}: holds no private key", identity.private_key.display()))?;
+    // ring is the provider this build has (zenoh's TLS transport uses it too); rustls
+    // deprecates it for lacking post-quantum key exchange, which the fleet link lacks as well.
+    #[allow(deprecated)]
+    let provider = Arc::new(rustls::crypto::ring::default_provider());
+    let verifier = WebPkiClientVerifier::builder_with_provider(Arc::new(roots), provider.clone())
+        .build()
+        .map_err(|e| format!("{}: {e}", identity.root_ca.display()))?;
+    let mut config = rustls::ServerConfig::builder_with_provider(provider)
+        .with_safe_default_protocol_versions()
+        .map_err(|e| e.to_string())?
+        .with_client_cert_verifier(verifier)
+        .with_single_cert(certs(&identity.certificate)?, key)
+        .map_err(|e| format!("{}: {e}", identity.certificate.display()))?;
+    config.alpn_protocols = vec![b"http/1.1".to_vec()];
+    Ok(Arc::new(config))
+}
+
+/// The first common name of the client's certificate (what Zenoh's access control reads too).
+fn client_common_name(connection: &rustls::ServerConnection) -> Option<String> {
+    let certificate = connection.peer_certificates()?.first()?;
+    let (_, parsed) = X509Certificate::from_der(certificate.as_ref()).ok()?;
+    let name = parsed.subject().iter_common_name().next()?;
+    name.as_str().ok().map(str::to_string)
 }
 
 /// A refusal that may come in a flood: logged the first time, then at most every
@@ -164,6 +233,7 @@ impl Open {
 async fn accept(
     listener: tokio::net::TcpListener,
     app: Router,
+    tls: Option<TlsAcceptor>,
     mut stopped: oneshot::Receiver<()>,
 ) {
     let open = Arc::new(Mutex::new(Open::default()));
@@ -197,40 +267,38 @@ async fn accept(
                 format!("{MAX_CONNECTIONS} connections open (the cap): closed {n} that had sent no complete request, for new ones (the latest from {peer})")
             });
         }
-        let inner = TowerToHyperService::new(app.clone());
-        let service = service_fn(move |request| {
-            served.store(true, Ordering::Relaxed);
-            inner.call(request)
-        });
-        let mut closing = closing.clone();
+        let app = app.clone();
+        let closing = closing.clone();
         let failed = failed.clone();
         let open = open.clone();
+        let tls = tls.clone();
         tokio::spawn(async move {
-            let mut http = hyper::server::conn::http1::Builder::new();
-            http.timer(TokioTimer::new())
-                .header_read_timeout(HEADER_READ_TIMEOUT)
-                .max_buf_size(MAX_BUF_BYTES);
-            let io = TokioIo::new(StallGuard::new(stream, WRITE_STALL));
-            let conn = http.serve_connection(io, service);
-            tokio::pin!(conn);
-            let result = tokio::select! {
-                r = conn.as_mut() => r,
-                // Closed to make room: dropping the connection closes the socket.
-                _ = closed => Ok(()),
-                _ = closing.changed() => {
-                    conn.as_mut().graceful_shutdown();
-                    tokio::time::timeout(Duration::from_secs(1), conn.as_mut())
-                        .await
-                        .unwrap_or(Ok(()))
+            let guarded = StallGuard::new(stream, WRITE_STALL);
+            let result = match tls {
+                None => serve_connection(guarded, app, served, closed, closing).await,
+                Some(acceptor) => {
+                    // The handshake counts as the header: the same time limit.
+                    match tokio::time::timeout(HEADER_READ_TIMEOUT, acceptor.accept(guarded)).await {
+                        Err(_) => Err(format!(
+                            "no TLS handshake within {} s",
+                            HEADER_READ_TIMEOUT.as_secs()
+                        )),
+                        Ok(Err(e)) => Err(format!("TLS handshake refused: {e}")),
+                        Ok(Ok(stream)) => {
+                            match client_common_name(stream.get_ref().1).as_deref() {
+                                Some(CONSOLE_COMMON_NAME) => {
+                                    serve_connection(stream, app, served, closed, closing).await
+                                }
+                                other => Err(format!(
+                                    "client certificate {other:?} is not the console's ({CONSOLE_COMMON_NAME:?})"
+                                )),
+                            }
+                        }
+                    }
                 }
             };
-            if let Err(e) = result {
-                failed.note(|n| {
-                    format!(
-                        "closed {n} connection(s), the latest from {peer}: {}",
-                        why(&e)
-                    )
-                });
+            if let Err(why) = result {
+                failed.note(|n| format!("closed {n} connection(s), the latest from {peer}: {why}"));
             }
             open.lock()
                 .unwrap_or_else(PoisonError::into_inner)
@@ -239,6 +307,43 @@ async fn accept(
         });
     }
     let _ = closing_tx.send(true);
+}
+
+/// Serves HTTP/1 on one connection until it ends, is closed to make room (`closed`) or the
+/// server stops (`closing`).
+async fn serve_connection<I>(
+    io: I,
+    app: Router,
+    served: Arc<AtomicBool>,
+    closed: oneshot::Receiver<()>,
+    mut closing: watch::Receiver<bool>,
+) -> Result<(), String>
+where
+    I: AsyncRead + AsyncWrite + Unpin + Send + 'static,
+{
+    let inner = TowerToHyperService::new(app);
+    let service = service_fn(move |request| {
+        served.store(true, Ordering::Relaxed);
+        inner.call(request)
+    });
+    let mut http = hyper::server::conn::http1::Builder::new();
+    http.timer(TokioTimer::new())
+        .header_read_timeout(HEADER_READ_TIMEOUT)
+        .max_buf_size(MAX_BUF_BYTES);
+    let conn = http.serve_connection(TokioIo::new(io), service);
+    tokio::pin!(conn);
+    let result = tokio::select! {
+        r = conn.as_mut() => r,
+        // Closed to make room: dropping the connection closes the socket.
+        _ = closed => Ok(()),
+        _ = closing.changed() => {
+            conn.as_mut().graceful_shutdown();
+            tokio::time::timeout(Duration::from_secs(1), conn.as_mut())
+                .await
+                .unwrap_or(Ok(()))
+        }
+    };
+    result.map_err(|e| why(&e))
 }
 
 /// A connection error in words.
@@ -263,14 +368,14 @@ fn why(e: &hyper::Error) -> String {
 
 /// A TCP stream whose writes fail once the client has taken nothing for `stall`: a console
 /// that stops reading is dropped instead of holding its buffers for ever.
-struct StallGuard {
-    inner: TcpStream,
+struct StallGuard<S> {
+    inner: S,
     stall: Duration,
     timer: Option<Pin<Box<Sleep>>>,
 }
 
-impl StallGuard {
-    fn new(inner: TcpStream, stall: Duration) -> StallGuard {
+impl<S> StallGuard<S> {
+    fn new(inner: S, stall: Duration) -> StallGuard<S> {
         StallGuard {
             inner,
             stall,
@@ -309,7 +414,7 @@ impl StallGuard {
     }
 }
 
-impl AsyncRead for StallGuard {
+impl<S: AsyncRead + Unpin> AsyncRead for StallGuard<S> {
     fn poll_read(
         self: Pin<&mut Self>,
         cx: &mut Context<'_>,
@@ -319,7 +424,7 @@ impl AsyncRead for StallGuard {
     }
 }
 
-impl AsyncWrite for StallGuard {
+impl<S: AsyncWrite + Unpin> AsyncWrite for StallGuard<S> {
     fn poll_write(
         self: Pin<&mut Self>,
         cx: &mut Context<'_>,

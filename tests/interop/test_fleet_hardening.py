@@ -319,3 +319,38 @@ def test_never_finished_requests_do_not_starve_the_api_or_the_cars(bin_dir):
             urllib.request.urlopen(req, timeout=10)
         assert refused.value.code == 421
         assert "rebound.example" in centre.wait_stderr("refused", timeout=5) + centre.stderr_text()
+
+
+def test_https_serves_console_certificates_only(bin_dir, keystore):
+    """--https: the centre's certificate, clients with the console's certificate served; a
+    car's certificate (same CA, another common name) and no certificate are refused."""
+    import http.client
+    import ssl
+
+    require_binary(bin_dir)
+    port, https = free_port(), free_port()
+    fleet = keystore / "fleet"
+    ca = str(fleet / "ca.cert.pem")
+
+    def get(cert_dir: Path | None):
+        ctx = ssl.create_default_context(cafile=ca)
+        if cert_dir is not None:
+            ctx.load_cert_chain(str(cert_dir / "cert.pem"), str(cert_dir / "key.pem"))
+        with urllib.request.urlopen(f"https://127.0.0.1:{https}/api/summary", context=ctx,
+                                    timeout=10) as r:
+            return r.status, json.loads(r.read())
+
+    refusals = (ssl.SSLError, ConnectionError, http.client.RemoteDisconnected,
+                urllib.error.URLError)
+    with Proc([bin_dir / "metro_ride", "fleet", "--keystore", keystore,
+               "--listen", f"tls/127.0.0.1:{port}", "--https", f"127.0.0.1:{https}"],
+              lifetime=60) as centre:
+        centre.wait_stderr("https://", timeout=WAIT_S)
+        status, summary = get(fleet / "console")
+        assert status == 200 and "cars" in summary, summary
+        with pytest.raises(refusals):
+            get(fleet / "cars" / "green" / "car01")
+        with pytest.raises(refusals):
+            get(None)
+        line = centre.wait_stderr("is not the console's", timeout=5)
+        assert "metro/green/car01" in line, line
