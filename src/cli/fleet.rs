@@ -33,16 +33,22 @@ async fn serve(args: FleetArgs) -> Result<(), CliError> {
         record: args.record,
         keystore: args.keystore,
         roster: args.roster,
+        http_hosts: args.http_host,
+        http_remote: args.http_remote,
+        https: args.https,
     };
-    let listening = options.listen.join(", ");
-    let access = match options.roster_path() {
-        Some(roster) => format!("mutual TLS, access control by {}", roster.display()),
-        None => "plain TCP, no access control".to_string(),
-    };
+    let roster = options.roster_path();
     let centre = Centre::start(options).await?;
-    eprintln!("fleet: router listening on {listening} ({access})");
+    // Read back from the configuration the router was opened with, not from the options.
+    eprintln!("fleet: router {}", centre.in_force());
+    if let Some(roster) = roster {
+        eprintln!("fleet: roster {}", roster.display());
+    }
     if let Some(addr) = centre.http_addr() {
         eprintln!("fleet: fleet page on http://{addr}/");
+    }
+    if let Some(addr) = centre.https_addr() {
+        eprintln!("fleet: fleet page on https://{addr}/ (console certificate required)");
     }
     let signal = shutdown.recv().await;
     eprintln!("fleet: {}, stopping", signal.name());

@@ -37,10 +37,10 @@ use zenoh_ext::{
 
 use super::acl::{centre_rules, Roster, RosterError};
 use super::attachment::{Attachment, Gid};
-use super::keys::{parse_alive_key, Car, ALL_ALIVE, ALL_OUTPUTS, SUMMARY};
-use super::received::{decode, Received};
+use super::keys::{parse_alive_key, parse_output_key, Car, ALL_ALIVE, ALL_OUTPUTS, SUMMARY};
+use super::received::{check_size, decode, Received};
 use super::recording::FleetRecorder;
-use super::state::{Arrival, Fleet};
+use super::state::{Admission, Arrival, Fleet, MAX_CARS};
 use super::tls::{Identity, Role, TlsError, TLS_TRANSPORT};
 use super::view::{now_ns, View};
 use super::web;
@@ -56,6 +56,14 @@ pub const HEARTBEAT: Duration = Duration::from_secs(1);
 
 /// Samples queued between Zenoh's receive threads and the loop.
 const QUEUE: usize = 8192;
+
+/// Publisher ids remembered for attributing zenoh-ext's sample misses (16 per car).
+const MAX_SOURCES: usize = 16 * MAX_CARS;
+
+/// The largest message Zenoh reassembles for the centre: larger ones are dropped by its
+/// defragmentation, per link, without closing it, before they reach the loop (every output's
+/// payload cap is far below; a joined centre's summary of 1,024 cars is about 0.3 MB).
+pub const MAX_MESSAGE_BYTES: usize = 1 << 20;
 
 /// The default endpoint the centre listens on.
 pub const DEFAULT_LISTEN: &str = "tcp/0.0.0.0:7447";
@@ -78,6 +86,14 @@ pub struct CentreOptions {
     pub keystore: Option<PathBuf>,
     /// The roster of admitted cars; default `<keystore>/fleet/roster.yaml`.
     pub roster: Option<PathBuf>,
+    /// Names the HTTP `Host` header may carry besides IP literals and `localhost`.
+    pub http_hosts: Vec<String>,
+    /// Serve the page and API (plain HTTP, no authentication) on an address that is not
+    /// loopback; refused without it.
+    pub http_remote: bool,
+    /// Serve them over HTTPS on this address, with the keystore: the centre's certificate, and
+    /// client certificates from the fleet CA with the console's common name only.
+    pub https: Option<SocketAddr>,
 }
 
 impl CentreOptions {
@@ -149,33 +165,70 @@ pub struct Centre {
     stop: oneshot::Sender<()>,
     task: tokio::task::JoinHandle<Result<CentreReport, CentreError>>,
     http_addr: Option<SocketAddr>,
+    https_addr: Option<SocketAddr>,
     view: Arc<View>,
+    in_force: String,
 }
 
 impl Centre {
     /// Opens the router, declares the subscriptions, binds the HTTP address, creates the bag,
     /// and starts the loop. Must be called inside a tokio runtime.
     pub async fn start(options: CentreOptions) -> Result<Centre, CentreError> {
+        if let (Some(addr), None) = (options.https, &options.keystore) {
+            return Err(CentreError::Setting {
+                field: "--https",
+                value: addr.to_string(),
+                reason: "needs --keystore (the centre's certificate and the console's CA)".into(),
+            });
+        }
+        // The page and API have no authentication: another address only when asked for.
+        if let Some(addr) = options.http.filter(|a| !a.ip().is_loopback()) {
+            if !options.http_remote {
+                return Err(CentreError::Setting {
+                    field: "--http",
+                    value: addr.to_string(),
+                    reason: "not a loopback address: the page and API have no authentication; serve them on 127.0.0.1 (reach them through an SSH tunnel) or add --http-remote".into(),
+                });
+            }
+        }
         let recorder = options
             .record
             .as_deref()
             .map(FleetRecorder::create)
             .transpose()?;
-        let session = zenoh::open(router_config(&options)?)
-            .await
-            .map_err(zenoh_error)?;
+        let config = router_config(&options)?;
+        let in_force = in_force(&config);
+        // With a roster every car of it has a place (the access control keeps other names out).
+        let capacity = match options.roster_path() {
+            Some(roster) => MAX_CARS.max(Roster::load(&roster)?.cars.len()),
+            None => MAX_CARS,
+        };
+        let session = zenoh::open(config).await.map_err(zenoh_error)?;
         let links = Links::declare(&session).await?;
         let (summary_tx, summary_rx) = watch::channel(Arc::new(Fleet::new().summary(now_ns())));
         let view = Arc::new(View {
-            fleet: Mutex::new(Fleet::new()),
+            fleet: Mutex::new(Fleet::with_capacity(capacity)),
             summary: summary_rx,
         });
-        let (http_addr, http_stop) = match options.http {
+        let mut http_stop = Vec::new();
+        let http_addr = match options.http {
             Some(addr) => {
-                let (bound, stop) = web::serve(addr, view.clone()).await?;
-                (Some(bound), Some(stop))
+                let (bound, stop) =
+                    web::serve(addr, view.clone(), options.http_hosts.clone(), None).await?;
+                http_stop.push(stop);
+                Some(bound)
             }
-            None => (None, None),
+            None => None,
+        };
+        let https_addr = match (options.https, &options.keystore) {
+            (Some(addr), Some(keystore)) => {
+                let identity = Identity::in_keystore(keystore, &Role::Centre);
+                let hosts = options.http_hosts.clone();
+                let (bound, stop) = web::serve(addr, view.clone(), hosts, Some(&identity)).await?;
+                http_stop.push(stop);
+                Some(bound)
+            }
+            _ => None,
         };
         let gid = Gid(session.zid().to_le_bytes());
         let looped = Loop {
@@ -192,13 +245,25 @@ impl Centre {
             stop,
             task,
             http_addr,
+            https_addr,
             view,
+            in_force,
         })
     }
 
     /// The bound HTTP address (the port chosen when `--http` gave port 0).
     pub fn http_addr(&self) -> Option<SocketAddr> {
         self.http_addr
+    }
+
+    /// The bound HTTPS address, with `--https`.
+    pub fn https_addr(&self) -> Option<SocketAddr> {
+        self.https_addr
+    }
+
+    /// What the router's configuration puts in force ([`in_force`]), for the start-up line.
+    pub fn in_force(&self) -> &str {
+        &self.in_force
     }
 
     /// The state and latest summary.
@@ -244,6 +309,12 @@ pub fn router_config(options: &CentreOptions) -> Result<zenoh::Config, CentreErr
         "timestamping/enabled",
         "false".into(),
     )?;
+    set(
+        &mut config,
+        "max message size",
+        "transport/link/rx/max_message_size",
+        MAX_MESSAGE_BYTES.to_string(),
+    )?;
     for (field, key, endpoints) in [
         ("--listen", "listen/endpoints", &options.listen),
         ("--connect", "connect/endpoints", &options.connect),
@@ -276,7 +347,46 @@ fn check_endpoint(field: &'static str, endpoint: &str, tls: bool) -> Result<(), 
             "with --keystore every endpoint is tls/<host>:<port>".into(),
         ));
     }
+    // Zenoh applies an endpoint's `?metadata#configuration` over the session's settings, so
+    // `#enable_mtls=false` would open that link to clients without a certificate.
+    if let Some(at) = endpoint.find(['?', '#']).filter(|_| tls) {
+        return Err(refuse(format!(
+            "with --keystore an endpoint is exactly tls/<host>:<port>; the suffix {:?} would override the keystore's TLS settings",
+            &endpoint[at..]
+        )));
+    }
     Ok(())
+}
+
+/// What a configuration really puts in force, read back from it (not from the options): the
+/// endpoints, whether TLS asks for client certificates, and the access control. The centre's
+/// start-up line prints it.
+pub fn in_force(config: &zenoh::Config) -> String {
+    let get = |key: &str| config.get_json(key).unwrap_or_else(|_| "?".into());
+    let listen = get("listen/endpoints");
+    let connect = get("connect/endpoints");
+    let tls = get("listen/endpoints").contains(TLS_TRANSPORT);
+    let transport = match (tls, get("transport/link/tls/enable_mtls").as_str()) {
+        (false, _) => "plain TCP (no authentication)".to_string(),
+        (true, "true") => "mutual TLS (client certificates required)".to_string(),
+        (true, other) => format!("TLS WITHOUT client certificates (enable_mtls = {other})"),
+    };
+    let access = match get("access_control/enabled").as_str() {
+        "true" => {
+            let subjects = config
+                .get_json("access_control/subjects")
+                .ok()
+                .and_then(|s| serde_json::from_str::<serde_json::Value>(&s).ok())
+                .and_then(|s| s.as_array().map(Vec::len))
+                .unwrap_or(0);
+            format!(
+                "access control on (default {}, {subjects} subjects)",
+                get("access_control/default_permission").trim_matches('"')
+            )
+        }
+        _ => "no access control".to_string(),
+    };
+    format!("listen {listen}, connect {connect}: {transport}, {access}")
 }
 
 /// Mutual TLS with the centre's certificate and the roster's rules.
@@ -384,7 +494,7 @@ impl Loop {
         mut self,
         mut stopped: oneshot::Receiver<()>,
         session: Session,
-        http_stop: Option<oneshot::Sender<()>>,
+        http_stop: Vec<oneshot::Sender<()>>,
     ) -> Result<CentreReport, CentreError> {
         let mut schedule = Schedule {
             last: Instant::now(),
@@ -432,36 +542,71 @@ impl Loop {
         self.finish(session, http_stop).await
     }
 
-    /// Takes one output sample; returns whether the state changed.
+    /// Takes one output sample; returns whether the state changed. The cheap checks (the key,
+    /// the car's budget, the payload's size) come before the payload is copied or decoded, so a
+    /// car sending too much or too large costs the loop next to nothing.
     fn on_sample(
         &mut self,
         sample: &Sample,
         sources: &mut HashMap<EntityGlobalId, Car>,
     ) -> Result<bool, CentreError> {
         let received_ns = now_ns();
-        let payload = sample.payload().to_bytes();
-        let received = match decode(sample.key_expr().as_str(), &payload, sample.attachment()) {
-            Ok(received) => received,
+        let key = sample.key_expr().as_str();
+        let Some(output_key) = parse_output_key(key) else {
+            self.report.bad_samples += 1;
+            self.view.fleet().on_foreign_sample();
+            return Ok(false);
+        };
+        let admission = self.view.fleet().admit_sample(&output_key.car, received_ns);
+        if let Admission::Refused(log) = admission {
+            self.refused(log);
+            return Ok(true);
+        }
+        let decoded = check_size(key, sample.payload().len()).and_then(|_| {
+            let payload = sample.payload().to_bytes();
+            decode(key, &payload, sample.attachment()).map(|received| (received, payload))
+        });
+        let (received, payload) = match decoded {
+            Ok(decoded) => decoded,
             Err(e) => {
-                self.report.bad_samples += 1;
-                let first = e
-                    .car()
-                    .is_some_and(|car| self.view.fleet().on_bad_sample(car));
-                if first {
-                    eprintln!("fleet: dropped a sample (logged once per car): {e}");
-                }
-                return Ok(e.car().is_some());
+                let text = e.to_string();
+                let first =
+                    self.view
+                        .fleet()
+                        .on_refused(&output_key.car, &e.kind(), &text, received_ns);
+                self.refused(first.then_some(text));
+                return Ok(true);
             }
         };
         if let Some(info) = sample.source_info() {
+            // Bounded: a car declaring publisher after publisher cannot grow it for ever; once
+            // full it is rebuilt from the samples that follow.
+            if sources.len() >= MAX_SOURCES {
+                sources.clear();
+            }
             sources.insert(*info.source_id(), received.key.car.clone());
         }
-        if self.view.fleet().on_sample(&received, received_ns) == Arrival::Repeat {
-            return Ok(false);
+        let arrival = self.view.fleet().on_sample(&received, received_ns);
+        match arrival {
+            Arrival::Repeat => return Ok(false),
+            Arrival::Refused(log) => {
+                self.refused(log);
+                return Ok(true);
+            }
+            Arrival::New => {}
         }
         self.report.samples += 1;
         self.record(&received, received_ns, &payload);
         Ok(true)
+    }
+
+    /// Counts a refused sample; logs the first of each kind per car (the rest are counted in
+    /// `bad_payloads` and `/api/refused`).
+    fn refused(&mut self, log: Option<String>) {
+        self.report.bad_samples += 1;
+        if let Some(text) = log {
+            eprintln!("fleet: refused a sample (first of its kind for this car; all are counted in /api/refused): {text}");
+        }
     }
 
     fn on_alive(&mut self, sample: &Sample) -> bool {
@@ -470,7 +615,13 @@ impl Loop {
         };
         let mut fleet = self.view.fleet();
         match sample.kind() {
-            SampleKind::Put => fleet.on_alive(&car),
+            SampleKind::Put => {
+                let changed = fleet.on_alive(&car, now_ns());
+                if let Some(text) = fleet.no_room_log() {
+                    eprintln!("fleet: refused car {car}'s token: {text}");
+                }
+                changed
+            }
             SampleKind::Delete => fleet.on_gone(&car),
         }
     }
@@ -530,9 +681,9 @@ impl Loop {
     async fn finish(
         mut self,
         session: Session,
-        http_stop: Option<oneshot::Sender<()>>,
+        http_stop: Vec<oneshot::Sender<()>>,
     ) -> Result<CentreReport, CentreError> {
-        if let Some(stop) = http_stop {
+        for stop in http_stop {
             let _ = stop.send(());
         }
         self.report.recording = self
