@@ -1,7 +1,7 @@
 //! One measured axis: its values through the weighting into the window's metrics.
 //!
 //! The meter owns three: vertical (Wk, plus Wf for the MSDV) on the acceleration, roll and
-//! pitch (We) on the backward difference of the rates at the nominal period T. A channel
+//! pitch (We) on the rates, weighted as their derivative (s·We, [`Input::Rate`]). A channel
 //! takes, per accepted sample, the number of steps since the last one and this axis's value
 //! (`None` when absent; NaN, ∞ or beyond [`Quantity::limit`] is invalid). A missing value leaves a hole that the next valid value
 //! bridges by linear interpolation (the filters need every step; the bridged steps are not
@@ -136,7 +136,7 @@ impl Channel {
         let rate = 1.0 / period_s;
         let input = match quantity {
             Quantity::Acceleration => Input::Acceleration,
-            Quantity::Rate => Input::DifferencedRate,
+            Quantity::Rate => Input::Rate,
         };
         let sickness = sickness.then(|| Sickness::new(input, rate)).transpose()?;
         Ok(Channel {
@@ -192,7 +192,7 @@ impl Channel {
     fn input_kind(&self) -> Input {
         match self.quantity {
             Quantity::Acceleration => Input::Acceleration,
-            Quantity::Rate => Input::DifferencedRate,
+            Quantity::Rate => Input::Rate,
         }
     }
 
@@ -244,13 +244,9 @@ impl Channel {
     }
 
     fn seed(&mut self, v: f64, time_s: f64) {
-        let dc = match self.quantity {
-            Quantity::Acceleration => v,
-            Quantity::Rate => 0.0,
-        };
-        self.weighting.settle_at(dc);
+        self.weighting.settle_at(v);
         if let Some(s) = &mut self.sickness {
-            s.settle_at(dc);
+            s.settle_at(v);
         }
         self.running = RunningRms::new(self.period_s);
         self.lines.reseed(self.period_s, time_s);
@@ -266,18 +262,14 @@ impl Channel {
         self.counts.bridged += missing;
     }
 
-    /// One step's value (after the seed, so `last_value` holds the previous step's).
+    /// One step's value (after the seed).
     #[inline]
     fn feed(&mut self, x: f64, counted: bool) {
-        let input = match self.quantity {
-            Quantity::Acceleration => x,
-            Quantity::Rate => (x - self.last_value.unwrap_or(x)) / self.period_s,
-        };
         self.last_value = Some(x);
-        let a_w = self.weighting.process(input);
+        let a_w = self.weighting.process(x);
         // The MSDV counts every completed block: bridged steps are at most the gap limit.
         if let Some(s) = &mut self.sickness {
-            if let Some(a_f) = s.push(input) {
+            if let Some(a_f) = s.push(x) {
                 let block_s = s.block as f64 * self.period_s;
                 self.window.push_sickness(a_f, block_s);
             }

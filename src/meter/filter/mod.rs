@@ -9,12 +9,14 @@
 //!   (B0, B1, B2 below), so B0 is set to match the analog DC gain exactly (the band-limiting high
 //!   pass keeps its double zero at DC, which removes gravity), and B1, B2 minimise the relative
 //!   squared-magnitude error of the whole cascade on 80 log-spaced frequencies from f1/4 to
-//!   min(f2, 0.8·Nyquist); four Gauss-Seidel passes over the sections fit each one against the
-//!   analog cascade divided by the other sections' digital responses.
+//!   min(f2, 0.8·Nyquist); Gauss-Seidel passes over the sections fit each one against the
+//!   analog cascade divided by the other sections' digital responses, and the best cascade of
+//!   the passes (worst relative error on the fit points) is kept.
 //!
-//! For the rotational axes the input is the backward difference of the measured rates; its gain
-//! 2·sin(ωT/2)/T instead of ω is folded into the fit ([`Input::DifferencedRate`]), so the
-//! chain difference → weighting matches ω·|W(f)|.
+//! For the rotational axes the input is the measured rate and the weighting is that of its
+//! derivative, s·W(s) ([`Input::Rate`]): the factor s joins the a-v transition's numerator
+//! (second order there, as that numerator is first order), so every section stays a biquad and
+//! the derivative's zero at s = 0 maps, like the poles, to z = 1 exactly.
 //!
 //! With φ1 = sin²(ωT/2), φ0 = 1 − φ1, φ2 = 4φ0φ1 a biquad b0 + b1z⁻¹ + b2z⁻² has
 //! |B|² = B0φ0 + B1φ1 + B2φ2 with B0 = (b0+b1+b2)², B1 = (b0−b1+b2)², B2 = −4b0b2; the inverse
@@ -31,17 +33,22 @@ const FIT_POINTS: usize = 80;
 const FIT_PASSES: usize = 20;
 /// The fitted (and guaranteed) band ends at this fraction of the Nyquist frequency.
 pub const GUARANTEED_FRACTION_OF_NYQUIST: f64 = 0.8;
-/// Rates the design accepts, Hz: below 1 Hz no weighting has a band left; far above 20 kHz the
-/// poles crowd z = 1 and the biquads lose precision.
-pub const RATE_RANGE_HZ: [f64; 2] = [1.0, 20_000.0];
+/// Rates the design accepts, Hz: below 1.25 Hz the guaranteed band (from 0.5 Hz to
+/// 0.8·Nyquist) is empty; above 20 kHz the poles crowd z = 1 until the fit's rounding floor
+/// (1e-8 relative at 10-20 kHz, docs/meter.md) approaches the design bound.
+pub const RATE_RANGE_HZ: [f64; 2] = [1.25, 20_000.0];
+/// Lower end of the guaranteed band, Hz: ISO 2631-1's range for health, comfort and perception
+/// (0.5-80 Hz), and for motion sickness (Wf, 0.1-0.5 Hz; its fit reaches f2 = 0.63 Hz).
+const BAND_LOW_HZ: f64 = 0.5;
+const BAND_LOW_WF_HZ: f64 = 0.1;
 
 /// What the filter's input is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Input {
     /// An acceleration sampled at the rate (m/s² or rad/s²).
     Acceleration,
-    /// The backward difference `(x[n] − x[n−1])/T` of a sampled rate: the fit compensates its gain.
-    DifferencedRate,
+    /// A sampled rate (rad/s), weighted as its derivative: s·W(s).
+    Rate,
 }
 
 /// One digital second-order section, a0 = 1, run in transposed direct form II.
@@ -133,14 +140,17 @@ fn numerator(sq: [f64; 3]) -> [f64; 3] {
     [b0, 0.5 * (r0 - r1), w - b0]
 }
 
-/// The rates' backward difference relative to ω: sin(x)/x with x = πf/rate.
-fn difference_gain(f_hz: f64, rate_hz: f64) -> f64 {
-    let x = PI * f_hz / rate_hz;
-    if x == 0.0 {
-        1.0
-    } else {
-        x.sin() / x
-    }
+/// Index of the a-v transition Ht among [`crate::comfort::weighting::Sections::quadratics`]
+/// (cascade order: high pass, low pass, transition, upward step).
+const TRANSITION_SECTION: usize = 2;
+
+/// p·q(p): a first-order numerator [0, a1, a0] becomes [a1, a0, 0]; None if it is second order.
+fn times_p(q: Quadratic) -> Option<Quadratic> {
+    let [a2, a1, a0] = q.num;
+    (a2 == 0.0).then_some(Quadratic {
+        num: [a1, a0, 0.0],
+        den: q.den,
+    })
 }
 
 /// Log-spaced fit frequencies from f1/4 to min(f2, 0.8·Nyquist).
@@ -217,23 +227,22 @@ impl DigitalWeighting {
     /// bound at 100 Hz-1 kHz; Wf's sub-hertz poles need a rate of about 100 Hz or less (the
     /// meter runs it on block means), far above it the fit can fail ([`MeterError::Design`]).
     pub fn design(weighting: Weighting, input: Input, rate_hz: f64) -> Result<Self, MeterError> {
-        let [lo, hi] = RATE_RANGE_HZ;
-        if !(rate_hz >= lo && rate_hz <= hi) {
-            return Err(MeterError::RateOutOfRange { rate_hz });
-        }
+        check_rate(rate_hz)?;
         let analog = weighting.sections();
-        let quads: Vec<Quadratic> = analog.quadratics().collect();
+        let mut quads: Vec<Quadratic> = analog.quadratics().collect();
+        if input == Input::Rate {
+            let transition = quads
+                .get_mut(TRANSITION_SECTION)
+                .ok_or(MeterError::Design { weighting, rate_hz })?;
+            *transition = times_p(*transition).ok_or(MeterError::Design { weighting, rate_hz })?;
+        }
         let period = 1.0 / rate_hz;
         let poles: Vec<(f64, f64)> = quads.iter().map(|q| matched_poles(q.den, period)).collect();
         let freqs = fit_frequencies(weighting, rate_hz);
         let phis: Vec<Phi> = freqs.iter().map(|&f| Phi::at(f, rate_hz)).collect();
-        let extra = |f: f64| match input {
-            Input::Acceleration => 1.0,
-            Input::DifferencedRate => difference_gain(f, rate_hz).powi(-2),
-        };
         let total: Vec<f64> = freqs
             .iter()
-            .map(|&f| quads.iter().map(|q| q.squared(f)).product::<f64>() * extra(f))
+            .map(|&f| quads.iter().map(|q| q.squared(f)).product::<f64>())
             .collect();
         let mut sections: Vec<Biquad> = Vec::with_capacity(quads.len());
         let design_error = || MeterError::Design { weighting, rate_hz };
@@ -250,7 +259,23 @@ impl DigitalWeighting {
                 a2: p.1,
             });
         }
-        for _ in 0..FIT_PASSES {
+        // Each pass may only improve the cascade: where the fit reaches the rounding floor of
+        // poles crowding z = 1 (≈ 1e-8 at 10 kHz and above), a further pass fits rounding and
+        // can leap to a far worse solution, so the best cascade seen is kept.
+        let worst = |sections: &[Biquad]| -> f64 {
+            phis.iter()
+                .zip(&total)
+                .map(|(&phi, &t)| {
+                    let h: f64 = sections.iter().map(|s| s.squared(phi)).product();
+                    (h / t - 1.0).abs()
+                })
+                .fold(
+                    0.0,
+                    |m, e| if e.is_nan() { f64::INFINITY } else { m.max(e) },
+                )
+        };
+        let mut best = (worst(&sections), sections.clone());
+        'passes: for _ in 0..FIT_PASSES {
             for i in 0..sections.len() {
                 let points: Vec<(Phi, f64)> = phis
                     .iter()
@@ -265,20 +290,39 @@ impl DigitalWeighting {
                         (phi, t / others)
                     })
                     .collect();
-                let p = poles[i];
-                let b = fit_numerator(&quads[i], p, &points).ok_or_else(design_error)?;
-                sections[i].b = b;
+                match fit_numerator(&quads[i], poles[i], &points) {
+                    Some(b) => sections[i].b = b,
+                    None => break 'passes,
+                }
+            }
+            let e = worst(&sections);
+            if e < best.0 {
+                best = (e, sections.clone());
             }
         }
+        let sections = best.1;
         let state = vec![[0.0; 2]; sections.len()];
-        Ok(DigitalWeighting {
+        let designed = DigitalWeighting {
             weighting,
             input,
             rate_hz,
             gain: analog.gain(),
             sections,
             state,
-        })
+        };
+        // The meter only runs a filter that holds the bound it states, so a rate or weighting
+        // the fit cannot serve is refused here rather than measured wrong.
+        let bound = design_bound(weighting, rate_hz);
+        let [lo, hi] = guaranteed_band(weighting, rate_hz);
+        let holds = (0..=CHECK_POINTS).all(|i| {
+            let f = lo * (hi / lo).powf(i as f64 / CHECK_POINTS as f64);
+            designed.relative_error(f).abs() <= bound
+        });
+        if holds {
+            Ok(designed)
+        } else {
+            Err(design_error())
+        }
     }
 
     /// Designed anew at `rate_hz`, the running state kept.
@@ -327,16 +371,16 @@ impl DigitalWeighting {
         self.gain * v
     }
 
-    /// |H(e^{j2πf/rate})| of the digital chain, the backward difference included for a
-    /// [`Input::DifferencedRate`] filter, relative to ω (so comparable with |W(f)|).
+    /// |H(e^{j2πf/rate})| of the digital chain; for an [`Input::Rate`] filter relative to ω
+    /// (so comparable with |W(f)|).
     pub fn magnitude(&self, f_hz: f64) -> f64 {
         let phi = Phi::at(f_hz, self.rate_hz);
         let sq: f64 = self.sections.iter().map(|s| s.squared(phi)).product();
-        let difference = match self.input {
+        let per = match self.input {
             Input::Acceleration => 1.0,
-            Input::DifferencedRate => difference_gain(f_hz, self.rate_hz),
+            Input::Rate => 1.0 / (2.0 * PI * f_hz),
         };
-        self.gain * sq.sqrt() * difference
+        self.gain * sq.sqrt() * per
     }
 
     /// |H_digital(f)| / |W(f)| − 1.
@@ -354,6 +398,46 @@ fn dc_target(q: &Quadratic, poles: (f64, f64)) -> f64 {
         (q.num[2] / q.den[2]).powi(2)
     };
     dc * a0
+}
+
+/// Why a rate is refused before any design: outside [`RATE_RANGE_HZ`] (NaN and ∞ included).
+pub fn check_rate(rate_hz: f64) -> Result<(), MeterError> {
+    let [lo, hi] = RATE_RANGE_HZ;
+    if rate_hz >= lo && rate_hz <= hi {
+        Ok(())
+    } else {
+        Err(MeterError::RateOutOfRange { rate_hz })
+    }
+}
+
+/// Log-spaced frequencies of the guaranteed band a design is checked on before it is used.
+const CHECK_POINTS: usize = 64;
+
+/// The band the design bound holds on, Hz: from 0.5 Hz (Wf: 0.1 Hz) to
+/// [`guaranteed_top_hz`] (Wf: and at most its f2, 0.63 Hz).
+pub fn guaranteed_band(weighting: Weighting, rate_hz: f64) -> [f64; 2] {
+    let top = guaranteed_top_hz(rate_hz);
+    match weighting {
+        Weighting::Wf => [BAND_LOW_WF_HZ, top.min(weighting.band_limits().low_pass_hz)],
+        _ => [BAND_LOW_HZ, top],
+    }
+}
+
+/// The stated bound on |H_digital(f)/W(f)| − 1 over [`guaranteed_band`] (docs/meter.md, "Design
+/// bound", has the measured worst cases): 1e-5 from 1 kHz, 1e-4 from 500 Hz; below, 2 % for
+/// Wk, Wd, We and Wf, 4 % for Wb and the thesis's Wk, whose steeper upward step the two-zero
+/// numerators follow less well near 0.8·Nyquist.
+pub fn design_bound(weighting: Weighting, rate_hz: f64) -> f64 {
+    if rate_hz >= 1000.0 {
+        1e-5
+    } else if rate_hz >= 500.0 {
+        1e-4
+    } else {
+        match weighting {
+            Weighting::Wb | Weighting::WkThesisEq511 => 0.04,
+            Weighting::Wk | Weighting::Wd | Weighting::We | Weighting::Wf => 0.02,
+        }
+    }
 }
 
 /// Highest one-third-octave centre 10^(n/10) Hz the rate guarantees (≤ 0.8·Nyquist and ≤ 80 Hz).

@@ -6,22 +6,11 @@ use super::*;
 const ISO_8041_UPPER: f64 = 0.122;
 const ISO_8041_LOWER: f64 = -0.109;
 
-/// The design's own bound on |H_digital/|W| − 1| at the one-third-octave centres up to the
-/// guaranteed top (docs/meter.md's tables): the fit's residual, measured when the design was
-/// made; a regression in the fit or the sections shows here first.
-fn design_bound(rate_hz: f64) -> f64 {
-    if rate_hz >= 1000.0 {
-        1e-5
-    } else {
-        0.02
-    }
-}
-
 fn chains() -> [(Weighting, Input); 4] {
     [
         (Weighting::Wk, Input::Acceleration),
         (Weighting::We, Input::Acceleration),
-        (Weighting::We, Input::DifferencedRate),
+        (Weighting::We, Input::Rate),
         (Weighting::Wd, Input::Acceleration),
     ]
 }
@@ -47,7 +36,7 @@ fn gain_error_at_third_octave_centres_within_iso_8041_and_the_design_bound() {
             }
             eprintln!("{row} | max {worst:.2e}");
             assert!(
-                worst <= design_bound(rate),
+                worst <= design_bound(w, rate),
                 "{w:?} {input:?} at {rate} Hz: worst {worst}"
             );
         }
@@ -63,7 +52,7 @@ fn wf_within_the_design_bound_on_its_band() {
         for f in [0.1, 0.125, 0.16, 0.2, 0.25, 0.315, 0.4, 0.5, 0.63] {
             let e = d.relative_error(f);
             assert!(
-                e.abs() <= design_bound(rate),
+                e.abs() <= design_bound(Weighting::Wf, rate),
                 "Wf at {rate} Hz, {f} Hz: {e}"
             );
         }
@@ -111,14 +100,109 @@ fn time_domain_sinusoid_gain_matches_the_magnitude() {
         let ms: f64 = (n..2 * n).map(|i| d.process(x(i)).powi(2)).sum::<f64>() / n as f64;
         let expected = Weighting::Wk.magnitude(f) / 2f64.sqrt();
         let e = ms.sqrt() / expected - 1.0;
-        assert!(e.abs() < design_bound(rate) + 1e-4, "{f} Hz: {e}");
+        assert!(
+            e.abs() < design_bound(Weighting::Wk, rate) + 1e-4,
+            "{f} Hz: {e}"
+        );
     }
 }
 
 #[test]
 fn rates_outside_the_range_are_errors_naming_the_rate() {
-    for rate in [0.5, f64::NAN, 50_000.0] {
+    for rate in [0.5, 1.0, 1.2, f64::NAN, f64::INFINITY, 20_001.0, 50_000.0] {
         let err = DigitalWeighting::design(Weighting::Wk, Input::Acceleration, rate).unwrap_err();
         assert!(err.to_string().contains(&rate.to_string()), "{err}");
     }
+}
+
+/// Rates the sweep designs at: the round ones of the issue, the synthetic record's 10 kHz
+/// top, and 400 log-spaced over the whole accepted range (so no rate between them is special).
+fn sweep_rates() -> Vec<f64> {
+    let [lo, hi] = RATE_RANGE_HZ;
+    let mut rates = vec![
+        1.25, 2.0, 5.0, 10.0, 50.0, 100.0, 200.0, 500.0, 1000.0, 2000.0, 4000.0, 5000.0, 7000.0,
+        7500.0, 10_000.0, 20_000.0,
+    ];
+    rates.extend((0..400).map(|i| lo * (hi / lo).powf(f64::from(i) / 399.0)));
+    rates.into_iter().map(|r: f64| r.clamp(lo, hi)).collect()
+}
+
+/// Worst |H_digital(f)/W(f)| − 1 over 400 log-spaced frequencies of the guaranteed band and
+/// its one-third-octave centres (others than the 64 the design checks itself on), and where.
+fn worst_in_band(d: &DigitalWeighting) -> (f64, f64) {
+    let [lo, hi] = guaranteed_band(d.weighting(), d.rate_hz());
+    let mut freqs: Vec<f64> = (0..400)
+        .map(|i| lo * (hi / lo).powf((f64::from(i) + 0.5) / 400.0))
+        .collect();
+    freqs.extend(third_octave_centres(hi).into_iter().filter(|&f| f >= lo));
+    freqs.push(hi);
+    freqs
+        .into_iter()
+        .map(|f| (d.relative_error(f), f))
+        .fold((0.0, 0.0), |w, (e, f)| {
+            if e.abs() > w.0.abs() || e.is_nan() {
+                (e, f)
+            } else {
+                w
+            }
+        })
+}
+
+/// Every rate the meter accepts, every weighting it can run (Wk, Wd, We on accelerations and
+/// on rates, Wb, the thesis's Wk, and Wf at the block rate the vertical channel runs it at):
+/// the design succeeds and its gain is within the stated bound, and ISO 8041-1's ±1 dB, of the
+/// analog weighting over the guaranteed band. On main before the fix, We on rates failed from
+/// 2 kHz (4.8e-4), was +133 % at 5 kHz and could not be designed from 7.5 kHz.
+/// `cargo test --release --lib meter::filter::tests::every_accepted -- --nocapture` prints the
+/// worst error per rate (docs/meter.md's sweep table).
+#[test]
+fn every_accepted_rate_holds_the_design_bound_against_the_analog_weighting() {
+    let chains = [
+        (Weighting::Wk, Input::Acceleration),
+        (Weighting::We, Input::Acceleration),
+        (Weighting::We, Input::Rate),
+        (Weighting::Wd, Input::Acceleration),
+        (Weighting::Wb, Input::Acceleration),
+        (Weighting::WkThesisEq511, Input::Acceleration),
+    ];
+    let mut worst_overall = [(0.0f64, 0.0f64); 7];
+    for rate in sweep_rates() {
+        let block_rate = rate / (rate / 100.0).ceil().max(1.0);
+        let mut row = format!("{rate:>9.2} Hz:");
+        let designs = chains.iter().map(|&(w, input)| (w, input, rate)).chain([(
+            Weighting::Wf,
+            Input::Acceleration,
+            block_rate,
+        )]);
+        for (k, (w, input, r)) in designs.enumerate() {
+            let d = DigitalWeighting::design(w, input, r)
+                .unwrap_or_else(|e| panic!("{w:?} {input:?} at {r} Hz: {e}"));
+            let (e, f) = worst_in_band(&d);
+            let bound = design_bound(w, r);
+            assert!(
+                e.abs() <= bound && (ISO_8041_LOWER..=ISO_8041_UPPER).contains(&e),
+                "{w:?} {input:?} at {r} Hz, {f} Hz: {e} (bound {bound})"
+            );
+            row += &format!(" {w:?}/{input:?} {e:+.1e}");
+            if e.abs() > worst_overall[k].0.abs() {
+                worst_overall[k] = (e, r);
+            }
+        }
+        eprintln!("{row}");
+    }
+    eprintln!("worst (error, rate): {worst_overall:?}");
+}
+
+/// A design that misses its bound is refused, not run: Wf's sub-hertz poles at 20 kHz (the
+/// meter runs Wf on ≤ 100 Hz block means; asked for it at the full rate, it says no).
+#[test]
+fn a_design_missing_its_bound_is_refused() {
+    let err = DigitalWeighting::design(Weighting::Wf, Input::Acceleration, 20_000.0).unwrap_err();
+    assert_eq!(
+        err,
+        MeterError::Design {
+            weighting: Weighting::Wf,
+            rate_hz: 20_000.0
+        }
+    );
 }
