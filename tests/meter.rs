@@ -9,8 +9,10 @@
 use metro_ride::comfort::weighting::Weighting;
 use metro_ride::comfort::{assess, point_vibration_total_value};
 use metro_ride::meter::filter::{guaranteed_top_hz, third_octave_centres};
-use metro_ride::meter::stream::{DropReason, Restart, Sample};
-use metro_ride::meter::{Meter, MeterConfig, Pushed, WindowReport};
+use metro_ride::meter::stream::{DropReason, Restart, Sample, StreamConfig, RETUNE_STEPS};
+use metro_ride::meter::{
+    Meter, MeterConfig, Pushed, Refusal, WindowReport, MAX_QUICK_RATE_CHANGES, STABLE_SAMPLES,
+};
 use std::f64::consts::TAU;
 
 const G: f64 = 9.81;
@@ -472,14 +474,16 @@ fn garbage_never_panics_nor_reports_non_finite_metrics() {
     }
 }
 
-/// Stamps 1/30 000 s apart: a rate beyond the filters' 20 kHz; reported, counted, learnt anew,
-/// and nothing measured.
+/// Stamps 1/30 000 s apart: a rate beyond the filters' 20 kHz. Said once (not re-learnt and
+/// refused every nine samples, as on main), counted once, no filter designed, nothing
+/// measured, the window says why; when the stamps change to 1 kHz the meter follows and
+/// measures right.
 #[test]
-fn unsupported_rate_is_reported_and_relearnt() {
+fn unsupported_rate_is_refused_once_and_designs_nothing() {
     let mut m = meter();
     let pushed = push_all(
         &mut m,
-        (0..20).map(|i| sine_sample(i as f64 / 30_000.0, 1.0, 5.0)),
+        (0..30_000).map(|i| sine_sample(i as f64 / 30_000.0, 1.0, 5.0)),
     );
     let rates: Vec<f64> = pushed
         .iter()
@@ -488,16 +492,243 @@ fn unsupported_rate_is_reported_and_relearnt() {
             _ => None,
         })
         .collect();
-    // 20 samples: 8 intervals learn (unsupported), the next 9 samples learn again (unsupported),
-    // the last two are buffered.
-    assert_eq!(rates.len(), 2, "{pushed:?}");
-    assert!(
-        rates.iter().all(|r| (r / 30_000.0 - 1.0).abs() < 1e-6),
-        "{rates:?}"
+    assert_eq!(rates.len(), 1, "said once: {rates:?}");
+    assert!((rates[0] / 30_000.0 - 1.0).abs() < 1e-6, "{rates:?}");
+    // 8 intervals learn it; every later sample is refused.
+    assert!(pushed[9..].iter().all(|p| *p == Pushed::Refused));
+    let r = m.close_window();
+    assert_eq!(r.stream.unsupported_rates, 1);
+    assert_eq!(r.stream.designs, 0);
+    assert!(r.vertical.metrics.is_none() && r.rate_hz.is_none());
+    assert!(matches!(
+        r.refused,
+        Some(Refusal::Unsupported { rate_hz }) if (rate_hz / 30_000.0 - 1.0).abs() < 1e-6
+    ));
+    // The sensor switches to 1 kHz: one rate change, one design, measured.
+    let (f, a) = (8.0, 1.0);
+    let pushed = push_all(
+        &mut m,
+        (1..=40_000).map(|i| sine_sample(1.0 + i as f64 / 1000.0, a, f)),
+    );
+    assert_eq!(
+        pushed
+            .iter()
+            .filter(|p| matches!(p, Pushed::Restarted(Restart::RateChange { .. })))
+            .count(),
+        1
+    );
+    m.close_window();
+    push_all(
+        &mut m,
+        (40_001..=60_000).map(|i| sine_sample(1.0 + i as f64 / 1000.0, a, f)),
     );
     let r = m.close_window();
-    assert_eq!(r.stream.unsupported_rates, 2);
-    assert!(r.vertical.metrics.is_none() && r.rate_hz.is_none());
+    assert!(r.refused.is_none());
+    let e = rel(
+        vertical_rms(&r),
+        Weighting::Wk.magnitude(f) * a / 2f64.sqrt(),
+    );
+    assert!(e.abs() < GAIN_BOUND_1_KHZ + 1e-4, "{e}");
+}
+
+/// Stamps whose rate wanders: every 20 samples a new rate, log-uniform in 50 Hz-5 kHz (a
+/// garbage clock). On main each of the ~10 000 "rate changes" redesigned the filters (~0.6 ms
+/// each). Here the third quick change judges the stream unstable, said once and counted once;
+/// at most MAX_QUICK_RATE_CHANGES designs (the start and two followed changes). When the clock
+/// settles at 1 kHz for STABLE_SAMPLES samples the meter designs once more and measures right.
+#[test]
+fn a_wandering_rate_is_judged_once_not_redesigned_per_sample() {
+    let mut m = meter();
+    let mut x: u64 = 0x9E3779B97F4A7C15;
+    let mut uniform = || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut t = 0.0;
+    let mut period = 1e-3;
+    let mut pushed = Vec::new();
+    for i in 0..200_000 {
+        if i % 20 == 0 {
+            period = 1.0 / (50.0 * 100f64.powf(uniform()));
+        }
+        t += period;
+        pushed.push(m.push(sine_sample(t, 1.0, 4.0)));
+    }
+    let r = m.close_window();
+    let count = |what: fn(&Pushed) -> bool| pushed.iter().filter(|p| what(p)).count();
+    assert_eq!(count(|p| matches!(p, Pushed::RateUnstable { .. })), 1);
+    let followed = count(|p| matches!(p, Pushed::Restarted(Restart::RateChange { .. })));
+    assert!(
+        followed < MAX_QUICK_RATE_CHANGES as usize,
+        "{followed} rate changes followed"
+    );
+    assert_eq!(r.stream.unstable_rates, 1);
+    assert!(
+        r.stream.designs <= u64::from(MAX_QUICK_RATE_CHANGES),
+        "{} designs",
+        r.stream.designs
+    );
+    assert!(r.stream.rate_changes > 5000, "{}", r.stream.rate_changes);
+    assert!(matches!(r.refused, Some(Refusal::Unstable { .. })));
+    assert!(r.rate_hz.is_none());
+    // The clock settles at 1 kHz: 16 intervals make the rate change (refused, still
+    // unstable), STABLE_SAMPLES later the meter resumes with one design.
+    let (f, a) = (8.0, 1.0);
+    let t0 = t;
+    let stable = 30_000;
+    let pushed = push_all(
+        &mut m,
+        (1..=stable).map(|i| sine_sample(t0 + i as f64 / 1000.0, a, f)),
+    );
+    let started = pushed
+        .iter()
+        .position(|p| matches!(p, Pushed::Started { .. }))
+        .expect("resumed");
+    assert!(
+        (STABLE_SAMPLES as usize..STABLE_SAMPLES as usize + 20).contains(&started),
+        "resumed at sample {started}"
+    );
+    let r = m.close_window();
+    assert_eq!(r.stream.designs, 1);
+    assert_eq!(r.stream.unstable_rates, 0);
+    push_all(
+        &mut m,
+        (stable + 1..=stable + 20_000).map(|i| sine_sample(t0 + i as f64 / 1000.0, a, f)),
+    );
+    let r = m.close_window();
+    assert!(r.refused.is_none() && r.stream.designs == 0);
+    let e = rel(
+        vertical_rms(&r),
+        Weighting::Wk.magnitude(f) * a / 2f64.sqrt(),
+    );
+    assert!(e.abs() < GAIN_BOUND_1_KHZ + 1e-4, "{e}");
+}
+
+/// Intervals uniformly random in 0.1-10 ms (no rate at all), 500 000 of them: judged unstable
+/// once; designs only until then (the start, two followed changes, and the retunes of the
+/// steps measured meanwhile, one per RETUNE_STEPS), however long it lasts. On main: 640
+/// followed rate changes, each a design.
+#[test]
+fn random_intervals_design_a_bounded_number_of_times() {
+    let mut m = meter();
+    let mut x: u64 = 0x2545F4914F6CDD1D;
+    let mut t = 0.0;
+    let mut unstable = 0;
+    for _ in 0..500_000 {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        t += 1e-4 + 9.9e-3 * ((x >> 11) as f64 / (1u64 << 53) as f64);
+        if let Pushed::RateUnstable { .. } = m.push(sine_sample(t, 1.0, 4.0)) {
+            unstable += 1;
+        }
+    }
+    let r = m.close_window();
+    assert_eq!(unstable, 1);
+    let c = r.stream;
+    assert!(
+        c.retunes <= (c.accepted + c.missing) / RETUNE_STEPS,
+        "{c:?}"
+    );
+    assert!(
+        c.designs <= u64::from(MAX_QUICK_RATE_CHANGES) + c.retunes && c.accepted < 10_000,
+        "{c:?}"
+    );
+}
+
+/// A 2 Hz sensor with the default 0.25 s gap limit: every interval is a gap, so no rate can
+/// be learnt. On main every sample "restarted the filters" (a warning per sample, throttled);
+/// here it is said once after `startup_intervals` gaps, counted once, nothing designed. With a
+/// gap limit above its period the same sensor is measured, and within the design bound (2 %
+/// below 500 Hz) at 0.5 Hz; at 1 Hz (below the range) it is refused once, naming the rate.
+#[test]
+fn slow_sensors_are_measured_or_refused_once() {
+    let mut m = meter();
+    let pushed = push_all(
+        &mut m,
+        (0..1000).map(|i| sine_sample(i as f64 * 0.5, 1.0, 0.5)),
+    );
+    let said: Vec<&Pushed> = pushed
+        .iter()
+        .filter(|p| !matches!(p, Pushed::Restarted(_) | Pushed::Refused | Pushed::Buffered))
+        .collect();
+    assert_eq!(
+        said,
+        [&Pushed::IntervalsAboveGapLimit {
+            interval_s: 0.5,
+            gap_limit_s: 0.25
+        }]
+    );
+    assert!(pushed[20..].iter().all(|p| *p == Pushed::Refused));
+    let r = m.close_window();
+    assert_eq!((r.stream.unsupported_rates, r.stream.designs), (1, 0));
+
+    let slow = |gap_limit_s: f64| {
+        let config = MeterConfig {
+            stream: StreamConfig {
+                gap_limit_s,
+                ..StreamConfig::default()
+            },
+            ..MeterConfig::default()
+        };
+        Meter::new(config).expect("valid settings")
+    };
+    let (rate, f, a) = (2.0, 0.5012, 1.0);
+    let mut m = slow(1.0);
+    let at = |i: usize| sine_sample(i as f64 / rate, a, f);
+    push_all(&mut m, (0..120).map(at));
+    m.close_window();
+    let periods = 100.0;
+    let n = (periods / f * rate).round() as usize;
+    push_all(&mut m, (120..120 + n).map(at));
+    let r = m.close_window();
+    let z = r.vertical.metrics.expect("measured");
+    let e = rel(z.weighted_rms, Weighting::Wk.magnitude(f) * a / 2f64.sqrt());
+    assert!(e.abs() <= 0.02 + 1.0 / n as f64, "{e}");
+
+    let mut m = slow(2.0);
+    let pushed = push_all(&mut m, (0..100).map(|i| sine_sample(i as f64, 1.0, 0.2)));
+    let rates: Vec<f64> = pushed
+        .iter()
+        .filter_map(|p| match p {
+            Pushed::RateUnsupported { rate_hz } => Some(*rate_hz),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(rates, [1.0]);
+    let err = metro_ride::meter::filter::check_rate(rates[0]).unwrap_err();
+    assert!(err.to_string().contains("rate_hz = 1 Hz"), "{err}");
+}
+
+/// The rates where main failed (We on rates +110 % at 5 kHz, +178 % at 7 kHz, not designable
+/// from 7.5 kHz so every sample was refused and re-learnt): sinusoids from 0.5 Hz to 80 Hz,
+/// vertical and roll, give |W(f)|·A/√2 within the design bound (1e-5 from 1 kHz) plus the
+/// whole-period rounding 1/n, and the window has a point total.
+#[test]
+fn high_rates_measure_vertical_and_roll_right() {
+    let a = 0.8;
+    for rate in [2000.0, 5000.0, 7000.0, 7500.0, 10_000.0, 20_000.0] {
+        for f in [0.5012, 1.0, 3.981, 15.85, 79.43] {
+            let r = settled_window(rate, f, a, 20.0, 10.0);
+            assert!(
+                r.refused.is_none() && r.point_total.is_some(),
+                "{rate} Hz: {r:?}"
+            );
+            assert!((r.rate_hz.unwrap() / rate - 1.0).abs() < 1e-6);
+            let z = r.vertical.metrics.expect("vertical measured");
+            let roll = r.roll.metrics.expect("roll measured");
+            let ez = rel(z.weighted_rms, Weighting::Wk.magnitude(f) * a / 2f64.sqrt());
+            let er = rel(
+                roll.weighted_rms,
+                Weighting::We.magnitude(f) * a / 2f64.sqrt(),
+            );
+            let tol = gain_bound(rate) + 1.0 / z.sample_count as f64;
+            assert!(ez.abs() <= tol, "Wk {f} Hz at {rate} Hz: {ez}");
+            assert!(er.abs() <= tol, "We (rates) {f} Hz at {rate} Hz: {er}");
+        }
+    }
 }
 
 /// MSDV of a 0.25 Hz vertical sine (Wf's pass band): |Wf(f)|·A/√2·√T over whole periods, to

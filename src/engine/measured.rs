@@ -12,8 +12,11 @@
 
 use crate::compare::{compare, Comparison, DefectWatch, PredictedWindow, WatchState};
 use crate::evaluate::RideReport;
+use crate::meter::filter::RATE_RANGE_HZ;
 use crate::meter::stream::{Sample, StreamConfig};
-use crate::meter::{AxisWindow, Meter, MeterConfig, MeterError, Pushed, WindowReport};
+use crate::meter::{
+    AxisWindow, Meter, MeterConfig, MeterError, Pushed, Refusal, WindowReport, STABLE_SAMPLES,
+};
 
 use crate::engine::synthetic_imu::ABSENT_AXIS_VARIANCE;
 use crate::msg::{Header, Imu, MeasuredAxis, RideMeasured};
@@ -190,9 +193,15 @@ pub fn sample_of(imu: &Imu) -> Sample {
 enum Status {
     Ok,
     NoData,
+    /// No data because the meter refuses the IMU's rate (reported as no data).
+    Refused(Refusal),
     NoPrediction,
-    AboveBound { for_s: f64 },
-    DefectSuspected { for_s: f64 },
+    AboveBound {
+        for_s: f64,
+    },
+    DefectSuspected {
+        for_s: f64,
+    },
 }
 
 impl Status {
@@ -200,7 +209,10 @@ impl Status {
     fn of(window: &WindowReport, predicted: bool, state: WatchState) -> Status {
         let end = window.last_stamp_s.unwrap_or(f64::NAN);
         match state {
-            _ if window.point_total.is_none() => Status::NoData,
+            _ if window.point_total.is_none() => match window.refused {
+                Some(refusal) => Status::Refused(refusal),
+                None => Status::NoData,
+            },
             _ if !predicted => Status::NoPrediction,
             WatchState::Within => Status::Ok,
             WatchState::Above { since_s } => Status::AboveBound {
@@ -215,7 +227,7 @@ impl Status {
     fn code(self) -> u8 {
         match self {
             Status::Ok => RideMeasured::STATUS_OK,
-            Status::NoData => RideMeasured::STATUS_NO_DATA,
+            Status::NoData | Status::Refused(_) => RideMeasured::STATUS_NO_DATA,
             Status::NoPrediction => RideMeasured::STATUS_NO_PREDICTION,
             Status::AboveBound { .. } => RideMeasured::STATUS_ABOVE_BOUND,
             Status::DefectSuspected { .. } => RideMeasured::STATUS_DEFECT_SUSPECTED,
@@ -236,6 +248,19 @@ impl Status {
         match self {
             Status::Ok => "measured within the predicted worst case".to_string(),
             Status::NoData => "no valid vertical IMU sample in the window".to_string(),
+            Status::Refused(Refusal::Unsupported { rate_hz }) => format!(
+                "no IMU sample measured in the window: the meter refuses the IMU's sample rate rate_hz = {rate_hz:.3} Hz (its range is {}-{} Hz, and its filters must hold their stated bound)",
+                RATE_RANGE_HZ[0], RATE_RANGE_HZ[1]
+            ),
+            Status::Refused(Refusal::IntervalsAboveGapLimit {
+                interval_s,
+                gap_limit_s,
+            }) => format!(
+                "no IMU sample measured in the window: the IMU's stamps are {interval_s:.3} s apart, more than gap_limit_s = {gap_limit_s} s, so no rate can be learnt"
+            ),
+            Status::Refused(Refusal::Unstable { rate_hz }) => format!(
+                "no IMU sample measured in the window: the IMU's sample rate wanders (latest {rate_hz:.3} Hz), refused until {STABLE_SAMPLES} intervals in a row are regular"
+            ),
             Status::NoPrediction => {
                 "no prediction to compare: no model evaluation during the window, or the car stood still".to_string()
             }

@@ -291,8 +291,31 @@ impl Engine {
                 format!("IMU on {topic}: rate changed from {from_hz:.1} to {to_hz:.1} Hz; the filters are designed again")
             }
             Pushed::RateUnsupported { rate_hz } => {
-                format!("IMU on {topic}: the stamps say {rate_hz:.3} Hz, a rate the meter cannot filter at; samples are not measured")
+                let why = match crate::meter::filter::check_rate(*rate_hz) {
+                    Err(e) => e.to_string(),
+                    Ok(()) => format!("the weighting filters cannot hold their stated bound at rate_hz = {rate_hz} Hz"),
+                };
+                let text = format!("IMU on {topic}: the header stamps give a sample rate the meter refuses: {why}; samples are not measured until the rate changes");
+                // Said once per refusal (not per sample), so never lost to the throttle.
+                return self.log.warn(site!(), self.time.now(), &text);
             }
+            Pushed::RateUnstable { rate_hz } => {
+                let text = format!(
+                    "IMU on {topic}: the header stamps' rate changed {} times in a row within {} samples each (latest {rate_hz:.3} Hz): the rate is refused as unstable; samples are not measured until {} intervals in a row are regular",
+                    crate::meter::MAX_QUICK_RATE_CHANGES,
+                    crate::meter::STABLE_SAMPLES,
+                    crate::meter::STABLE_SAMPLES
+                );
+                return self.log.warn(site!(), self.time.now(), &text);
+            }
+            Pushed::IntervalsAboveGapLimit {
+                interval_s,
+                gap_limit_s,
+            } => {
+                let text = format!("IMU on {topic}: the header stamps are {interval_s:.3} s apart, more than gap_limit_s = {gap_limit_s} s, so every sample is a gap and no rate can be learnt; samples are not measured (gap_limit_s must exceed the IMU's period)");
+                return self.log.warn(site!(), self.time.now(), &text);
+            }
+            Pushed::Refused => return,
         };
         if self.imu_log.allow(now).is_some() {
             self.log.warn(site!(), self.time.now(), &text);

@@ -33,9 +33,13 @@ use crate::comfort::{assess, point_vibration_total_value, ComfortAssessment};
 /// and counted).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MeterError {
-    #[error("sample rate {rate_hz} Hz is outside the meter's range 1-20000 Hz")]
+    #[error(
+        "sample rate rate_hz = {rate_hz} Hz is outside the meter's range {}-{} Hz",
+        filter::RATE_RANGE_HZ[0],
+        filter::RATE_RANGE_HZ[1]
+    )]
     RateOutOfRange { rate_hz: f64 },
-    #[error("the {weighting:?} filter cannot be fitted at {rate_hz} Hz")]
+    #[error("the {weighting:?} filter cannot be fitted within its stated bound at rate_hz = {rate_hz} Hz")]
     Design { weighting: Weighting, rate_hz: f64 },
     #[error("meter setting {field} = {value} is out of range")]
     InvalidConfig { field: &'static str, value: f64 },
@@ -80,9 +84,44 @@ pub enum Pushed {
         reason: DropReason,
         first_in_burst: bool,
     },
-    /// The stamps say a rate the filters cannot be designed for; the rate is learnt anew.
+    /// The stamps say a rate the filters cannot serve (outside [`filter::RATE_RANGE_HZ`], or a
+    /// design missing its bound): said once, on entering the refusal; nothing is measured
+    /// until the stamps change to a rate the meter serves.
     RateUnsupported { rate_hz: f64 },
+    /// The rate changed [`MAX_QUICK_RATE_CHANGES`] times, each within [`STABLE_SAMPLES`]
+    /// samples of the last: said once; nothing is measured (and no filter designed) until
+    /// [`STABLE_SAMPLES`] intervals in a row are one period each, within the jitter tolerance.
+    RateUnstable { rate_hz: f64 },
+    /// `startup_intervals` intervals in a row, all while learning, were longer than the gap
+    /// limit: every sample is a gap, so no rate can be learnt (the IMU's period exceeds
+    /// `gap_limit_s`). Said once; the meter learns as soon as two stamps are closer.
+    IntervalsAboveGapLimit { interval_s: f64, gap_limit_s: f64 },
+    /// Not measured: the stream's rate is refused (said once by `RateUnsupported`,
+    /// `RateUnstable` or `IntervalsAboveGapLimit`, and in each window's `refused`).
+    Refused,
 }
+
+/// Why the meter measures nothing at the stamps' rate.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Refusal {
+    /// Outside [`filter::RATE_RANGE_HZ`], or its filters miss their stated bound.
+    Unsupported { rate_hz: f64 },
+    /// The rate wanders (the latest one is `rate_hz`).
+    Unstable { rate_hz: f64 },
+    /// The stamps are further apart than the gap limit (the latest interval is `interval_s`).
+    IntervalsAboveGapLimit { interval_s: f64, gap_limit_s: f64 },
+}
+
+/// Regular intervals in a row (one period each, within the jitter tolerance) that settle a
+/// stream: a rate change after such a run is a new rate, quicker ones count towards
+/// [`MAX_QUICK_RATE_CHANGES`], and an unstable stream is measured again after one (the span
+/// the period is re-measured over, [`stream::RETUNE_STEPS`]).
+pub const STABLE_SAMPLES: u64 = stream::RETUNE_STEPS;
+/// Rate changes in a row without a settled run between them that judge the stream's rate
+/// unstable: a sensor that switches its rate once or twice is followed, a garbage clock (a
+/// "rate change" every 16 samples) is refused after the start and two followed changes.
+pub const MAX_QUICK_RATE_CHANGES: u32 = 3;
 
 /// The stream's counters over a window.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -99,7 +138,13 @@ pub struct StreamCounts {
     pub rate_changes: u64,
     /// Filters retuned to a re-measured period.
     pub retunes: u64,
+    /// Refusals of an unsupported rate (one per refusal, not per sample).
     pub unsupported_rates: u64,
+    /// Judgements that the rate wanders.
+    pub unstable_rates: u64,
+    /// Filter designs (each of the three channels' filters, at a start, rate change, retune or
+    /// resumption); the cost a stream's clock can cause.
+    pub designs: u64,
 }
 
 /// The point vibration total value of a window's weighted rms values.
@@ -116,8 +161,11 @@ pub struct PointTotal {
 /// One evaluation window.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct WindowReport {
-    /// The rate the filters ran at when the window closed (None while still learning).
+    /// The rate the filters ran at when the window closed (None while still learning or while
+    /// the rate is refused).
     pub rate_hz: Option<f64>,
+    /// Why nothing is measured, when the window closed refusing the stamps' rate.
+    pub refused: Option<Refusal>,
     /// First and last accepted stamps, s.
     pub first_stamp_s: Option<f64>,
     pub last_stamp_s: Option<f64>,
@@ -172,6 +220,17 @@ pub struct Meter {
     counts: StreamCounts,
     first_stamp_s: Option<f64>,
     last_stamp_s: Option<f64>,
+    /// Set while the stamps' rate is refused: `channels` (if any) are stale and not fed.
+    refused: Option<Refusal>,
+    /// Rate changes in a row, none after a settled run.
+    quick_changes: u32,
+    /// Samples taken since the start, the last rate change or a resumption.
+    since_change: u64,
+    /// Since then, [`STABLE_SAMPLES`] samples and as many regular intervals in a row: the next
+    /// rate change is a new rate, not a wandering one.
+    settled: bool,
+    /// Gaps in a row while learning the rate.
+    learning_gaps: usize,
 }
 
 impl Meter {
@@ -186,12 +245,25 @@ impl Meter {
             counts: StreamCounts::default(),
             first_stamp_s: None,
             last_stamp_s: None,
+            refused: None,
+            quick_changes: 0,
+            since_change: 0,
+            settled: false,
+            learning_gaps: 0,
         })
     }
 
-    /// The filters' rate, once learnt.
+    /// The filters' rate, once learnt and while it is not refused.
     pub fn rate_hz(&self) -> Option<f64> {
-        self.time.period_s().map(|p| 1.0 / p)
+        match (&self.channels, self.refused) {
+            (Some(_), None) => self.time.period_s().map(|p| 1.0 / p),
+            _ => None,
+        }
+    }
+
+    /// Why the stamps' rate is refused, if it is.
+    pub fn refused(&self) -> Option<Refusal> {
+        self.refused
     }
 
     /// A new gap limit (s) from the next sample on: the run, its period and the window go on.
@@ -245,24 +317,96 @@ impl Meter {
                 }
             }
             Timing::Learning => {
+                self.learning_gaps = 0;
                 self.buffer.push(sample);
                 Pushed::Buffered
             }
             Timing::Learned { period_s } => {
                 self.buffer.push(sample);
+                self.since_change = 0;
+                self.settled = false;
                 self.start(period_s)
             }
-            Timing::Advance { steps } => {
-                self.take(sample, steps);
-                Pushed::Accepted { steps }
-            }
+            Timing::Advance { steps } => self.advance(sample, steps),
             Timing::Retune { steps, period_s } => {
                 self.retune(period_s);
-                self.take(sample, steps);
-                Pushed::Accepted { steps }
+                self.advance(sample, steps)
             }
             Timing::Restart(restart) => self.restart(sample, restart),
         }
+    }
+
+    fn measuring(&self) -> bool {
+        self.channels.is_some() && self.refused.is_none()
+    }
+
+    /// A sample `steps` periods after the last: measured, or refused, or the one after which a
+    /// wandering rate has held long enough to be measured again.
+    fn advance(&mut self, sample: Sample, steps: u64) -> Pushed {
+        self.since_change += 1;
+        let regular = self.time.regular_intervals();
+        if self.since_change >= STABLE_SAMPLES && regular >= STABLE_SAMPLES {
+            self.settled = true;
+        }
+        if self.measuring() {
+            self.take(sample, steps);
+            return Pushed::Accepted { steps };
+        }
+        match self.refused {
+            Some(Refusal::Unstable { .. }) if regular >= STABLE_SAMPLES => self.resume(sample),
+            _ => Pushed::Refused,
+        }
+    }
+
+    /// The stamps have been regular for [`STABLE_SAMPLES`] intervals: filters designed at
+    /// their rate, this sample starts a run. A rate change before the run has settled again
+    /// judges the stream unstable again, without a design.
+    fn resume(&mut self, sample: Sample) -> Pushed {
+        let Some(period_s) = self.time.period_s() else {
+            return Pushed::Refused;
+        };
+        self.since_change = 0;
+        self.settled = false;
+        self.quick_changes = MAX_QUICK_RATE_CHANGES - 1;
+        if self.design_at(period_s).is_err() {
+            return self.refuse(period_s);
+        }
+        self.refused = None;
+        self.take(sample, 1);
+        Pushed::Started {
+            rate_hz: 1.0 / period_s,
+        }
+    }
+
+    /// Filters at `period_s` for the three channels (kept windows, new runs), or new channels.
+    fn design_at(&mut self, period_s: f64) -> Result<(), MeterError> {
+        filter::check_rate(1.0 / period_s)?;
+        self.counts.designs += 1;
+        let gap = self.config.stream.gap_limit_s;
+        match &mut self.channels {
+            Some(ch) => ch
+                .all()
+                .into_iter()
+                .try_for_each(|c| c.redesign(period_s, gap)),
+            None => {
+                self.channels = Some(self.build(period_s)?);
+                Ok(())
+            }
+        }
+    }
+
+    /// Enters (or stays in) the refusal of an unsupported rate; said once, on entering it
+    /// (the caller tells the two causes apart by [`filter::check_rate`]).
+    fn refuse(&mut self, period_s: f64) -> Pushed {
+        let rate_hz = 1.0 / period_s;
+        let entering = !matches!(self.refused, Some(Refusal::Unsupported { .. }));
+        self.refused = Some(Refusal::Unsupported { rate_hz });
+        self.buffer.clear();
+        if !entering {
+            return Pushed::Refused;
+        }
+        self.counts.unsupported_rates += 1;
+        Pushed::RateUnsupported { rate_hz }
     }
 
     fn count_drop(&mut self, reason: DropReason, first_in_burst: bool) {
@@ -299,14 +443,16 @@ impl Meter {
 
     /// The rate is learnt: filters designed, the buffered samples replayed.
     fn start(&mut self, period_s: f64) -> Pushed {
-        match self.build(period_s) {
-            Ok(ch) => self.channels = Some(ch),
-            Err(_) => return self.unsupported(period_s),
+        self.learning_gaps = 0;
+        if self.design_at(period_s).is_err() {
+            return self.refuse(period_s);
         }
+        self.refused = None;
         self.time.rewind();
         for sample in std::mem::take(&mut self.buffer) {
             match self.time.check(sample.stamp_s) {
                 Timing::Advance { steps } | Timing::Retune { steps, .. } => {
+                    self.since_change += 1;
                     self.take(sample, steps)
                 }
                 _ => {}
@@ -317,13 +463,21 @@ impl Meter {
         }
     }
 
-    fn unsupported(&mut self, period_s: f64) -> Pushed {
+    /// Every interval while learning exceeds the gap limit: refused, said once.
+    fn gaps_only(&mut self, interval_s: f64) -> Pushed {
+        let gap_limit_s = self.config.stream.gap_limit_s;
+        let entering = !matches!(self.refused, Some(Refusal::IntervalsAboveGapLimit { .. }));
+        self.refused = Some(Refusal::IntervalsAboveGapLimit {
+            interval_s,
+            gap_limit_s,
+        });
+        if !entering {
+            return Pushed::Refused;
+        }
         self.counts.unsupported_rates += 1;
-        self.channels = None;
-        self.buffer.clear();
-        self.time = TimeBase::new(self.config.stream);
-        Pushed::RateUnsupported {
-            rate_hz: 1.0 / period_s,
+        Pushed::IntervalsAboveGapLimit {
+            interval_s,
+            gap_limit_s,
         }
     }
 
@@ -332,35 +486,70 @@ impl Meter {
             Restart::Gap { .. } => self.counts.gaps += 1,
             Restart::RateChange { .. } => self.counts.rate_changes += 1,
         }
-        let Some(ch) = &mut self.channels else {
-            // A gap while learning: learn from this sample on.
+        if self.channels.is_none() && self.time.period_s().is_none() {
+            // A gap while learning: learn from this sample on, unless every interval is one.
             self.buffer.clear();
             self.buffer.push(sample);
-            return Pushed::Restarted(restart);
-        };
-        let gap = self.config.stream.gap_limit_s;
-        let redesigned = match restart {
-            Restart::Gap { .. } => {
-                ch.all().into_iter().for_each(Channel::restart);
-                Ok(())
-            }
-            Restart::RateChange { to_hz, .. } => ch
-                .all()
-                .into_iter()
-                .try_for_each(|c| c.redesign(1.0 / to_hz, gap)),
-        };
-        if let (Err(_), Restart::RateChange { to_hz, .. }) = (redesigned, restart) {
-            return self.unsupported(1.0 / to_hz);
+            self.learning_gaps += 1;
+            return match restart {
+                Restart::Gap { gap_s }
+                    if self.learning_gaps >= self.config.stream.startup_intervals =>
+                {
+                    self.gaps_only(gap_s)
+                }
+                _ => Pushed::Restarted(restart),
+            };
         }
+        match restart {
+            Restart::Gap { .. } if self.measuring() => {
+                if let Some(ch) = &mut self.channels {
+                    ch.all().into_iter().for_each(Channel::restart);
+                }
+                self.since_change += 1;
+                self.take(sample, 1);
+                Pushed::Restarted(restart)
+            }
+            Restart::Gap { .. } => Pushed::Refused,
+            Restart::RateChange { to_hz, .. } => self.rate_change(sample, restart, to_hz),
+        }
+    }
+
+    /// A new rate: followed (filters designed anew), refused, or the change that shows the
+    /// rate wanders.
+    fn rate_change(&mut self, sample: Sample, restart: Restart, to_hz: f64) -> Pushed {
+        if self.settled {
+            self.quick_changes = 0;
+        }
+        self.quick_changes = self.quick_changes.saturating_add(1);
+        self.since_change = 0;
+        self.settled = false;
+        if self.quick_changes >= MAX_QUICK_RATE_CHANGES {
+            let entering = !matches!(self.refused, Some(Refusal::Unstable { .. }));
+            self.refused = Some(Refusal::Unstable { rate_hz: to_hz });
+            if !entering {
+                return Pushed::Refused;
+            }
+            self.counts.unstable_rates += 1;
+            return Pushed::RateUnstable { rate_hz: to_hz };
+        }
+        if self.design_at(1.0 / to_hz).is_err() {
+            return self.refuse(1.0 / to_hz);
+        }
+        self.refused = None;
+        self.since_change += 1;
         self.take(sample, 1);
         Pushed::Restarted(restart)
     }
 
     /// The run's period re-measured: filters retuned in place (a design failure at a rate a
     /// fraction of a percent from a working one cannot happen; if it did, the old design runs
-    /// on and the next measurement tries again).
+    /// on and the next measurement tries again). A refused stream designs nothing.
     fn retune(&mut self, period_s: f64) {
+        if !self.measuring() {
+            return;
+        }
         self.counts.retunes += 1;
+        self.counts.designs += 1;
         let gap = self.config.stream.gap_limit_s;
         if let Some(ch) = &mut self.channels {
             for c in ch.all() {
@@ -396,6 +585,7 @@ impl Meter {
         let point_total = point_total(&vertical, &roll, &pitch);
         let report = WindowReport {
             rate_hz: self.rate_hz(),
+            refused: self.refused,
             first_stamp_s: self.first_stamp_s.take(),
             last_stamp_s: self.last_stamp_s,
             vertical,

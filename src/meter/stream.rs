@@ -145,6 +145,8 @@ pub struct TimeBase {
     in_burst: bool,
     /// The stamp the run's period is measured from, and the steps since.
     anchor: Option<Anchor>,
+    /// Consecutive intervals within the tolerance of T (one step each), up to now.
+    regular: u64,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -172,7 +174,15 @@ impl TimeBase {
             intervals: Vec::new(),
             in_burst: false,
             anchor: None,
+            regular: 0,
         }
+    }
+
+    /// Consecutive intervals of one step within the tolerance of T, up to the last stamp: how
+    /// long the stream has been regular (a drop, an off interval, a gap or a rate change
+    /// starts it again).
+    pub fn regular_intervals(&self) -> u64 {
+        self.regular
     }
 
     pub fn period_s(&self) -> Option<f64> {
@@ -221,6 +231,7 @@ impl TimeBase {
         };
         let dt = stamp_s - last;
         if dt > self.config.gap_limit_s {
+            self.regular = 0;
             self.intervals.clear();
             self.anchor = Some(Anchor { stamp_s, steps: 0 });
             return Timing::Restart(Restart::Gap { gap_s: dt });
@@ -262,8 +273,10 @@ impl TimeBase {
         let ratio = dt / period;
         let steps = if (ratio - 1.0).abs() <= self.config.rate_tolerance {
             self.intervals.clear();
+            self.regular += 1;
             1
         } else {
+            self.regular = 0;
             self.intervals.push(dt);
             if self.intervals.len() >= self.config.rate_change_intervals {
                 let new_period = median(&mut self.intervals);
