@@ -196,6 +196,80 @@ fn a_healthy_record_measures_the_predicted_weighted_rms_at_45_60_75_kmh() {
     }
 }
 
+/// `metro_ride synth`'s fastest rates through the node: a healthy record at 5 kHz and at
+/// 10 kHz measures the predicted weighted mean square, vertical and roll, within 3σ of its
+/// sampling spread plus the meter's gain error (the 200 Hz figure, an upper bound), status OK,
+/// the rate reported; and the same record (seed, history) sampled at 1 kHz gives the same
+/// weighted rms within 2e-5, the two meters' design bounds of 1e-5 each (measured: 1.6e-6
+/// vertical, 4.1e-7 roll). On main the 5 kHz roll was weighted about +110 % (ABOVE_BOUND, a
+/// false defect after the hold time), and at 10 kHz the rate was refused and re-learnt every
+/// nine samples: "no valid vertical IMU sample in the window".
+#[test]
+fn a_healthy_record_at_5_and_10_khz_measures_vertical_and_roll_right() {
+    let config = Config::mr73();
+    let duration_s = 120.0;
+    let op = op(60.0);
+    let window = |rate_hz: f64| {
+        let mut evaluator = Evaluator::new(config.clone()).expect("evaluator");
+        let history = History::constant(op, duration_s + 1.0).expect("history");
+        let spec = SynthSpec {
+            seed: 160,
+            rate_hz,
+            ..SynthSpec::default()
+        };
+        let record = generate(&mut evaluator, &history, &spec).expect("record");
+        let seen = run(&config, op, &record, &[("measured_window_s", duration_s)]);
+        let w = seen
+            .borrow()
+            .measured
+            .first()
+            .expect("a measured window")
+            .clone();
+        (record, w)
+    };
+    let (_, reference) = window(1000.0);
+    for rate_hz in [5000.0, 10_000.0] {
+        let (record, w) = window(rate_hz);
+        assert_eq!(
+            w.status,
+            RideMeasured::STATUS_OK,
+            "{rate_hz} Hz: {}",
+            w.status_text
+        );
+        assert!(
+            (w.sample_rate / rate_hz - 1.0).abs() < 1e-6,
+            "{}",
+            w.sample_rate
+        );
+        let axes = [
+            (0, &w.vertical, &reference.vertical),
+            (1, &w.roll, &reference.roll),
+        ];
+        for (c, axis, at_1_khz) in axes {
+            let e = synthetic_stats::expected(&config, op, &record, c, duration_s);
+            let deviation = (axis.weighted_rms.powi(2) - e.mean_square) / e.mean_square;
+            let bound = 3.0 * e.sigma / e.mean_square + METER_MS_ERROR;
+            let against_1_khz = axis.weighted_rms / at_1_khz.weighted_rms - 1.0;
+            eprintln!(
+                "{rate_hz} Hz channel {c}: mean square {deviation:+.4} (bound {bound:.4}), rms against 1 kHz {against_1_khz:+.2e}"
+            );
+            assert!(
+                deviation.abs() <= bound,
+                "{rate_hz} Hz channel {c}: {deviation:+.4} > {bound:.4}"
+            );
+            assert!(
+                !axis.above_bound,
+                "{rate_hz} Hz channel {c} above the bound"
+            );
+            // The same continuous record sampled at 1 kHz: each meter within 1e-5 of |W|.
+            assert!(
+                against_1_khz.abs() <= 2e-5,
+                "{rate_hz} Hz channel {c}: {against_1_khz:+.2e} against 1 kHz"
+            );
+        }
+    }
+}
+
 #[test]
 fn four_times_one_wheels_out_of_roundness_raises_the_warn_and_names_its_harmonic() {
     let config = Config::mr73();
