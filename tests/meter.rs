@@ -81,10 +81,7 @@ fn sinusoids_at_third_octave_centres_give_w_a_over_root_two() {
             // most 1/(2n) relative (half a sample of 2ωT against 4ωT), 1/(4n) in rms; 1/n kept.
             let tol = gain_bound(rate) + 1.0 / z.sample_count as f64;
             assert!(ez.abs() <= tol, "Wk {f} Hz at {rate} Hz: {ez}");
-            assert!(
-                er.abs() <= tol,
-                "We (differenced) {f} Hz at {rate} Hz: {er}"
-            );
+            assert!(er.abs() <= tol, "We (rates) {f} Hz at {rate} Hz: {er}");
         }
     }
 }
@@ -474,7 +471,7 @@ fn garbage_never_panics_nor_reports_non_finite_metrics() {
     }
 }
 
-/// Stamps 1/30 000 s apart: a rate beyond the filters' 20 kHz. Said once (not re-learnt and
+/// Stamps 1/30 000 s apart: a rate beyond the meter's 25 kHz. Said once (not re-learnt and
 /// refused every nine samples, as on main), counted once, no filter designed, nothing
 /// measured, the window says why; when the stamps change to 1 kHz the meter follows and
 /// measures right.
@@ -700,6 +697,43 @@ fn slow_sensors_are_measured_or_refused_once() {
     assert_eq!(rates, [1.0]);
     let err = metro_ride::meter::filter::check_rate(rates[0]).unwrap_err();
     assert!(err.to_string().contains("rate_hz = 1 Hz"), "{err}");
+}
+
+/// A 20 kHz sensor stamped in f64 seconds since the epoch (as the node's `sample_of` makes
+/// them): the stamps are quantised to 2.4e-7 s, 0.5 % of the period, so the learnt rate can
+/// read up to 20.1 kHz; it is measured (the retune after 2000 steps takes the exact span), not
+/// refused, and a 15.85 Hz sinusoid weighs within 1e-4 (the first 0.1 s at a rate 0.5 % off
+/// lies in the settling window).
+#[test]
+fn a_20_khz_sensor_on_epoch_stamps_is_measured() {
+    let (rate, f, a) = (20_000.0, 15.849, 1.0);
+    let t0 = 1_798_186_769.0;
+    let mut m = meter();
+    let at = |i: usize| {
+        let t = i as f64 / rate;
+        let mut s = sine_sample(t, a, f);
+        s.stamp_s = t0 + t;
+        s
+    };
+    let settle = 20 * 20_000;
+    let pushed = push_all(&mut m, (0..settle).map(at));
+    assert!(pushed
+        .iter()
+        .all(|p| !matches!(p, Pushed::RateUnsupported { .. } | Pushed::Refused)));
+    m.close_window();
+    let n = (200.0 / f * rate).round() as usize;
+    push_all(&mut m, (settle..settle + n).map(at));
+    let r = m.close_window();
+    assert!(
+        (r.rate_hz.unwrap() / rate - 1.0).abs() < 1e-4,
+        "{:?}",
+        r.rate_hz
+    );
+    let e = rel(
+        vertical_rms(&r),
+        Weighting::Wk.magnitude(f) * a / 2f64.sqrt(),
+    );
+    assert!(e.abs() < 1e-4, "{e}");
 }
 
 /// The rates where main failed (We on rates +110 % at 5 kHz, +178 % at 7 kHz, not designable

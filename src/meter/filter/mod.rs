@@ -34,9 +34,10 @@ const FIT_PASSES: usize = 20;
 /// The fitted (and guaranteed) band ends at this fraction of the Nyquist frequency.
 pub const GUARANTEED_FRACTION_OF_NYQUIST: f64 = 0.8;
 /// Rates the design accepts, Hz: below 1.25 Hz the guaranteed band (from 0.5 Hz to
-/// 0.8·Nyquist) is empty; above 20 kHz the poles crowd z = 1 until the fit's rounding floor
-/// (1e-8 relative at 10-20 kHz, docs/meter.md) approaches the design bound.
-pub const RATE_RANGE_HZ: [f64; 2] = [1.25, 20_000.0];
+/// 0.8·Nyquist) is empty. The top serves a 20 kHz sensor whose stamps are f64 seconds since
+/// the epoch (quantised to 2.4e-7 s, 0.5 % of its period, so its learnt rate can read
+/// 20.1 kHz), with the fit's rounding floor (4e-8 at 25 kHz) far inside the bound.
+pub const RATE_RANGE_HZ: [f64; 2] = [1.25, 25_000.0];
 /// Lower end of the guaranteed band, Hz: ISO 2631-1's range for health, comfort and perception
 /// (0.5-80 Hz), and for motion sickness (Wf, 0.1-0.5 Hz; its fit reaches f2 = 0.63 Hz).
 const BAND_LOW_HZ: f64 = 0.5;

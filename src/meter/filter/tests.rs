@@ -109,19 +109,19 @@ fn time_domain_sinusoid_gain_matches_the_magnitude() {
 
 #[test]
 fn rates_outside_the_range_are_errors_naming_the_rate() {
-    for rate in [0.5, 1.0, 1.2, f64::NAN, f64::INFINITY, 20_001.0, 50_000.0] {
+    for rate in [0.5, 1.0, 1.2, f64::NAN, f64::INFINITY, 25_001.0, 50_000.0] {
         let err = DigitalWeighting::design(Weighting::Wk, Input::Acceleration, rate).unwrap_err();
         assert!(err.to_string().contains(&rate.to_string()), "{err}");
     }
 }
 
 /// Rates the sweep designs at: the round ones of the issue, the synthetic record's 10 kHz
-/// top, and 400 log-spaced over the whole accepted range (so no rate between them is special).
+/// top, the range's ends, and 400 log-spaced over the whole accepted range (so no rate between them is special).
 fn sweep_rates() -> Vec<f64> {
     let [lo, hi] = RATE_RANGE_HZ;
     let mut rates = vec![
         1.25, 2.0, 5.0, 10.0, 50.0, 100.0, 200.0, 500.0, 1000.0, 2000.0, 4000.0, 5000.0, 7000.0,
-        7500.0, 10_000.0, 20_000.0,
+        7500.0, 10_000.0, 20_000.0, 25_000.0,
     ];
     rates.extend((0..400).map(|i| lo * (hi / lo).powf(f64::from(i) / 399.0)));
     rates.into_iter().map(|r: f64| r.clamp(lo, hi)).collect()
