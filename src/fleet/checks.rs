@@ -13,7 +13,7 @@
 use thiserror::Error;
 
 use super::keys::Output;
-use super::received::RideMessage;
+use super::message::RideMessage;
 use crate::limits::shorten;
 use crate::msg::{
     FleetCar, Header, RideAdvice, RideComfort, RideExposure, RideMeasured, RideModes, RideRms,

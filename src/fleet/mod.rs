@@ -15,7 +15,7 @@
 //! a car no sample, reply or token (only declarations and queries, to read its cache).
 //!
 //! The control centre (`metro_ride fleet`): [`centre`] runs the embedded router and the loop,
-//! [`received`] decodes a sample, [`checks`] bounds every field a car sends, [`state`] is the
+//! [`received`] decodes a sample into a [`message`], [`checks`] bounds every field a car sends, [`state`] is the
 //! fleet state and summary without I/O (with
 //! [`history`], a car's last hour of weighted rms), [`recording`] the `--record` bag and
 //! [`web`] the fleet page and JSON API, reading the shared [`view`].
@@ -27,6 +27,7 @@ pub mod centre;
 pub mod checks;
 pub mod history;
 pub mod keys;
+pub mod message;
 pub mod queue;
 pub mod received;
 pub mod recording;

@@ -8,41 +8,9 @@ use thiserror::Error;
 
 use super::attachment::{Attachment, AttachmentError};
 use super::checks::{check_message, check_payload_size, Invalid};
-use super::keys::{parse_output_key, Car, Output, OutputKey};
-use crate::msg::{
-    from_cdr, FromCdrError, RideAdvice, RideComfort, RideExposure, RideMeasured, RideModes, RideRms,
-};
-
-/// One decoded ride output.
-#[derive(Debug, Clone, PartialEq)]
-pub enum RideMessage {
-    /// `RideComfort`.
-    Comfort(RideComfort),
-    /// `RideRms`.
-    Rms(RideRms),
-    /// `RideExposure`.
-    Exposure(RideExposure),
-    /// `RideAdvice`.
-    Advice(RideAdvice),
-    /// `RideModes`.
-    Modes(RideModes),
-    /// `RideMeasured`.
-    Measured(RideMeasured),
-}
-
-impl RideMessage {
-    /// Decodes the CDR `payload` (with its encapsulation header) as `output`'s type.
-    pub fn from_cdr(output: Output, payload: &[u8]) -> Result<RideMessage, FromCdrError> {
-        Ok(match output {
-            Output::Comfort => RideMessage::Comfort(from_cdr(payload)?),
-            Output::Rms => RideMessage::Rms(from_cdr(payload)?),
-            Output::Exposure => RideMessage::Exposure(from_cdr(payload)?),
-            Output::Advice => RideMessage::Advice(from_cdr(payload)?),
-            Output::Modes => RideMessage::Modes(from_cdr(payload)?),
-            Output::Measured => RideMessage::Measured(from_cdr(payload)?),
-        })
-    }
-}
+use super::keys::{parse_output_key, Car, OutputKey};
+pub use super::message::RideMessage;
+use crate::msg::FromCdrError;
 
 /// A decoded sample.
 #[derive(Debug, Clone, PartialEq)]
@@ -174,7 +142,7 @@ pub fn decode(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::msg::to_cdr;
+    use crate::msg::{to_cdr, RideComfort};
 
     #[test]
     fn a_comfort_sample_decodes_and_a_bad_one_names_its_car() {
