@@ -11,7 +11,8 @@ use metro_ride::bag::{read_messages, BagReader, BagWriter};
 const BIN: &str = env!("CARGO_BIN_EXE_metro_ride");
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("metro-ride-refusals-{name}-{}", std::process::id()));
+    let dir =
+        std::env::temp_dir().join(format!("metro-ride-refusals-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("scratch dir");
     dir
@@ -67,8 +68,13 @@ fn with_one_truncated_imu(bag: &Path, out: &Path, which: usize) {
             }
             imu_seen += 1;
         }
-        w.write_raw(topics[&m.channel.id], m.log_time_ns, m.publish_time_ns, &data)
-            .expect("write");
+        w.write_raw(
+            topics[&m.channel.id],
+            m.log_time_ns,
+            m.publish_time_ns,
+            &data,
+        )
+        .expect("write");
     }
     w.finish().expect("finish");
 }
@@ -86,7 +92,10 @@ fn one_truncated_imu_message_is_dropped_and_counted() {
         err.contains("dropped 1 undecodable input messages (/ride/measured/imu 1)"),
         "and says what it dropped: {err}"
     );
-    assert!(out.contains("from 5999 IMU messages"), "the other 5999 measured: {out}");
+    assert!(
+        out.contains("from 5999 IMU messages"),
+        "the other 5999 measured: {out}"
+    );
     let (code, out, err) = cli(&["replay", bad]);
     assert_eq!(code, 0, "replay keeps the bag: {err}");
     assert!(err.contains("dropped 1 undecodable"), "{err}");
@@ -106,7 +115,14 @@ fn measure_checks_its_topics() {
     let (code, _, err) = cli(&["measure", bag, "--speed-topic", "/train/load"]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("/train/load is given twice"), "{err}");
-    let (code, _, err) = cli(&["measure", bag, "--imu-topic", "/train/speed", "--speed-topic", "/x"]);
+    let (code, _, err) = cli(&[
+        "measure",
+        bag,
+        "--imu-topic",
+        "/train/speed",
+        "--speed-topic",
+        "/x",
+    ]);
     assert_eq!(code, 2, "{err}");
     assert!(
         err.contains("/train/speed") && err.contains("sensor_msgs/msg/Imu"),
@@ -120,14 +136,44 @@ fn synth_blames_the_argument_that_is_wrong() {
     let dir = scratch("synth");
     let out = dir.join("bag");
     let out = out.to_str().expect("utf-8");
-    let (code, _, err) = cli(&["synth", "--speed-kmh", "60", "--duration", "10", "--rate", "0", "--out", out]);
+    let (code, _, err) = cli(&[
+        "synth",
+        "--speed-kmh",
+        "60",
+        "--duration",
+        "10",
+        "--rate",
+        "0",
+        "--out",
+        out,
+    ]);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("--rate = 0") && !err.contains("--input-rate"), "{err}");
-    let (code, _, err) = cli(&["synth", "--speed-kmh", "60", "--duration", "1e-300", "--out", out]);
+    assert!(
+        err.contains("--rate = 0") && !err.contains("--input-rate"),
+        "{err}"
+    );
+    let (code, _, err) = cli(&[
+        "synth",
+        "--speed-kmh",
+        "60",
+        "--duration",
+        "1e-300",
+        "--out",
+        out,
+    ]);
     assert_eq!(code, 2, "an empty record is refused: {err}");
     assert!(err.contains("[2, 10000000] samples"), "{err}");
     assert!(!Path::new(out).exists(), "and no bag is written");
-    let (code, _, err) = cli(&["synth", "--speed-kmh", "60", "--duration", "10", "--input-rate=-1e-300", "--out", out]);
+    let (code, _, err) = cli(&[
+        "synth",
+        "--speed-kmh",
+        "60",
+        "--duration",
+        "10",
+        "--input-rate=-1e-300",
+        "--out",
+        out,
+    ]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("--input-rate = -1e-300"), "{err}");
     assert!(longest_digit_run(&err) < 20, "numbers print short: {err}");

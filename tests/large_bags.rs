@@ -57,7 +57,12 @@ fn run_measured(args: &[&str]) -> (i32, String, String, u64) {
         std::thread::sleep(Duration::from_millis(20));
     };
     let read = |p: &Path| std::fs::read_to_string(p).unwrap_or_default();
-    let result = (status.code().unwrap_or(-1), read(&out_path), read(&err_path), peak);
+    let result = (
+        status.code().unwrap_or(-1),
+        read(&out_path),
+        read(&err_path),
+        peak,
+    );
     let _ = std::fs::remove_dir_all(&out_dir);
     result
 }
@@ -118,12 +123,18 @@ fn replay_and_measure_stream_a_long_bag() {
     let (c0, _, e0, replay_short) = replay(&path(&short));
     let (c1, out1, e1, replay_long) = replay(&path(&long));
     assert_eq!((c0, c1), (0, 0), "replay failed: {e0}{e1}");
-    assert!(out1.contains("1600000 IMU"), "every IMU message replayed: {out1}");
+    assert!(
+        out1.contains("1600000 IMU"),
+        "every IMU message replayed: {out1}"
+    );
     let (c2, _, e2, measure_short) = measure(&path(&short));
     let (c3, _, e3, measure_long) = measure(&path(&long));
     let (c4, _, e4, measure_unfinished) = measure(&path(&long_unfinished));
     assert_eq!((c2, c3, c4), (0, 0, 0), "measure failed: {e2}{e3}{e4}");
-    assert!(e4.contains("damaged"), "the unfinished copy is said to be: {e4}");
+    assert!(
+        e4.contains("damaged"),
+        "the unfinished copy is said to be: {e4}"
+    );
 
     // The long bag's decoded IMU messages alone would be ~1.4 M × 300 B = 420 MB more.
     let margin_kib = 64 << 10;
@@ -167,7 +178,8 @@ fn compressible_bag(dir: &Path) -> PathBuf {
         .expect("topic");
     for (i, size) in [10usize, 16 << 20, 10, 10].iter().enumerate() {
         let t = (i as u64 + 1) * 1_000_000_000;
-        w.write(topic, t, t, &diagnostics_with_text(*size)).expect("write");
+        w.write(topic, t, t, &diagnostics_with_text(*size))
+            .expect("write");
         w.flush().expect("flush");
     }
     w.finish().expect("finish").mcap_path
@@ -178,7 +190,10 @@ fn a_highly_compressed_chunk_is_read_whole() {
     let dir = scratch("compressible");
     let mcap = compressible_bag(&dir);
     let file_len = std::fs::metadata(&mcap).expect("mcap").len();
-    assert!(file_len < 1 << 20, "the 16 MiB message compresses: {file_len} bytes");
+    assert!(
+        file_len < 1 << 20,
+        "the 16 MiB message compresses: {file_len} bytes"
+    );
     let sizes: Vec<usize> = read_messages(&mcap)
         .map(|m| m.expect("every message, no damage").data.len())
         .collect();

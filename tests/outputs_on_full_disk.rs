@@ -82,7 +82,12 @@ fn validate_on_a_full_disk_keeps_the_previous_report() {
         stderr.contains("validation.md") && stderr.contains("No space left"),
         "the error names the file and the cause: {stderr}"
     );
-    assert!(std::fs::metadata(dir.join("good/validation.md")).expect("good").len() > 10_000);
+    assert!(
+        std::fs::metadata(dir.join("good/validation.md"))
+            .expect("good")
+            .len()
+            > 10_000
+    );
     assert_unchanged(&dir.join("good"), &dir.join("after"));
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -94,7 +99,10 @@ fn study_on_a_full_disk_keeps_every_previous_file() {
     assert_eq!(rc, 2, "study must fail on a full disk: {stderr}");
     assert!(stderr.contains("No space left"), "{stderr}");
     let good = std::fs::read_dir(dir.join("good")).expect("good").count();
-    assert!(good >= 4, "the study writes its tables and figures ({good} files)");
+    assert!(
+        good >= 4,
+        "the study writes its tables and figures ({good} files)"
+    );
     assert_unchanged(&dir.join("good"), &dir.join("after"));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -52,7 +52,11 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
         .check("--tolerance", a.tolerance)
         .map_err(|e| CliError::Usage(e.to_string()))?;
     let topics = [&a.speed_topic, &a.load_topic, &a.imu_topic];
-    if let Some(twice) = topics.iter().enumerate().find(|(i, t)| topics[..*i].contains(t)) {
+    if let Some(twice) = topics
+        .iter()
+        .enumerate()
+        .find(|(i, t)| topics[..*i].contains(t))
+    {
         return Err(CliError::Usage(format!(
             "--speed-topic, --load-topic and --imu-topic must differ; {} is given twice",
             twice.1

@@ -16,10 +16,10 @@ use super::{load_config, print, speed_m_per_s, usage, CliError};
 use crate::bag::record::{BagWriter, Topic};
 use crate::engine::synthetic_imu::{imu_message, IMU_TOPIC};
 use crate::evaluate::{Evaluator, OperatingPoint};
+use crate::limits::show_number;
 use crate::msg::{Float64, Imu};
 use crate::node_config::qos;
 use crate::synthetic::{generate, Defect, History, Record, Segment, SynthSpec, TimedPoint};
-use crate::limits::show_number;
 use crate::units::KMH_PER_M_PER_S;
 
 /// The input topics written (the node's defaults).

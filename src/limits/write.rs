@@ -45,11 +45,7 @@ fn temporary_beside(path: &Path) -> io::Result<PathBuf> {
             format!("{} names no file", path.display()),
         )
     })?;
-    let tmp_name = format!(
-        ".{}.tmp-{}",
-        name.to_string_lossy(),
-        std::process::id()
-    );
+    let tmp_name = format!(".{}.tmp-{}", name.to_string_lossy(), std::process::id());
     Ok(match parent(path) {
         Some(dir) => dir.join(tmp_name),
         None => PathBuf::from(tmp_name),
@@ -65,7 +61,8 @@ mod tests {
     use super::*;
 
     fn scratch(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("metro-ride-write-{name}-{}", std::process::id()));
+        let dir =
+            std::env::temp_dir().join(format!("metro-ride-write-{name}-{}", std::process::id()));
         let _ = fs::remove_dir_all(&dir);
         fs::create_dir_all(&dir).expect("scratch dir");
         dir

@@ -125,7 +125,10 @@ pub(super) struct Update {
     pub(super) eigenvalues: Vec<c64>,
     pub(super) shapes: Vec<Option<[c64; N_DOF]>>,
     /// Aberth sweeps it took (docs/model-notes.md quotes them; a test bounds them).
-    #[cfg_attr(not(test), expect(dead_code, reason = "read by the convergence test only"))]
+    #[cfg_attr(
+        not(test),
+        expect(dead_code, reason = "read by the convergence test only")
+    )]
     pub(super) sweeps: usize,
 }
 
@@ -552,7 +555,10 @@ mod tests {
         let mut seen = Vec::new();
         for load in [0.0, 0.25, 0.5, 0.75, 0.9, 1.1, 1.25, 1.5] {
             let other = Model::new(&config, load).expect("model");
-            let update = reference.reference.at(&other.matrices).expect("the update applies");
+            let update = reference
+                .reference
+                .at(&other.matrices)
+                .expect("the update applies");
             seen.push((load, update.sweeps));
         }
         assert!(seen.iter().all(|&(_, n)| (3..=4).contains(&n)), "{seen:?}");

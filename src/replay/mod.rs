@@ -207,7 +207,15 @@ pub fn replay_to_bag(
     out: Option<&Path>,
 ) -> Result<(ReplayCounts, Option<RecordSummary>), ReplayError> {
     let counts = log.counts();
-    replay_stream_to_bag(&counts, log.inputs(), evaluator, settings, pace, progress, out)
+    replay_stream_to_bag(
+        &counts,
+        log.inputs(),
+        evaluator,
+        settings,
+        pace,
+        progress,
+        out,
+    )
 }
 
 /// [`replay_to_bag`] on inputs that arrive one at a time (an [`InputBag`]'s stream, whose
@@ -271,7 +279,10 @@ pub fn replay_stream_to_bag(
 /// The replay loop: the engine on the bag's clock, publishing into `sink`; `before_input` is
 /// called with each input before the engine takes it (the streamed replay writes it to the
 /// new bag there, and stops on the error of an earlier write).
-#[allow(clippy::too_many_arguments, reason = "the replay's whole context, each used once")]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the replay's whole context, each used once"
+)]
 fn drive(
     counts: &InputCounts,
     inputs: impl Iterator<Item = Input>,
@@ -597,7 +608,9 @@ impl OutputBag {
                 None => Ok(()),
             },
             Input::Imu(m) => match self.imu {
-                Some(topic) => self.w.write(topic, m.log_time_ns, m.log_time_ns, &m.message),
+                Some(topic) => self
+                    .w
+                    .write(topic, m.log_time_ns, m.log_time_ns, &m.message),
                 None => Ok(()),
             },
         }

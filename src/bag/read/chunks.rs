@@ -7,8 +7,8 @@ use std::sync::Arc;
 use mcap::records::{op, Record};
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
-use super::records::{chunk_records_fit, damage, parse};
 use super::records::u64_at;
+use super::records::{chunk_records_fit, damage, parse};
 use super::{ChannelInfo, ChunkSpan, RawMessage, MAX_CHUNK_BYTES, PREFIX};
 use crate::bag::Damage;
 

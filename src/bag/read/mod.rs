@@ -326,7 +326,11 @@ fn read_span(
     span: ChunkSpan,
     channels: &mut ChannelTable,
 ) -> Result<Vec<RawMessage>, Damage> {
-    check_record_len(span.offset, op::CHUNK, span.length.saturating_sub(PREFIX as u64))?;
+    check_record_len(
+        span.offset,
+        op::CHUNK,
+        span.length.saturating_sub(PREFIX as u64),
+    )?;
     let bytes = src.read_at(span.offset, span.length as usize)?;
     match span.kind {
         SpanKind::Chunk => decode_chunk(&bytes, span.offset, channels),
@@ -510,9 +514,9 @@ fn scan_damage(offset: u64, reason: impl Into<String>) -> Damage {
 }
 
 fn record_header(src: &Source, pos: u64) -> Result<RecordHeader, Damage> {
-    let prefix = src.read_at(pos, PREFIX).map_err(|_| {
-        scan_damage(pos, "file cut off inside a record header (truncated)")
-    })?;
+    let prefix = src
+        .read_at(pos, PREFIX)
+        .map_err(|_| scan_damage(pos, "file cut off inside a record header (truncated)"))?;
     let opcode = prefix[0];
     let len = u64_at(&prefix, 1).unwrap_or(u64::MAX);
     let end = (pos + PREFIX as u64)

@@ -37,7 +37,10 @@ impl Source {
     pub(super) fn read_at(&self, offset: u64, len: usize) -> Result<Vec<u8>, Damage> {
         let end = offset.checked_add(len as u64).filter(|&e| e <= self.len());
         let Some(end) = end else {
-            return Err(at(offset, format!("{len} bytes would run past the end of the file")));
+            return Err(at(
+                offset,
+                format!("{len} bytes would run past the end of the file"),
+            ));
         };
         match self {
             Source::Memory(bytes) => {
@@ -61,7 +64,9 @@ impl Source {
         let mut hasher = crc32fast::Hasher::new();
         let mut pos = start;
         while pos < end {
-            let n = usize::try_from(end - pos).unwrap_or(usize::MAX).min(CRC_BLOCK);
+            let n = usize::try_from(end - pos)
+                .unwrap_or(usize::MAX)
+                .min(CRC_BLOCK);
             match self {
                 Source::Memory(bytes) => {
                     let s = usize::try_from(pos).unwrap_or(usize::MAX);
