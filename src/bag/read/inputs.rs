@@ -135,7 +135,7 @@ impl InputCounts {
         skipped_summary(&self.skipped)
     }
 
-    /// See [`InputLog::damage_warning`].
+    /// One line on the damage, if any, saying what is still used.
     pub fn damage_warning(&self) -> Option<String> {
         self.damage.as_ref().map(|d| {
             format!(
@@ -337,14 +337,9 @@ impl InputLog {
         skipped_summary(&self.skipped)
     }
 
-    /// One line on the damage, if any, saying what is still used.
+    /// See [`InputCounts::damage_warning`].
     pub fn damage_warning(&self) -> Option<String> {
-        self.damage.as_ref().map(|d| {
-            format!(
-                "bag damaged {d}; using the {} input messages read before the damage",
-                self.samples.len() + self.imu.len()
-            )
-        })
+        self.counts().damage_warning()
     }
 
     /// What is known before a replay (the counts of [`InputBag::counts`]).
