@@ -1,6 +1,7 @@
 //! A second ros2-client process under SROS2: subscribes to `/ride/comfort` with DDS Security
 //! through ros2-client's own `ContextOptions::enable_security` (not the node's code path) and
-//! prints one JSON line per sample (`speed`, `comfort_label`), then a count on stderr.
+//! prints one JSON line per sample (`speed`, `comfort_label`, `cdr_octets`: the size of the CDR
+//! payload the sample travelled as), then a count on stderr.
 //!
 //!   cargo run --release --example secure_listener -- ENCLAVE_DIR SECONDS
 //!
@@ -12,7 +13,7 @@
 use std::time::{Duration, Instant};
 
 use futures::StreamExt;
-use metro_ride::msg::{message_type_name, RideComfort};
+use metro_ride::msg::{message_type_name, to_cdr, RideComfort};
 use metro_ride::node_config::qos;
 use ros2_client::{Context, ContextOptions, Name, NodeName, NodeOptions};
 
@@ -54,8 +55,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         while let Ok(Some(sample)) = tokio::time::timeout_at(deadline.into(), stream.next()).await {
             if let Ok((m, _info)) = sample {
                 count += 1;
+                let cdr_octets = match to_cdr(&m) {
+                    Ok(cdr) => cdr.len(),
+                    Err(e) => {
+                        eprintln!("secure_listener: sample {count} does not re-encode: {e}");
+                        continue;
+                    }
+                };
                 println!(
-                    "{{\"speed\":{},\"comfort_label\":{:?}}}",
+                    "{{\"speed\":{},\"comfort_label\":{:?},\"cdr_octets\":{cdr_octets}}}",
                     m.speed, m.comfort_label
                 );
             }

@@ -106,6 +106,34 @@ def test_secure_fast_dds_peer_feeds_speed_and_reads_comfort(domain_id, bin_dir, 
                 check_against_library(bin_dir, hits[-1])
 
 
+def test_second_rustdds_process_decodes_unaligned_protected_payloads(domain_id, bin_dir,
+                                                                     keystore):
+    """RustDDS to RustDDS under ENCRYPT: examples/secure_listener (ros2-client's own
+    `enable_security`, /peers/monitor) hears the secure node. RideComfort carries a string, so
+    its CDR payload is not a multiple of 4 octets and the sender pads the submessage: the case
+    part 1 of patches/rustdds-0.15.1.patch fixes (docs/security.md). Stock RustDDS 0.15.1
+    receives none of these samples; the test asserts the payloads really were unaligned, or it
+    would prove nothing about the patch."""
+    listener = bin_dir / "examples" / "secure_listener"
+    monitor = enclave(keystore, "/peers/monitor")
+    listen_s = 20.0
+    with secure_node(bin_dir, keystore) as node:
+        for attempt in discovery_attempts("secure node -> secure_listener"):
+            with attempt, \
+                    Proc([listener, str(monitor), str(listen_s)], lifetime=listen_s + 15) as sub, \
+                    explained(node=node, secure_listener=sub):
+                assert sub.wait(timeout=listen_s + 10) == 0, "secure_listener failed"
+                seen = sub.json_lines()
+                if not seen:
+                    raise NothingArrived("secure_listener received no comfort message")
+                unaligned = [s for s in seen if s["cdr_octets"] % 4 != 0]
+                assert len(unaligned) == len(seen), \
+                    f"payload sizes {sorted({s['cdr_octets'] for s in seen})}: some aligned"
+                # 4 Hz for 20 s is 80 samples; the handshake and SEDP take 2-4 s here (WATCH_S),
+                # so at least half of them must arrive.
+                assert len(seen) >= 40, f"only {len(seen)} of about 80 samples arrived"
+
+
 def refused_speed_never_used(bin_dir, fdds_peer, keystore, pub_argv: list) -> Proc:
     """Runs the secure node, the authorised monitor and the publisher `pub_argv`; asserts the
     monitor hears the node (at its initial 0 m/s) but never a comfort message at SPEED.
