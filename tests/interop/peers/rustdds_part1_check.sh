@@ -1,21 +1,22 @@
 #!/usr/bin/env bash
-# tests/interop/peers/stock_rustdds.sh [SECONDS]
+# tests/interop/peers/rustdds_part1_check.sh [SECONDS]
 #
-# The one-off check behind docs/security.md's "stock / patched" table: is part 1 of
+# The one-off check behind docs/security.md's "without part 1 / patched" table: is part 1 of
 # patches/rustdds-0.15.1.patch what lets a second RustDDS process decode the node's protected
 # RideComfort samples (test_sros2.py::test_second_rustdds_process_decodes_unaligned_protected_payloads)?
 #
-# 1. copies HEAD (git archive) to a scratch folder, drops Cargo.toml's `rustdds = { path = ... }`
-#    line of [patch.crates-io] and builds examples/secure_listener there against the published
-#    RustDDS 0.15.1 (CARGO_TARGET_DIR=$STOCK_TARGET_DIR, default a folder beside the copy; seed it
-#    with a copy of target/ to build only rustdds, ros2-client and metro_ride);
+# 1. copies HEAD (git archive) to a scratch folder, patches RustDDS there as every build does,
+#    then puts back the published crypto_transform.rs (part 1 of the patch is all of that file's
+#    change; parts 2-3, the user data metro_ride needs to build, stay) and builds
+#    examples/secure_listener (CARGO_TARGET_DIR=$STOCK_TARGET_DIR, default a folder beside the
+#    copy; seed it with a copy of target/ to build only rustdds, ros2-client and metro_ride);
 # 2. in the lo-only namespace (netns.sh), with a fresh keystore, runs the patched node
 #    ($CARGO_TARGET_DIR/release or target/release, as test_all.sh built it) and, one after the
-#    other, the stock and the patched listener for SECONDS (default 20) each;
-# 3. prints "stock: N samples, patched: M samples" with the payload sizes seen; exits 0 only when
-#    the stock listener received none and the patched one some.
+#    other, the listener without part 1 and the patched listener for SECONDS (default 20) each;
+# 3. prints "without part 1: N samples, patched: M samples" with the payload sizes seen; exits 0 only when
+#    the listener without part 1 received none and the patched one some.
 #
-# Not part of test_all.sh (the stock build takes 10-20 minutes on a 2-core machine).
+# Not part of test_all.sh (its build takes 10-20 minutes on a 2-core machine).
 set -euo pipefail
 
 secs="${1:-20}"
@@ -28,18 +29,21 @@ copy="$scratch/metro_ride"
 stock_target="${STOCK_TARGET_DIR:-$scratch/target}"
 
 for f in "$patched_bin/metro_ride_node" "$patched_bin/examples/secure_listener"; do
-    [ -x "$f" ] || { echo "stock_rustdds: $f missing: build with --all-targets first" >&2; exit 1; }
+    [ -x "$f" ] || { echo "rustdds_part1_check: $f missing: build with --all-targets first" >&2; exit 1; }
 done
 
 mkdir -p "$copy"
 git -C "$root" archive HEAD | tar -x -C "$copy"
-grep -q '^rustdds = { path = "target/patched/rustdds-0.15.1" }$' "$copy/Cargo.toml" \
-    || { echo "stock_rustdds: Cargo.toml has no patched rustdds line to drop" >&2; exit 1; }
-sed -i '/^rustdds = { path = "target\/patched\/rustdds-0.15.1" }$/d' "$copy/Cargo.toml"
 launch_scripts="$copy/launch_scripts"   # the same build variables as test_all.sh's build
 # shellcheck source=launch_scripts/build_env.sh
-. "$launch_scripts/build_env.sh"
-echo "== building the stock secure_listener in $stock_target"
+. "$launch_scripts/build_env.sh"        # unpacks and patches RustDDS in $copy/target/patched
+transform=src/security/cryptographic/cryptographic_builtin/crypto_transform.rs
+crate=$(find "${CARGO_HOME:-$HOME/.cargo}"/registry/cache -mindepth 2 -maxdepth 2 \
+    -name rustdds-0.15.1.crate | head -n 1)
+[ -n "$crate" ] || { echo "rustdds_part1_check: rustdds-0.15.1.crate not in cargo's cache" >&2; exit 1; }
+# Part 1 of the patch is all of its change to crypto_transform.rs: put the published file back.
+tar -xzf "$crate" -O "rustdds-0.15.1/$transform" >"$copy/target/patched/rustdds-0.15.1/$transform"
+echo "== building secure_listener with the published $transform in $stock_target"
 (cd "$copy" && CARGO_TARGET_DIR="$stock_target" cargo build --release --example secure_listener)
 stock_bin="$stock_target/release/examples/secure_listener"
 
@@ -64,5 +68,5 @@ run_pair "$patched_bin/examples/secure_listener" "$scratch/patched.jsonl"
 stock_n=$(grep -c '^{' "$scratch/stock.jsonl" || true)
 patched_n=$(grep -c '^{' "$scratch/patched.jsonl" || true)
 sizes=$(grep -o '"cdr_octets":[0-9]*' "$scratch/patched.jsonl" | sort -u | tr '\n' ' ' || true)
-echo "stock: $stock_n samples, patched: $patched_n samples in $secs s each (patched payloads: $sizes)"
+echo "without part 1: $stock_n samples, patched: $patched_n samples in $secs s each (patched payloads: $sizes)"
 [ "$stock_n" -eq 0 ] && [ "$patched_n" -gt 0 ]
