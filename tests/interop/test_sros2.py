@@ -111,9 +111,9 @@ def test_second_rustdds_process_decodes_unaligned_protected_payloads(domain_id, 
     """RustDDS to RustDDS under ENCRYPT: examples/secure_listener (ros2-client's own
     `enable_security`, /peers/monitor) hears the secure node. RideComfort carries a string, so
     its CDR payload is not a multiple of 4 octets and the sender pads the submessage: the case
-    part 1 of patches/rustdds-0.15.1.patch fixes (docs/security.md). Stock RustDDS 0.15.1
-    receives none of these samples; the test asserts the payloads really were unaligned, or it
-    would prove nothing about the patch."""
+    part 1 of patches/rustdds-0.15.1.patch fixes (docs/security.md). With part 1 reverted the
+    listener receives none of these samples (tests/interop/peers/rustdds_part1_check.sh); the
+    test asserts the payloads really were unaligned, or it would prove nothing about the patch."""
     listener = bin_dir / "examples" / "secure_listener"
     monitor = enclave(keystore, "/peers/monitor")
     listen_s = 20.0
