@@ -1,8 +1,8 @@
 //! The control centre (`metro_ride fleet`): an embedded Zenoh router that takes every car's
 //! ride outputs, keeps the fleet state and publishes `metro/fleet/summary`.
 //!
-//! How it fits: [`Centre::start`] opens the Zenoh session in router mode (multicast scouting
-//! off; it listens for cars and can join other routers), subscribes `metro/*/*/ride/*` with
+//! How it fits: [`Centre::start`] opens the Zenoh session in router mode (multicast and gossip
+//! scouting off; it listens for cars and can join other routers), subscribes `metro/*/*/ride/*` with
 //! zenoh-ext's AdvancedSubscriber (history with late-publisher detection, heartbeat recovery,
 //! a sample-miss listener) and the liveliness of `metro/*/*/alive` with history, and runs one
 //! loop that owns the decoding ([`received`](super::received)), the pure state
@@ -280,7 +280,7 @@ impl Centre {
     }
 }
 
-/// The centre's Zenoh configuration: router, multicast scouting off, the given endpoints;
+/// The centre's Zenoh configuration: router, multicast and gossip scouting off, the given endpoints;
 /// with a keystore, mutual TLS and the roster's access control.
 pub fn router_config(options: &CentreOptions) -> Result<zenoh::Config, CentreError> {
     let mut config = zenoh::Config::default();
@@ -298,6 +298,15 @@ pub fn router_config(options: &CentreOptions) -> Result<zenoh::Config, CentreErr
         &mut config,
         "scouting",
         "scouting/multicast/enabled",
+        "false".into(),
+    )?;
+    // A router gossips the locators of the peers it knows to every peer (Zenoh's default):
+    // a `peer` car would learn of, and connect to, any listening peer that reached the centre.
+    // The centre tells no one of anyone (issue #30 item 6).
+    set(
+        &mut config,
+        "scouting",
+        "scouting/gossip/enabled",
         "false".into(),
     )?;
     // A router stamps unstamped samples with its one clock id; the AdvancedSubscriber then

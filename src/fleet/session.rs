@@ -1,9 +1,11 @@
 //! The car's Zenoh configuration: which mode, which endpoints, and the settings that keep a
 //! lost link cheap.
 //!
-//! How it fits: [`super::car`] opens its session with [`car_config`]. The car never listens
-//! (no port opens on the car) and multicast scouting is always off, so it reaches exactly the
-//! endpoints of `fleet.connect`. Zenoh itself retries a failed or lost connection, waiting 1 s,
+//! How it fits: [`super::car`] opens its session with [`car_config`]. In both modes the car
+//! never listens (no port opens on the car), multicast and gossip scouting are off and nothing
+//! it would learn of is connected to automatically, so it talks to exactly the endpoints of
+//! `fleet.connect`: a router that gossips other peers' locators (the default of a Zenoh
+//! router) tells a `peer` car nothing it acts on, and the car tells no one of itself. Zenoh itself retries a failed or lost connection, waiting 1 s,
 //! then 2 s, then 4 s between attempts (never less), so a dead centre costs one TCP connect
 //! every 4 s. With `fleet.keystore` the link is mutual TLS with the car's certificate
 //! ([`super::tls`]) and the car's own access-control rules ([`super::acl`]).
@@ -42,11 +44,17 @@ pub fn car_config(settings: &FleetSettings, car: &Car) -> Result<zenoh::Config, 
     let retry = format!(
         "{{ period_init_ms: {RETRY_INITIAL_MS}, period_max_ms: {RETRY_MAX_MS}, period_increase_factor: 2 }}"
     );
-    let entries: [(&'static str, &str); 7] = [
+    let entries: [(&'static str, &str); 10] = [
         ("mode", mode),
         ("connect/endpoints", &endpoints),
         ("listen/endpoints", "[]"),
         ("scouting/multicast/enabled", "false"),
+        // A Zenoh router gossips the locators of the peers it knows to its peers, and a peer
+        // connects to them by default: a `peer` car would open sessions to other cars or to
+        // any listening peer that reached the router (issue #30 item 6).
+        ("scouting/gossip/enabled", "false"),
+        ("scouting/gossip/autoconnect", "[]"),
+        ("scouting/multicast/autoconnect", "[]"),
         // Keep trying for ever, in the background: the node starts without its centre.
         ("connect/timeout_ms", "-1"),
         ("connect/exit_on_failure", "false"),
@@ -101,6 +109,14 @@ mod tests {
             let get = |key: &str| config.get_json(key).expect(key);
             assert_eq!(get("mode"), format!("\"{}\"", mode.name()));
             assert_eq!(get("scouting/multicast/enabled"), "false");
+            assert_eq!(get("scouting/gossip/enabled"), "false");
+            for key in [
+                "scouting/gossip/autoconnect",
+                "scouting/multicast/autoconnect",
+            ] {
+                let matcher = get(key).replace(' ', "");
+                assert!(matcher == "[]" || matcher == "\"\"", "{key} = {matcher}");
+            }
             assert!(
                 get("listen/endpoints").replace(' ', "").contains("[]"),
                 "{}",
