@@ -10,8 +10,9 @@
 //! - a car that puts (and declares a token) under another car's prefix is denied by the
 //!   centre: that car never appears, while the forger's puts under its own prefix arrive;
 //! - nothing the centre holds reaches a car: a car session subscribed to every key gets no
-//!   summary and no other car's sample, and a put by a router with the centre's configuration
-//!   on a car's key reaches a console but not the car; the car's own rules refuse it too;
+//!   summary and no other car's sample (watched only after the same sample was seen to reach
+//!   the centre), and a put by a router with the centre's configuration on a car's key reaches
+//!   a joined centre's session but not the car; the car's own rules refuse it too;
 //! - the rules still let the centre ask a car: a centre started after a car's last sample gets
 //!   it from the car's history cache (a query out, a reply in).
 //!
@@ -190,7 +191,7 @@ async fn scenario() {
     plain_tcp_is_refused(port).await;
     admitted_car_reaches_the_centre(&ks, port, &centre, &summaries).await;
     forged_keys_are_denied(&ks, port, &centre).await;
-    nothing_reaches_a_car(&ks, port).await;
+    nothing_reaches_a_car(&ks, port, &centre).await;
     centre.stop().await.expect("centre stops");
     a_new_centre_gets_the_cars_history(&ks).await;
     let _ = std::fs::remove_dir_all(&ks);
@@ -373,13 +374,24 @@ fn matched(publisher: &zenoh::pubsub::Publisher<'_>) -> bool {
         .unwrap_or(false)
 }
 
-async fn nothing_reaches_a_car(ks: &Path, centre_port: u16) {
+async fn nothing_reaches_a_car(ks: &Path, centre_port: u16, centre: &Centre) {
     // The centre's own summaries and car01's data never reach car02's session.
     let car02 = bare_client(ks, &Role::Car(car("car02")), centre_port).await;
     let everything = car02.declare_subscriber("**").await.expect("subscriber");
     let summaries = car02.declare_subscriber(SUMMARY).await.expect("subscriber");
     let car01 = CarLink::start(&car_settings(ks, "car01", centre_port)).expect("link starts");
-    car01.send(Output::Comfort, comfort("to-car02?", 0.4));
+    // The positive twin first: car01's sample does reach the centre (so there was something
+    // car02 could have been sent), and summaries listing it go out.
+    until("car01 connected", || car01.report().connected).await;
+    let deadline = Instant::now() + WAIT;
+    while label(centre, "car01").as_deref() != Some("to-car02?") {
+        car01.send(Output::Comfort, comfort("to-car02?", 0.4));
+        assert!(
+            Instant::now() < deadline,
+            "car01's sample never reached the centre"
+        );
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
     let got = received_within_quiet(&everything).await;
     assert!(got.is_empty(), "car02 received {got:?}");
     let got = drain(&summaries);
@@ -387,17 +399,17 @@ async fn nothing_reaches_a_car(ks: &Path, centre_port: u16) {
     car01.close(Duration::from_millis(300));
     car02.close().await.expect("close");
 
-    // A router with the centre's configuration puts on a car's key: the console gets it, the
-    // car does not (the router's rules), nor would a car with its own rules.
+    // A router with the centre's configuration puts on a car's key: a joined centre's session
+    // gets it, the car does not (the router's rules), nor would a car with its own rules.
     let port = free_port();
     let router = zenoh::open(router_config(&centre_options(ks, port)).expect("centre config"))
         .await
         .expect("router");
     let car02 = bare_client(ks, &Role::Car(car("car02")), port).await;
-    let (console_got, car_got) = command_to_car02(&router, &car02, ks, port).await;
+    let (observer_got, car_got) = command_to_car02(&router, &car02, ks, port).await;
     assert!(
-        !console_got.is_empty(),
-        "the console got none of the router's puts"
+        !observer_got.is_empty(),
+        "the joined centre got none of the router's puts"
     );
     assert!(
         car_got.is_empty(),
@@ -409,7 +421,7 @@ async fn nothing_reaches_a_car(ks: &Path, centre_port: u16) {
 }
 
 /// The car's own rules: a TLS router with no access control puts on the car's key; a session
-/// with the car's configuration (its rules) receives nothing, a console does.
+/// with the car's configuration (its rules) receives nothing, a joined centre's session does.
 async fn car_rules_refuse_samples(ks: &Path) {
     let port = free_port();
     let mut config = router_config(&centre_options(ks, port)).expect("config");
@@ -422,18 +434,19 @@ async fn car_rules_refuse_samples(ks: &Path) {
         zenoh::open(car_config(&car_settings(ks, "car02", port), &car02).expect("car config"))
             .await
             .expect("car session");
-    let (console_got, car_got) = command_to_car02(&open_router, &car_session, ks, port).await;
+    let (observer_got, car_got) = command_to_car02(&open_router, &car_session, ks, port).await;
     assert!(
-        !console_got.is_empty(),
-        "the console got none of the router's puts"
+        !observer_got.is_empty(),
+        "the joined centre got none of the router's puts"
     );
     assert!(car_got.is_empty(), "the car's rules let {car_got:?} in");
     car_session.close().await.expect("close");
     open_router.close().await.expect("close");
 }
 
-/// `router` puts on `metro/green/car02/command` ten times: what a console and `car_session`
-/// (both connected to the router's `port`) received.
+/// `router` puts on `metro/green/car02/command` ten times: what a session with the centre's
+/// certificate (a joined centre, trusted with every key; a console may read only the summary)
+/// and `car_session` (both connected to the router's `port`) received.
 async fn command_to_car02(
     router: &Session,
     car_session: &Session,
@@ -441,8 +454,8 @@ async fn command_to_car02(
     port: u16,
 ) -> (Vec<String>, Vec<String>) {
     let key = "metro/green/car02/**";
-    let console = bare_client(ks, &Role::Console, port).await;
-    let to_console = console.declare_subscriber(key).await.expect("subscriber");
+    let observer = bare_client(ks, &Role::Centre, port).await;
+    let to_observer = observer.declare_subscriber(key).await.expect("subscriber");
     let to_car = car_session
         .declare_subscriber(key)
         .await
@@ -451,12 +464,12 @@ async fn command_to_car02(
         .declare_publisher("metro/green/car02/command")
         .await
         .expect("publisher");
-    until("the console's subscription", || matched(&command)).await;
+    until("the joined centre's subscription", || matched(&command)).await;
     for _ in 0..10 {
         command.put("slow down").await.expect("put");
         tokio::time::sleep(QUIET / 10).await;
     }
-    let got = (received_within_quiet(&to_console).await, drain(&to_car));
-    console.close().await.expect("close");
+    let got = (received_within_quiet(&to_observer).await, drain(&to_car));
+    observer.close().await.expect("close");
     got
 }

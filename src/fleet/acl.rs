@@ -8,14 +8,19 @@
 //!
 //! At the centre, for each face:
 //! - a car (common name `metro/<line>/<car_id>`) may publish, declare, reply and hold tokens
-//!   under its own prefix only; the router may ask it (subscriber declarations, history and
-//!   liveliness queries) but sends it no sample, reply or token: the centre cannot publish to
-//!   a car, and a car learns nothing of the others;
-//! - a console may subscribe and query the whole fleet, never publish;
+//!   under its own prefix only; the router sends it only what the centre's own subscriptions
+//!   ask ([`CENTRE_ASKS`]: subscriber declarations, history and liveliness queries on the
+//!   output, `@adv` and `alive` keys), never a sample, reply or token: the centre cannot
+//!   publish to a car, and a car learns nothing of the others;
+//! - a console may subscribe to the fleet summary and receive it, nothing else: no query and
+//!   no subscription on a car's keys, so nothing a console asks (its subscriptions, a query
+//!   and its payload) is ever forwarded to a car (Zenoh's rules match a declaration or query
+//!   by the keys it names, whoever made it, so what a car may be sent must be exactly what
+//!   the centre asks, and consoles must not ask on those keys);
 //! - another centre (a router joining this one) is trusted with everything.
 //!
 //! On the car, the same grant seen from its side: it sends only under its own prefix and takes
-//! in only the centre's declarations and queries, never a sample.
+//! in only the centre's declarations and queries on [`CENTRE_ASKS`], never a sample.
 //!
 //! Zenoh's `**` does not cover a verbatim chunk (one starting with `@`), so each grant names
 //! the `@adv/**` keys of zenoh-ext's advanced publisher (cache queryable, heartbeat,
@@ -28,7 +33,7 @@ use serde::Deserialize;
 use serde_json::{json, Value};
 use thiserror::Error;
 
-use super::keys::{Car, KeyError};
+use super::keys::{Car, KeyError, ALL_ALIVE, ALL_OUTPUTS, SUMMARY};
 use super::tls::{car_common_name, CENTRE_COMMON_NAME, CONSOLE_COMMON_NAME};
 use crate::limits::read::{check_yaml_depth, read_text, MAX_YAML_DEPTH};
 
@@ -45,7 +50,7 @@ const CAR_SENDS: [&str; 5] = [
     "liveliness_token",
     "declare_queryable",
 ];
-/// What a reader (the centre towards a car; a console towards the centre) asks with.
+/// What the centre asks a car with.
 const READER_ASKS: [&str; 4] = [
     "declare_subscriber",
     "query",
@@ -148,10 +153,15 @@ fn own_keys(car: &Car) -> Vec<String> {
     vec![format!("{prefix}/**"), format!("{prefix}/ride/*/@adv/**")]
 }
 
-/// Every fleet key, for the readers' grants.
-fn fleet_keys() -> Vec<&'static str> {
-    vec!["metro/**", "metro/*/*/ride/*/@adv/**"]
-}
+/// The keys the centre's own subscriptions ask a car on: the outputs' subscriber, the `@adv`
+/// keys of zenoh-ext's history queries, heartbeat subscriber and late-publisher detection,
+/// and the cars' tokens. A grant matches a declaration or query only when one of these keys
+/// includes the key it names, so a console's subscription to one car's keys
+/// (`metro/green/car07/**`) or to the summary is never one of them.
+pub const CENTRE_ASKS: [&str; 3] = [ALL_OUTPUTS, "metro/*/*/ride/*/@adv/**", ALL_ALIVE];
+
+/// What a console reads: the centre's summary, nothing of a car.
+const CONSOLE_KEYS: [&str; 1] = [SUMMARY];
 
 fn rule(id: &str, messages: &[&str], flow: &str, keys: &[impl AsRef<str>]) -> Value {
     json!({
@@ -184,9 +194,14 @@ fn enabled(rules: Vec<Value>, subjects: Vec<Value>, policies: Vec<Value>) -> Val
 /// The centre router's rules for `roster` (see the module doc).
 pub fn centre_rules(roster: &Roster) -> Value {
     let mut rules = vec![
-        rule("asks-cars", &READER_ASKS, "egress", &fleet_keys()),
-        rule("console-asks", &READER_ASKS, "ingress", &fleet_keys()),
-        rule("console-receives", &CAR_SENDS, "egress", &fleet_keys()),
+        rule("asks-cars", &READER_ASKS, "egress", &CENTRE_ASKS),
+        rule(
+            "console-asks",
+            &["declare_subscriber"],
+            "ingress",
+            &CONSOLE_KEYS,
+        ),
+        rule("console-receives", &["put"], "egress", &CONSOLE_KEYS),
         rule("centre-in", &ALL_MESSAGES, "ingress", &["**", "**/@adv/**"]),
         rule("centre-out", &ALL_MESSAGES, "egress", &["**", "**/@adv/**"]),
     ];
@@ -214,7 +229,7 @@ pub fn car_rules(car: &Car) -> Value {
     enabled(
         vec![
             rule("sends-own", &CAR_SENDS, "egress", &keys),
-            rule("is-asked", &READER_ASKS, "ingress", &fleet_keys()),
+            rule("is-asked", &READER_ASKS, "ingress", &CENTRE_ASKS),
         ],
         vec![subject("centre", CENTRE_COMMON_NAME)],
         vec![policy(&["sends-own", "is-asked"], &["centre"])],
@@ -302,5 +317,67 @@ mod tests {
                 .expect("list")
                 .contains(&json!(message)));
         }
+    }
+    fn grant<'a>(rules: &'a Value, id: &str) -> &'a Value {
+        rules["rules"]
+            .as_array()
+            .and_then(|all| all.iter().find(|r| r["id"] == id))
+            .expect(id)
+    }
+
+    fn includes(grant: &Value, key: &str) -> bool {
+        let key = zenoh::key_expr::KeyExpr::try_from(key.to_string()).expect("a key");
+        grant["key_exprs"]
+            .as_array()
+            .expect("keys")
+            .iter()
+            .any(|k| {
+                let k = zenoh::key_expr::KeyExpr::try_from(k.as_str().expect("text").to_string())
+                    .expect("a key");
+                k.includes(&key)
+            })
+    }
+
+    #[test]
+    fn a_car_is_asked_only_what_the_centre_asks_and_a_console_reads_only_the_summary() {
+        let r = roster("cars: [green/car01]\n").expect("valid");
+        let centre = centre_rules(&r);
+        let car = car_rules(&r.cars[0]);
+        // What the centre's AdvancedSubscriber and liveliness subscriber declare and query.
+        let centre_asks = [
+            ALL_OUTPUTS,
+            "metro/*/*/ride/*/@adv/pub/**",
+            "metro/*/*/ride/*/@adv/*/**",
+            "metro/green/car01/ride/comfort/@adv/pub/0123/1/**",
+            ALL_ALIVE,
+        ];
+        // Wider than what the centre asks: never sent to a car.
+        let wider = ["metro/**", "metro/green/car07/**", "metro/*/*/**", SUMMARY];
+        for (rules, id) in [(&centre, "asks-cars"), (&car, "is-asked")] {
+            let asks = grant(rules, id);
+            for key in centre_asks {
+                assert!(includes(asks, key), "{id} does not grant {key}");
+            }
+            for key in wider {
+                assert!(!includes(asks, key), "{id} grants {key}");
+            }
+        }
+        // Narrower ones (one car's comfort) are within the centre's grant, so a console may
+        // ask on no car key at all.
+        let console = grant(&centre, "console-asks");
+        assert_eq!(console["messages"], json!(["declare_subscriber"]));
+        assert!(includes(console, SUMMARY));
+        let car_keys = [
+            "metro/green/car07/ride/comfort",
+            "metro/green/car07/ride/comfort/@adv/**",
+            "metro/green/car07/alive",
+        ];
+        for key in centre_asks.iter().chain(&wider[..3]).chain(&car_keys) {
+            assert!(!includes(console, key), "a console may ask on {key}");
+        }
+        assert_eq!(
+            grant(&centre, "console-receives")["messages"],
+            json!(["put"])
+        );
     }
 }
