@@ -10,6 +10,9 @@ Checked:
    reached the same router (the positive twin: gossip does carry its locator), but never by a
    ``metro_ride_node`` in ``fleet.mode peer`` connected to that router, while that node is
    online there;
+   and the same across hosts: in fleet_net.py's namespaces, the gossiping router and a
+   listening peer in the centre, the node (peer mode) in car 0, a default peer in car 1 (the
+   twin, which does reach the listening peer across its own link);
 2. the same against ``metro_ride fleet``: the centre gossips no locator (a default peer never
    reaches the listening one), and the peer-mode node is online in /api/cars;
 3. with a keystore, a console's subscriptions never reach a car: a car01 session without rules
@@ -129,6 +132,55 @@ def test_a_peer_car_never_follows_a_routers_gossip(bin_dir, domain_id):
     finally:
         hostile.close()
         router.close()
+
+
+def test_across_hosts_a_peer_car_talks_only_to_its_endpoint(bin_dir, domain_id):
+    from fleet_net import ZENOH_PORT, FleetNet, NetnsUnavailable
+
+    require_binaries(bin_dir)
+    try:
+        net = FleetNet(cars=2).__enter__()
+    except NetnsUnavailable as e:
+        if os.environ.get("CI"):
+            pytest.fail(str(e))
+        pytest.skip(str(e))
+    try:
+        env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id))
+        router = net.proc(net.centre, fh.probe_argv(
+            "--mode", "router", "--gossip", "--listen", f"tcp/0.0.0.0:{ZENOH_PORT}",
+            "--liveliness", "metro/*/*/alive"), lifetime=120).__enter__()
+        router.wait_stdout('"ready"', timeout=WAIT_S)
+        hostile = net.proc(net.centre, fh.probe_argv(
+            "--mode", "peer", "--gossip", "--connect", f"tcp/127.0.0.1:{ZENOH_PORT}",
+            "--listen", f"tcp/0.0.0.0:{ZENOH_PORT + 1}", "--report-peers"),
+            lifetime=120).__enter__()
+        hostile.wait_stdout('"ready"', timeout=WAIT_S)
+        car0, car1 = net.cars
+        twin = net.proc(car1.ns, fh.probe_argv(
+            "--mode", "peer", "--gossip", "--connect", car1.router_endpoint),
+            lifetime=120).__enter__()
+        twin_zid = json.loads(twin.wait_stdout('"ready"', timeout=WAIT_S))["zid"]
+
+        def hostile_peers() -> set[str]:
+            reports = fh.events(hostile, "peers")
+            return set(reports[-1]["peers"]) if reports else set()
+        fh.wait_until("car 1's default peer reaching the gossiped peer across its link",
+                      lambda: twin_zid in hostile_peers(), WAIT_S, poll=0.2)
+        node = net.proc(car0.ns, node_argv(bin_dir, "far", car0.router_endpoint),
+                        lifetime=120, env=env).__enter__()
+        fh.wait_until("car 0's peer-mode node online at the router",
+                      lambda: any(e["key"] == "metro/green/far/alive" and e["kind"] == "put"
+                                  for e in fh.events(router, "alive")), WAIT_S, poll=0.2,
+                      explain=lambda: node.stderr_text()[-2000:])
+        t_online = time.time_ns()
+        time.sleep(QUIET_S)
+        after = [set(e["peers"]) for e in fh.events(hostile, "peers") if e["t_ns"] > t_online]
+        assert len(after) >= QUIET_S / 0.5, f"{len(after)} peer reports in {QUIET_S} s"
+        assert all(p <= {twin_zid} for p in after), \
+            f"the hostile peer had sessions besides car 1's twin: {after[-1]}"
+        assert node.p.poll() is None, node.stderr_text()[-2000:]
+    finally:
+        net.close()
 
 
 def test_the_centre_gossips_no_locator(bin_dir, domain_id):

@@ -15,6 +15,8 @@ shares the machine's clock, so it compares with a car's attachment timestamps):
   {"ev": "miss", "source", "nb"}                      --advanced-sub's sample-miss listener
   {"ev": "alive", "key", "kind": "put"|"delete"}      --liveliness (with history)
   {"ev": "put", "key", "n"}                           --pub: n = 1, 2, ... (payload: n as text)
+  {"ev": "peers", "peers": [zid], "routers": [zid]}   --report-peers: every 0.2 s, the sessions
+                                                      this one has
 
 --advanced makes every --pub a zenoh-ext AdvancedPublisher (cache of 1, sample-miss detection
 with a 0.5 s heartbeat, publisher detection), as the contract's car side is. --lease-ms sets the
@@ -23,7 +25,9 @@ closes and liveliness tokens behind it are dropped. --tls gives the CA to trust 
 client's certificate and key: mutual TLS, the router's name checked against its certificate.
 
 Multicast and gossip scouting are off in every mode: peers only meet through the endpoints
-given. It runs until killed, or for --duration seconds.
+given; --gossip leaves gossip at Zenoh's defaults (on, a router tells its peers of the others,
+a peer connects to what it is told of), for the tests that a car does not follow it. It runs
+until killed, or for --duration seconds.
 """
 
 from __future__ import annotations
@@ -48,7 +52,7 @@ def emit(**fields) -> None:
 
 
 def config(mode: str, connect: list[str], listen: list[str], lease_ms: int | None,
-           tls: list[str] | None = None) -> zenoh.Config:
+           tls: list[str] | None = None, gossip: bool = False) -> zenoh.Config:
     c = zenoh.Config()
     if tls:
         ca, cert, key = tls
@@ -62,7 +66,8 @@ def config(mode: str, connect: list[str], listen: list[str], lease_ms: int | Non
         c.insert_json5("transport/link/tx/lease", str(lease_ms))
     c.insert_json5("mode", json.dumps(mode))
     c.insert_json5("scouting/multicast/enabled", "false")
-    c.insert_json5("scouting/gossip/enabled", "false")
+    if not gossip:
+        c.insert_json5("scouting/gossip/enabled", "false")
     if connect:
         c.insert_json5("connect/endpoints", json.dumps(connect))
     if listen:
@@ -99,9 +104,11 @@ def main() -> int:
     ap.add_argument("--lease-ms", type=int, default=None)
     ap.add_argument("--duration", type=float, default=600.0)
     ap.add_argument("--tls", nargs=3, metavar=("CA", "CERT", "KEY"), default=None)
+    ap.add_argument("--gossip", action="store_true", help="gossip at Zenoh's defaults")
+    ap.add_argument("--report-peers", action="store_true")
     a = ap.parse_args()
 
-    session = zenoh.open(config(a.mode, a.connect, a.listen, a.lease_ms, a.tls))
+    session = zenoh.open(config(a.mode, a.connect, a.listen, a.lease_ms, a.tls, a.gossip))
     keep = []
     for k in a.sub:
         keep.append(session.declare_subscriber(k, lambda s: emit(ev="sample", **sample_fields(s))))
@@ -150,6 +157,9 @@ def main() -> int:
             time.sleep(max(0.0, next_t - time.monotonic()))
         else:
             time.sleep(0.2)
+        if a.report_peers:
+            emit(ev="peers", peers=sorted(str(z) for z in session.info.peers_zid()),
+                 routers=sorted(str(z) for z in session.info.routers_zid()))
     session.close()
     return 0
 
