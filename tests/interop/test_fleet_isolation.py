@@ -1,8 +1,9 @@
 """A car talks to exactly its configured endpoint and is told nothing of anyone else (issue #30,
 items 6 and 7; docs/fleet.md "Session", "Security").
 
-Everything runs in this session's lo-only namespace (conftest) on 127.0.0.1; the hostile or
-independent sessions are PyPI eclipse-zenoh, multicast scouting off everywhere.
+Everything runs in this session's lo-only namespace (conftest) on 127.0.0.1, except the
+across-hosts test (fleet_net.py's namespaces, each process through netns_fleet.sh); the hostile
+or independent sessions are PyPI eclipse-zenoh, multicast scouting off everywhere.
 
 Checked:
 1. gossip: a listening eclipse-zenoh peer that reached a gossiping eclipse-zenoh router (Zenoh's
