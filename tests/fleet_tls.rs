@@ -166,6 +166,7 @@ async fn scenario() {
     let ks = keystore();
     let port = free_port();
     endpoint_suffixes_are_refused(&ks, port).await;
+    tls_without_a_keystore_is_refused(port);
     let centre = Centre::start(centre_options(&ks, port))
         .await
         .expect("centre starts");
@@ -221,6 +222,34 @@ async fn endpoint_suffixes_are_refused(ks: &Path, port: u16) {
                 "{error}"
             );
         }
+    }
+}
+
+/// A `tls/` endpoint without --keystore is refused before Zenoh sees it, naming the option, the
+/// value and what is missing (Zenoh itself said "Missing TLS private key" with its source path).
+fn tls_without_a_keystore_is_refused(port: u16) {
+    let endpoint = tls_endpoint(port);
+    for field in ["--listen", "--connect"] {
+        let mut options = CentreOptions {
+            listen: vec![],
+            connect: vec![],
+            keystore: None,
+            ..centre_options(Path::new("/nonexistent"), port)
+        };
+        match field {
+            "--listen" => options.listen = vec![endpoint.clone()],
+            _ => options.connect = vec![endpoint.clone()],
+        }
+        let error = match router_config(&options) {
+            Ok(_) => panic!("{field} {endpoint} without a keystore was accepted"),
+            Err(e) => e.to_string(),
+        };
+        assert!(
+            error.starts_with(&format!("{field} {endpoint:?}"))
+                && error.contains("needs --keystore")
+                && !error.contains(".rs:"),
+            "{error}"
+        );
     }
 }
 

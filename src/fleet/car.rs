@@ -29,6 +29,7 @@ use crate::fleet::keys::{Car, KeyError, Output};
 use crate::fleet::queue::{Popped, QueueCounts, SampleQueue};
 use crate::fleet::session::{car_config, ConfigError};
 use crate::fleet::tls::{Identity, Role, TlsError};
+use crate::fleet::zenoh_error::reason;
 use crate::node_config::settings::FleetSettings;
 
 /// Samples the queue holds: 4 messages per evaluation at the 10 Hz evaluation cap are 40 a
@@ -184,7 +185,7 @@ impl Sender {
         // In client mode this returns once a router answered; Zenoh retries until then.
         let session = match zenoh::open(config).wait() {
             Ok(session) => session,
-            Err(e) => return self.fail(format!("cannot open the Zenoh session: {e}")),
+            Err(e) => return self.fail(format!("cannot open the Zenoh session: {}", reason(&e))),
         };
         self.state.session_open.store(true, Ordering::Relaxed);
         match self.declare(&session) {
@@ -192,7 +193,7 @@ impl Sender {
                 self.send_until_closed(&session, &declared);
                 drop(declared);
             }
-            Err(e) => self.fail(format!("cannot declare the car's keys: {e}")),
+            Err(e) => self.fail(format!("cannot declare the car's keys: {}", reason(&e))),
         }
         let _ = session.close().timeout(CLOSE_BUDGET).wait();
     }

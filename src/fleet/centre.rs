@@ -44,6 +44,7 @@ use super::state::{Admission, Arrival, Fleet, MAX_CARS};
 use super::tls::{Identity, Role, TlsError, TLS_TRANSPORT};
 use super::view::{now_ns, View};
 use super::web;
+use super::zenoh_error::reason;
 use crate::bag::record::RecordSummary;
 use crate::bag::BagError;
 use crate::msg::{to_cdr, FleetSummary};
@@ -142,7 +143,7 @@ pub enum CentreError {
 }
 
 fn zenoh_error(e: impl std::fmt::Display) -> CentreError {
-    CentreError::Zenoh(e.to_string())
+    CentreError::Zenoh(reason(&e))
 }
 
 /// How a run ended.
@@ -290,7 +291,7 @@ pub fn router_config(options: &CentreOptions) -> Result<zenoh::Config, CentreErr
             .map_err(|e| CentreError::Setting {
                 field,
                 value,
-                reason: e.to_string(),
+                reason: reason(&e),
             })
     };
     set(&mut config, "mode", "mode", "\"router\"".into())?;
@@ -343,14 +344,20 @@ pub fn router_config(options: &CentreOptions) -> Result<zenoh::Config, CentreErr
 
 /// A Zenoh endpoint; with a keystore, a TLS one (a plain endpoint beside it would be open).
 fn check_endpoint(field: &'static str, endpoint: &str, tls: bool) -> Result<(), CentreError> {
-    let refuse = |reason: String| CentreError::Setting {
+    let refuse = |why: String| CentreError::Setting {
         field,
         value: endpoint.to_string(),
-        reason,
+        reason: why,
     };
     endpoint
         .parse::<zenoh::config::EndPoint>()
-        .map_err(|e| refuse(e.to_string()))?;
+        .map_err(|e| refuse(reason(&e)))?;
+    if !tls && endpoint.starts_with(TLS_TRANSPORT) {
+        return Err(refuse(
+            "a tls/ endpoint needs --keystore DIR (the centre's certificate, its key and the fleet CA)"
+                .into(),
+        ));
+    }
     if tls && !endpoint.starts_with(TLS_TRANSPORT) {
         return Err(refuse(
             "with --keystore every endpoint is tls/<host>:<port>".into(),
@@ -413,7 +420,7 @@ fn secure(config: &mut zenoh::Config, keystore: &Path, roster: &Path) -> Result<
             .map_err(|e| CentreError::Setting {
                 field: "--keystore",
                 value: format!("{key} = {value}"),
-                reason: e.to_string(),
+                reason: reason(&e),
             })?;
     }
     Ok(())

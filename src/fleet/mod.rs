@@ -18,7 +18,8 @@
 //! [`received`] decodes a sample into a [`message`], [`checks`] bounds every field a car sends, [`state`] is the
 //! fleet state and summary without I/O (with
 //! [`history`], a car's last hour of weighted rms), [`recording`] the `--record` bag and
-//! [`web`] the fleet page and JSON API, reading the shared [`view`].
+//! [`web`] the fleet page and JSON API, reading the shared [`view`]. [`zenoh_error`] words
+//! Zenoh's errors for the operator, on both sides.
 
 pub mod acl;
 pub mod attachment;
@@ -37,3 +38,4 @@ pub mod state;
 pub mod tls;
 pub mod view;
 pub mod web;
+pub mod zenoh_error;

@@ -15,6 +15,7 @@ use thiserror::Error;
 use super::acl::car_rules;
 use super::keys::Car;
 use super::tls::{Identity, Role};
+use super::zenoh_error::reason;
 use crate::node_config::settings::{FleetMode, FleetSettings};
 
 /// First wait before Zenoh tries an endpoint again, ms.
@@ -79,7 +80,7 @@ fn insert(config: &mut zenoh::Config, key: &'static str, value: &str) -> Result<
     config.insert_json5(key, value).map_err(|e| ConfigError {
         key,
         value: value.to_string(),
-        reason: e.to_string(),
+        reason: reason(&e),
     })
 }
 
