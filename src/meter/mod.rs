@@ -12,11 +12,15 @@
 //! - [`metrics`]: weighted rms, running rms, MTVV, VDV, MSDV, crest factor, 6.3.3 checks, and
 //! - [`lines`]: mean squares at requested frequencies (the wheel's harmonics).
 //!
+//! [`en12299`] is the second meter on the same links: EN 12299's continuous comfort C_Cx,
+//! C_Cy, C_Cz and mean comfort N_MV from the three linear accelerations (Wd, Wd, Wb).
+//!
 //! [`Meter`] drives them: [`Meter::push`] per sample says what happened to it,
 //! [`Meter::close_window`] returns the window's [`WindowReport`] and starts the next.
 //! docs/meter.md states the discretisation's error, the sample-time rules and the metrics.
 
 pub mod channel;
+pub mod en12299;
 pub mod filter;
 pub mod lines;
 pub mod metrics;
