@@ -163,3 +163,92 @@ fn the_svg_holds_each_axis_measured_against_predicted_over_time() {
     assert!(err.contains("79 one-second points per series"), "{err}");
     let _ = std::fs::remove_dir_all(&bag);
 }
+
+/// `--en12299` on a 320 s record at 60 km/h, 200 Hz (stamps 0 to 319.995 s from the record's
+/// start): 1 s blocks close at 1, ..., 319 s, so 315 continuous readings (5 to 319 s), 63
+/// whole 5 s values, one zone of 60 and 3 left over. The synthetic IMU has no x or y
+/// (docs/synthetic.md): C_Cx, C_Cy and N_MV are absent, never zero, with the lower bound
+/// 6·a_ZP95; the prediction says x and y are not in the model. a_ZP95 is recomputed here from
+/// the zone's readings at 5, 10, ..., 300 s by linear interpolation at (60 − 1)·0.95.
+#[test]
+fn en12299_on_a_synthetic_bag() {
+    let bag =
+        std::env::temp_dir().join(format!("metro_ride_measure_en12299_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&bag);
+    let o = metro_ride(&[
+        "synth",
+        "--speed-kmh",
+        "60",
+        "--duration",
+        "320",
+        "--seed",
+        "7",
+        "--out",
+        bag.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = metro_ride(&[
+        "measure",
+        bag.to_str().expect("utf-8"),
+        "--en12299",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: Value = serde_json::from_slice(&o.stdout).expect("json");
+    let readings = v["continuous"].as_array().expect("readings");
+    assert_eq!(readings.len(), 315);
+    let zones = v["zones"].as_array().expect("zones");
+    assert_eq!(zones.len(), 1);
+    assert_eq!(v["incomplete_zone_values"], 3);
+    let zone = &zones[0];
+    let start = zone["start_stamp_s"].as_f64().expect("start");
+    assert_eq!(zone["end_stamp_s"].as_f64().expect("end") - start, 300.0);
+    for r in readings {
+        let c = &r["c_c_m_per_s2"];
+        assert!(c["longitudinal"].is_null() && c["lateral"].is_null(), "{c}");
+        assert!(c["vertical"].as_f64().expect("C_Cz") > 0.0);
+    }
+    let mut values: Vec<f64> = readings
+        .iter()
+        .filter(|r| {
+            let t = r["end_stamp_s"].as_f64().expect("stamp") - start;
+            t <= 300.0 && t % 5.0 == 0.0
+        })
+        .map(|r| r["c_c_m_per_s2"]["vertical"].as_f64().expect("C_Cz"))
+        .collect();
+    assert_eq!(values.len(), 60);
+    values.sort_by(f64::total_cmp);
+    let want = values[56] + 0.05 * (values[57] - values[56]);
+    let p95 = zone["p95_m_per_s2"]["vertical"].as_f64().expect("a_ZP95");
+    assert!((p95 / want - 1.0).abs() < 1e-12, "{p95} vs {want}");
+    assert!(zone["mean_comfort"].is_null(), "no N_MV without x and y");
+    let bound = zone["n_mv_lower_bound"].as_f64().expect("lower bound");
+    assert!((bound / (6.0 * p95) - 1.0).abs() < 1e-12, "{bound}");
+    let predicted = &zone["predicted"];
+    assert_eq!(predicted["lateral"]["status"], "not_in_model");
+    assert_eq!(predicted["longitudinal"]["status"], "not_in_model");
+    let pz = &predicted["vertical"];
+    assert_eq!(pz["status"], "predicted");
+    let measured_ms = readings
+        .iter()
+        .map(|r| {
+            r["c_c_m_per_s2"]["vertical"]
+                .as_f64()
+                .expect("C_Cz")
+                .powi(2)
+        })
+        .sum::<f64>()
+        / readings.len() as f64;
+    eprintln!(
+        "C_Cz rms over the record {:.4} m/s², predicted {:.4}; a_ZP95 {p95:.4}, predicted {:.4} (ν_eff {:.2})",
+        measured_ms.sqrt(),
+        pz["rms_m_per_s2"],
+        pz["p95_m_per_s2"],
+        pz["degrees_of_freedom"]
+    );
+    let table = metro_ride(&["measure", bag.to_str().expect("utf-8"), "--en12299"]);
+    let text = String::from_utf8_lossy(&table.stdout);
+    assert!(text.contains("315 readings"), "{text}");
+    assert!(text.contains("not given: x, y absent"), "{text}");
+    let _ = std::fs::remove_dir_all(&bag);
+}

@@ -323,6 +323,10 @@ pub enum Command {
         /// Comma-separated frequencies (Hz) whose line mean squares the window reports.
         #[arg(long, value_delimiter = ',')]
         lines_hz: Vec<f64>,
+        /// EN 12299 instead (docs/en12299.md): columns stamp_s, longitudinal_m_per_s2,
+        /// lateral_m_per_s2, vertical_m_per_s2; the report as JSON.
+        #[arg(long, conflicts_with_all = ["settle_s", "lines_hz"])]
+        en12299: bool,
     },
     /// The node's meter on a bag: its floor-IMU messages (sensor_msgs/msg/Imu) against the
     /// prediction for the speed and load it holds, window by window (docs/measured.md).
@@ -351,6 +355,10 @@ pub enum Command {
         /// force (expected and worst case) into this SVG file.
         #[arg(long, value_name = "FILE")]
         svg: Option<PathBuf>,
+        /// EN 12299 comfort instead: C_Cx, C_Cy, C_Cz (5 s rms every second, Wd, Wd, Wb) and
+        /// the mean comfort N_MV per 5-minute zone, with the prediction (docs/en12299.md).
+        #[arg(long)]
+        en12299: bool,
     },
     /// Bag tools (see docs/bags.md).
     Bag {

@@ -12,7 +12,8 @@ use serde::Serialize;
 
 use super::{print, usage, CliError};
 use crate::limits::read::{open_regular, MAX_SAMPLES_CSV_BYTES};
-use crate::meter::stream::Sample;
+use crate::meter::en12299::{En12299Meter, LinearSample};
+use crate::meter::stream::{Sample, StreamConfig};
 use crate::meter::{Meter, MeterConfig, WindowReport};
 
 /// The command's JSON.
@@ -113,4 +114,62 @@ fn parse(record: &csv::StringRecord, line: usize, path: &Path) -> Result<Sample,
         roll_rate_rad_per_s: field(2, "roll_rate_rad_per_s")?,
         pitch_rate_rad_per_s: field(3, "pitch_rate_rad_per_s")?,
     })
+}
+
+/// The header of `--en12299`'s CSV.
+const EN12299_HEADER: [&str; 4] = [
+    "stamp_s",
+    "longitudinal_m_per_s2",
+    "lateral_m_per_s2",
+    "vertical_m_per_s2",
+];
+
+/// Runs `metro_ride meter-csv --en12299`: the EN 12299 meter on x, y, z accelerations, its
+/// report (continuous comfort, zones) as JSON.
+pub fn run_en12299(path: &Path) -> Result<(), CliError> {
+    let io = |source| CliError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = open_regular(path, MAX_SAMPLES_CSV_BYTES).map_err(io)?;
+    let mut reader = csv::Reader::from_reader(file);
+    let found = reader
+        .headers()
+        .map_err(|e| usage(format!("{}: line 1: {e}", path.display())))?;
+    let names: Vec<&str> = found.iter().map(str::trim).collect();
+    if names != EN12299_HEADER {
+        return Err(usage(format!(
+            "{}: line 1 names the columns {names:?}; the first line must be the header {}",
+            path.display(),
+            EN12299_HEADER.join(",")
+        )));
+    }
+    let mut meter = En12299Meter::new(StreamConfig::default())?;
+    for (index, record) in reader.records().enumerate() {
+        let line = index + 2;
+        let record = record.map_err(|e| usage(format!("{}: line {line}: {e}", path.display())))?;
+        let field = |i: usize| -> Result<Option<f64>, CliError> {
+            let text = record.get(i).unwrap_or("").trim();
+            if text.is_empty() {
+                return Ok(None);
+            }
+            text.parse::<f64>().map(Some).map_err(|_| {
+                usage(format!(
+                    "{}: line {line}: {} is not a number: {text:?}",
+                    path.display(),
+                    EN12299_HEADER[i]
+                ))
+            })
+        };
+        let stamp_s = field(0)?
+            .ok_or_else(|| usage(format!("{}: line {line}: stamp_s is empty", path.display())))?;
+        meter.push(LinearSample {
+            stamp_s,
+            longitudinal_m_per_s2: field(1)?,
+            lateral_m_per_s2: field(2)?,
+            vertical_m_per_s2: field(3)?,
+        });
+    }
+    print(&(serde_json::to_string_pretty(&meter.take_report())? + "\n"));
+    Ok(())
 }

@@ -207,6 +207,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             window,
             json,
             svg,
+            en12299,
         } => measure::run(&measure::MeasureArgs {
             bag: &bag,
             config: config.as_deref(),
@@ -216,6 +217,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             window_s: window,
             json,
             svg: svg.as_deref(),
+            en12299,
         }),
         Command::Bag {
             command: args::BagCommand::Recover { damaged, out_dir },
@@ -224,7 +226,11 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             csv,
             settle_s,
             lines_hz,
+            en12299: false,
         } => meter_csv::run(&csv, settle_s, &lines_hz),
+        Command::MeterCsv {
+            csv, en12299: true, ..
+        } => meter_csv::run_en12299(&csv),
     }
 }
 

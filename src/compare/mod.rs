@@ -8,7 +8,9 @@
 //! comparisons into an alarm that needs the excess to last. Mean squares are averaged over
 //! time, not rms values: what an rms meter reads over a window that spent half its time at
 //! 0.2 m/s² and half at 0.4 m/s² is √((0.2² + 0.4²)/2) = 0.32 m/s², not 0.3.
+//! [`en12299`] gives the predicted EN 12299 values beside the measured ones.
 
+pub mod en12299;
 mod watch;
 
 pub use watch::{DefectWatch, WatchState};

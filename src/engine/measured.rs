@@ -12,6 +12,7 @@
 
 use crate::compare::{compare, Comparison, DefectWatch, PredictedWindow, WatchState};
 use crate::evaluate::RideReport;
+use crate::meter::en12299::LinearSample;
 use crate::meter::filter::RATE_RANGE_HZ;
 use crate::meter::stream::{Sample, StreamConfig};
 use crate::meter::{
@@ -178,14 +179,31 @@ impl MeasuredSide {
 pub fn sample_of(imu: &Imu) -> Sample {
     let accel = &imu.linear_acceleration_covariance;
     let rates = &imu.angular_velocity_covariance;
-    let known =
-        |cov: &[f64; 9], axis: usize| cov[0] != -1.0 && cov[4 * axis] < ABSENT_AXIS_VARIANCE;
     Sample {
         stamp_s: imu.header.stamp.to_nanos() as f64 * 1e-9,
         vertical_m_per_s2: known(accel, 2).then_some(imu.linear_acceleration.z),
         roll_rate_rad_per_s: known(rates, 0).then_some(imu.angular_velocity.x),
         pitch_rate_rad_per_s: known(rates, 1).then_some(imu.angular_velocity.y),
     }
+}
+
+/// The EN 12299 meter's sample from an IMU message: the three linear accelerations (REP 103
+/// body frame: x forward, y left, z up), absent by [`sample_of`]'s rule.
+pub fn linear_sample_of(imu: &Imu) -> LinearSample {
+    let accel = &imu.linear_acceleration_covariance;
+    let a = &imu.linear_acceleration;
+    LinearSample {
+        stamp_s: imu.header.stamp.to_nanos() as f64 * 1e-9,
+        longitudinal_m_per_s2: known(accel, 0).then_some(a.x),
+        lateral_m_per_s2: known(accel, 1).then_some(a.y),
+        vertical_m_per_s2: known(accel, 2).then_some(a.z),
+    }
+}
+
+/// Axis `axis` of a covariance's vector is measured: not the whole vector marked absent
+/// (element 0 = −1), nor this axis by its variance.
+fn known(cov: &[f64; 9], axis: usize) -> bool {
+    cov[0] != -1.0 && cov[4 * axis] < ABSENT_AXIS_VARIANCE
 }
 
 /// The window's status (RideMeasured's constants).
