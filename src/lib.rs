@@ -21,7 +21,8 @@
 //! - [`comfort`]: ISO 2631-1 weightings, band mean squares, comfort classes.
 //! - [`meter`]: the measured-vibration meter on plain accelerometer samples: the ISO 8041-1
 //!   weightings as digital filters at the sensor's rate, the stamps' time base, the ISO 2631-1
-//!   time-domain metrics per window, the measured comfort class by `comfort`'s rule.
+//!   time-domain metrics per window, the measured comfort class by `comfort`'s rule; EN 12299's
+//!   continuous and mean comfort (C_C, N_MV) from the three linear accelerations.
 //! - [`response`]: the per-load cache of transfer functions on a mode-adapted grid; PSDs and
 //!   line amplitudes at the operator point and of the car body.
 //! - [`evaluate`]: the one pipeline, operating point → `RideReport`, used by everything above.
@@ -32,7 +33,8 @@
 //!   speed/load history (gravity and angular rates as an IMU measures them).
 //! - [`compare`]: measured against predicted: the prediction integrated over the operating
 //!   points of a meter window (time-weighted mean squares), the ratio per axis, and the watch
-//!   that calls a lasting excess over the worst case a probable defect.
+//!   that calls a lasting excess over the worst case a probable defect; the predicted EN 12299
+//!   values (vertical; x and y are not in the model).
 //! - [`study`]: the parametric study of the thesis's chapter 5 and the optimal parameter sets
 //!   (one table row per design parameter in `study::parameter`); it computes, nothing more.
 //! - [`thesis`]: the thesis's numeric results (`config/thesis_results.yaml`, their one source).
