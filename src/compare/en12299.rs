@@ -160,6 +160,50 @@ pub fn predict(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::comfort::{mean_square, Spectrum};
+    use crate::params::Config;
+
+    /// At 60 km/h, full load: the track part, summed with the grid's own quadrature weights,
+    /// is the plain trapezoid of |Wb|²S on the same nodes (`comfort::mean_square`) within that
+    /// rule's O(h²) error on this grid (docs/model-notes.md: ≤ 1.5e-3 on an rms with a
+    /// 0.02 Hz step, so 3e-3 on a mean square); the wheel part is the lines' Wb mean square;
+    /// the percentile lies between the expected rms and the track percentile plus the wheel
+    /// lines' worst case; x and y are not in the model.
+    #[test]
+    fn the_vertical_prediction_is_the_wb_weighted_psd_and_lines() {
+        let mut evaluator = Evaluator::new(Config::mr73()).expect("evaluator");
+        let op = OperatingPoint {
+            speed_m_per_s: 60.0 / 3.6,
+            load_fraction: 1.0,
+        };
+        let p = predict(&mut evaluator, op).expect("prediction");
+        let AxisPrediction::Predicted(z) = p.vertical else {
+            panic!("vertical is predicted: {:?}", p.vertical);
+        };
+        let spectra = evaluator.spectra(op).expect("spectra");
+        let a = &evaluator.config().analysis;
+        let band = Band {
+            lo_hz: a.band_low_hz,
+            hi_hz: a.band_high_hz,
+        };
+        let i = Output::OperatorVertical.index();
+        let spectrum = Spectrum {
+            freq_hz: &spectra.grid_hz,
+            psd: &spectra.track_psd[i],
+        };
+        let track = mean_square(spectrum, band, Some(Weighting::Wb)).expect("trapezoid");
+        let rel = z.track_rms_m_per_s2.powi(2) / track - 1.0;
+        assert!(rel.abs() < 3e-3, "track mean square {rel:+.2e}");
+        let wheel =
+            line_mean_square(&spectra.wheel_lines[i], band, Some(Weighting::Wb)).expect("lines");
+        assert!((z.wheel_rms_m_per_s2.powi(2) / wheel - 1.0).abs() < 1e-12);
+        let total = z.track_rms_m_per_s2.powi(2) + z.wheel_rms_m_per_s2.powi(2);
+        assert!((z.rms_m_per_s2.powi(2) / total - 1.0).abs() < 1e-12);
+        assert!(z.p95_m_per_s2 > z.rms_m_per_s2, "{z:?}");
+        assert!(z.degrees_of_freedom > 0.0 && z.degrees_of_freedom.is_finite());
+        assert!(matches!(p.lateral, AxisPrediction::NotInModel { .. }));
+        assert!(matches!(p.longitudinal, AxisPrediction::NotInModel { .. }));
+    }
 
     /// Exact χ²_ν(0.95) from tables (Abramowitz & Stegun 26.8): ν = 2: 5.99146 (= 2·ln 20),
     /// 5: 11.0705, 30: 43.7730, 100: 124.342; Wilson-Hilferty within 1 %.
