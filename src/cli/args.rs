@@ -1,6 +1,7 @@
 //! Command-line arguments of `metro_ride` (clap). Speeds are km/h here, at the human edge
 //! (`--speed-kmh`), or m/s with `--speed-m-per-s`; everything inside the library is SI.
 
+use crate::model::{Body, Motion};
 use crate::params::{Config, DampingModel, WheelPhases};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
@@ -183,6 +184,14 @@ pub enum Command {
         /// Draw the vertical PSDs (log-log) with the wheel lines as markers.
         #[arg(long, value_name = "SVG")]
         plot: Option<PathBuf>,
+        /// The PSD of one body instead of the operator point: car, front-bogie, rear-bogie,
+        /// axle1..axle4 (at its mass centre, 0.1-40 Hz; default car when --axis is given).
+        #[arg(long, value_name = "BODY", value_parser = parse_body)]
+        body: Option<Body>,
+        /// The body's motion: vertical, pitch, roll or lateral (default vertical when --body is
+        /// given).
+        #[arg(long, value_name = "AXIS", value_parser = parse_motion)]
+        axis: Option<Motion>,
     },
     /// Metrics against speed, with the speeds where a wheel harmonic meets a mode.
     Sweep {
@@ -466,4 +475,18 @@ pub enum BagCommand {
         #[arg(value_name = "OUT_DIR")]
         out_dir: PathBuf,
     },
+}
+
+fn parse_body(s: &str) -> Result<Body, String> {
+    Body::from_key(s).ok_or_else(|| {
+        let keys: Vec<&str> = Body::ALL.iter().map(|b| b.key()).collect();
+        format!("unknown body {s:?}; one of {}", keys.join(", "))
+    })
+}
+
+fn parse_motion(s: &str) -> Result<Motion, String> {
+    Motion::from_key(s).ok_or_else(|| {
+        let keys: Vec<&str> = Motion::ALL.iter().map(|m| m.key()).collect();
+        format!("unknown axis {s:?}; one of {}", keys.join(", "))
+    })
 }

@@ -159,7 +159,12 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             speed,
             csv,
             plot,
-        } => psd::run(&common, &speed, csv.as_deref(), plot.as_deref()),
+            body,
+            axis,
+        } => match psd::body_request(body, axis) {
+            Some(dof) => psd::run_body(&common, &speed, dof?, csv.as_deref(), plot.as_deref()),
+            None => psd::run(&common, &speed, csv.as_deref(), plot.as_deref()),
+        },
         Command::Sweep {
             common,
             speed_kmh,

@@ -9,8 +9,9 @@ use crate::comfort::{assess, point_vibration_total_value, ComfortAssessment, Com
 use crate::excitation::track::{TrackError, TrackSpectrum};
 use crate::excitation::wheel::WheelExcitation;
 use crate::modal::{ModalError, ModalModel, Mode};
-use crate::model::{check_load, Model, ModelError};
+use crate::model::{check_load, Dof, Model, ModelError};
 use crate::params::Config;
+use crate::response::bodies::DofSpectrum;
 use crate::response::{MeanSquares, ResponseModel, Spectra};
 use serde::Serialize;
 
@@ -224,6 +225,30 @@ impl Evaluator {
             0.0
         };
         Ok(response.spectra(&self.track, track_speed, &lines, self.wheels.phases()))
+    }
+
+    /// Track PSDs on `grid_hz` and wheel lines (up to the grid's top) of each DOF in `dofs` at
+    /// `op` (`ResponseModel::dof_spectra`).
+    pub fn dof_spectra(
+        &mut self,
+        op: OperatingPoint,
+        dofs: &[Dof],
+        grid_hz: &[f64],
+    ) -> Result<Vec<DofSpectrum>, EvaluateError> {
+        self.check(op)?;
+        self.ensure_response(op.load_fraction)?;
+        let response = self.cached_response()?;
+        let top = grid_hz.last().copied().unwrap_or(0.0);
+        let lines = self.wheels.lines(op.speed_m_per_s, top);
+        let track_speed = self.track_speed(op.speed_m_per_s);
+        Ok(response.dof_spectra(
+            dofs,
+            grid_hz,
+            &self.track,
+            track_speed,
+            &lines,
+            self.wheels.phases(),
+        ))
     }
 
     /// The ride report at `op`.

@@ -131,20 +131,107 @@ impl fmt::Display for Wheel {
     }
 }
 
-/// A rigid body of the model.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// A rigid body of the model (named by [`Body::key`] in data files).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "String", into = "String")]
 pub enum Body {
     Axle(AxleId),
     Bogie(BogieId),
     Car,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+impl Body {
+    /// Every body: the car, the bogies front to rear, the axles 1 to 4.
+    pub const ALL: [Body; 7] = [
+        Body::Car,
+        Body::Bogie(BogieId::Front),
+        Body::Bogie(BogieId::Rear),
+        Body::Axle(AxleId::A1),
+        Body::Axle(AxleId::A2),
+        Body::Axle(AxleId::A3),
+        Body::Axle(AxleId::A4),
+    ];
+
+    /// The name at the human edges (`metro_ride psd --body`, the thesis data file).
+    pub fn key(self) -> &'static str {
+        match self {
+            Body::Car => "car",
+            Body::Bogie(BogieId::Front) => "front-bogie",
+            Body::Bogie(BogieId::Rear) => "rear-bogie",
+            Body::Axle(AxleId::A1) => "axle1",
+            Body::Axle(AxleId::A2) => "axle2",
+            Body::Axle(AxleId::A3) => "axle3",
+            Body::Axle(AxleId::A4) => "axle4",
+        }
+    }
+
+    /// Parses [`key`](Self::key), with `_` accepted for `-`.
+    pub fn from_key(s: &str) -> Option<Body> {
+        let s = s.trim().replace('_', "-");
+        Body::ALL
+            .into_iter()
+            .find(|b| b.key().eq_ignore_ascii_case(&s))
+    }
+}
+
+/// A body's motion (named by [`Motion::key`] in data files).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "String", into = "String")]
 pub enum Motion {
     Vertical,
     Lateral,
     Roll,
     Pitch,
+}
+
+impl Motion {
+    pub const ALL: [Motion; 4] = [
+        Motion::Vertical,
+        Motion::Pitch,
+        Motion::Roll,
+        Motion::Lateral,
+    ];
+
+    pub fn key(self) -> &'static str {
+        match self {
+            Motion::Vertical => "vertical",
+            Motion::Lateral => "lateral",
+            Motion::Roll => "roll",
+            Motion::Pitch => "pitch",
+        }
+    }
+
+    pub fn from_key(s: &str) -> Option<Motion> {
+        Motion::ALL
+            .into_iter()
+            .find(|m| m.key().eq_ignore_ascii_case(s.trim()))
+    }
+}
+
+impl TryFrom<String> for Body {
+    type Error = String;
+    fn try_from(s: String) -> Result<Body, String> {
+        Body::from_key(&s).ok_or_else(|| format!("unknown body {s:?}"))
+    }
+}
+
+impl From<Body> for String {
+    fn from(b: Body) -> String {
+        b.key().into()
+    }
+}
+
+impl TryFrom<String> for Motion {
+    type Error = String;
+    fn try_from(s: String) -> Result<Motion, String> {
+        Motion::from_key(&s).ok_or_else(|| format!("unknown motion {s:?}"))
+    }
+}
+
+impl From<Motion> for String {
+    fn from(m: Motion) -> String {
+        m.key().into()
+    }
 }
 
 /// A degree of freedom: a body and a motion.
@@ -163,6 +250,26 @@ pub enum Dof {
 }
 
 impl Dof {
+    /// The DOF of `body` in `motion`, if the model has it: the car has no lateral DOF (its
+    /// lateral motion is not in the 23), an axle no pitch (about
+    /// its own axis an axle spins, which the model does not carry).
+    pub fn of(body: Body, motion: Motion) -> Option<Dof> {
+        match (body, motion) {
+            (Body::Axle(a), Motion::Vertical) => Some(Dof::AxleVertical(a)),
+            (Body::Axle(a), Motion::Roll) => Some(Dof::AxleRoll(a)),
+            (Body::Axle(a), Motion::Lateral) => Some(Dof::AxleLateral(a)),
+            (Body::Axle(_), Motion::Pitch) => None,
+            (Body::Bogie(b), Motion::Vertical) => Some(Dof::BogieVertical(b)),
+            (Body::Bogie(b), Motion::Lateral) => Some(Dof::BogieLateral(b)),
+            (Body::Bogie(b), Motion::Roll) => Some(Dof::BogieRoll(b)),
+            (Body::Bogie(b), Motion::Pitch) => Some(Dof::BogiePitch(b)),
+            (Body::Car, Motion::Vertical) => Some(Dof::CarVertical),
+            (Body::Car, Motion::Roll) => Some(Dof::CarRoll),
+            (Body::Car, Motion::Pitch) => Some(Dof::CarPitch),
+            (Body::Car, Motion::Lateral) => None,
+        }
+    }
+
     /// Position in {q}.
     pub fn index(self) -> usize {
         match self {
@@ -297,6 +404,29 @@ mod tests {
         }
         assert_eq!(Dof::from_symbol("θ_c"), Some(Dof::CarRoll));
         assert_eq!(Dof::from_symbol("z_q"), None);
+    }
+
+    #[test]
+    fn body_and_motion_name_every_dof_once() {
+        let mut named: Vec<Dof> = Body::ALL
+            .into_iter()
+            .flat_map(|b| Motion::ALL.into_iter().filter_map(move |m| Dof::of(b, m)))
+            .collect();
+        for d in &named {
+            assert_eq!(Dof::of(d.body(), d.motion()), Some(*d));
+        }
+        named.sort_by_key(|d| d.index());
+        named.dedup();
+        assert_eq!(named.len(), N_DOF);
+        for b in Body::ALL {
+            assert_eq!(Body::from_key(b.key()), Some(b));
+        }
+        assert_eq!(
+            Body::from_key("front_bogie"),
+            Some(Body::Bogie(BogieId::Front))
+        );
+        assert_eq!(Body::from_key("axle5"), None);
+        assert_eq!(Motion::from_key("Pitch"), Some(Motion::Pitch));
     }
 
     #[test]

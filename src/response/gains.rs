@@ -120,8 +120,16 @@ impl ResponseModel {
 
     /// −ω²·(road FRF·displacement + tyre-force FRF·force) of each wheel at `line`'s frequency.
     pub(super) fn line_response(&self, o: Output, line: &WheelLine) -> [Complex64; N_WHEEL] {
+        self.line_response_of(&self.outputs[o.index()], line)
+    }
+
+    /// [`line_response`](Self::line_response) of any displacement output.
+    pub(super) fn line_response_of(
+        &self,
+        out: &crate::modal::ModalOutput,
+        line: &WheelLine,
+    ) -> [Complex64; N_WHEEL] {
         let w2 = (2.0 * std::f64::consts::PI * line.freq_hz).powi(2);
-        let out = &self.outputs[o.index()];
         let road = self.modal.road_frf(out, line.freq_hz);
         let force = self.modal.tyre_force_frf(out, line.freq_hz);
         std::array::from_fn(|j| {

@@ -17,9 +17,11 @@
 //! load. [`ResponseModel::track_psd`] and [`ResponseModel::wheel_lines`] (all four outputs,
 //! transfer functions computed on first use) serve the PSD plots, measured tracks and the tests.
 
+pub mod bodies;
 mod delay_classes;
 mod gains;
 pub mod grid;
+pub mod peaks;
 mod wheel_projection;
 
 use crate::comfort::{line_mean_square, Band, ComfortError, Line, Weighting};
@@ -288,8 +290,31 @@ impl ResponseModel {
     ) -> [Vec<f64>; N_OUTPUT] {
         let n = self.grid_hz.len();
         let mut psd: [Vec<f64>; N_OUTPUT] = std::array::from_fn(|_| vec![0.0; n]);
+        let accel_frf = self.accel_frf();
+        self.fill_track_power(
+            &self.grid_hz,
+            |i, o| accel_frf[i][o],
+            &mut psd,
+            track,
+            speed_m_per_s,
+            shares,
+        );
+        psd
+    }
+
+    /// Fills `psd[o][i]` with output o's track PSD at `grid_hz[i]` from its acceleration
+    /// transfer functions `frf_at(i, o)` to the 8 wheels (left untouched when standing).
+    fn fill_track_power(
+        &self,
+        grid_hz: &[f64],
+        frf_at: impl Fn(usize, usize) -> [Complex64; N_WHEEL],
+        psd: &mut [Vec<f64>],
+        track: &TrackSpectrum,
+        speed_m_per_s: f64,
+        shares: Option<&[[f64; 4]; 4]>,
+    ) {
         if !(speed_m_per_s > 0.0) {
-            return psd;
+            return;
         }
         // Equal rails under the power law: S(f) = S0 (v n0)^w / v · f^-w, with f^-w cached, and
         // the rail factors are √S(f) times fixed unit factors.
@@ -298,27 +323,28 @@ impl ResponseModel {
             _ => None,
         };
         let unit = rail_cholesky_factors(1.0, 1.0, self.coherence);
-        let accel_frf = self.accel_frf();
+        // f^-w is cached on the response's own grid only.
+        let cached = std::ptr::eq(grid_hz, self.grid_hz.as_slice());
         let level = same_law.map(|p| power_law_level(p, speed_m_per_s));
-        for (i, &f) in self.grid_hz.iter().enumerate() {
+        for (i, &f) in grid_hz.iter().enumerate() {
             let phasors = self.delays.phasors(f, speed_m_per_s);
             let (scale, factors) = match level {
-                Some(level) => (level * self.power_law.1[i], unit),
+                Some(level) if cached => (level * self.power_law.1[i], unit),
+                Some(level) => (level * inverse_power(f, self.power_law.0), unit),
                 None => {
                     let (s_left, s_right) = track.rail_temporal_psds(f, speed_m_per_s);
                     (1.0, rail_cholesky_factors(s_left, s_right, self.coherence))
                 }
             };
             for (o, out) in psd.iter_mut().enumerate() {
-                let frf = &accel_frf[i][o];
+                let frf = frf_at(i, o);
                 out[i] = scale
                     * match shares {
-                        None => factored_power(frf, &factors, &phasors),
-                        Some(shares) => shared_power(frf, &factors, &phasors, shares),
+                        None => factored_power(&frf, &factors, &phasors),
+                        Some(shares) => shared_power(&frf, &factors, &phasors, shares),
                     };
             }
         }
-        psd
     }
 
     /// A_oj on the grid for all four outputs, computed once on first use.
@@ -434,25 +460,10 @@ impl ResponseModel {
         };
         for line in lines {
             for o in Output::ALL {
-                let each = self.line_response(o, line);
-                let amplitude = match phases {
-                    WheelPhases::Independent => {
-                        each.iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt()
-                    }
-                    WheelPhases::Given | WheelPhases::Aligned => {
-                        each.iter().sum::<Complex64>().norm()
-                    }
-                };
-                let bound: f64 = each.iter().map(|x| x.norm()).sum();
-                let o = o.index();
-                out.chosen[o].push(Line {
-                    freq_hz: line.freq_hz,
-                    amplitude,
-                });
-                out.worst_case[o].push(Line {
-                    freq_hz: line.freq_hz,
-                    amplitude: bound,
-                });
+                let (chosen, worst_case) =
+                    combined_line(line.freq_hz, &self.line_response(o, line), phases);
+                out.chosen[o.index()].push(chosen);
+                out.worst_case[o.index()].push(worst_case);
             }
         }
         out
@@ -474,6 +485,23 @@ impl ResponseModel {
             wheel_lines_worst_case: wheel.worst_case,
         }
     }
+}
+
+/// One line's amplitude from each wheel's complex part, combined by `phases`, and its bound over
+/// all wheel angles (the parts' magnitudes summed).
+fn combined_line(freq_hz: f64, each: &[Complex64; N_WHEEL], phases: WheelPhases) -> (Line, Line) {
+    let amplitude = match phases {
+        WheelPhases::Independent => each.iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt(),
+        WheelPhases::Given | WheelPhases::Aligned => each.iter().sum::<Complex64>().norm(),
+    };
+    let bound: f64 = each.iter().map(|x| x.norm()).sum();
+    (
+        Line { freq_hz, amplitude },
+        Line {
+            freq_hz,
+            amplitude: bound,
+        },
+    )
 }
 
 /// ℓ(v) = S0 (v n0)^w / v: the power law's temporal PSD is ℓ(v)·f^-w.
