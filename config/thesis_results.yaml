@@ -136,6 +136,134 @@ mode_statements:
      parameter: bogie_mass, level: 120,
      wording: "due to 20% increase in bogie mass, bogie vertical mode natural frequency becomes same as tire rolling frequency (near 6 Hz)"}
 
+# Peak frequencies the chapter-4 text states for its figures (Figs. 4.1-4.20), as printed: `hz` are
+# strings so the printed digits give the reading precision (half a unit of the last digit: "2.3"
+# ± 0.05 Hz, "6" ± 0.5 Hz). `quantity` is what the figure shows:
+#   transmissibility   |q/z_o| to identical vertical inputs at all eight wheels (sec. 4.2.1)
+#   track              acceleration PSD due to the track roughness alone (sec. 4.3, 60 km/h)
+#   unbalance          acceleration PSD due to the wheels' mass unbalance alone (sec. 4.4)
+#   non_uniformity     acceleration PSD due to the tyres' radius variations alone (sec. 4.5)
+#   excitation         the tyres' radius variation as an effective input (Fig. 4.11; no body)
+#   total              track and wheel defects together (sec. 4.6, the figures against the field data)
+# `bodies`: car, front-bogie, rear-bogie, axle1..axle4 (the figures' "front bogie", "front axle");
+# `axis`: vertical, roll or pitch. `reading: each` = every listed body shows every peak (a row per
+# body and peak); `any` = "the responses exhibit peaks at ..." without saying which (a row per
+# peak, the nearest peak of any listed body's curve). `source: measured` = the field data's peak.
+# `untestable` (when given): why no rigid 23-DOF model can show that peak (the row says so).
+figure_peaks:
+  - {section: "4.2.1", figure: "4.1", quantity: transmissibility, bodies: [car, front-bogie, axle1], axis: vertical,
+     reading: any, source: model, hz: ["2.3", "6"],
+     wording: "Figure 4.1 presents the magnitude transfer function of car body, front bogie and front axle in the vertical mode, which reveals peak magnitudes near the car bounce and bogie bounce frequencies of 2.3 and 6 Hz, respectively"}
+  - {section: "4.2.1", figure: "4.1", quantity: transmissibility, bodies: [car], axis: vertical,
+     reading: each, source: model, hz: ["2.3"],
+     wording: "The peak magnitude of car body response at the frequency of 2.3 Hz is higher than those of the bogie and the axle"}
+  - {section: "4.2.1", figure: "4.1", quantity: transmissibility, bodies: [front-bogie, axle1], axis: vertical,
+     reading: each, source: model, hz: ["6"],
+     wording: "The bogie and axle responses show near identical magnitudes at a frequency of 6 Hz (vertical mode resonance of the bogie)"}
+  - {section: "4.2.1", figure: "4.1", quantity: transmissibility, bodies: [axle1], axis: vertical,
+     reading: each, source: model, hz: ["21"],
+     wording: "The axle bounce response also reveals a small magnitude peak near 21 Hz, which corresponds to the front axle roll mode"}
+  - {section: "4.2.1", figure: "4.2", quantity: transmissibility, bodies: [car, front-bogie, axle1], axis: roll,
+     reading: any, source: model, hz: ["1", "2.3", "9.7", "21"],
+     wording: "The responses exhibit peaks near 1, 2.3, 9.7, and 21 Hz, which correspond to resonant frequencies associated with car body roll, car body vertical, bogie roll and axle roll modes, respectively"}
+  - {section: "4.2.1", figure: "4.2", quantity: transmissibility, bodies: [car], axis: roll,
+     reading: each, source: model, hz: ["1", "2.3"],
+     wording: "The magnitude of car body roll transfer function near the roll mode frequency (1 Hz) is significantly larger ... The car body roll response near its vertical mode frequency (2.3 Hz) is also considerably large"}
+  - {section: "4.2.1", figure: "4.2", quantity: transmissibility, bodies: [front-bogie, axle1], axis: roll,
+     reading: any, source: model, hz: ["9", "16"],
+     wording: "Strong couplings are also evident in bogie and axle roll response as it is evident from their comparable peak magnitudes at frequencies of 9 Hz and 16 Hz, corresponding to bogie and axle roll modes, respectively",
+     note: "the same paragraph gives 9.7 and 21 Hz for these two modes"}
+  - {section: "4.2.1", figure: "4.3", quantity: transmissibility, bodies: [car, front-bogie], axis: pitch,
+     reading: any, source: model, hz: ["2.3", "2.9", "4.5", "6", "26.6"],
+     wording: "The responses exhibit peaks at 2.3, 2.9, 4.5, 6 and 26.6 Hz, which correspond to resonant frequencies associated with car body vertical, car body pitch, bogie pitch, bogie vertical and axle vertical modes"}
+  - {section: "4.2.1", figure: "4.3", quantity: transmissibility, bodies: [car], axis: pitch,
+     reading: each, source: model, hz: ["2.3", "2.9", "6"],
+     wording: "Car pitch transfer function shows small magnitude peaks around 2.3 and 2.9 Hz, corresponding to car bounce and car pitch modes respectively. Peak response at 6 Hz is also visible in car pitch transfer function"}
+  - {section: "4.2.1", figure: "4.3", quantity: transmissibility, bodies: [front-bogie], axis: pitch,
+     reading: each, source: model, hz: ["2.3", "4.5", "6", "26.6"],
+     wording: "Bogie pitch transfer function demonstrates strong coupling between car bounce and bogie pitch modes, which is evident from high magnitude peaks appearing at 2.3 and 4.5 Hz ... Bogie response also reveals peaks at 6 Hz and 26.6 Hz, corresponding to bogie and axle bounce modes, respectively"}
+  - {section: "4.3", figure: "4.5", quantity: track, bodies: [car, front-bogie, axle1], axis: vertical,
+     reading: each, source: model, hz: ["2.3", "6.25"],
+     wording: "The vertical acceleration response of the car body, bogie and axle clearly show large peaks corresponding to vertical mode resonances of the car (2.3 Hz) and the bogie (6.25 Hz)"}
+  - {section: "4.3", figure: "4.5", quantity: track, bodies: [front-bogie, axle1], axis: vertical,
+     reading: each, source: model, hz: ["2.9", "4.5"],
+     wording: "The responses also exhibit peaks corresponding to car and bogie pitch modes (2.9 and 4.5 Hz). These peaks are particularly evident in the bogie and axle acceleration responses"}
+  - {section: "4.3", figure: "4.5", quantity: track, bodies: [front-bogie, axle1], axis: vertical,
+     reading: any, source: model, hz: ["21"],
+     wording: "Both the bogie and axle vertical responses also exhibit secondary peaks in the 16-26 Hz range. A relatively larger magnitude peak is observed near the axle vertical mode frequency of 21 Hz"}
+  - {section: "4.3", figure: "4.5", quantity: track, bodies: [axle1], axis: vertical,
+     reading: each, source: model, hz: ["16", "26"],
+     wording: "The axle acceleration response also exhibit peaks near its roll mode frequency (16 Hz) and vertical mode frequency of rear bogie axles (26 Hz)"}
+  - {section: "4.3", figure: "4.6", quantity: track, bodies: [car, front-bogie, axle1], axis: roll,
+     reading: any, source: model, hz: ["9.7", "16.4"],
+     wording: "The results show considerably higher magnitudes of roll acceleration at relatively higher frequencies of 9.7 and 16.4 Hz, corresponding to bogie and axle roll resonant frequencies, respectively"}
+  - {section: "4.3", figure: "4.6", quantity: track, bodies: [car], axis: roll,
+     reading: each, source: model, hz: ["1", "2.3", "9.7"],
+     wording: "Car body roll response reveals high magnitude near 1 Hz with other peaks visible at 2.3 Hz and 9.7 Hz with decreasing order of magnitudes, respectively"}
+  - {section: "4.3", figure: "4.6", quantity: track, bodies: [front-bogie], axis: roll,
+     reading: each, source: model, hz: ["1", "9.7", "25.2"],
+     wording: "The bogie acceleration response shows high roll response at 1, 9.7 and 25.2 Hz, corresponding to car body roll, bogie roll and axle roll resonant frequencies, respectively"}
+  - {section: "4.3", figure: "4.6", quantity: track, bodies: [axle1], axis: roll,
+     reading: each, source: model, hz: ["1", "9.7", "16.4", "25.2"],
+     wording: "The axle roll response reveal major peaks at 1, 9.7, 16.4 and 25.2 Hz, which correspond to car body roll, bogie roll, front axle roll and rear bogie's axle roll modes",
+     note: "the text also reads the field data's front axle roll mode as 16-18 Hz, a range, not a peak"}
+  - {section: "4.3", figure: "4.7", quantity: track, bodies: [car], axis: pitch,
+     reading: each, source: model, hz: ["2.3", "2.9", "4.5", "6.3"],
+     wording: "The car body pitch acceleration response exhibit peaks near 2.3, 2.9, 4.5 and 6.3 Hz, corresponding to car body vertical, car body pitch, bogie pitch and bogie vertical modes, respectively"}
+  - {section: "4.3", figure: "4.7", quantity: track, bodies: [front-bogie], axis: pitch,
+     reading: each, source: model, hz: ["4.5", "9.6", "16.4", "21.9"],
+     wording: "Bogie pitch acceleration response reveals single large peak at 4.5 Hz, which corresponds to bogie pitch mode. The response peaks of considerably smaller magnitudes are also observed at 9.6, 16.4 and 21.9 Hz"}
+  - {section: "4.4", figure: "4.8", quantity: unbalance, bodies: [car], axis: vertical,
+     reading: each, source: model, hz: ["6"],
+     wording: "Force due to mass-unbalance is modeled by a deterministic function with a single frequency component occurring at tire angular frequency of 6 Hz. The response PSD thus exhibits a single peak at 6 Hz"}
+  - {section: "4.4", figure: "4.9", quantity: unbalance, bodies: [axle1], axis: vertical,
+     reading: each, source: model, hz: ["6"],
+     wording: "The response PSD thus exhibits a single peak at 6 Hz. The unbalance force directly affects the axle response which is clear from the high magnitude peak appearing in axle vertical response"}
+  - {section: "4.5", figure: "4.11", quantity: excitation, bodies: [], axis: vertical,
+     reading: any, source: model, hz: ["6"],
+     wording: "The acceleration PSD, derived at a forward speed of 60km/h, reveals peaks at 6 Hz and at frequency multiples of tire angular frequency of 6 Hz"}
+  - {section: "4.5", figure: "4.12", quantity: non_uniformity, bodies: [car, front-bogie, axle1], axis: vertical,
+     reading: each, source: model, hz: ["6"],
+     wording: "The vertical acceleration responses of the car body, bogie and axle reveal high magnitude peaks at 6 Hz, which corresponds to the primary component of the excitation force"}
+  - {section: "4.5", figure: "4.12", quantity: non_uniformity, bodies: [front-bogie, axle1], axis: vertical,
+     reading: each, source: model, hz: ["2.3", "2.9"],
+     wording: "Both bogie and axle responses reveal peaks near car body vertical (2.3 Hz) and car body pitch (2.9 Hz) mode frequencies",
+     untestable: "the thesis spreads the tyres' radius variation into a broadband PSD (Fig. 4.11) whose tails excite the resonances below the rolling frequency; the model's out-of-roundness is lines at k·f_w (k ≥ 1) alone, which cannot put a peak below f_w"}
+  - {section: "4.5", figure: "4.12", quantity: non_uniformity, bodies: [axle1], axis: vertical,
+     reading: each, source: model, hz: ["4.5"],
+     wording: "while the axle response shows an additional peak at bogie pitch resonant frequency (4.5 Hz)",
+     untestable: "the thesis spreads the tyres' radius variation into a broadband PSD (Fig. 4.11) whose tails excite the resonances below the rolling frequency; the model's out-of-roundness is lines at k·f_w (k ≥ 1) alone, which cannot put a peak below f_w"}
+  - {section: "4.6", figure: "4.13", quantity: total, bodies: [car], axis: vertical,
+     reading: each, source: model, hz: ["2.3", "6"],
+     wording: "The measured as well as experimental car body responses show high magnitude peaks near 2.3 and 6 Hz, which are the vertical mode natural frequencies of car body and bogie",
+     note: "'measured as well as experimental' read as the model and the measurement (both are compared in Fig. 4.13)"}
+  - {section: "4.6", figure: "4.13", quantity: total, bodies: [car], axis: vertical,
+     reading: each, source: measured, hz: ["10"],
+     wording: "During experiments conducted on the metro vehicle it was determined that the vertical bending mode of the car body occurs near 10 Hz. Although the model vertical responses do not show peaks around 10 Hz, the experimental results show a number of peaks in the 10-15 Hz range",
+     untestable: "a bending mode of the car body frame: the model's car body is rigid (23 rigid-body DOFs)"}
+  - {section: "4.6", figure: "4.16", quantity: total, bodies: [car], axis: roll,
+     reading: each, source: model, hz: ["1.04"],
+     wording: "The model results for car body roll response (Fig. 4.16) reveals peak at 1.04 Hz, corresponding to the resonant frequency of car body roll mode"}
+  - {section: "4.6", figure: "4.17-4.18", quantity: total, bodies: [front-bogie, axle1], axis: roll,
+     reading: each, source: model, hz: ["1", "4.5", "6", "9.6", "16.4", "26.6"],
+     wording: "Peaks near 1, 4.5, 6, 9.6, 16.4 and 26.6 Hz could be observed in both the model and experimental acceleration response PSD of bogie (Fig.4.17) and axle roll (Fig. 4.18), these peaks correspond to car body roll, bogie pitch, bogie vertical, bogie roll, axle roll and axle vertical modes, respectively"}
+  - {section: "4.6", figure: "4.19", quantity: total, bodies: [car], axis: pitch,
+     reading: each, source: model, hz: ["2.3", "3", "4.5", "6.7"],
+     wording: "Car body pitch model response peaks near 2.3, 3, 4.5 and 6.7 Hz, corresponding to car vertical, car pitch, bogie pitch and bogie vertical modes, respectively"}
+  - {section: "4.6", figure: "4.19", quantity: total, bodies: [car], axis: pitch,
+     reading: each, source: measured, hz: ["4.5", "6"],
+     wording: "while the experimental response reveals higher magnitude peaks at 4.5, 6 and 10 Hz"}
+  - {section: "4.6", figure: "4.19", quantity: total, bodies: [car], axis: pitch,
+     reading: each, source: measured, hz: ["10"],
+     wording: "while the experimental response reveals higher magnitude peaks at 4.5, 6 and 10 Hz ... The same trend could also be seen in the car pitch response (Fig. 4.19), attributed to frame bending",
+     untestable: "a bending mode of the car body frame: the model's car body is rigid (23 rigid-body DOFs)"}
+  - {section: "4.6", figure: "4.20", quantity: total, bodies: [front-bogie], axis: pitch,
+     reading: each, source: model, hz: ["4.5", "6.2"],
+     wording: "The analytical response shows major response peaks at 4.5 and 6.2 Hz, corresponding to bogie pitch and bogie bounce modes respectively"}
+  - {section: "4.6", figure: "4.20", quantity: total, bodies: [front-bogie], axis: pitch,
+     reading: each, source: model, hz: ["16", "21"],
+     wording: "Peaks of relatively smaller magnitude when compared with experimental results could also be observed near 16 and 21 Hz, corresponding to axle roll and bounce modes, respectively"}
+
 # The tyre rolling ("angular speed") frequency f_w the thesis states at a speed. With its tyre
 # radius r these imply r = v/(2π f_w) = 0.442-0.491 m, so the statements are not consistent with
 # one radius; the model uses vehicle.tyre.radius_m (the thesis's r = 0.45 m, sec. 2.4.3).
@@ -162,6 +290,14 @@ wheel_frequency:
 #   small: every listed level is within 5 % of the last one.
 # Levels are km/h for speed and % for load.
 operating:
+  - section: "5.3.1"
+    figure: "5.1(a)"
+    group: speed
+    wording: "Figure 5.1 (a) illustrates effect of vehicle speed on the overall rms acceleration at operator level in vertical, roll and pitch directions. With increasing speed overall rms acceleration must also increase due to increase in unbalance force."
+    reading: "the overall rms of each axis the figure shows (vertical, roll, pitch) rises from 45 to 60 to 75 km/h"
+    alternative: "an expectation about the unbalance part alone (its force grows with v²), not a reading of the figure: the same paragraph has the vertical rms at 45 km/h above that at 60 km/h and the roll rms falling with speed"
+    claims:
+      - {axes: [vertical, roll, pitch], measures: [overall], claim: increasing, levels: [45, 60, 75]}
   - section: "5.3.1"
     figure: "5.1(a)"
     group: speed

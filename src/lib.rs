@@ -23,7 +23,9 @@
 //!   weightings as digital filters at the sensor's rate, the stamps' time base, the ISO 2631-1
 //!   time-domain metrics per window, the measured comfort class by `comfort`'s rule.
 //! - [`response`]: the per-load cache of transfer functions on a mode-adapted grid; PSDs and
-//!   line amplitudes at the operator point and of the car body.
+//!   line amplitudes at the operator point and of the car body, and of any body's DOF on any
+//!   frequencies (`bodies`, with the transmissibilities of Figs. 4.1-4.3); the peak finder and
+//!   its stated rule (`peaks`).
 //! - [`evaluate`]: the one pipeline, operating point → `RideReport`, used by everything above.
 //! - [`advice`] and [`exposure`]: the speed band with the lowest predicted rms (with resonance
 //!   warnings), and the operator's daily exposure A(8).
@@ -35,7 +37,8 @@
 //!   that calls a lasting excess over the worst case a probable defect.
 //! - [`study`]: the parametric study of the thesis's chapter 5 and the optimal parameter sets
 //!   (one table row per design parameter in `study::parameter`); it computes, nothing more.
-//! - [`thesis`]: the thesis's numeric results (`config/thesis_results.yaml`, their one source).
+//! - [`thesis`]: the thesis's numeric results (`config/thesis_results.yaml`, their one source),
+//!   the chapter-4 figures' stated peaks among them.
 //! - [`verdict`]: the rules that judge a model value against a thesis result, each tolerance
 //!   with its reason, and when a comparison cannot test the model or restates a calibration.
 //! - [`validate`] and [`study_report`]: the model against every thesis number

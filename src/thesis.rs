@@ -34,6 +34,7 @@ pub struct ThesisResults {
     pub table_2_1: Table21,
     pub table_4_3: Table43,
     pub mode_statements: Vec<ModeStatement>,
+    pub figure_peaks: Vec<FigurePeaks>,
     pub wheel_frequency: Vec<WheelFrequency>,
     pub operating: Vec<OperatingStatement>,
     pub load_model: LoadModelFacts,
@@ -117,6 +118,93 @@ pub struct ModeStatement {
     pub parameter: Option<Parameter>,
     #[serde(default)]
     pub level: Option<u32>,
+}
+
+/// A frequency as the text prints it: the value and half a unit of its last printed digit, the
+/// precision the text can be read to ("2.3" is 2.3 ± 0.05 Hz, "6" is 6 ± 0.5 Hz).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "String", into = "String")]
+pub struct PrintedHz {
+    pub hz: f64,
+    /// Digits after the decimal point as printed.
+    pub decimals: u32,
+}
+
+impl PrintedHz {
+    /// Half a unit of the last printed digit (Hz).
+    pub fn precision_hz(&self) -> f64 {
+        0.5 * 10f64.powi(-(self.decimals as i32))
+    }
+}
+
+impl TryFrom<String> for PrintedHz {
+    type Error = String;
+    fn try_from(s: String) -> Result<PrintedHz, String> {
+        let t = s.trim();
+        let ok = !t.is_empty()
+            && t.chars().all(|c| c.is_ascii_digit() || c == '.')
+            && t.matches('.').count() <= 1
+            && !t.ends_with('.');
+        let hz: f64 = t
+            .parse()
+            .ok()
+            .filter(|v: &f64| ok && *v > 0.0)
+            .ok_or_else(|| format!("{s:?} is not a printed frequency (digits, one point)"))?;
+        let decimals = t.split_once('.').map_or(0, |(_, d)| d.len() as u32);
+        Ok(PrintedHz { hz, decimals })
+    }
+}
+
+impl From<PrintedHz> for String {
+    fn from(p: PrintedHz) -> String {
+        format!("{:.*}", p.decimals as usize, p.hz)
+    }
+}
+
+/// What a chapter-4 figure shows (`figure_peaks` in the data file).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PeakQuantity {
+    /// |q/z_o| to identical vertical inputs at all wheels (sec. 4.2.1).
+    Transmissibility,
+    /// The acceleration PSD due to the track alone (sec. 4.3).
+    Track,
+    /// Due to the wheels' mass unbalance alone (sec. 4.4).
+    Unbalance,
+    /// Due to the tyres' radius variations alone (sec. 4.5).
+    NonUniformity,
+    /// The radius variation as an effective input (Fig. 4.11), no body.
+    Excitation,
+    /// Track and wheel defects together (sec. 4.6).
+    Total,
+}
+
+/// Whether each listed body shows each peak, or the curves together do.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PeakReading {
+    Each,
+    Any,
+}
+
+/// Peak frequencies the text states for one chapter-4 figure.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FigurePeaks {
+    pub section: String,
+    pub figure: String,
+    pub quantity: PeakQuantity,
+    pub bodies: Vec<crate::model::Body>,
+    pub axis: crate::model::Motion,
+    pub reading: PeakReading,
+    pub source: FrequencySource,
+    pub hz: Vec<PrintedHz>,
+    pub wording: String,
+    #[serde(default)]
+    pub note: Option<String>,
+    /// Why the model cannot show these peaks, when it cannot.
+    #[serde(default)]
+    pub untestable: Option<String>,
 }
 
 /// A tyre rolling frequency stated at a speed.
@@ -481,6 +569,21 @@ impl ThesisResults {
                 ));
             }
         }
+        for (i, p) in self.figure_peaks.iter().enumerate() {
+            let bodies_ok = if p.quantity == PeakQuantity::Excitation {
+                p.bodies.is_empty()
+            } else {
+                !p.bodies.is_empty()
+                    && p.bodies
+                        .iter()
+                        .all(|b| crate::model::Dof::of(*b, p.axis).is_some())
+            };
+            if !bodies_ok || p.hz.is_empty() {
+                return bad(format!(
+                    "figure_peaks[{i}]: every body must have the axis as a DOF (none for the excitation), and hz must not be empty"
+                ));
+            }
+        }
         for (i, s) in self.design.iter().enumerate() {
             for (j, c) in s.claims.iter().enumerate() {
                 check_design_claim(c, &format!("design[{i}].claims[{j}]"))?;
@@ -591,6 +694,30 @@ mod tests {
                 row.label
             );
         }
+    }
+
+    #[test]
+    fn printed_frequencies_keep_their_precision() {
+        let p = PrintedHz::try_from("26.6".to_string()).expect("valid");
+        assert_eq!((p.hz, p.decimals), (26.6, 1));
+        assert!((p.precision_hz() - 0.05).abs() < 1e-15);
+        let p = PrintedHz::try_from("6".to_string()).expect("valid");
+        assert_eq!(p.precision_hz(), 0.5);
+        assert_eq!(
+            String::from(PrintedHz::try_from("6.25".to_string()).expect("valid")),
+            "6.25"
+        );
+        for bad in ["", "6.", "1e3", "-2", "2.3.1", "0"] {
+            assert!(PrintedHz::try_from(bad.to_string()).is_err(), "{bad:?}");
+        }
+        // The data file's peaks: a body without the axis as a DOF is refused.
+        let text = THESIS_RESULTS_YAML.replacen(
+            "bodies: [car], axis: pitch,",
+            "bodies: [axle1], axis: pitch,",
+            1,
+        );
+        assert!(ThesisResults::from_yaml_str(&text).is_err());
+        assert!(ThesisResults::embedded().figure_peaks.len() >= 30);
     }
 
     #[test]

@@ -655,3 +655,66 @@ fn shipped_modal_ratios_are_table_4_3() {
         assert_eq!(known.as_deref(), Some(r.family.as_str()));
     }
 }
+
+// ------------------------------------------------------------------------- chapter-4 peaks
+
+#[test]
+fn every_chapter_4_peak_has_its_row_and_agrees_only_within_its_printed_digit() {
+    use metro_ride::thesis::PeakReading;
+    let (rows, v) = (rows(), validation());
+    let peak_rows: Vec<&Row> = rows
+        .iter()
+        .filter(|r| r.place().starts_with("Fig. 4."))
+        .collect();
+    // A row per stated peak, per body when the text says each body shows it, in the data
+    // file's order.
+    let mut at = 0;
+    for entry in &v.thesis.figure_peaks {
+        let per_peak = match entry.reading {
+            PeakReading::Each if !entry.bodies.is_empty() => entry.bodies.len(),
+            _ => 1,
+        };
+        for _ in 0..per_peak {
+            for stated in &entry.hz {
+                let row = peak_rows
+                    .get(at)
+                    .unwrap_or_else(|| panic!("no row for Fig. {} {}", entry.figure, stated.hz));
+                at += 1;
+                assert!(
+                    row.place().starts_with(&format!("Fig. {} ", entry.figure)),
+                    "{row:?}"
+                );
+                // The tolerance from the digits as the data file prints them: half a unit of
+                // the last one, and half of the 0.01 Hz grid step.
+                let printed = String::from(*stated);
+                let decimals = printed.split_once('.').map_or(0, |(_, d)| d.len());
+                let tolerance = 0.5 * 10f64.powi(-(decimals as i32)) + 0.005;
+                for i in 0..v.runs.len() {
+                    let verdict = row.verdict(i);
+                    if entry.untestable.is_some() {
+                        assert_eq!(verdict, "not testable", "{row:?}");
+                        continue;
+                    }
+                    let cell = &row.cells[3 + i];
+                    if verdict == "agrees" {
+                        let ours: f64 = cell
+                            .split_whitespace()
+                            .next()
+                            .and_then(|x| x.parse().ok())
+                            .unwrap_or_else(|| panic!("no number in {cell:?}"));
+                        // Ours is printed to 0.01 Hz (a wheel line's frequency is off the grid).
+                        assert!(
+                            (ours - stated.hz).abs() <= tolerance + 0.005,
+                            "{row:?}: {ours} against {} ± {tolerance}",
+                            stated.hz
+                        );
+                    }
+                    if cell.starts_with("no peak") {
+                        assert_ne!(verdict, "agrees", "{row:?}");
+                    }
+                }
+            }
+        }
+    }
+    assert_eq!(at, peak_rows.len(), "rows without a stated peak");
+}

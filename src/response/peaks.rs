@@ -35,7 +35,7 @@ pub struct PeakRule {
 
 impl PeakRule {
     /// How the thesis's chapter-4 peaks are read here. 3 dB: the half-power criterion of the
-    /// mode rows (`crate::verdict`), a bump that does not fall to half its power before
+    /// validation's mode rows (their ±ζ·f), a bump that does not fall to half its power before
     /// something higher is a shoulder of that, not a peak with a frequency of its own. 0.1 Hz:
     /// the finest step the text prints its peak frequencies in ("2.3", "26.6 Hz"), so two
     /// maxima closer than that are one peak to its reader.

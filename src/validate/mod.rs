@@ -6,7 +6,8 @@
 //! full load, the operating points of secs. 5.3.1-5.3.2 (one evaluator), the 28 design cases of
 //! secs. 5.3.3-5.3.16 with the nominal design and the discrete optimal set of sec. 5.4 (the
 //! study's own [`crate::study::run_cases`] and [`crate::study::optimise::discrete_optimum`]), and
-//! the modes of the few parameter changes whose frequencies the text states. The study's
+//! the modes of the few parameter changes whose frequencies the text states, and the curves of
+//! the chapter-4 figures with their peaks ([`figures`]). The study's
 //! continuous optimum is not run: the thesis has no counterpart, and it would triple the time.
 //! Besides the variants, the load model is shown under both readings of Table 4.1's car body mass
 //! (loaded car, the default, or empty car).
@@ -15,6 +16,7 @@
 //! of work, not of results), and [`report::markdown`] prints fixed digits, so the report is
 //! byte-stable for a given configuration and build.
 
+pub mod figures;
 pub mod report;
 
 use crate::comfort::ComfortError;
@@ -27,6 +29,7 @@ use crate::study::{run_cases, CaseResult, Evaluation, Metrics, StudyError, Study
 use crate::thesis::{family, OperatingGroup, ThesisError, ThesisResults, THESIS_RESULTS_YAML};
 use crate::units::KMH_PER_M_PER_S;
 use crate::verdict::Precision;
+use figures::FigureCurve;
 use indicatif::ProgressBar;
 use std::path::{Path, PathBuf};
 
@@ -56,6 +59,8 @@ pub enum ValidateError {
     },
     #[error("comfort class: {0}")]
     Comfort(#[from] ComfortError),
+    #[error(transparent)]
+    Peaks(#[from] crate::response::peaks::PeakError),
     #[error("{path}: {source}")]
     Io {
         path: PathBuf,
@@ -174,6 +179,8 @@ pub struct VariantRun {
     pub cases: Vec<CaseResult>,
     /// The discrete optimal set of sec. 5.4.
     pub discrete: Optimum,
+    /// The curves of each `figure_peaks` entry (its bodies in order), with their peaks.
+    pub figure_curves: Vec<Vec<FigureCurve>>,
 }
 
 impl VariantRun {
@@ -312,6 +319,13 @@ pub fn run_variant(
         statement_modes.push(list);
     }
 
+    let figure_curves = figures::figure_curves(
+        &mut evaluator,
+        &thesis.figure_peaks,
+        settings.design_load,
+        &key,
+    )?;
+
     let (nominal, cases) =
         run_cases(&variant.config, settings, &ProgressBar::hidden()).map_err(study_err)?;
     let discrete =
@@ -325,6 +339,7 @@ pub fn run_variant(
         nominal,
         cases,
         discrete,
+        figure_curves,
     })
 }
 

@@ -198,6 +198,14 @@ pub fn tolerances(p: &Precision) -> Vec<Tolerance> {
             reason: "the half-power half-bandwidth of that resonance: within it the two peaks overlap above half power, so they are the same resonance to any input; a measured peak is that wide, so the thesis could not read it closer",
         },
         Tolerance {
+            kind: "peak frequency of a chapter-4 figure (Figs. 4.1-4.20), the model's nearest peak",
+            tolerance: format!(
+                "±(half a unit of the last digit printed + half our grid step, {} Hz): ±0.055 Hz for \"2.3\", ±0.505 Hz for \"6\"",
+                0.5 * PEAK_GRID_STEP_HZ
+            ),
+            reason: "the text prints its peaks to that digit, so it cannot have read them closer; our peak lies on the 0.01 Hz grid, within half a step of the curve's maximum. A peak is a local maximum at least 3 dB above its col, maxima closer than 0.1 Hz merged (`response::peaks`); none within the tolerance differs",
+        },
+        Tolerance {
             kind: "tyre rolling frequency f_w = v/(2πr)",
             tolerance: "±half a unit of the last digit printed (0.5 Hz for \"6 Hz\", 0.05 Hz for \"4.5 Hz\")".into(),
             reason: "r = 0.45 m is the thesis's own (sec. 2.4.3), so the only slack is the thesis's rounding",
@@ -258,6 +266,19 @@ pub fn half_bandwidth_hz(hz: f64, zeta: f64) -> f64 {
 /// A mode frequency (Hz) against the thesis's, within that resonance's half-bandwidth.
 pub fn frequency(ours: f64, thesis: f64, thesis_zeta: f64) -> Verdict {
     within(ours, thesis, half_bandwidth_hz(thesis, thesis_zeta))
+}
+
+/// The step of the grid the chapter-4 peaks are found on (Hz).
+pub const PEAK_GRID_STEP_HZ: f64 = crate::response::bodies::SpectrumGrid::THESIS_FIGURES.step_hz;
+
+/// A stated peak frequency (Hz, printed to `precision_hz`) against the model's nearest peak of
+/// the same quantity: agrees within the printed precision plus half our grid step; no peak at all
+/// differs.
+pub fn peak_frequency(ours: Option<f64>, stated: f64, precision_hz: f64) -> Verdict {
+    match ours {
+        Some(ours) => within(ours, stated, precision_hz + 0.5 * PEAK_GRID_STEP_HZ),
+        None => Verdict::Differs,
+    }
 }
 
 /// A tyre rolling frequency (Hz) against the thesis's as printed.

@@ -333,3 +333,16 @@ fn a_claim_of_several_rows_agrees_only_when_every_tested_row_does() {
     assert_eq!(Verdict::overall([NotAvailable]), NotAvailable);
     assert_eq!(Verdict::overall([]), NotAvailable);
 }
+
+#[test]
+fn a_peak_agrees_within_the_printed_digit_and_half_a_grid_step() {
+    // "2.3" is 2.3 ± 0.05 Hz, and our peak sits within 0.005 Hz of the curve's maximum.
+    assert_eq!(peak_frequency(Some(2.354), 2.3, 0.05), Verdict::Agrees);
+    assert_eq!(peak_frequency(Some(2.246), 2.3, 0.05), Verdict::Agrees);
+    assert_eq!(peak_frequency(Some(2.36), 2.3, 0.05), Verdict::Differs);
+    // "6" is read to half a hertz.
+    assert_eq!(peak_frequency(Some(5.6), 6.0, 0.5), Verdict::Agrees);
+    assert_eq!(peak_frequency(Some(6.51), 6.0, 0.5), Verdict::Differs);
+    // No peak of that curve at all.
+    assert_eq!(peak_frequency(None, 6.0, 0.5), Verdict::Differs);
+}

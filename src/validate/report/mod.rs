@@ -4,6 +4,7 @@
 //! top. Numbers have fixed digits so the file is byte-stable.
 
 mod claims;
+mod peaks;
 mod tables;
 
 use super::{ValidateError, Validation};
@@ -133,6 +134,7 @@ pub fn markdown(v: &Validation) -> Result<String, ValidateError> {
     let mut quotes: Vec<String> = Vec::new();
     let [f_n, f_d, zeta, measured] = table_4_3(v)?;
     let text_modes = mode_statements(v)?;
+    let fig_peaks = peaks::figure_peaks(v);
     let wheels = wheel_frequencies(v);
     let ops = operating(v, &mut quotes);
     let operating_quotes = quotes.len();
@@ -156,6 +158,7 @@ pub fn markdown(v: &Validation) -> Result<String, ValidateError> {
         &zeta,
         &measured,
         &text_modes,
+        &fig_peaks,
         &wheels,
         &ops,
         &mags,
@@ -226,6 +229,10 @@ pub fn markdown(v: &Validation) -> Result<String, ValidateError> {
                 .iter()
                 .flat_map(|t| t.rows.iter())
                 .collect(),
+        ),
+        (
+            "chapter-4 figure peaks (Figs. 4.1-4.20)",
+            fig_peaks.rows.iter().collect(),
         ),
         ("tyre rolling frequency", wheels.rows.iter().collect()),
         (
@@ -360,6 +367,8 @@ pub fn markdown(v: &Validation) -> Result<String, ValidateError> {
     out.push_str("### Mode frequencies stated in the text\n\n");
     write_table(&mut out, v, &text_modes);
 
+    write_figure_peaks(&mut out, v, &fig_peaks);
+
     out.push_str("## Tyre rolling frequency\n\n");
     let radius = v
         .runs
@@ -441,6 +450,47 @@ pub fn markdown(v: &Validation) -> Result<String, ValidateError> {
         );
     }
     Ok(out)
+}
+
+/// The chapter-4 figures' peaks: how the model's curves are made and read, the counts, the rows.
+fn write_figure_peaks(out: &mut String, v: &Validation, t: &Table) {
+    out.push_str("## Peaks of the chapter-4 figures (secs. 4.2.1-4.6, Figs. 4.1-4.20)\n\n");
+    let rule = crate::response::peaks::PeakRule::THESIS_TEXT;
+    let grid = crate::response::bodies::SpectrumGrid::THESIS_FIGURES;
+    let _ = writeln!(
+        out,
+        "Every peak frequency the chapter-4 text states (`figure_peaks` in the data file), against \
+         the nearest peak of the same curve of the model: the transmissibility |q/z_o| to one \
+         road input under all eight wheels (Figs. 4.1-4.3), the acceleration PSD due to the track \
+         alone (Figs. 4.5-4.7), the wheel lines of the mass unbalance or of the tyres' radius \
+         variation alone (Figs. 4.8, 4.9, 4.12; their input, Fig. 4.11), or the track PSD with \
+         every wheel line (Figs. 4.13-4.20, against the field data), at the bodies' mass centres, \
+         {:.0} km/h and {:.0} % load, on {}-{} Hz in {} Hz steps (`metro_ride psd --body B --axis A` \
+         prints the same PSDs and peaks). A peak is a local maximum of the curve at least {} dB above \
+         its col, maxima closer than {} Hz merged into the highest (`src/response/peaks.rs`); a wheel \
+         line is a peak when its mean square per {} Hz stands {} dB above the PSD under it. Where the \
+         text says the responses of several bodies show a peak without saying which, the row takes \
+         the nearest peak of any of them (and names its DOF); where it says each does, each body has \
+         its row. Peaks the text gives to the car body's bending, or that the thesis's broadband \
+         treatment of the tyre non-uniformity makes below the rolling frequency, are not testable \
+         with a rigid model whose out-of-roundness is lines at k·f_w.\n",
+        super::figures::FIGURE_SPEED_M_PER_S * crate::units::KMH_PER_M_PER_S,
+        100.0 * v.settings.design_load,
+        grid.from_hz,
+        grid.to_hz,
+        grid.step_hz,
+        rule.min_prominence_db,
+        rule.resolution_hz,
+        rule.resolution_hz,
+        rule.min_prominence_db,
+    );
+    let rows: Vec<&Row> = t.rows.iter().collect();
+    let _ = writeln!(out, "Counts ({}), {} rows:\n", tally_legend(), rows.len());
+    for (i, r) in v.runs.iter().enumerate() {
+        let _ = writeln!(out, "- {}: {}", r.variant.key, tally_text(tally(&rows, i)));
+    }
+    out.push('\n');
+    write_table(out, v, t);
 }
 
 /// The load model under both readings of Table 4.1.
