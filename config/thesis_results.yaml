@@ -264,6 +264,36 @@ figure_peaks:
      reading: each, source: model, hz: ["16", "21"],
      wording: "Peaks of relatively smaller magnitude when compared with experimental results could also be observed near 16 and 21 Hz, corresponding to axle roll and bounce modes, respectively"}
 
+# Mode shifts the text states for a design parameter's change (secs. 5.3.7, 5.3.12, 5.3.13,
+# 5.3.15): the modes meant (`families`, a mode counting when any of its families is listed, and/or
+# `band_hz` on the nominal natural frequency), `quantity` natural (f_n) or damping_ratio (ζ), and
+# `claim`: increase, decrease, changes ("affects") or small ("minimal affect"), at each of `levels`
+# (% of nominal; "due to increase in" = 120). Modes pair with the nominal ones by rank in frequency
+# order, as Table 4.3's rows do.
+mode_shifts:
+  - {section: "5.3.7", parameter: spring_damping, levels: [80, 120], quantity: damping_ratio,
+     families: [car_roll, car_vertical, car_pitch, bogie_pitch, bogie_vertical, bogie_roll], claim: changes,
+     wording: "Due to change in damping, damping ratios are affected. Elastomeric spring damping affects damping ratios of car and bogie modes, where the most affected are car and bogie vertical modes among them"}
+  - {section: "5.3.7", parameter: spring_damping, levels: [80, 120], quantity: natural, claim: small,
+     wording: "Due to damping changes there is minimal affect on natural frequencies"}
+  - {section: "5.3.12", parameter: rubber_mount_damping, levels: [120], quantity: damping_ratio, band_hz: [10.0, 40.0], claim: increase,
+     wording: "Due to increase in rubber mount damping there is an increase in damping ratios of modes occurring at frequencies above 10 Hz"}
+  - {section: "5.3.12", parameter: rubber_mount_damping, levels: [120], quantity: damping_ratio, families: [bogie_pitch], band_hz: [0.0, 10.0], claim: increase,
+     wording: "Bogie pitch is the only mode below 10 Hz whose damping ratio also increases"}
+  - {section: "5.3.13", parameter: axle_mass, levels: [80, 120], quantity: natural,
+     families: [axle_roll, axle_vertical, axle_lateral, bogie_vertical, bogie_pitch], claim: changes,
+     wording: "Axle mass affects axle mode natural frequencies along with bogie vertical and bogie pitch mode natural frequency"}
+  - {section: "5.3.13", parameter: axle_mass, levels: [120], quantity: damping_ratio,
+     families: [car_roll, car_bogie_lateral, car_vertical, car_pitch, bogie_pitch, bogie_vertical, bogie_roll], band_hz: [0.0, 10.0], claim: decrease,
+     wording: "Due to increase in axle mass there is decrease in damping ratios of lower frequency modes (car and bogie modes)"}
+  - {section: "5.3.13", parameter: axle_mass, levels: [120], quantity: damping_ratio,
+     families: [axle_roll, axle_vertical, axle_lateral], band_hz: [10.0, 40.0], claim: increase,
+     wording: "and increase in damping ratios of axle modes which occur at frequencies above 10 Hz"}
+  - {section: "5.3.15", parameter: tyre_stiffness, levels: [120], quantity: natural, band_hz: [1.0, 16.0], claim: increase,
+     wording: "Due to change in tire stiffness there is prominent change in natural frequencies and damping ratios corresponding to modes in the frequency range 1-16 Hz. With increase in tire stiffness there is increase in natural frequencies and decrease in damping ratios"}
+  - {section: "5.3.15", parameter: tyre_stiffness, levels: [120], quantity: damping_ratio, band_hz: [1.0, 16.0], claim: decrease,
+     wording: "Due to change in tire stiffness there is prominent change in natural frequencies and damping ratios corresponding to modes in the frequency range 1-16 Hz. With increase in tire stiffness there is increase in natural frequencies and decrease in damping ratios"}
+
 # The tyre rolling ("angular speed") frequency f_w the thesis states at a speed. With its tyre
 # radius r these imply r = v/(2π f_w) = 0.442-0.491 m, so the statements are not consistent with
 # one radius; the model uses vehicle.tyre.radius_m (the thesis's r = 0.45 m, sec. 2.4.3).

@@ -389,3 +389,76 @@ fn meter_csv_names_the_bad_field() {
         "{err}"
     );
 }
+
+#[test]
+fn psd_of_a_body_peaks_at_its_mode_and_refuses_a_missing_dof() {
+    let out = metro_ride(&[
+        "psd",
+        "--speed-kmh",
+        "60",
+        "--body",
+        "front-bogie",
+        "--axis",
+        "pitch",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.starts_with("PSD of the track response of phi_bF"),
+        "{text}"
+    );
+    // The listed peaks ("  4.60 Hz: 3.8429e-2 (rad/s²)²/Hz, 80.8 dB"), before the wheel lines.
+    let peaks: Vec<(f64, f64)> = text
+        .lines()
+        .take_while(|l| !l.starts_with("wheel lines"))
+        .filter_map(|l| {
+            let (f, rest) = l.trim().split_once(" Hz: ")?;
+            let value = rest.split_whitespace().next()?;
+            Some((f.parse().ok()?, value.parse().ok()?))
+        })
+        .collect();
+    let highest = peaks
+        .iter()
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|p| p.0)
+        .expect("a peak");
+    // Sec. 4.3: the bogie pitch PSD has its single large peak at the bogie pitch mode; ours
+    // within that resonance's half-power half-width.
+    let mut e = metro_ride::evaluate::Evaluator::new(metro_ride::params::Config::mr73()).unwrap();
+    let modes = e.modes(1.0).unwrap();
+    let pitch = modes
+        .iter()
+        .find(|m| m.family == metro_ride::modal::Family::BogiePitch)
+        .expect("a bogie pitch mode");
+    assert!(
+        (highest - pitch.damped_frequency_hz).abs()
+            <= pitch.damping_ratio * pitch.natural_frequency_hz,
+        "peak {highest} Hz, mode {} Hz",
+        pitch.damped_frequency_hz
+    );
+    // Without the flags: the operator-point output as before.
+    let plain = metro_ride(&["psd", "--speed-kmh", "60"]);
+    assert!(String::from_utf8_lossy(&plain.stdout).starts_with("PSD of the track response on "));
+    // The car has no lateral DOF, and there is no fifth axle: refused, non-zero.
+    let lateral = metro_ride(&[
+        "psd",
+        "--speed-kmh",
+        "60",
+        "--body",
+        "car",
+        "--axis",
+        "lateral",
+    ]);
+    assert!(!lateral.status.success());
+    assert!(
+        String::from_utf8_lossy(&lateral.stderr).contains("no lateral motion of the car"),
+        "{}",
+        String::from_utf8_lossy(&lateral.stderr)
+    );
+    let axle5 = metro_ride(&["psd", "--speed-kmh", "60", "--body", "axle5"]);
+    assert!(!axle5.status.success());
+}

@@ -718,3 +718,65 @@ fn every_chapter_4_peak_has_its_row_and_agrees_only_within_its_printed_digit() {
     }
     assert_eq!(at, peak_rows.len(), "rows without a stated peak");
 }
+
+// ----------------------------------------------------------------------------- mode shifts
+
+#[test]
+fn a_mode_shift_agrees_only_when_every_mode_it_means_moves_that_way() {
+    use metro_ride::thesis::{ShiftClaim, ShiftQuantity};
+    let (rows, v) = (rows(), validation());
+    let shift_rows: Vec<&Row> = rows
+        .iter()
+        .filter(|r| {
+            r.place().starts_with("sec. 5.3.")
+                && (r.quantity().starts_with("f_n (Hz) of") || r.quantity().starts_with("ζ of"))
+        })
+        .collect();
+    let expected: usize = v.thesis.mode_shifts.iter().map(|s| s.levels.len()).sum();
+    assert_eq!(shift_rows.len(), expected);
+    let mut k = 0;
+    for (i, s) in v.thesis.mode_shifts.iter().enumerate() {
+        for (j, _) in s.levels.iter().enumerate() {
+            let row = shift_rows[k];
+            k += 1;
+            for (c, run) in v.runs.iter().enumerate() {
+                let verdict = row.verdict(c);
+                let modal = run.variant.config.damping.model == DampingModel::Modal;
+                // ζ is an input under modal damping.
+                if modal && s.quantity == ShiftQuantity::DampingRatio {
+                    assert_eq!(verdict, "not testable", "{row:?}");
+                    continue;
+                }
+                if verdict != "agrees" {
+                    continue;
+                }
+                // Recomputed from the runs: the nominal modes the claim means, by rank.
+                let level = &run.shift_modes[i][j];
+                // Each mode's move, and its half-power half-width ζ·f_n (a "minimal" bound).
+                let moves: Vec<(f64, f64)> = run
+                    .modes
+                    .iter()
+                    .zip(level)
+                    .filter(|(n, _)| s.selects(&n.families, n.natural_frequency_hz))
+                    .map(|(n, l)| match s.quantity {
+                        ShiftQuantity::Natural => (
+                            l.natural_frequency_hz - n.natural_frequency_hz,
+                            n.damping_ratio * n.natural_frequency_hz,
+                        ),
+                        ShiftQuantity::DampingRatio => (l.damping_ratio - n.damping_ratio, 0.005),
+                    })
+                    .collect();
+                assert!(!moves.is_empty(), "{row:?}");
+                // Half the last digit Table 4.3 prints, 0.01 Hz and 0.01.
+                let printed = 0.005;
+                let ok = match s.claim {
+                    ShiftClaim::Increase => moves.iter().all(|(m, _)| *m >= printed),
+                    ShiftClaim::Decrease => moves.iter().all(|(m, _)| *m <= -printed),
+                    ShiftClaim::Changes => moves.iter().all(|(m, _)| m.abs() >= printed),
+                    ShiftClaim::Small => moves.iter().all(|(m, width)| m.abs() <= *width),
+                };
+                assert!(ok, "{row:?}: {moves:?}");
+            }
+        }
+    }
+}

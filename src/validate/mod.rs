@@ -7,7 +7,8 @@
 //! secs. 5.3.3-5.3.16 with the nominal design and the discrete optimal set of sec. 5.4 (the
 //! study's own [`crate::study::run_cases`] and [`crate::study::optimise::discrete_optimum`]), and
 //! the modes of the few parameter changes whose frequencies the text states, and the curves of
-//! the chapter-4 figures with their peaks ([`figures`]). The study's
+//! the chapter-4 figures with their peaks ([`figures`]), and the modes of the parameter changes
+//! whose mode shifts secs. 5.3.7-5.3.15 state. The study's
 //! continuous optimum is not run: the thesis has no counterpart, and it would triple the time.
 //! Besides the variants, the load model is shown under both readings of Table 4.1's car body mass
 //! (loaded car, the default, or empty car).
@@ -181,6 +182,9 @@ pub struct VariantRun {
     pub discrete: Optimum,
     /// The curves of each `figure_peaks` entry (its bodies in order), with their peaks.
     pub figure_curves: Vec<Vec<FigureCurve>>,
+    /// Modes of each `mode_shifts` entry's parameter at each of its levels, in the data file's
+    /// order (by natural frequency, like `modes`).
+    pub shift_modes: Vec<Vec<Vec<ModeInfo>>>,
 }
 
 impl VariantRun {
@@ -319,6 +323,24 @@ pub fn run_variant(
         statement_modes.push(list);
     }
 
+    let mut shift_modes = Vec::new();
+    for s in &thesis.mode_shifts {
+        let mut per_level = Vec::new();
+        for level in &s.levels {
+            let config = s
+                .parameter
+                .scaled(&variant.config, f64::from(*level) / 100.0);
+            let mut e = Evaluator::new(config).map_err(eval_err)?;
+            let modes: Vec<ModeInfo> = e
+                .modes(settings.design_load)
+                .map_err(eval_err)?
+                .iter()
+                .map(ModeInfo::from)
+                .collect();
+            per_level.push(modes);
+        }
+        shift_modes.push(per_level);
+    }
     let figure_curves = figures::figure_curves(
         &mut evaluator,
         &thesis.figure_peaks,
@@ -340,6 +362,7 @@ pub fn run_variant(
         cases,
         discrete,
         figure_curves,
+        shift_modes,
     })
 }
 

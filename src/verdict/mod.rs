@@ -206,6 +206,11 @@ pub fn tolerances(p: &Precision) -> Vec<Tolerance> {
             reason: "the text prints its peaks to that digit, so it cannot have read them closer; our peak lies on the 0.01 Hz grid, within half a step of the curve's maximum. A peak is a local maximum at least 3 dB above its col, maxima closer than 0.1 Hz merged (`response::peaks`); none within the tolerance differs",
         },
         Tolerance {
+            kind: "mode shift with a design parameter (secs. 5.3.7-5.3.15): natural frequency, damping ratio",
+            tolerance: format!("a mode moves when its f_n changes by at least {FREQUENCY_PRINTED_HZ} Hz, its ζ by at least {DAMPING_PRINTED}; \"minimal\" is within the mode's ζ·f_n (f_n) or {DAMPING_PRINTED} (ζ); every selected mode must move"),
+            reason: "half a unit of the last digit of Table 4.3's frequencies (0.01 Hz) and ζ (0.01): a smaller change would not show in a table like it; within ζ·f_n a shifted resonance is the same one to any input",
+        },
+        Tolerance {
             kind: "tyre rolling frequency f_w = v/(2πr)",
             tolerance: "±half a unit of the last digit printed (0.5 Hz for \"6 Hz\", 0.05 Hz for \"4.5 Hz\")".into(),
             reason: "r = 0.45 m is the thesis's own (sec. 2.4.3), so the only slack is the thesis's rounding",
@@ -560,4 +565,74 @@ pub fn design_row(
         other,
         judgement,
     })
+}
+
+// -------------------------------------------------------------------------------- mode shifts
+
+/// Table 4.3 prints frequencies to 0.01 Hz: a mode moves (for "increase", "decrease",
+/// "affects") when its f_n changes by at least half of that, as a table like it would show.
+pub const FREQUENCY_PRINTED_HZ: f64 = 0.005;
+
+/// One selected mode's change with a parameter (nominal → level).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModeChange {
+    /// Hz for f_n, plain for ζ.
+    pub change: f64,
+    /// The smallest change a printed table shows ([`FREQUENCY_PRINTED_HZ`], [`DAMPING_PRINTED`]).
+    pub printed: f64,
+    /// A "minimal" change stays within it: the mode's half-power half-width ζ·f_n for f_n (the
+    /// same resonance to any input), the printed digit for ζ.
+    pub same_within: f64,
+}
+
+/// A stated shift of a set of modes: "increase"/"decrease" agrees when every mode moves that way
+/// by at least the printed digit, is *sign only* when some do and none moves the other way, and
+/// differs otherwise; "changes" needs every mode to move either way by the printed digit;
+/// "small" every mode within `same_within`. No mode selected: no counterpart.
+pub fn mode_shift(claim: crate::thesis::ShiftClaim, modes: &[ModeChange]) -> Verdict {
+    use crate::thesis::ShiftClaim;
+    if modes.is_empty() {
+        return Verdict::NotAvailable;
+    }
+    let all = |f: &dyn Fn(&ModeChange) -> bool| modes.iter().all(f);
+    let way = |sign: f64| {
+        let right = modes
+            .iter()
+            .filter(|m| m.change * sign >= m.printed)
+            .count();
+        let wrong = modes.iter().any(|m| m.change * sign <= -m.printed);
+        if wrong || right == 0 {
+            Verdict::Differs
+        } else if right == modes.len() {
+            Verdict::Agrees
+        } else {
+            Verdict::SignOnly
+        }
+    };
+    let judged = |ok: bool| {
+        if ok {
+            Verdict::Agrees
+        } else {
+            Verdict::Differs
+        }
+    };
+    match claim {
+        ShiftClaim::Increase => way(1.0),
+        ShiftClaim::Decrease => way(-1.0),
+        ShiftClaim::Changes => judged(all(&|m| m.change.abs() >= m.printed)),
+        ShiftClaim::Small => judged(all(&|m| m.change.abs() <= m.same_within)),
+    }
+}
+
+/// The basis of a stated mode shift of `quantity` under `damping`: ζ is an input under modal
+/// damping. A natural frequency is the model's under either damping: modal damping keeps each
+/// mode's ω_n = |λ| of the element-damped poles (`modal::calibration`), so a damper does reach it.
+pub fn shift_basis(quantity: crate::thesis::ShiftQuantity, damping: DampingModel) -> Basis {
+    use crate::thesis::ShiftQuantity;
+    match (quantity, damping) {
+        (ShiftQuantity::DampingRatio, DampingModel::Modal) => Basis::NotTestable(
+            "ζ is an input under modal damping: every mode keeps `damping.modal_ratios` whatever the parameter".into(),
+        ),
+        _ => Basis::Independent,
+    }
 }

@@ -346,3 +346,65 @@ fn a_peak_agrees_within_the_printed_digit_and_half_a_grid_step() {
     // No peak of that curve at all.
     assert_eq!(peak_frequency(None, 6.0, 0.5), Verdict::Differs);
 }
+
+#[test]
+fn a_mode_shift_needs_every_mode_to_move_that_way() {
+    use crate::thesis::ShiftClaim;
+    let m = |change: f64| ModeChange {
+        change,
+        printed: FREQUENCY_PRINTED_HZ,
+        same_within: 0.1,
+    };
+    assert_eq!(
+        mode_shift(ShiftClaim::Increase, &[m(0.2), m(0.01)]),
+        Verdict::Agrees
+    );
+    // One mode unchanged: the direction right, not for all.
+    assert_eq!(
+        mode_shift(ShiftClaim::Increase, &[m(0.2), m(0.001)]),
+        Verdict::SignOnly
+    );
+    // One mode the other way, or none at all that way: wrong.
+    assert_eq!(
+        mode_shift(ShiftClaim::Increase, &[m(0.2), m(-0.01)]),
+        Verdict::Differs
+    );
+    assert_eq!(
+        mode_shift(ShiftClaim::Decrease, &[m(0.2), m(0.3)]),
+        Verdict::Differs
+    );
+    assert_eq!(
+        mode_shift(ShiftClaim::Changes, &[m(0.2), m(-0.01)]),
+        Verdict::Agrees
+    );
+    assert_eq!(
+        mode_shift(ShiftClaim::Changes, &[m(0.2), m(0.0)]),
+        Verdict::Differs
+    );
+    assert_eq!(
+        mode_shift(ShiftClaim::Small, &[m(0.05), m(-0.09)]),
+        Verdict::Agrees
+    );
+    assert_eq!(
+        mode_shift(ShiftClaim::Small, &[m(0.05), m(0.2)]),
+        Verdict::Differs
+    );
+    assert_eq!(mode_shift(ShiftClaim::Small, &[]), Verdict::NotAvailable);
+}
+
+#[test]
+fn damping_ratios_under_modal_damping_shift_nothing_testable() {
+    use crate::thesis::ShiftQuantity;
+    let modal = DampingModel::Modal;
+    let zeta = shift_basis(ShiftQuantity::DampingRatio, modal);
+    assert!(matches!(zeta, Basis::NotTestable(_)));
+    // A frequency is the model's own under either damping; ζ is under element damping.
+    assert_eq!(
+        shift_basis(ShiftQuantity::Natural, modal),
+        Basis::Independent
+    );
+    assert_eq!(
+        shift_basis(ShiftQuantity::DampingRatio, DampingModel::Elements),
+        Basis::Independent
+    );
+}

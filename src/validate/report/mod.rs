@@ -5,6 +5,7 @@
 
 mod claims;
 mod peaks;
+mod shifts;
 mod tables;
 
 use super::{ValidateError, Validation};
@@ -145,6 +146,7 @@ pub fn markdown(v: &Validation) -> Result<String, ValidateError> {
         let t = design(v, p, &mut quotes);
         design_tables.push((p, from, quotes.len(), t));
     }
+    let shifts = shifts::mode_shifts(v);
     let reds = reductions(v);
     let dirs = directions(v);
     let ecc = eccentricities(v);
@@ -168,6 +170,7 @@ pub fn markdown(v: &Validation) -> Result<String, ValidateError> {
     for (_, _, _, t) in &design_tables {
         all.extend(t.rows.iter());
     }
+    all.extend(shifts.rows.iter());
     all.extend(reds.rows.iter());
     all.extend(dirs.rows.iter());
     all.extend(own.rows.iter());
@@ -245,6 +248,10 @@ pub fn markdown(v: &Validation) -> Result<String, ValidateError> {
                 .iter()
                 .flat_map(|(_, _, _, t)| t.rows.iter())
                 .collect(),
+        ),
+        (
+            "mode shifts with a design parameter (5.3.7-5.3.15)",
+            shifts.rows.iter().collect(),
         ),
         (
             "optimal set: reductions and directions (5.4, 6.3)",
@@ -416,6 +423,20 @@ pub fn markdown(v: &Validation) -> Result<String, ValidateError> {
             );
         }
     }
+
+    out.push_str(
+        "## Mode shifts with a design parameter (secs. 5.3.7, 5.3.12, 5.3.13, 5.3.15)\n\n",
+    );
+    out.push_str(
+        "What the text says a parameter's change does to the modes, against our modes at 100 % \
+         load: the modes it is about are chosen on the nominal modes (their families, their f_n \
+         band), paired with the level's by rank in frequency order, and counted as up or down when \
+         f_n moves by at least 0.005 Hz or ζ by at least 0.005 (half the last digit of Table 4.3). \
+         Under modal damping every ζ is `damping.modal_ratios`, so the ζ rows are not testable \
+         there (the `elements` column tests them); f_n are the model's own under either damping (modal \
+         damping keeps each mode's ω_n = |λ| of the element-damped poles, so a damper moves it a little).\n\n",
+    );
+    write_table(&mut out, v, &shifts);
 
     out.push_str("## Optimal set (sec. 5.4, Fig. 5.17; sec. 6.3 bullet 11)\n\n");
     let _ = writeln!(

@@ -1,6 +1,7 @@
 //! The thesis's results that the model is compared with, read from `config/thesis_results.yaml`
-//! (compiled in): Table 2.1, Table 4.3, the mode and wheel frequencies its text states, the orderings of
-//! secs. 5.3.1-5.3.2, the claims of secs. 5.3.3-5.3.16, the optimal set's reductions (sec. 5.4)
+//! (compiled in): Table 2.1, Table 4.3, the mode and wheel frequencies its text states, the
+//! chapter-4 figures' peaks (`figures`), the mode shifts of secs. 5.3.7-5.3.15 (`shifts`), the
+//! orderings of secs. 5.3.1-5.3.2, the claims of secs. 5.3.3-5.3.16, the optimal set's reductions (sec. 5.4)
 //! and the conclusions and recommendations of sec. 6.3, each with its section and wording.
 //!
 //! That file is the one place these facts live: the validation report compares every entry
@@ -9,13 +10,18 @@
 //! kind needs one, levels are 80 or 120 %, families exist), so the comparisons never meet a
 //! malformed entry.
 
+mod figures;
+mod shifts;
+
 use crate::modal::Family;
 use crate::study::{Axis, Measure, Parameter};
+pub use figures::{FigurePeaks, PeakQuantity, PeakReading, PrintedHz};
 use serde::{Deserialize, Serialize};
+pub use shifts::{ModeShift, ShiftClaim, ShiftQuantity};
 use std::sync::OnceLock;
 
 /// The data file, compiled in.
-pub const THESIS_RESULTS_YAML: &str = include_str!("../config/thesis_results.yaml");
+pub const THESIS_RESULTS_YAML: &str = include_str!("../../config/thesis_results.yaml");
 
 /// A data file that does not parse or holds an entry the comparisons cannot use.
 #[derive(Debug, thiserror::Error)]
@@ -35,6 +41,7 @@ pub struct ThesisResults {
     pub table_4_3: Table43,
     pub mode_statements: Vec<ModeStatement>,
     pub figure_peaks: Vec<FigurePeaks>,
+    pub mode_shifts: Vec<ModeShift>,
     pub wheel_frequency: Vec<WheelFrequency>,
     pub operating: Vec<OperatingStatement>,
     pub load_model: LoadModelFacts,
@@ -118,93 +125,6 @@ pub struct ModeStatement {
     pub parameter: Option<Parameter>,
     #[serde(default)]
     pub level: Option<u32>,
-}
-
-/// A frequency as the text prints it: the value and half a unit of its last printed digit, the
-/// precision the text can be read to ("2.3" is 2.3 ± 0.05 Hz, "6" is 6 ± 0.5 Hz).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "String", into = "String")]
-pub struct PrintedHz {
-    pub hz: f64,
-    /// Digits after the decimal point as printed.
-    pub decimals: u32,
-}
-
-impl PrintedHz {
-    /// Half a unit of the last printed digit (Hz).
-    pub fn precision_hz(&self) -> f64 {
-        0.5 * 10f64.powi(-(self.decimals as i32))
-    }
-}
-
-impl TryFrom<String> for PrintedHz {
-    type Error = String;
-    fn try_from(s: String) -> Result<PrintedHz, String> {
-        let t = s.trim();
-        let ok = !t.is_empty()
-            && t.chars().all(|c| c.is_ascii_digit() || c == '.')
-            && t.matches('.').count() <= 1
-            && !t.ends_with('.');
-        let hz: f64 = t
-            .parse()
-            .ok()
-            .filter(|v: &f64| ok && *v > 0.0)
-            .ok_or_else(|| format!("{s:?} is not a printed frequency (digits, one point)"))?;
-        let decimals = t.split_once('.').map_or(0, |(_, d)| d.len() as u32);
-        Ok(PrintedHz { hz, decimals })
-    }
-}
-
-impl From<PrintedHz> for String {
-    fn from(p: PrintedHz) -> String {
-        format!("{:.*}", p.decimals as usize, p.hz)
-    }
-}
-
-/// What a chapter-4 figure shows (`figure_peaks` in the data file).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PeakQuantity {
-    /// |q/z_o| to identical vertical inputs at all wheels (sec. 4.2.1).
-    Transmissibility,
-    /// The acceleration PSD due to the track alone (sec. 4.3).
-    Track,
-    /// Due to the wheels' mass unbalance alone (sec. 4.4).
-    Unbalance,
-    /// Due to the tyres' radius variations alone (sec. 4.5).
-    NonUniformity,
-    /// The radius variation as an effective input (Fig. 4.11), no body.
-    Excitation,
-    /// Track and wheel defects together (sec. 4.6).
-    Total,
-}
-
-/// Whether each listed body shows each peak, or the curves together do.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PeakReading {
-    Each,
-    Any,
-}
-
-/// Peak frequencies the text states for one chapter-4 figure.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FigurePeaks {
-    pub section: String,
-    pub figure: String,
-    pub quantity: PeakQuantity,
-    pub bodies: Vec<crate::model::Body>,
-    pub axis: crate::model::Motion,
-    pub reading: PeakReading,
-    pub source: FrequencySource,
-    pub hz: Vec<PrintedHz>,
-    pub wording: String,
-    #[serde(default)]
-    pub note: Option<String>,
-    /// Why the model cannot show these peaks, when it cannot.
-    #[serde(default)]
-    pub untestable: Option<String>,
 }
 
 /// A tyre rolling frequency stated at a speed.
@@ -582,6 +502,11 @@ impl ThesisResults {
                 return bad(format!(
                     "figure_peaks[{i}]: every body must have the axis as a DOF (none for the excitation), and hz must not be empty"
                 ));
+            }
+        }
+        for (i, m) in self.mode_shifts.iter().enumerate() {
+            if let Some(problem) = m.problem() {
+                return bad(format!("mode_shifts[{i}]: {problem}"));
             }
         }
         for (i, s) in self.design.iter().enumerate() {
