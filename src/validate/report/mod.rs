@@ -487,7 +487,7 @@ fn write_figure_peaks(out: &mut String, v: &Validation, t: &Table) {
          variation alone (Figs. 4.8, 4.9, 4.12; their input, Fig. 4.11), or the track PSD with \
          every wheel line (Figs. 4.13-4.20, against the field data), at the bodies' mass centres, \
          {:.0} km/h and {:.0} % load, on {}-{} Hz in {} Hz steps (`metro_ride psd --body B --axis A` \
-         prints the same PSDs and peaks). A peak is a local maximum of the curve at least {} dB above \
+         prints the track PSDs and their peaks). A peak is a local maximum of the curve at least {} dB above \
          its col, maxima closer than {} Hz merged into the highest (`src/response/peaks.rs`); a wheel \
          line is a peak when its mean square per {} Hz stands {} dB above the PSD under it. Where the \
          text says the responses of several bodies show a peak without saying which, the row takes \
