@@ -655,3 +655,128 @@ fn shipped_modal_ratios_are_table_4_3() {
         assert_eq!(known.as_deref(), Some(r.family.as_str()));
     }
 }
+
+// ------------------------------------------------------------------------- chapter-4 peaks
+
+#[test]
+fn every_chapter_4_peak_has_its_row_and_agrees_only_within_its_printed_digit() {
+    use metro_ride::thesis::PeakReading;
+    let (rows, v) = (rows(), validation());
+    let peak_rows: Vec<&Row> = rows
+        .iter()
+        .filter(|r| r.place().starts_with("Fig. 4."))
+        .collect();
+    // A row per stated peak, per body when the text says each body shows it, in the data
+    // file's order.
+    let mut at = 0;
+    for entry in &v.thesis.figure_peaks {
+        let per_peak = match entry.reading {
+            PeakReading::Each if !entry.bodies.is_empty() => entry.bodies.len(),
+            _ => 1,
+        };
+        for _ in 0..per_peak {
+            for stated in &entry.hz {
+                let row = peak_rows
+                    .get(at)
+                    .unwrap_or_else(|| panic!("no row for Fig. {} {}", entry.figure, stated.hz));
+                at += 1;
+                assert!(
+                    row.place().starts_with(&format!("Fig. {} ", entry.figure)),
+                    "{row:?}"
+                );
+                // The tolerance from the digits as the data file prints them: half a unit of
+                // the last one, and half of the 0.01 Hz grid step.
+                let printed = String::from(*stated);
+                let decimals = printed.split_once('.').map_or(0, |(_, d)| d.len());
+                let tolerance = 0.5 * 10f64.powi(-(decimals as i32)) + 0.005;
+                for i in 0..v.runs.len() {
+                    let verdict = row.verdict(i);
+                    if entry.untestable.is_some() {
+                        assert_eq!(verdict, "not testable", "{row:?}");
+                        continue;
+                    }
+                    let cell = &row.cells[3 + i];
+                    if verdict == "agrees" {
+                        let ours: f64 = cell
+                            .split_whitespace()
+                            .next()
+                            .and_then(|x| x.parse().ok())
+                            .unwrap_or_else(|| panic!("no number in {cell:?}"));
+                        // Ours is printed to 0.01 Hz (a wheel line's frequency is off the grid).
+                        assert!(
+                            (ours - stated.hz).abs() <= tolerance + 0.005,
+                            "{row:?}: {ours} against {} ± {tolerance}",
+                            stated.hz
+                        );
+                    }
+                    if cell.starts_with("no peak") {
+                        assert_ne!(verdict, "agrees", "{row:?}");
+                    }
+                }
+            }
+        }
+    }
+    assert_eq!(at, peak_rows.len(), "rows without a stated peak");
+}
+
+// ----------------------------------------------------------------------------- mode shifts
+
+#[test]
+fn a_mode_shift_agrees_only_when_every_mode_it_means_moves_that_way() {
+    use metro_ride::thesis::{ShiftClaim, ShiftQuantity};
+    let (rows, v) = (rows(), validation());
+    let shift_rows: Vec<&Row> = rows
+        .iter()
+        .filter(|r| {
+            r.place().starts_with("sec. 5.3.")
+                && (r.quantity().starts_with("f_n (Hz) of") || r.quantity().starts_with("ζ of"))
+        })
+        .collect();
+    let expected: usize = v.thesis.mode_shifts.iter().map(|s| s.levels.len()).sum();
+    assert_eq!(shift_rows.len(), expected);
+    let mut k = 0;
+    for (i, s) in v.thesis.mode_shifts.iter().enumerate() {
+        for (j, _) in s.levels.iter().enumerate() {
+            let row = shift_rows[k];
+            k += 1;
+            for (c, run) in v.runs.iter().enumerate() {
+                let verdict = row.verdict(c);
+                let modal = run.variant.config.damping.model == DampingModel::Modal;
+                // ζ is an input under modal damping.
+                if modal && s.quantity == ShiftQuantity::DampingRatio {
+                    assert_eq!(verdict, "not testable", "{row:?}");
+                    continue;
+                }
+                if verdict != "agrees" {
+                    continue;
+                }
+                // Recomputed from the runs: the nominal modes the claim means, by rank.
+                let level = &run.shift_modes[i][j];
+                // Each mode's move, and its half-power half-width ζ·f_n (a "minimal" bound).
+                let moves: Vec<(f64, f64)> = run
+                    .modes
+                    .iter()
+                    .zip(level)
+                    .filter(|(n, _)| s.selects(&n.families, n.natural_frequency_hz))
+                    .map(|(n, l)| match s.quantity {
+                        ShiftQuantity::Natural => (
+                            l.natural_frequency_hz - n.natural_frequency_hz,
+                            n.damping_ratio * n.natural_frequency_hz,
+                        ),
+                        ShiftQuantity::DampingRatio => (l.damping_ratio - n.damping_ratio, 0.005),
+                    })
+                    .collect();
+                assert!(!moves.is_empty(), "{row:?}");
+                // Half the last digit Table 4.3 prints, 0.01 Hz and 0.01.
+                let printed = 0.005;
+                let ok = match s.claim {
+                    ShiftClaim::Increase => moves.iter().all(|(m, _)| *m >= printed),
+                    ShiftClaim::Decrease => moves.iter().all(|(m, _)| *m <= -printed),
+                    ShiftClaim::Changes => moves.iter().all(|(m, _)| m.abs() >= printed),
+                    ShiftClaim::Small => moves.iter().all(|(m, width)| m.abs() <= *width),
+                };
+                assert!(ok, "{row:?}: {moves:?}");
+            }
+        }
+    }
+}

@@ -6,7 +6,9 @@
 //! full load, the operating points of secs. 5.3.1-5.3.2 (one evaluator), the 28 design cases of
 //! secs. 5.3.3-5.3.16 with the nominal design and the discrete optimal set of sec. 5.4 (the
 //! study's own [`crate::study::run_cases`] and [`crate::study::optimise::discrete_optimum`]), and
-//! the modes of the few parameter changes whose frequencies the text states. The study's
+//! the modes of the few parameter changes whose frequencies the text states, and the curves of
+//! the chapter-4 figures with their peaks ([`figures`]), and the modes of the parameter changes
+//! whose mode shifts secs. 5.3.7-5.3.15 state. The study's
 //! continuous optimum is not run: the thesis has no counterpart, and it would triple the time.
 //! Besides the variants, the load model is shown under both readings of Table 4.1's car body mass
 //! (loaded car, the default, or empty car).
@@ -15,6 +17,7 @@
 //! of work, not of results), and [`report::markdown`] prints fixed digits, so the report is
 //! byte-stable for a given configuration and build.
 
+pub mod figures;
 pub mod report;
 
 use crate::comfort::ComfortError;
@@ -27,6 +30,7 @@ use crate::study::{run_cases, CaseResult, Evaluation, Metrics, StudyError, Study
 use crate::thesis::{family, OperatingGroup, ThesisError, ThesisResults, THESIS_RESULTS_YAML};
 use crate::units::KMH_PER_M_PER_S;
 use crate::verdict::Precision;
+use figures::FigureCurve;
 use indicatif::ProgressBar;
 use std::path::{Path, PathBuf};
 
@@ -56,6 +60,8 @@ pub enum ValidateError {
     },
     #[error("comfort class: {0}")]
     Comfort(#[from] ComfortError),
+    #[error(transparent)]
+    Peaks(#[from] crate::response::peaks::PeakError),
     #[error("{path}: {source}")]
     Io {
         path: PathBuf,
@@ -174,6 +180,11 @@ pub struct VariantRun {
     pub cases: Vec<CaseResult>,
     /// The discrete optimal set of sec. 5.4.
     pub discrete: Optimum,
+    /// The curves of each `figure_peaks` entry (its bodies in order), with their peaks.
+    pub figure_curves: Vec<Vec<FigureCurve>>,
+    /// Modes of each `mode_shifts` entry's parameter at each of its levels, in the data file's
+    /// order (by natural frequency, like `modes`).
+    pub shift_modes: Vec<Vec<Vec<ModeInfo>>>,
 }
 
 impl VariantRun {
@@ -312,6 +323,31 @@ pub fn run_variant(
         statement_modes.push(list);
     }
 
+    let mut shift_modes = Vec::new();
+    for s in &thesis.mode_shifts {
+        let mut per_level = Vec::new();
+        for level in &s.levels {
+            let config = s
+                .parameter
+                .scaled(&variant.config, f64::from(*level) / 100.0);
+            let mut e = Evaluator::new(config).map_err(eval_err)?;
+            let modes: Vec<ModeInfo> = e
+                .modes(settings.design_load)
+                .map_err(eval_err)?
+                .iter()
+                .map(ModeInfo::from)
+                .collect();
+            per_level.push(modes);
+        }
+        shift_modes.push(per_level);
+    }
+    let figure_curves = figures::figure_curves(
+        &mut evaluator,
+        &thesis.figure_peaks,
+        settings.design_load,
+        &key,
+    )?;
+
     let (nominal, cases) =
         run_cases(&variant.config, settings, &ProgressBar::hidden()).map_err(study_err)?;
     let discrete =
@@ -325,6 +361,8 @@ pub fn run_variant(
         nominal,
         cases,
         discrete,
+        figure_curves,
+        shift_modes,
     })
 }
 

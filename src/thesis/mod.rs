@@ -1,6 +1,7 @@
 //! The thesis's results that the model is compared with, read from `config/thesis_results.yaml`
-//! (compiled in): Table 2.1, Table 4.3, the mode and wheel frequencies its text states, the orderings of
-//! secs. 5.3.1-5.3.2, the claims of secs. 5.3.3-5.3.16, the optimal set's reductions (sec. 5.4)
+//! (compiled in): Table 2.1, Table 4.3, the mode and wheel frequencies its text states, the
+//! chapter-4 figures' peaks (`figures`), the mode shifts of secs. 5.3.7-5.3.15 (`shifts`), the
+//! orderings of secs. 5.3.1-5.3.2, the claims of secs. 5.3.3-5.3.16, the optimal set's reductions (sec. 5.4)
 //! and the conclusions and recommendations of sec. 6.3, each with its section and wording.
 //!
 //! That file is the one place these facts live: the validation report compares every entry
@@ -9,13 +10,18 @@
 //! kind needs one, levels are 80 or 120 %, families exist), so the comparisons never meet a
 //! malformed entry.
 
+mod figures;
+mod shifts;
+
 use crate::modal::Family;
 use crate::study::{Axis, Measure, Parameter};
+pub use figures::{FigurePeaks, PeakQuantity, PeakReading, PrintedHz};
 use serde::{Deserialize, Serialize};
+pub use shifts::{ModeShift, ShiftClaim, ShiftQuantity};
 use std::sync::OnceLock;
 
 /// The data file, compiled in.
-pub const THESIS_RESULTS_YAML: &str = include_str!("../config/thesis_results.yaml");
+pub const THESIS_RESULTS_YAML: &str = include_str!("../../config/thesis_results.yaml");
 
 /// A data file that does not parse or holds an entry the comparisons cannot use.
 #[derive(Debug, thiserror::Error)]
@@ -34,6 +40,8 @@ pub struct ThesisResults {
     pub table_2_1: Table21,
     pub table_4_3: Table43,
     pub mode_statements: Vec<ModeStatement>,
+    pub figure_peaks: Vec<FigurePeaks>,
+    pub mode_shifts: Vec<ModeShift>,
     pub wheel_frequency: Vec<WheelFrequency>,
     pub operating: Vec<OperatingStatement>,
     pub load_model: LoadModelFacts,
@@ -481,6 +489,26 @@ impl ThesisResults {
                 ));
             }
         }
+        for (i, p) in self.figure_peaks.iter().enumerate() {
+            let bodies_ok = if p.quantity == PeakQuantity::Excitation {
+                p.bodies.is_empty()
+            } else {
+                !p.bodies.is_empty()
+                    && p.bodies
+                        .iter()
+                        .all(|b| crate::model::Dof::of(*b, p.axis).is_some())
+            };
+            if !bodies_ok || p.hz.is_empty() {
+                return bad(format!(
+                    "figure_peaks[{i}]: every body must have the axis as a DOF (none for the excitation), and hz must not be empty"
+                ));
+            }
+        }
+        for (i, m) in self.mode_shifts.iter().enumerate() {
+            if let Some(problem) = m.problem() {
+                return bad(format!("mode_shifts[{i}]: {problem}"));
+            }
+        }
         for (i, s) in self.design.iter().enumerate() {
             for (j, c) in s.claims.iter().enumerate() {
                 check_design_claim(c, &format!("design[{i}].claims[{j}]"))?;
@@ -591,6 +619,30 @@ mod tests {
                 row.label
             );
         }
+    }
+
+    #[test]
+    fn printed_frequencies_keep_their_precision() {
+        let p = PrintedHz::try_from("26.6".to_string()).expect("valid");
+        assert_eq!((p.hz, p.decimals), (26.6, 1));
+        assert!((p.precision_hz() - 0.05).abs() < 1e-15);
+        let p = PrintedHz::try_from("6".to_string()).expect("valid");
+        assert_eq!(p.precision_hz(), 0.5);
+        assert_eq!(
+            String::from(PrintedHz::try_from("6.25".to_string()).expect("valid")),
+            "6.25"
+        );
+        for bad in ["", "6.", "1e3", "-2", "2.3.1", "0"] {
+            assert!(PrintedHz::try_from(bad.to_string()).is_err(), "{bad:?}");
+        }
+        // The data file's peaks: a body without the axis as a DOF is refused.
+        let text = THESIS_RESULTS_YAML.replacen(
+            "bodies: [car], axis: pitch,",
+            "bodies: [axle1], axis: pitch,",
+            1,
+        );
+        assert!(ThesisResults::from_yaml_str(&text).is_err());
+        assert!(ThesisResults::embedded().figure_peaks.len() >= 30);
     }
 
     #[test]
