@@ -18,6 +18,7 @@
     exposure_topic: /ride/exposure       # out: ride_msgs/msg/RideExposure (daily exposure A(8), every evaluation)
     imu_topic: /ride/measured/imu        # in:  sensor_msgs/msg/Imu, floor accelerometer behind the operator (best effort)
     measured_topic: /ride/measured       # out: ride_msgs/msg/RideMeasured, measured against predicted, per window
+    en12299_topic: /ride/en12299         # out: ride_msgs/msg/RideComfortEn12299, EN 12299 C_C every second, latest zone's N_MV
 
     # When to evaluate.
     evaluation_rate_hz: 1.0              # at least one evaluation per period, Hz

@@ -14,6 +14,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Mode.msg"
   "msg/RideAdvice.msg"
   "msg/RideComfort.msg"
+  "msg/RideComfortEn12299.msg"
   "msg/RideExposure.msg"
   "msg/RideMeasured.msg"
   "msg/RideModes.msg"

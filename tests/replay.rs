@@ -13,8 +13,8 @@ use metro_ride::bag::{read_messages, BagWriter, Qos};
 use metro_ride::evaluate::Evaluator;
 use metro_ride::exposure::REFERENCE_DURATION_S;
 use metro_ride::msg::{
-    from_cdr, Clock, DiagnosticArray, Float64, Imu, RideAdvice, RideComfort, RideExposure,
-    RideMeasured, RideModes, RideRms,
+    from_cdr, Clock, DiagnosticArray, Float64, Imu, RideAdvice, RideComfort, RideComfortEn12299,
+    RideExposure, RideMeasured, RideModes, RideRms,
 };
 use metro_ride::node_config::settings::NodeSettings;
 use metro_ride::params::Config;
@@ -354,6 +354,9 @@ fn node_records_a_bag_that_decodes_and_passes_check() {
             "/clock" => from_cdr::<Clock>(&m.data).is_ok(),
             "/ride/measured/imu" => from_cdr::<Imu>(&m.data).is_ok(),
             "/ride/measured" => from_cdr::<RideMeasured>(&m.data).is_ok(),
+            // The demo IMU is synthetic: x and y absent, flagged so (docs/en12299.md).
+            "/ride/en12299" => from_cdr::<RideComfortEn12299>(&m.data)
+                .is_ok_and(|c| !c.c_cx_present && !c.c_cy_present && c.c_cz_present),
             other => panic!("unexpected topic {other}"),
         };
         assert!(ok, "{} at {} does not decode", m.topic(), m.log_time_ns);
@@ -369,6 +372,7 @@ fn node_records_a_bag_that_decodes_and_passes_check() {
         "/diagnostics",
         "/ride/measured/imu",
         "/ride/measured",
+        "/ride/en12299",
     ] {
         assert!(
             counts.get(t).copied().unwrap_or(0) > 0,

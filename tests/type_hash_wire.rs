@@ -13,8 +13,8 @@ use std::net::Ipv4Addr;
 use std::time::{Duration, Instant};
 
 use metro_ride::msg::{
-    Clock, DiagnosticArray, Float64, Imu, RideAdvice, RideComfort, RideExposure, RideMeasured,
-    RideModes, RideRms, RosMessage,
+    Clock, DiagnosticArray, Float64, Imu, RideAdvice, RideComfort, RideComfortEn12299,
+    RideExposure, RideMeasured, RideModes, RideRms, RosMessage,
 };
 use ros2_client::dds::rustdds::discovery::{DiscoveredReaderData, DiscoveredWriterData};
 use ros2_client::dds::rustdds::DomainParticipantBuilder;
@@ -64,6 +64,11 @@ fn scenario() {
         ("rt/ride/exposure", "RideExposure_", RideExposure::TYPE_HASH),
         ("rt/ride/modes", "RideModes_", RideModes::TYPE_HASH),
         ("rt/ride/measured", "RideMeasured_", RideMeasured::TYPE_HASH),
+        (
+            "rt/ride/en12299",
+            "RideComfortEn12299_",
+            RideComfortEn12299::TYPE_HASH,
+        ),
         (
             "rt/diagnostics",
             "DiagnosticArray_",

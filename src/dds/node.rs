@@ -42,7 +42,7 @@ use crate::engine::synthetic_imu::imu_message;
 use crate::engine::Engine;
 use crate::msg::{
     dds_type_name, message_type_name, Clock, DiagnosticArray, Float64, Imu, RideAdvice,
-    RideComfort, RideExposure, RideMeasured, RideModes, RideRms, RosMessage,
+    RideComfort, RideComfortEn12299, RideExposure, RideMeasured, RideModes, RideRms, RosMessage,
 };
 use crate::node_config::qos;
 use crate::node_config::security::suspect_files;
@@ -440,6 +440,7 @@ struct DdsOutputs {
     modes: Publisher<RideModes>,
     diagnostics: Publisher<DiagnosticArray>,
     measured: Publisher<RideMeasured>,
+    en12299: Publisher<RideComfortEn12299>,
 }
 
 impl DdsOutputs {
@@ -453,6 +454,7 @@ impl DdsOutputs {
             modes: durable_publisher(context, node, s, &t.modes, qos::latched())?,
             diagnostics: publisher(node, &t.diagnostics, qos::output())?,
             measured: publisher(node, &t.measured, qos::output())?,
+            en12299: publisher(node, &t.en12299, qos::output())?,
         })
     }
 }
@@ -476,6 +478,7 @@ impl Outputs for DdsOutputs {
             Message::Modes(m) => send(&self.modes, r.topic, m),
             Message::Diagnostics(m) => send(&self.diagnostics, r.topic, m),
             Message::Measured(m) => send(&self.measured, r.topic, m),
+            Message::En12299(m) => send(&self.en12299, r.topic, m),
             Message::Speed(_) | Message::Load(_) | Message::Clock(_) | Message::Imu(_) => Ok(()),
         }
     }

@@ -20,8 +20,8 @@ use crate::bag::{BagError, BagWriter, Topic};
 
 use crate::engine::outputs::{Message, OutputError, Outputs, Record};
 use crate::msg::{
-    Clock, DiagnosticArray, Float64, Imu, RideAdvice, RideComfort, RideExposure, RideMeasured,
-    RideModes, RideRms,
+    Clock, DiagnosticArray, Float64, Imu, RideAdvice, RideComfort, RideComfortEn12299,
+    RideExposure, RideMeasured, RideModes, RideRms,
 };
 use crate::node_config::qos;
 use crate::node_config::settings::Topics;
@@ -42,6 +42,7 @@ struct Handles {
     diagnostics: Topic<DiagnosticArray>,
     imu: Topic<Imu>,
     measured: Topic<RideMeasured>,
+    en12299: Topic<RideComfortEn12299>,
 }
 
 /// Records the node's traffic to a bag.
@@ -79,6 +80,7 @@ impl Recorder {
             diagnostics: w.add_topic(&topics.diagnostics, qos_of(&topics.diagnostics))?,
             imu: w.add_topic(&topics.imu, qos_of(&topics.imu))?,
             measured: w.add_topic(&topics.measured, qos_of(&topics.measured))?,
+            en12299: w.add_topic(&topics.en12299, qos_of(&topics.en12299))?,
         };
         w.flush()?;
         Ok(Recorder {
@@ -114,6 +116,7 @@ impl Recorder {
             Message::Diagnostics(m) => w.write(h.diagnostics, log, nanos(&m.header.stamp), m),
             Message::Imu(m) => w.write(h.imu, log, nanos(&m.header.stamp), m),
             Message::Measured(m) => w.write(h.measured, log, nanos(&m.header.stamp), m),
+            Message::En12299(m) => w.write(h.en12299, log, nanos(&m.header.stamp), m),
         };
         result.map_err(|e| self.stop(e))
     }

@@ -12,8 +12,9 @@
 //! the diagnostics (built in `diagnostics.rs`), whose level comes from
 //! [`convert::level_and_message`]. The start-up log lines are in `start_log.rs`. Bag replay
 //! (`metro_ride replay`) drives this engine on the bag's log times, so its messages are the
-//! node's. Failures never stop the engine: they become ERROR diagnostics and one log line per
-//! distinct error.
+//! node's. The floor IMU goes through [`measured`] (`RideMeasured` per window) and
+//! [`en12299`] (`RideComfortEn12299` per second of its stamps). Failures never stop the
+//! engine: they become ERROR diagnostics and one log line per distinct error.
 //!
 //! Time: the stamp of an evaluation's messages is [`TimeSource::now`] (wall clock, or the
 //! latest `/clock` with `use_sim_time`, fed through [`Engine::on_clock`]); scheduling uses the
@@ -26,6 +27,7 @@ pub mod console;
 pub mod convert;
 mod diagnostics;
 pub mod dosimeter;
+pub mod en12299;
 pub mod input;
 pub mod logging;
 pub mod measured;
@@ -46,6 +48,7 @@ use crate::shutdown::StopSignal;
 use crate::engine::advisor::Advisor;
 use crate::engine::clock::TimeSource;
 use crate::engine::dosimeter::{Dosimeter, Interval};
+use crate::engine::en12299::En12299Side;
 use crate::engine::input::{Due, InputKind, InputState, Reason, Rejection};
 use crate::engine::logging::{site, NodeLog, Site, Throttle};
 use crate::engine::measured::MeasuredSide;
@@ -63,6 +66,7 @@ pub struct Engine {
     advisor: Advisor,
     dosimeter: Dosimeter,
     measured: MeasuredSide,
+    en12299: En12299Side,
     time: TimeSource,
     log: NodeLog,
     outputs: Fanout,
@@ -131,6 +135,7 @@ impl Engine {
             advisor: Advisor::new(settings.advice),
             dosimeter: Dosimeter::new(&settings.exposure)?,
             measured: MeasuredSide::new(settings.measured)?,
+            en12299: En12299Side::new(settings.measured.gap_limit_s)?,
             time: TimeSource::new(settings.use_sim_time, now),
             settings,
             evaluator,
@@ -248,7 +253,8 @@ impl Engine {
     }
 
     /// One IMU message (or a read error), received at `now`: through the meter, and the
-    /// window's `RideMeasured` when it closed one.
+    /// window's `RideMeasured` when it closed one; through the EN 12299 meter, and a
+    /// `RideComfortEn12299` per reading it closed.
     pub fn on_imu(&mut self, r: Result<Imu, ReadError>, now: Instant) {
         let msg = match r {
             Ok(msg) => msg,
@@ -266,6 +272,9 @@ impl Engine {
         if let Some(measured) = window {
             self.note_defect(&measured.status_text, measured.status);
             self.emit(Message::Measured(&measured));
+        }
+        for comfort in self.en12299.on_imu(&msg, &self.settings.frame_id) {
+            self.emit(Message::En12299(&comfort));
         }
     }
 
@@ -386,6 +395,14 @@ impl Engine {
                 if new_model {
                     let failed = self.publish_modes(op.load_fraction);
                     problem = problem.or(failed);
+                }
+                // Computed again only when the point moved (a spectra evaluation's cost).
+                if !self.en12299.predicted_at(op) {
+                    let predicted = crate::compare::en12299::predict(&mut self.evaluator, op);
+                    if let Err(e) = &predicted {
+                        problem = problem.or(Some(format!("EN 12299 prediction at {op:?}: {e}")));
+                    }
+                    self.en12299.on_prediction(op, predicted.ok());
                 }
                 match problem {
                     None => self.clear_eval_error(),
@@ -552,6 +569,7 @@ impl Engine {
             Message::Modes(_) => &t.modes,
             Message::Diagnostics(_) => &t.diagnostics,
             Message::Measured(_) => &t.measured,
+            Message::En12299(_) => &t.en12299,
             Message::Imu(_) => &t.imu,
             Message::Speed(_) => &t.speed,
             Message::Load(_) => &t.load,

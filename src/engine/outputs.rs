@@ -25,8 +25,8 @@ use crate::evaluate::RideReport;
 
 use crate::engine::input::Reason;
 use crate::msg::{
-    Clock, DiagnosticArray, DiagnosticStatus, Float64, Imu, RideAdvice, RideComfort, RideExposure,
-    RideMeasured, RideModes, RideRms,
+    Clock, DiagnosticArray, DiagnosticStatus, Float64, Imu, RideAdvice, RideComfort,
+    RideComfortEn12299, RideExposure, RideMeasured, RideModes, RideRms,
 };
 
 /// One message of the node, borrowed.
@@ -54,6 +54,8 @@ pub enum Message<'a> {
     Diagnostics(&'a DiagnosticArray),
     /// Published measured-against-predicted window.
     Measured(&'a RideMeasured),
+    /// Published EN 12299 comfort (a continuous-comfort reading, every second of IMU stamps).
+    En12299(&'a RideComfortEn12299),
 }
 
 /// A message with its topic and the wall-clock time the node received or published it (the

@@ -37,6 +37,10 @@ impl Engine {
         self.measured
             .set_settings(new.measured)
             .map_err(|e| refused("imu_gap_limit_s", e.to_string()))?;
+        // The same StreamConfig check as the line above: it passes when that one did.
+        self.en12299
+            .set_gap_limit(new.measured.gap_limit_s)
+            .map_err(|e| refused("imu_gap_limit_s", e.to_string()))?;
         self.dosimeter = dosimeter;
         self.input.set_rules(new.timing, new.thresholds);
         self.advisor.set_settings(new.advice);

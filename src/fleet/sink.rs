@@ -96,6 +96,7 @@ impl Outputs for FleetSink {
             Message::Modes(m) => self.queue(Output::Modes, m),
             Message::Measured(m) => self.queue(Output::Measured, m),
             Message::Diagnostics(_)
+            | Message::En12299(_)
             | Message::Speed(_)
             | Message::Load(_)
             | Message::Clock(_)

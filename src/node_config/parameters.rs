@@ -111,6 +111,7 @@ pub const PARAMETERS: &[ParamSpec] = &[
     spec("exposure_topic", Default::Str("/ride/exposure"), "", "output ride_msgs/msg/RideExposure (daily exposure A(8), every evaluation)"),
     spec("imu_topic", Default::Str(DEFAULT_IMU_TOPIC), "", "input sensor_msgs/msg/Imu, the car's floor accelerometer behind the operator (best effort)"),
     spec("measured_topic", Default::Str("/ride/measured"), "", "output ride_msgs/msg/RideMeasured, measured against predicted, once per measurement window"),
+    spec("en12299_topic", Default::Str("/ride/en12299"), "", "output ride_msgs/msg/RideComfortEn12299, EN 12299 comfort C_C every second of IMU stamps, with the latest 5-minute zone's N_MV"),
     spec("measured_window_s", Default::F64(10.0), "s", "measurement window of the IMU metrics (ISO 2631-1 a_w, MTVV, VDV, ...), in the IMU's stamps"),
     live("measured_margin", Default::F64(0.25), "fraction", "measured above (1 + this) x the predicted worst case counts as above the bound"),
     live("measured_hold_s", Default::F64(30.0), "s", "above the bound for this long: WARN, probable wheel or track defect"),

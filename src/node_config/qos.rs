@@ -15,6 +15,7 @@
 //! | `--demo` feed of speed and load (publishers) | reliable | volatile | keep last 10 |
 //! | the floor IMU (subscription; and the `--demo` IMU publisher) | best effort | volatile | keep last 1000 |
 //! | `/ride/measured` | reliable | volatile | keep last 10 |
+//! | `/ride/en12299` | reliable | volatile | keep last 10 |
 //! | the node's services (`~/get_parameters`, ...) | reliable | volatile | keep last 10 |
 //! | `--demo` synthetic IMU on `/ride/measured/imu` (publisher; also `metro_ride synth`'s bag) | best effort | volatile | keep last 1000 |
 //!
@@ -174,8 +175,8 @@ pub struct Endpoint {
 /// endpoints of ros2-client).
 pub fn endpoints(t: &Topics, use_sim_time: bool) -> Vec<Endpoint> {
     use crate::msg::{
-        Clock, DiagnosticArray, Float64, Imu, RideAdvice, RideComfort, RideExposure, RideMeasured,
-        RideModes, RideRms, RosMessage,
+        Clock, DiagnosticArray, Float64, Imu, RideAdvice, RideComfort, RideComfortEn12299,
+        RideExposure, RideMeasured, RideModes, RideRms, RosMessage,
     };
     let e = |topic: &str, type_name, role, qos| Endpoint {
         topic: topic.to_string(),
@@ -211,6 +212,12 @@ pub fn endpoints(t: &Topics, use_sim_time: bool) -> Vec<Endpoint> {
         e(
             &t.measured,
             RideMeasured::TYPE_NAME,
+            Role::Publisher,
+            output(),
+        ),
+        e(
+            &t.en12299,
+            RideComfortEn12299::TYPE_NAME,
             Role::Publisher,
             output(),
         ),
@@ -289,14 +296,16 @@ mod tests {
             exposure: "/e".into(),
             imu: "/i".into(),
             measured: "/me".into(),
+            en12299: "/en".into(),
         };
-        assert_eq!(endpoints(&t, false).len(), 10);
+        assert_eq!(endpoints(&t, false).len(), 11);
         let all = endpoints(&t, true);
-        assert_eq!(all.len(), 11);
+        assert_eq!(all.len(), 12);
         for (topic, type_name) in [
             ("/a", "ride_msgs/msg/RideAdvice"),
             ("/e", "ride_msgs/msg/RideExposure"),
             ("/me", "ride_msgs/msg/RideMeasured"),
+            ("/en", "ride_msgs/msg/RideComfortEn12299"),
         ] {
             assert!(all.iter().any(|e| e.topic == topic
                 && e.type_name == type_name

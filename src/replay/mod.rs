@@ -43,8 +43,8 @@ use crate::engine::Engine;
 use crate::evaluate::{EvaluateError, Evaluator, OperatingPoint};
 use crate::exposure::ExposureError;
 use crate::msg::{
-    Clock, DiagnosticArray, Float64, Header, Imu, RideAdvice, RideComfort, RideExposure,
-    RideMeasured, RideModes, RideRms,
+    Clock, DiagnosticArray, Float64, Header, Imu, RideAdvice, RideComfort, RideComfortEn12299,
+    RideExposure, RideMeasured, RideModes, RideRms,
 };
 use crate::node_config::qos;
 use crate::node_config::settings::NodeSettings;
@@ -77,6 +77,8 @@ pub struct ReplayOutputs {
     pub diagnostics: Vec<(u64, DiagnosticArray)>,
     /// `/ride/measured` (when the bag holds the IMU).
     pub measured: Vec<(u64, RideMeasured)>,
+    /// `/ride/en12299` (when the bag holds the IMU).
+    pub en12299: Vec<(u64, RideComfortEn12299)>,
     /// Input messages offered (speed, load and IMU).
     pub inputs: usize,
     /// Evaluations published (reused reports included).
@@ -141,6 +143,8 @@ pub struct ReplayCounts {
     pub diagnostics: usize,
     /// `/ride/measured`.
     pub measured: usize,
+    /// `/ride/en12299`.
+    pub en12299: usize,
     /// Input messages offered (speed, load and IMU).
     pub inputs: usize,
     /// Model evaluations actually computed.
@@ -159,6 +163,7 @@ impl ReplayCounts {
             Kind::Modes => self.modes += 1,
             Kind::Diagnostics => self.diagnostics += 1,
             Kind::Measured => self.measured += 1,
+            Kind::En12299 => self.en12299 += 1,
         }
     }
 }
@@ -452,6 +457,7 @@ impl ReplayOutputs {
             Out::Modes(m) => self.modes.push((ns, m)),
             Out::Diagnostics(m) => self.diagnostics.push((ns, m)),
             Out::Measured(m) => self.measured.push((ns, m)),
+            Out::En12299(m) => self.en12299.push((ns, m)),
         }
     }
 }
@@ -470,11 +476,13 @@ enum Out {
     Modes(RideModes),
     Diagnostics(DiagnosticArray),
     Measured(RideMeasured),
+    En12299(RideComfortEn12299),
 }
 
 impl Out {
     /// The log time (ns) and a copy of an output message; `None` for an input. The log time is
-    /// the stamp, but for a measured window (stamped by the IMU) `clock_ns`, the decision's.
+    /// the stamp, but for a measured window and an EN 12299 reading (stamped by the IMU)
+    /// `clock_ns`, the decision's.
     fn of(message: &Message<'_>, clock_ns: u64) -> Option<(u64, Out)> {
         let ns = |h: &Header| h.stamp.to_nanos().max(0) as u64;
         Some(match message {
@@ -485,6 +493,7 @@ impl Out {
             Message::Modes(m) => (ns(&m.header), Out::Modes((*m).clone())),
             Message::Diagnostics(m) => (ns(&m.header), Out::Diagnostics((*m).clone())),
             Message::Measured(m) => (clock_ns, Out::Measured((*m).clone())),
+            Message::En12299(m) => (clock_ns, Out::En12299((*m).clone())),
             Message::Speed(_) | Message::Load(_) | Message::Clock(_) | Message::Imu(_) => {
                 return None
             }
@@ -500,6 +509,7 @@ impl Out {
             Out::Modes(_) => Kind::Modes,
             Out::Diagnostics(_) => Kind::Diagnostics,
             Out::Measured(_) => Kind::Measured,
+            Out::En12299(_) => Kind::En12299,
         }
     }
 }
@@ -564,6 +574,7 @@ struct OutputBag {
     diag: Topic<DiagnosticArray>,
     /// Only when the inputs hold the IMU (no topic that can never carry a message).
     measured: Option<Topic<RideMeasured>>,
+    en12299: Option<Topic<RideComfortEn12299>>,
 }
 
 impl OutputBag {
@@ -578,15 +589,17 @@ impl OutputBag {
         for name in &inputs.topics {
             input_topics.push(w.add_topic::<Float64>(name, qos::bag_qos(&qos::input()))?);
         }
-        let (mut imu, mut measured) = (None, None);
+        let (mut imu, mut measured, mut en12299) = (None, None, None);
         if let (Some(name), true) = (&inputs.imu_topic, inputs.imu > 0) {
             imu = Some(w.add_topic::<Imu>(name, qos::bag_qos(&qos::imu_feed()))?);
             measured = Some(w.add_topic(&t.measured, qos::bag_qos(&qos::output()))?);
+            en12299 = Some(w.add_topic(&t.en12299, qos::bag_qos(&qos::output()))?);
         }
         Ok(OutputBag {
             input_topics,
             imu,
             measured,
+            en12299,
             comfort: w.add_topic(&t.comfort, qos::bag_qos(&qos::output()))?,
             rms: w.add_topic(&t.rms, qos::bag_qos(&qos::output()))?,
             advice: w.add_topic(&t.advice, qos::bag_qos(&qos::output()))?,
@@ -629,6 +642,10 @@ impl OutputBag {
                 Some(topic) => w.write(topic, tn, tn, m),
                 None => Ok(()),
             },
+            Out::En12299(m) => match self.en12299 {
+                Some(topic) => w.write(topic, tn, tn, m),
+                None => Ok(()),
+            },
         }
     }
 
@@ -660,6 +677,7 @@ pub fn write_outputs(
             Kind::Modes => Out::Modes(out.modes[i].1.clone()),
             Kind::Diagnostics => Out::Diagnostics(out.diagnostics[i].1.clone()),
             Kind::Measured => Out::Measured(out.measured[i].1.clone()),
+            Kind::En12299 => Out::En12299(out.en12299[i].1.clone()),
         };
         bag.write(tn, &msg)?;
     }
@@ -676,6 +694,7 @@ enum Kind {
     Modes,
     Diagnostics,
     Measured,
+    En12299,
 }
 
 /// (stamp, topic, index) of every output message: by stamp, and within one stamp in the
@@ -691,6 +710,7 @@ fn publishing_order(out: &ReplayOutputs) -> Vec<(u64, Kind, usize)> {
         .chain(times(&out.modes, Kind::Modes))
         .chain(times(&out.diagnostics, Kind::Diagnostics))
         .chain(times(&out.measured, Kind::Measured))
+        .chain(times(&out.en12299, Kind::En12299))
         .collect();
     order.sort();
     order

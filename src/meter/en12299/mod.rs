@@ -416,6 +416,24 @@ impl En12299Meter {
         })
     }
 
+    /// A new gap limit, from the next sample on (the ISO 2631-1 meter's rule,
+    /// [`super::Meter::set_gap_limit`]).
+    pub fn set_gap_limit(&mut self, gap_limit_s: f64) -> Result<(), MeterError> {
+        let stream = StreamConfig {
+            gap_limit_s,
+            ..self.stream
+        };
+        stream.validate()?;
+        self.stream = stream;
+        self.time.set_config(stream);
+        if let Some(ch) = &mut self.channels {
+            for axis in Axis::ALL {
+                ch.get_mut(axis).set_gap_limit(gap_limit_s);
+            }
+        }
+        Ok(())
+    }
+
     /// Zones closed since the start (reported or not yet taken).
     pub fn zones_closed(&self) -> u64 {
         self.zones_closed

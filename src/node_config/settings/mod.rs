@@ -110,11 +110,13 @@ pub struct Topics {
     pub imu: String,
     /// Output: measured against predicted.
     pub measured: String,
+    /// Output: EN 12299 comfort.
+    pub en12299: String,
 }
 
 impl Topics {
     /// Each topic parameter's name with its resolved topic (all but the clock).
-    fn by_parameter(&self) -> [(&'static str, &String); 10] {
+    fn by_parameter(&self) -> [(&'static str, &String); 11] {
         let t = self;
         [
             ("speed_topic", &t.speed),
@@ -127,6 +129,7 @@ impl Topics {
             ("exposure_topic", &t.exposure),
             ("imu_topic", &t.imu),
             ("measured_topic", &t.measured),
+            ("en12299_topic", &t.en12299),
         ]
     }
 }
@@ -390,6 +393,7 @@ fn resolved_topics(v: &Values, remap: &impl Fn(&str) -> String) -> Result<Topics
         exposure: topic("exposure_topic")?,
         imu: topic("imu_topic")?,
         measured: topic("measured_topic")?,
+        en12299: topic("en12299_topic")?,
     })
 }
 
