@@ -41,7 +41,7 @@ uint8 SCALE_MEDIUM=3              # 2 <= N < 4
 uint8 SCALE_UNCOMFORTABLE=4       # 4 <= N < 5
 uint8 SCALE_VERY_UNCOMFORTABLE=5  # N >= 5
 uint8 n_mv_scale
-# EN 12299's words for the scale ("very comfortable", ...); empty with SCALE_NONE.
+# EN 12299's words for the scale (very comfortable, comfortable, ...); empty with SCALE_NONE.
 string n_mv_scale_words
 # With ZONE_N_MV_NOT_GIVEN: 6 sqrt(sum over the axes present); N_MV is at least this. NaN otherwise.
 float64 n_mv_lower_bound

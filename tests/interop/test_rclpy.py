@@ -64,6 +64,7 @@ if not MISSING:
 
     RideAdvice = ros2_env.message_type("ride_msgs/msg/RideAdvice")
     RideComfort = ros2_env.message_type("ride_msgs/msg/RideComfort")
+    RideComfortEn12299 = ros2_env.message_type("ride_msgs/msg/RideComfortEn12299")
     RideExposure = ros2_env.message_type("ride_msgs/msg/RideExposure")
     RideMeasured = ros2_env.message_type("ride_msgs/msg/RideMeasured")
     RideModes = ros2_env.message_type("ride_msgs/msg/RideModes")
@@ -100,6 +101,7 @@ PUBLISHED = {
     "/ride/exposure": "ride_msgs/msg/RideExposure",
     "/ride/modes": "ride_msgs/msg/RideModes",
     "/ride/measured": "ride_msgs/msg/RideMeasured",
+    "/ride/en12299": "ride_msgs/msg/RideComfortEn12299",
     "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
     "/rosout": "rcl_interfaces/msg/Log",
     "/parameter_events": "rcl_interfaces/msg/ParameterEvent",
@@ -134,6 +136,7 @@ if not MISSING:
         "/ride/advice": (RELIABLE, VOLATILE),
         "/ride/exposure": (RELIABLE, VOLATILE),
         "/ride/measured": (RELIABLE, VOLATILE),
+        "/ride/en12299": (RELIABLE, VOLATILE),
         "/ride/modes": (RELIABLE, TRANSIENT_LOCAL),
         "/diagnostics": (RELIABLE, VOLATILE),
         "/rosout": (RELIABLE, TRANSIENT_LOCAL),
@@ -274,7 +277,8 @@ def main(bin_dir: Path):
         }
         for topic, msg_type in (("/ride/comfort", RideComfort), ("/ride/rms", RideRms),
                                 ("/ride/advice", RideAdvice), ("/ride/exposure", RideExposure),
-                                ("/ride/measured", RideMeasured)):
+                                ("/ride/measured", RideMeasured),
+                                ("/ride/en12299", RideComfortEn12299)):
             inbox[topic] = peer.subscribe(topic, msg_type, qos(depth=100))
         # Transient local asks for more than the volatile writer offers: rcl must report it.
         control = peer.subscribe("/ride/comfort", RideComfort, qos(transient_local=True))
@@ -438,6 +442,43 @@ def test_outputs_decoded_by_the_generated_types_equal_the_library(main: Main, li
     assert close(w.vertical.predicted_worst_case_weighted_rms,
                  rms["vertical"]["weighted"]["total_worst_case"])
     assert close(w.wheel_frequency, rms["wheel_frequency_hz"])
+
+
+def analog_wb(f_hz: float) -> float:
+    """|Wb(f)| of ISO 8041-1 (Table 3: f1 = 0.4, f2 = 100, f3 = f4 = 16 Hz, Q4 = 0.55,
+    f5 = 2.5 Hz, Q5 = 0.9, f6 = 4 Hz, Q6 = 0.95, K = 1.024), written here from the standard so
+    the node's digital Wb is checked against another implementation (0.3853 at 1 Hz, the
+    standard's design value)."""
+    s = 2j * math.pi * f_hz
+    w1, w2, w3, w5, w6 = (2 * math.pi * f for f in (0.4, 100.0, 16.0, 2.5, 4.0))
+    q1 = 1 / math.sqrt(2)
+    high = s * s / (s * s + w1 * s / q1 + w1 * w1)
+    low = w2 * w2 / (s * s + w2 * s / q1 + w2 * w2)
+    transition = (1 + s / w3) / (1 + s / (0.55 * w3) + (s / w3) ** 2)
+    step = (s * s + s * w5 / 0.9 + w5 * w5) / (s * s + s * w6 / 0.95 + w6 * w6)
+    return abs(1.024 * high * low * transition * step)
+
+
+def test_en12299_comfort_decodes_with_the_tone_s_wb_rms(main: Main):
+    """/ride/en12299 decodes as the generated RideComfortEn12299: a reading a second on the
+    IMU's clock, C_Cz of rclpy's 4 Hz sine = A/sqrt(2)·|Wb(4 Hz)| within 1 % (the digital Wb at
+    200 Hz is far inside its 4 % bound at 4 Hz; a dropped best-effort sample only leaves the
+    rms over the others); x and y, sent as 0 with variance 0 (measured), read 0; no zone in the
+    test's minutes; the vertical predicted, x and y not in the model."""
+    assert abs(analog_wb(1.0) - 0.3853) < 1e-4
+    got = main.inbox["/ride/en12299"].wait_for(lambda msgs: len(msgs) >= 8, timeout=30)
+    last = got[-4:]
+    stamps = [stamp_ns(m.header.stamp) for m in last]
+    assert all(abs((b - a) - 10**9) < 10**6 for a, b in zip(stamps, stamps[1:])), stamps
+    want = IMU_SINE_AMPLITUDE / math.sqrt(2) * analog_wb(IMU_SINE_HZ)
+    for m in last:
+        assert m.c_cz_present and abs(m.c_cz / want - 1) < 1e-2, (m.c_cz, want)
+        assert m.c_cx_present and m.c_cy_present and m.c_cx == 0.0 and m.c_cy == 0.0, m
+        assert m.zone_status == RideComfortEn12299.ZONE_NONE_YET and math.isnan(m.n_mv), m
+        assert m.predicted_z_status == RideComfortEn12299.PREDICTION_GIVEN, m
+        assert m.predicted_c_cz > 0 and m.predicted_a_zp95 > m.predicted_c_cz, m
+        assert m.predicted_x_status == RideComfortEn12299.PREDICTION_NOT_IN_MODEL, m
+        assert m.predicted_y_status == RideComfortEn12299.PREDICTION_NOT_IN_MODEL, m
 
 
 # --- 3. diagnostics, rosout, parameter events -----------------------------------------------

@@ -18,6 +18,7 @@ EXPECTED = {
     "ride_msgs/msg/RideModes",
     "ride_msgs/msg/RideRms",
     "ride_msgs/msg/RideMeasured",
+    "ride_msgs/msg/RideComfortEn12299",
     "ride_msgs/msg/MeasuredAxis",
     "ride_msgs/msg/FleetSummary",
     "ride_msgs/msg/FleetCar",

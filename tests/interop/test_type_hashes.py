@@ -33,6 +33,7 @@ WRITERS = {
     "rt/ride/exposure": "ride_msgs/msg/RideExposure",
     "rt/ride/modes": "ride_msgs/msg/RideModes",
     "rt/ride/measured": "ride_msgs/msg/RideMeasured",
+    "rt/ride/en12299": "ride_msgs/msg/RideComfortEn12299",
     "rt/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
     "rt/rosout": "rcl_interfaces/msg/Log",
 }
