@@ -398,6 +398,13 @@ fn node_records_a_bag_that_decodes_and_passes_check() {
         )),
         "{text}"
     );
+    let readings = counts["/ride/en12299"];
+    assert!(
+        text.contains(&format!(
+            "{readings} /ride/en12299 readings against it through the EN 12299 meter"
+        )),
+        "{text}"
+    );
     let _ = std::fs::remove_dir_all(dir);
 }
 

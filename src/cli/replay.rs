@@ -297,8 +297,8 @@ fn check_outputs(
         }
         let _ = writeln!(
             text,
-            "check: {} {} and {} {} messages re-evaluated at their operating points, {} {} messages against the accumulation rule, {} {} messages against a new sweep, {} {} windows against the recorded IMU through the meter; {} fields, tolerance {:e} (relative)",
-            r.comfort, t.comfort, r.rms, t.rms, r.exposure, t.exposure, r.advice, t.advice, r.measured, t.measured, r.fields, a.tolerance
+            "check: {} {} and {} {} messages re-evaluated at their operating points, {} {} messages against the accumulation rule, {} {} messages against a new sweep, {} {} windows against the recorded IMU through the meter, {} {} readings against it through the EN 12299 meter; {} fields, tolerance {:e} (relative)",
+            r.comfort, t.comfort, r.rms, t.rms, r.exposure, t.exposure, r.advice, t.advice, r.measured, t.measured, r.en12299, t.en12299, r.fields, a.tolerance
         );
         let _ = writeln!(
             text,

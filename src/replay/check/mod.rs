@@ -23,11 +23,14 @@
 //! - `/ride/measured`: the recorded IMU through the node's meter, window by window, and the
 //!   predicted fields consistent with the rest of each message (the private `measured`
 //!   submodule).
+//! - `/ride/en12299`: the recorded IMU through the node's EN 12299 meter, reading by reading,
+//!   in every field the IMU alone decides (the private `en12299` submodule).
 //!
 //! Bags without advice, exposure or measured topics (older recordings, bags without an IMU)
 //! are checked on what they hold. Sweeps and evaluations are cached per load and operating
 //! point.
 
+mod en12299;
 mod measured;
 
 use std::collections::HashMap;
@@ -44,7 +47,8 @@ use crate::engine::convert;
 use crate::engine::dosimeter::{self, health_rms};
 use crate::evaluate::{EvaluateError, Evaluator, OperatingPoint, RideReport};
 use crate::msg::{
-    from_cdr, Imu, RideAdvice, RideComfort, RideExposure, RideMeasured, RideRms, RosMessage,
+    from_cdr, Imu, RideAdvice, RideComfort, RideComfortEn12299, RideExposure, RideMeasured,
+    RideRms, RosMessage,
 };
 use crate::node_config::settings::NodeSettings;
 
@@ -76,6 +80,8 @@ pub struct CheckReport {
     pub exposure: usize,
     /// Recorded measured windows checked.
     pub measured: usize,
+    /// Recorded EN 12299 readings checked.
+    pub en12299: usize,
     /// Fields compared.
     pub fields: usize,
     /// The worst deviations, worst first (at most `keep`).
@@ -167,6 +173,8 @@ pub fn check(
     let mut exposures = Vec::new();
     let mut measured =
         measured::MeasuredCheck::new(settings).map_err(crate::engine::EngineError::from)?;
+    let mut en12299 =
+        en12299::En12299Check::new(settings).map_err(crate::engine::EngineError::from)?;
     for item in read_messages(bag) {
         let msg = match item {
             Ok(m) => m,
@@ -187,9 +195,13 @@ pub fn check(
             // Checked after the pass: each needs the rms or comfort message of its stamp.
             exposures.push((msg.log_time_ns, decode::<RideExposure>(&msg)?));
         } else if topic == t.imu {
-            measured.imu(&decode::<Imu>(&msg)?);
+            let imu = decode::<Imu>(&msg)?;
+            measured.imu(&imu);
+            en12299.imu(&imu);
         } else if topic == t.measured {
             measured.window(msg.log_time_ns, decode::<RideMeasured>(&msg)?);
+        } else if topic == t.en12299 {
+            en12299.reading(msg.log_time_ns, decode::<RideComfortEn12299>(&msg)?);
         }
     }
     if c.report.comfort + c.report.rms == 0 {
@@ -203,6 +215,8 @@ pub fn check(
     c.exposures(&exposures)?;
     measured.finish(&mut c.report, tolerance, keep, &t.measured);
     c.report.measured = measured.recorded();
+    en12299.finish(&mut c.report, tolerance, keep, &t.en12299);
+    c.report.en12299 = en12299.recorded();
     Ok(c.report)
 }
 
