@@ -6,6 +6,7 @@
 //! predicted fields depend on the live node's evaluations (see the parent module) and are not
 //! compared.
 
+use super::pairs::Pairs;
 use super::{CheckReport, Compare};
 use crate::engine::en12299::En12299Side;
 use crate::meter::MeterError;
@@ -16,9 +17,7 @@ use crate::node_config::settings::NodeSettings;
 pub(super) struct En12299Check {
     side: En12299Side,
     frame_id: String,
-    imu_count: usize,
-    recomputed: Vec<RideComfortEn12299>,
-    recorded: Vec<(u64, RideComfortEn12299)>,
+    pairs: Pairs<RideComfortEn12299>,
 }
 
 impl En12299Check {
@@ -26,27 +25,24 @@ impl En12299Check {
         Ok(En12299Check {
             side: En12299Side::new(settings.measured.gap_limit_s)?,
             frame_id: settings.frame_id.clone(),
-            imu_count: 0,
-            recomputed: Vec::new(),
-            recorded: Vec::new(),
+            pairs: Pairs::new(),
         })
     }
 
     /// One recorded IMU message.
     pub(super) fn imu(&mut self, imu: &Imu) {
-        self.imu_count += 1;
         let readings = self.side.on_imu(imu, &self.frame_id);
-        self.recomputed.extend(readings);
+        self.pairs.imu(readings);
     }
 
     /// One recorded reading, logged at `log_time_ns`.
     pub(super) fn reading(&mut self, log_time_ns: u64, msg: RideComfortEn12299) {
-        self.recorded.push((log_time_ns, msg));
+        self.pairs.recorded_at(log_time_ns, msg);
     }
 
     /// Recorded readings so far.
     pub(super) fn recorded(&self) -> usize {
-        self.recorded.len()
+        self.pairs.recorded()
     }
 
     /// Compares every recorded reading (on `topic`) into `report`.
@@ -57,43 +53,12 @@ impl En12299Check {
         keep: usize,
         topic: &str,
     ) {
-        let Some(&(t0, _)) = self.recorded.first() else {
-            return;
-        };
-        if self.recorded.len() != self.recomputed.len() {
-            open(report, tolerance, keep, topic, 0, t0).text(
-                "reading_count",
-                self.recorded.len().to_string(),
-                format!(
-                    "{} readings from {} IMU messages",
-                    self.recomputed.len(),
-                    self.imu_count
-                ),
-            );
-        }
-        for (i, (t, rec)) in self.recorded.iter().enumerate() {
-            if let Some(want) = self.recomputed.get(i) {
-                same_reading(&mut open(report, tolerance, keep, topic, i, *t), rec, want);
-            }
-        }
-    }
-}
-
-/// The comparison of the `i`-th reading on `topic`.
-fn open<'r>(
-    report: &'r mut CheckReport,
-    tolerance: f64,
-    keep: usize,
-    topic: &str,
-    i: usize,
-    log_time_ns: u64,
-) -> Compare<'r> {
-    Compare {
-        report,
-        tolerance,
-        keep,
-        prefix: format!("{topic}[{i}]"),
-        log_time_ns,
+        self.pairs
+            .finish(report, tolerance, keep, topic, "reading", |c, rec, want| {
+                if let Some(want) = want {
+                    same_reading(c, rec, want);
+                }
+            });
     }
 }
 

@@ -10,6 +10,7 @@
 //! `above_bound` is measured > (1 + margin) × predicted worst case, and the predicted point
 //! totals are the point rule applied to the predicted axes.
 
+use super::pairs::Pairs;
 use super::{CheckReport, Compare};
 use crate::comfort::point_vibration_total_value;
 use crate::engine::measured::MeasuredSide;
@@ -22,9 +23,7 @@ pub(super) struct MeasuredCheck {
     side: MeasuredSide,
     frame_id: String,
     margin: f64,
-    imu_count: usize,
-    recomputed: Vec<RideMeasured>,
-    recorded: Vec<(u64, RideMeasured)>,
+    pairs: Pairs<RideMeasured>,
 }
 
 impl MeasuredCheck {
@@ -33,28 +32,24 @@ impl MeasuredCheck {
             side: MeasuredSide::new(settings.measured)?,
             frame_id: settings.frame_id.clone(),
             margin: settings.measured.margin,
-            imu_count: 0,
-            recomputed: Vec::new(),
-            recorded: Vec::new(),
+            pairs: Pairs::new(),
         })
     }
 
     /// One recorded IMU message.
     pub(super) fn imu(&mut self, imu: &Imu) {
-        self.imu_count += 1;
-        if let (_, Some(window)) = self.side.on_imu(imu, &self.frame_id) {
-            self.recomputed.push(window);
-        }
+        let (_, window) = self.side.on_imu(imu, &self.frame_id);
+        self.pairs.imu(window);
     }
 
     /// One recorded window, logged at `log_time_ns`.
     pub(super) fn window(&mut self, log_time_ns: u64, msg: RideMeasured) {
-        self.recorded.push((log_time_ns, msg));
+        self.pairs.recorded_at(log_time_ns, msg);
     }
 
     /// Recorded windows so far.
     pub(super) fn recorded(&self) -> usize {
-        self.recorded.len()
+        self.pairs.recorded()
     }
 
     /// Compares every recorded window (on `topic`) into `report`.
@@ -65,45 +60,13 @@ impl MeasuredCheck {
         keep: usize,
         topic: &str,
     ) {
-        let Some(&(t0, _)) = self.recorded.first() else {
-            return;
-        };
-        if self.recorded.len() != self.recomputed.len() {
-            open(report, tolerance, keep, topic, 0, t0).text(
-                "window_count",
-                self.recorded.len().to_string(),
-                format!(
-                    "{} windows from {} IMU messages",
-                    self.recomputed.len(),
-                    self.imu_count
-                ),
-            );
-        }
-        for (i, (t, rec)) in self.recorded.iter().enumerate() {
-            let mut c = open(report, tolerance, keep, topic, i, *t);
-            consistent(&mut c, rec, self.margin);
-            if let Some(want) = self.recomputed.get(i) {
-                same_measurement(&mut c, rec, want);
-            }
-        }
-    }
-}
-
-/// The comparison of the `i`-th window on `topic`.
-fn open<'r>(
-    report: &'r mut CheckReport,
-    tolerance: f64,
-    keep: usize,
-    topic: &str,
-    i: usize,
-    log_time_ns: u64,
-) -> Compare<'r> {
-    Compare {
-        report,
-        tolerance,
-        keep,
-        prefix: format!("{topic}[{i}]"),
-        log_time_ns,
+        self.pairs
+            .finish(report, tolerance, keep, topic, "window", |c, rec, want| {
+                consistent(c, rec, self.margin);
+                if let Some(want) = want {
+                    same_measurement(c, rec, want);
+                }
+            });
     }
 }
 

@@ -26,12 +26,15 @@
 //! - `/ride/en12299`: the recorded IMU through the node's EN 12299 meter, reading by reading,
 //!   in every field the IMU alone decides (the private `en12299` submodule).
 //!
+//! Both pair the recorded messages with the recomputed ones by position (the private `pairs`).
+//!
 //! Bags without advice, exposure or measured topics (older recordings, bags without an IMU)
 //! are checked on what they hold. Sweeps and evaluations are cached per load and operating
 //! point.
 
 mod en12299;
 mod measured;
+mod pairs;
 
 use std::collections::HashMap;
 use std::path::Path;
