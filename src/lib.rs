@@ -8,6 +8,8 @@
 //!   renamed into place; SI ↔ km/h at the human edges; SIGINT/SIGTERM as a clean stop; the
 //!   grid loops at AVX2 width.
 //! - [`plot`]: SVG figures, written through `limits`.
+//! - [`orders`]: order tracking on plain samples: the distance run from a sampled speed, the
+//!   channels resampled to the nominal wheel's angle, order spectra and their lines.
 //! - [`params`]: the YAML configuration, validated against its stated ranges (paths named in
 //!   errors); the passenger load enters here as car-body mass and inertias.
 //! - [`model`]: the 23 DOFs (`Dof`), the elements (stiffness, damping, deformation vector) and
@@ -83,6 +85,7 @@ pub mod modal;
 pub mod model;
 pub mod msg;
 pub mod node_config;
+pub mod orders;
 pub mod params;
 pub mod plot;
 pub mod replay;
