@@ -4,9 +4,16 @@
 //!
 //! How it fits: plain samples in (speed, IMU channels; no ROS types, no model), below the
 //! physics that names the tyres. [`odometry`] reads a speed feed as the distance run (the
-//! synthetic records' wheel angles use the same reading, so synthesis and tracking agree).
+//! synthetic records' wheel angles use the same reading, so synthesis and tracking agree);
+//! [`tracker`] integrates each IMU channel over each revolution of the nominal wheel at the
+//! tyre's first two harmonics; [`spectrum`] turns one value per revolution into a zoom order
+//! spectrum around a harmonic.
 //! The method and its limits are in docs/tyres.md.
 
 pub mod odometry;
+pub mod spectrum;
+pub mod tracker;
 
 pub use odometry::{SpeedSample, SpeedTrace};
+pub use spectrum::{fft_length, zoom, ZoomSpectrum};
+pub use tracker::{OrderTracker, Revolution, TrackerConfig, HARMONICS, N_HARMONIC};
