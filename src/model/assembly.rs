@@ -136,6 +136,16 @@ pub fn car_floor_point(x_m: f64, y_m: f64) -> DofVector {
     c
 }
 
+/// Output vector of the vertical displacement of bogie `bogie` at (x, y) from its c.g.:
+/// z_b + x·φ_b + y·θ_b (eq. 4.21's second row, l_2 and a_2).
+pub fn bogie_point(bogie: BogieId, x_m: f64, y_m: f64) -> DofVector {
+    let mut c = DofVector::zeros();
+    c[Dof::BogieVertical(bogie).index()] = 1.0;
+    c[Dof::BogiePitch(bogie).index()] = x_m;
+    c[Dof::BogieRoll(bogie).index()] = y_m;
+    c
+}
+
 /// Output vector selecting one DOF.
 pub fn dof_output(dof: Dof) -> DofVector {
     let mut c = DofVector::zeros();

@@ -8,7 +8,9 @@ pub mod assembly;
 pub mod dof;
 pub mod elements;
 
-pub use assembly::{car_floor_point, check_load, dof_output, Model, ModelError, SystemMatrices};
+pub use assembly::{
+    bogie_point, car_floor_point, check_load, dof_output, Model, ModelError, SystemMatrices,
+};
 pub use dof::{AxleId, Body, BogieId, Dof, Motion, Side, Wheel, N_DOF, N_WHEEL};
 pub use elements::{DofVector, Element, ElementKind};
 

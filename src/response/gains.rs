@@ -7,11 +7,14 @@
 //! S_o(f) = Σ_r |G_or(f)|² with G_or = Σ_j A_oj(f)·b_r[side j]·e^{iωx_j/v}. Driving G_o1 and
 //! G_o2 with two independent unit complex Gaussians per frequency gives every output its PSD
 //! and the outputs among themselves the model's cross-spectra.
+//!
+//! Both take any displacement outputs (`..._of`: an IMU's channels, [`super::ImuChannel`]);
+//! the [`Output`] forms are those with the report's outputs.
 
 use super::{axle_terms, AxleDelays, Output, ResponseModel};
 use crate::excitation::track::{rail_cholesky_factors, TrackSpectrum};
 use crate::excitation::wheel::WheelLine;
-use crate::modal::EACH_WHEEL;
+use crate::modal::{ModalOutput, EACH_WHEEL};
 use crate::model::N_WHEEL;
 use num_complex::Complex64;
 
@@ -56,6 +59,22 @@ impl ResponseModel {
         freqs_hz: &[f64],
         outputs: &[Output],
     ) -> Vec<Vec<TrackGains>> {
+        let modal_outputs: Vec<ModalOutput> = outputs
+            .iter()
+            .map(|o| self.outputs[o.index()].clone())
+            .collect();
+        self.track_gains_of(track, speed_m_per_s, freqs_hz, &modal_outputs)
+    }
+
+    /// [`track_gains`](Self::track_gains) of any displacement outputs (an IMU's channels:
+    /// [`ResponseModel::imu_outputs`]), accelerations per √Hz of unit white input.
+    pub fn track_gains_of(
+        &self,
+        track: &TrackSpectrum,
+        speed_m_per_s: f64,
+        freqs_hz: &[f64],
+        outputs: &[ModalOutput],
+    ) -> Vec<Vec<TrackGains>> {
         let zero = TrackGains {
             first: Complex64::new(0.0, 0.0),
             second: Complex64::new(0.0, 0.0),
@@ -68,14 +87,8 @@ impl ResponseModel {
             out.iter_mut().for_each(|g| g.resize(freqs_hz.len(), zero));
             return out;
         }
-        let modal_outputs: Vec<_> = outputs
-            .iter()
-            .map(|o| self.outputs[o.index()].clone())
-            .collect();
         for chunk in freqs_hz.chunks(CHUNK) {
-            let frf = self
-                .modal
-                .road_accel_columns(&modal_outputs, chunk, &EACH_WHEEL);
+            let frf = self.modal.road_accel_columns(outputs, chunk, &EACH_WHEEL);
             for (i, &f) in chunk.iter().enumerate() {
                 let factors = {
                     let (s_left, s_right) = track.rail_temporal_psds(f, speed_m_per_s);
@@ -103,15 +116,29 @@ impl ResponseModel {
         lines: &[WheelLine],
         outputs: &[Output],
     ) -> Vec<Vec<WheelLineTerms>> {
+        let modal_outputs: Vec<ModalOutput> = outputs
+            .iter()
+            .map(|o| self.outputs[o.index()].clone())
+            .collect();
+        self.wheel_line_terms_of(lines, &modal_outputs)
+    }
+
+    /// [`wheel_line_terms`](Self::wheel_line_terms) of any displacement outputs (an IMU's
+    /// channels: [`ResponseModel::imu_outputs`]), complex accelerations per wheel.
+    pub fn wheel_line_terms_of(
+        &self,
+        lines: &[WheelLine],
+        outputs: &[ModalOutput],
+    ) -> Vec<Vec<WheelLineTerms>> {
         outputs
             .iter()
-            .map(|o| {
+            .map(|out| {
                 lines
                     .iter()
                     .map(|line| WheelLineTerms {
                         harmonic: line.harmonic,
                         freq_hz: line.freq_hz,
-                        each_wheel: self.line_response(*o, line),
+                        each_wheel: self.line_response_of(out, line),
                     })
                     .collect()
             })
@@ -126,7 +153,7 @@ impl ResponseModel {
     /// [`line_response`](Self::line_response) of any displacement output.
     pub(super) fn line_response_of(
         &self,
-        out: &crate::modal::ModalOutput,
+        out: &ModalOutput,
         line: &WheelLine,
     ) -> [Complex64; N_WHEEL] {
         let w2 = (2.0 * std::f64::consts::PI * line.freq_hz).powi(2);

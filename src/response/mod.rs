@@ -16,11 +16,14 @@
 //! the wheel lines from patterns projected on the modes (`wheel_projection`), both prepared per
 //! load. [`ResponseModel::track_psd`] and [`ResponseModel::wheel_lines`] (all four outputs,
 //! transfer functions computed on first use) serve the PSD plots, measured tracks and the tests.
+//! The IMUs' channels, the floor's and the bogies' ([`ImuSite`]), are displacement outputs for
+//! the general routes (`gains`: track gains and each wheel's line response of any output).
 
 pub mod bodies;
 mod delay_classes;
 mod gains;
 pub mod grid;
+mod imu;
 pub mod peaks;
 mod wheel_projection;
 
@@ -34,6 +37,7 @@ use crate::params::{Analysis, Config, WheelPhases};
 use delay_classes::{DelayClassSums, OutputInput, SharedWeights, N_METRIC};
 pub use gains::{TrackGains, WheelLineTerms};
 use grid::FrequencyGrid;
+pub use imu::{ImuAxis, ImuChannel, ImuSite, BOGIE_SENSOR_POINT_M};
 use num_complex::Complex64;
 use std::f64::consts::PI;
 use std::sync::OnceLock;
