@@ -106,6 +106,11 @@ impl WheelExcitation {
         self.phases
     }
 
+    /// The nominal rolling radius r of every tyre (m), the one of [`Self::wheel_frequency_hz`].
+    pub fn radius_m(&self) -> f64 {
+        self.radius_m
+    }
+
     /// f_w = v/(2πr), Hz.
     pub fn wheel_frequency_hz(&self, speed_m_per_s: f64) -> f64 {
         speed_m_per_s / (2.0 * PI * self.radius_m)
