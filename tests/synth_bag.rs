@@ -30,6 +30,10 @@ fn synth(args: &[&str]) -> std::process::Output {
 
 struct Read {
     imu: Vec<(u64, Imu)>,
+    /// Front and rear bogie IMUs.
+    bogies: [Vec<(u64, Imu)>; 2],
+    /// Each IMU topic's offered QoS (channel metadata), floor first.
+    imu_qos: Vec<String>,
     speed: Vec<(u64, f64)>,
     load: Vec<(u64, f64)>,
 }
@@ -37,18 +41,31 @@ struct Read {
 fn read(dir: &PathBuf) -> Read {
     let mut out = Read {
         imu: Vec::new(),
+        bogies: [Vec::new(), Vec::new()],
+        imu_qos: Vec::new(),
         speed: Vec::new(),
         load: Vec::new(),
     };
     for m in read_messages(dir) {
         let m = m.unwrap_or_else(|e| panic!("{e}"));
         match m.topic() {
-            "/ride/measured/imu" => {
+            topic @ ("/ride/measured/imu"
+            | "/ride/measured/bogie_front/imu"
+            | "/ride/measured/bogie_rear/imu") => {
                 assert_eq!(m.schema_name(), Imu::TYPE_NAME);
                 assert_eq!(m.channel.schema_text, Imu::FULL_DEFINITION);
                 let imu: Imu = from_cdr(&m.data).expect("Imu CDR");
                 assert_eq!(m.publish_time_ns, m.log_time_ns);
-                out.imu.push((m.log_time_ns, imu));
+                let qos = m.channel.metadata.get("offered_qos_profiles").cloned();
+                let qos = qos.expect("offered QoS");
+                if !out.imu_qos.contains(&qos) {
+                    out.imu_qos.push(qos);
+                }
+                match topic {
+                    "/ride/measured/imu" => out.imu.push((m.log_time_ns, imu)),
+                    "/ride/measured/bogie_front/imu" => out.bogies[0].push((m.log_time_ns, imu)),
+                    _ => out.bogies[1].push((m.log_time_ns, imu)),
+                }
             }
             "/train/speed" => out.speed.push((
                 m.log_time_ns,
@@ -116,6 +133,8 @@ fn the_bag_holds_the_librarys_record_with_its_stamps_and_inputs() {
     let mut evaluator = Evaluator::new(Config::mr73()).expect("evaluator");
     let record = generate(&mut evaluator, &history, &spec).expect("record");
     assert_eq!(bag.imu.len(), 6000);
+    // No bogie IMUs unless asked.
+    assert!(bag.bogies.iter().all(|b| b.is_empty()));
     assert_eq!(record.len(), 6000);
     for (i, (t, imu)) in bag.imu.iter().enumerate() {
         // 200 Hz: every sample time is a whole 5 ms.
@@ -136,6 +155,83 @@ fn the_bag_holds_the_librarys_record_with_its_stamps_and_inputs() {
         assert_eq!(*v, if s < 20.0 { v1 } else { v2 }, "speed at {s} s");
     }
     assert!(bag.load.iter().all(|(_, l)| *l == 0.5));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bogie_imus_are_written_beside_the_floor_imu_with_its_stamps() {
+    let dir = out_dir("bogies");
+    let run = synth(&[
+        "--speed-kmh",
+        "40",
+        "--duration",
+        "12",
+        "--rate",
+        "100",
+        "--input-rate",
+        "2",
+        "--seed",
+        "9",
+        "--bogie-imus",
+        "--out",
+        &dir.to_string_lossy(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let bag = read(&dir);
+    let history = History::constant(
+        OperatingPoint {
+            speed_m_per_s: 40.0 / KMH_PER_M_PER_S,
+            load_fraction: 1.0,
+        },
+        12.0,
+    )
+    .expect("history");
+    let spec = SynthSpec {
+        rate_hz: 100.0,
+        seed: 9,
+        input_rate_hz: 2.0,
+        bogie_imus: true,
+        ..SynthSpec::default()
+    };
+    let mut evaluator = Evaluator::new(Config::mr73()).expect("evaluator");
+    let record = generate(&mut evaluator, &history, &spec).expect("record");
+    let bogies = record.bogies.as_ref().expect("bogie series");
+    assert_eq!(bag.imu.len(), 1200);
+    // The same QoS on all three IMU topics.
+    assert_eq!(bag.imu_qos.len(), 1, "{:?}", bag.imu_qos);
+    for ((messages, series), frame) in bag
+        .bogies
+        .iter()
+        .zip(bogies)
+        .zip(["front_bogie", "rear_bogie"])
+    {
+        assert_eq!(messages.len(), 1200, "{frame}");
+        for (i, ((t, imu), (t_floor, _))) in messages.iter().zip(&bag.imu).enumerate() {
+            assert_eq!(t, t_floor);
+            assert_eq!(imu.header.stamp, bag.imu[i].1.header.stamp);
+            assert_eq!(imu.header.frame_id, frame);
+            assert_eq!(imu.linear_acceleration.z, series.vertical_m_per_s2[i]);
+            assert_eq!(imu.angular_velocity.x, series.roll_rate_rad_per_s[i]);
+            assert_eq!(imu.angular_velocity.y, -series.pitch_rate_rad_per_s[i]);
+        }
+    }
+    // The floor is the library's too, and the inputs are the record's own samples at 2 Hz
+    // (0 to 11.99 s: 24), the ones its wheel angles follow.
+    assert!(bag
+        .imu
+        .iter()
+        .enumerate()
+        .all(|(i, (_, m))| m.linear_acceleration.z == record.vertical_m_per_s2[i]));
+    assert_eq!(bag.speed.len(), 24);
+    assert_eq!(record.inputs.len(), 24);
+    for ((t, v), p) in bag.speed.iter().zip(&record.inputs) {
+        assert_eq!(*t, START_NS + (p.time_s * 1e9).round() as u64);
+        assert_eq!(*v, p.operating_point.speed_m_per_s);
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -13,16 +13,18 @@
 
 use metro_ride::comfort::Weighting;
 use metro_ride::evaluate::{Evaluator, OperatingPoint};
+use metro_ride::model::Dof;
 use metro_ride::model::N_WHEEL;
 use metro_ride::params::Config;
-use metro_ride::response::Output;
+use metro_ride::response::bodies::SpectrumGrid;
+use metro_ride::response::{ImuAxis, ImuSite, Output};
 use metro_ride::synthetic::{
     generate, Defect, History, Record, SynthSpec, CHANNELS, STANDARD_GRAVITY_M_PER_S2,
 };
 use metro_ride::units::KMH_PER_M_PER_S;
 #[path = "common/synthetic_stats.rs"]
 mod synthetic_stats;
-use synthetic_stats::expected;
+use synthetic_stats::{expected, expected_unweighted};
 
 use num_complex::Complex64;
 use rustfft::FftPlanner;
@@ -59,14 +61,19 @@ fn bin_powers(record: &Record, c: usize) -> (f64, Vec<f64>) {
         1 => &record.roll_rate_rad_per_s,
         _ => &record.pitch_rate_rad_per_s,
     };
+    bin_powers_of(samples, record.rate_hz, c > 0)
+}
+
+/// [`bin_powers`] of any series at `rate_hz`, `rate` when it is a rate channel.
+fn bin_powers_of(samples: &[f64], rate_hz: f64, rate: bool) -> (f64, Vec<f64>) {
     let n = samples.len();
     let mut y: Vec<Complex64> = samples.iter().map(|&x| Complex64::new(x, 0.0)).collect();
     FftPlanner::<f64>::new().plan_fft_forward(n).process(&mut y);
-    let df = record.rate_hz / n as f64;
+    let df = rate_hz / n as f64;
     let powers = (0..n.div_ceil(2))
         .map(|k| {
             let f = k as f64 * df;
-            let w2 = if c == 0 { 1.0 } else { (2.0 * PI * f).powi(2) };
+            let w2 = if rate { (2.0 * PI * f).powi(2) } else { 1.0 };
             if k == 0 {
                 0.0
             } else {
@@ -220,4 +227,89 @@ fn the_vertical_channel_carries_gravity_and_the_rates_integrate_the_acceleration
     let means = [&rec.roll_rate_rad_per_s, &rec.pitch_rate_rad_per_s]
         .map(|x| x.iter().sum::<f64>() / x.len() as f64);
     assert!(means.iter().all(|m| m.abs() < 1e-4), "rate means {means:?}");
+}
+
+#[test]
+fn bogie_imus_have_the_bogies_predicted_mean_squares_within_3_sigma() {
+    // The bogie channels against the bogie DOFs' spectra by `response::bodies` (the track PSD
+    // through the shared factorisation, the lines for independent angles), not the generator's
+    // gains: unweighted band mean squares (no comfort weighting applies to a bogie), track and
+    // lines, with the floor test's sampling statistics.
+    let config = Config::mr73();
+    let op = op(60.0);
+    let mut evaluator = Evaluator::new(config.clone()).expect("evaluator");
+    let spec = SynthSpec {
+        seed: 62,
+        bogie_imus: true,
+        ..SynthSpec::default()
+    };
+    let history = History::constant(op, DURATION_S).expect("history");
+    let rec = generate(&mut evaluator, &history, &spec).expect("synthesis");
+    let (lo, hi) = (config.analysis.band_low_hz, config.analysis.band_high_hz);
+    let f_w = evaluator.wheels().wheel_frequency_hz(op.speed_m_per_s);
+    let lines = evaluator.wheels().lines(op.speed_m_per_s, hi);
+    let phases = evaluator.wheels().phases();
+    let track = evaluator.track().clone();
+    let response = evaluator
+        .response_model(op.load_fraction)
+        .expect("response");
+    let grid = SpectrumGrid {
+        from_hz: lo,
+        to_hz: hi,
+        step_hz: 0.002,
+    }
+    .nodes();
+    for site in ImuSite::BOGIES {
+        let b = site.bogie().expect("a bogie");
+        let series = rec.bogie(site).expect("bogie series");
+        let dofs = [Dof::BogieVertical(b), Dof::BogieRoll(b), Dof::BogiePitch(b)];
+        let spectra = response.dof_spectra(&dofs, &grid, &track, op.speed_m_per_s, &lines, phases);
+        for (channel, spectrum) in site.channels().into_iter().zip(&spectra) {
+            let samples = match channel.axis {
+                ImuAxis::Vertical => &series.vertical_m_per_s2,
+                ImuAxis::Roll => &series.roll_rate_rad_per_s,
+                ImuAxis::Pitch => &series.pitch_rate_rad_per_s,
+            };
+            let (df, powers) = bin_powers_of(samples, rec.rate_hz, channel.is_rate());
+            let measured: f64 = powers
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| (lo..=hi).contains(&(*k as f64 * df)))
+                .map(|(_, p)| p)
+                .sum();
+            let line_ms: f64 = spectrum
+                .wheel_lines
+                .iter()
+                .filter(|l| (lo..=hi).contains(&l.freq_hz))
+                .map(|l| l.amplitude * l.amplitude / 2.0)
+                .sum();
+            let terms = response.wheel_line_terms_of(&lines, &[response.imu_output(channel)]);
+            let e = expected_unweighted(
+                &grid,
+                &spectrum.track_psd,
+                line_ms,
+                &terms[0],
+                &rec,
+                f_w,
+                (lo, hi),
+                DURATION_S,
+            );
+            let deviation = (measured - e.mean_square) / e.mean_square;
+            let bound = 3.0 * e.sigma / e.mean_square;
+            eprintln!(
+                "{}: measured rms {:.5}, predicted {:.5} (lines {:.5}), ms deviation {deviation:+.4} (3σ {bound:.4}, B_eff {:.2} Hz)",
+                channel.name(),
+                measured.sqrt(),
+                e.mean_square.sqrt(),
+                line_ms.sqrt(),
+                e.b_eff_hz
+            );
+            assert!(
+                deviation.abs() <= bound,
+                "{}: mean square {measured} against {} (deviation {deviation:+.4}, 3σ {bound:.4})",
+                channel.name(),
+                e.mean_square
+            );
+        }
+    }
 }

@@ -463,6 +463,10 @@ pub struct SynthArgs {
     /// σ of the tyres' relative rolling-radius offsets Δr/r (the wheel angles' drift).
     #[arg(long, default_value_t = 0.004)]
     pub radius_spread: f64,
+    /// Also write an IMU on each bogie (/ride/measured/bogie_front/imu and
+    /// /ride/measured/bogie_rear/imu, sensor_msgs/msg/Imu at --rate, the floor IMU's stamps).
+    #[arg(long)]
+    pub bogie_imus: bool,
     /// Time of the first sample, header.stamp and log time (s since the Unix epoch); with
     /// --inputs-from, the bag's first input time.
     #[arg(long, default_value_t = 1_767_225_600.0)]

@@ -4,21 +4,26 @@
 //! and `/train/load` (`std_msgs/msg/Float64`) at `--input-rate`, every message's log time its
 //! sample time. km/h only in the arguments. The history is `--speed-kmh`/`--duration` and the
 //! `--then` stretches, or a bag's recorded inputs (`--inputs-from`); the inputs written are the
-//! history's (for a bag: each stretch's mean speed), what the record was made from.
+//! history's (for a bag: each stretch's mean speed), what the record was made from: the
+//! record's own speed/load samples ([`crate::synthetic::Record::inputs`]), which its wheel
+//! angles follow. With `--bogie-imus` each bogie's IMU is written too
+//! (`/ride/measured/bogie_front/imu`, `/ride/measured/bogie_rear/imu`), with the floor IMU's
+//! stamps and QoS.
 //!
-//! The IMU messages are [`crate::engine::synthetic_imu::imu_message`]'s (absent axes and
-//! orientation flagged there).
+//! The IMU messages are [`crate::engine::synthetic_imu`]'s (absent axes and orientation
+//! flagged there).
 
 use std::path::Path;
 
 use super::args::SynthArgs;
 use super::{load_config, print, speed_m_per_s, usage, CliError};
 use crate::bag::record::{BagWriter, Topic};
-use crate::engine::synthetic_imu::{imu_message, IMU_TOPIC};
+use crate::engine::synthetic_imu::{bogie_imu_message, imu_message, imu_topic, IMU_TOPIC};
 use crate::evaluate::{Evaluator, OperatingPoint};
 use crate::limits::show_number;
 use crate::msg::{Float64, Imu};
 use crate::node_config::qos;
+use crate::response::ImuSite;
 use crate::synthetic::{generate, Defect, History, Record, Segment, SynthSpec, TimedPoint};
 use crate::units::KMH_PER_M_PER_S;
 
@@ -49,6 +54,8 @@ pub fn run(args: &SynthArgs) -> Result<(), CliError> {
         rate_hz: args.rate,
         seed: args.seed,
         radius_spread: args.radius_spread,
+        input_rate_hz: args.input_rate,
+        bogie_imus: args.bogie_imus,
         ..SynthSpec::default()
     };
     // --rate first: a bad --rate must not be blamed on --input-rate, which is checked
@@ -65,9 +72,14 @@ pub fn run(args: &SynthArgs) -> Result<(), CliError> {
     }
     let mut evaluator = Evaluator::new(config)?;
     let record = generate(&mut evaluator, &history, &spec)?;
-    let counts = write_bag(&args.out, &record, &history, args.input_rate, start_ns)?;
+    let counts = write_bag(&args.out, &record, start_ns)?;
+    let imus = if record.bogies.is_some() {
+        " on each of 3 IMUs (floor, front and rear bogie)"
+    } else {
+        ""
+    };
     print(&format!(
-        "wrote {} IMU samples ({:.1} s at {} Hz, {} segment(s), seed {}) and {} speed/load pairs to {}\n",
+        "wrote {} IMU samples{imus} ({:.1} s at {} Hz, {} segment(s), seed {}) and {} speed/load pairs to {}\n",
         counts.imu,
         history.duration_s(),
         args.rate,
@@ -161,33 +173,43 @@ struct Written {
 /// The topics and their writers.
 struct Topics {
     imu: Topic<Imu>,
+    /// Front and rear bogie IMUs, when the record has them.
+    bogies: Option<[Topic<Imu>; 2]>,
     speed: Topic<Float64>,
     load: Topic<Float64>,
 }
 
-fn write_bag(
-    out: &Path,
-    record: &Record,
-    history: &History,
-    input_rate_hz: f64,
-    start_ns: u64,
-) -> Result<Written, CliError> {
+fn write_bag(out: &Path, record: &Record, start_ns: u64) -> Result<Written, CliError> {
     let mut w = BagWriter::create(out)?;
     let input_qos = qos::bag_qos(&qos::input());
+    let imu_qos = qos::bag_qos(&qos::imu_feed());
+    let imu = w.add_topic(IMU_TOPIC, imu_qos)?;
+    let speed = w.add_topic(SPEED_TOPIC, input_qos)?;
+    let load = w.add_topic(LOAD_TOPIC, input_qos)?;
+    // After the floor's and the inputs', so a bag without them is as before.
+    let bogies = match record.bogies {
+        Some(_) => {
+            let [front, rear] = ImuSite::BOGIES;
+            Some([
+                w.add_topic(imu_topic(front), imu_qos)?,
+                w.add_topic(imu_topic(rear), imu_qos)?,
+            ])
+        }
+        None => None,
+    };
     let topics = Topics {
-        imu: w.add_topic(IMU_TOPIC, qos::bag_qos(&qos::imu_feed()))?,
-        speed: w.add_topic(SPEED_TOPIC, input_qos)?,
-        load: w.add_topic(LOAD_TOPIC, input_qos)?,
+        imu,
+        bogies,
+        speed,
+        load,
     };
     let mut written = Written { imu: 0, inputs: 0 };
-    let input_period_s = 1.0 / input_rate_hz;
-    let mut next_input = 0u64;
+    let mut inputs = record.inputs.iter().peekable();
     for i in 0..record.len() {
         let t = record.time_s(i);
-        while next_input as f64 * input_period_s <= t {
-            let t_in = next_input as f64 * input_period_s;
-            let at = start_ns + (t_in * 1e9).round() as u64;
-            let op = history.operating_point_at(t_in);
+        while let Some(input) = inputs.next_if(|p| p.time_s <= t) {
+            let at = start_ns + (input.time_s * 1e9).round() as u64;
+            let op = input.operating_point;
             w.write(
                 topics.speed,
                 at,
@@ -205,10 +227,14 @@ fn write_bag(
                 },
             )?;
             written.inputs += 1;
-            next_input += 1;
         }
         let at = start_ns + (t * 1e9).round() as u64;
         w.write(topics.imu, at, at, &imu_message(record, i, at))?;
+        if let (Some(topics), Some(series)) = (&topics.bogies, &record.bogies) {
+            for ((topic, series), site) in topics.iter().zip(series).zip(ImuSite::BOGIES) {
+                w.write(*topic, at, at, &bogie_imu_message(series, site, i, at))?;
+            }
+        }
         written.imu += 1;
     }
     w.finish()?;

@@ -11,11 +11,15 @@
 //! vertical (or the roll rate) too. They are sent as 0 with the variance
 //! [`ABSENT_AXIS_VARIANCE`] on their diagonal, "no information" to any estimator, while the
 //! synthesised axes carry variance 0 (the synthetic value has no measurement error).
+//!
+//! A bogie IMU's messages ([`bogie_imu_message`]) are built the same way, on the bogie's frame:
+//! its vertical at the sensor point, the bogie's roll rate and −(pitch rate).
 
 use ros2_client::builtin_interfaces::Time;
 
 use crate::msg::{Header, Imu, Quaternion, Vector3};
-use crate::synthetic::Record;
+use crate::response::ImuSite;
+use crate::synthetic::{ImuSeries, Record};
 
 /// The variance of an axis the record does not hold ((m/s²)² or (rad/s)²): σ = 10⁶ units, far
 /// beyond any physical value, so the axis gets no weight.
@@ -24,17 +28,47 @@ pub const ABSENT_AXIS_VARIANCE: f64 = 1.0e12;
 /// The frame of the IMU's messages: the operator's floor point.
 pub const IMU_FRAME: &str = "operator_floor";
 
+pub use crate::node_config::parameters::imu_topic;
 /// The measured-IMU topic a synthetic record is written on (the node's default `imu_topic`).
 pub use crate::node_config::parameters::DEFAULT_IMU_TOPIC as IMU_TOPIC;
 
-/// Sample `i` of `record` as the IMU sends it, stamped `stamp_ns`.
+/// The frame of each IMU site's messages.
+pub fn imu_frame(site: ImuSite) -> &'static str {
+    match site {
+        ImuSite::Floor => IMU_FRAME,
+        ImuSite::BogieFront => "front_bogie",
+        ImuSite::BogieRear => "rear_bogie",
+    }
+}
+
+/// Sample `i` of `record` as the floor IMU sends it, stamped `stamp_ns`.
 pub fn imu_message(record: &Record, i: usize, stamp_ns: u64) -> Imu {
+    let sample = [
+        record.vertical_m_per_s2[i],
+        record.roll_rate_rad_per_s[i],
+        record.pitch_rate_rad_per_s[i],
+    ];
+    message(IMU_FRAME, sample, stamp_ns)
+}
+
+/// Sample `i` of a bogie IMU's `series` (`site` one of [`ImuSite::BOGIES`]) as it sends it.
+pub fn bogie_imu_message(series: &ImuSeries, site: ImuSite, i: usize, stamp_ns: u64) -> Imu {
+    let sample = [
+        series.vertical_m_per_s2[i],
+        series.roll_rate_rad_per_s[i],
+        series.pitch_rate_rad_per_s[i],
+    ];
+    message(imu_frame(site), sample, stamp_ns)
+}
+
+/// [vertical, roll rate, pitch rate] on `frame`.
+fn message(frame: &str, [vertical, roll, pitch]: [f64; 3], stamp_ns: u64) -> Imu {
     let mut orientation_covariance = [0.0; 9];
     orientation_covariance[0] = -1.0;
     Imu {
         header: Header {
             stamp: Time::from_nanos(stamp_ns as i64),
-            frame_id: IMU_FRAME.to_string(),
+            frame_id: frame.to_string(),
         },
         orientation: Quaternion {
             x: 0.0,
@@ -44,16 +78,16 @@ pub fn imu_message(record: &Record, i: usize, stamp_ns: u64) -> Imu {
         },
         orientation_covariance,
         angular_velocity: Vector3 {
-            x: record.roll_rate_rad_per_s[i],
+            x: roll,
             // REP-103: a positive rate about +y (y left) is nose-down; the model's φ is nose-up.
-            y: -record.pitch_rate_rad_per_s[i],
+            y: -pitch,
             z: 0.0,
         },
         angular_velocity_covariance: diagonal([0.0, 0.0, ABSENT_AXIS_VARIANCE]),
         linear_acceleration: Vector3 {
             x: 0.0,
             y: 0.0,
-            z: record.vertical_m_per_s2[i],
+            z: vertical,
         },
         linear_acceleration_covariance: diagonal([ABSENT_AXIS_VARIANCE, ABSENT_AXIS_VARIANCE, 0.0]),
     }

@@ -97,6 +97,19 @@ const fn live(
 
 /// The default floor-IMU topic (also what `metro_ride synth` records it on).
 pub const DEFAULT_IMU_TOPIC: &str = "/ride/measured/imu";
+/// The bogie IMUs' topics (`metro_ride synth --bogie-imus` records them; not node inputs yet).
+pub const BOGIE_FRONT_IMU_TOPIC: &str = "/ride/measured/bogie_front/imu";
+pub const BOGIE_REAR_IMU_TOPIC: &str = "/ride/measured/bogie_rear/imu";
+
+/// The topic of each IMU site.
+pub fn imu_topic(site: crate::response::ImuSite) -> &'static str {
+    use crate::response::ImuSite;
+    match site {
+        ImuSite::Floor => DEFAULT_IMU_TOPIC,
+        ImuSite::BogieFront => BOGIE_FRONT_IMU_TOPIC,
+        ImuSite::BogieRear => BOGIE_REAR_IMU_TOPIC,
+    }
+}
 
 /// Every parameter the node accepts; any other name is a start-up error.
 pub const PARAMETERS: &[ParamSpec] = &[

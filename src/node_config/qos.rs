@@ -17,7 +17,7 @@
 //! | `/ride/measured` | reliable | volatile | keep last 10 |
 //! | `/ride/en12299` | reliable | volatile | keep last 10 |
 //! | the node's services (`~/get_parameters`, ...) | reliable | volatile | keep last 10 |
-//! | `--demo` synthetic IMU on `/ride/measured/imu` (publisher; also `metro_ride synth`'s bag) | best effort | volatile | keep last 1000 |
+//! | `--demo` synthetic IMU on `/ride/measured/imu` (publisher; also `metro_ride synth`'s bag, with its bogie IMUs) | best effort | volatile | keep last 1000 |
 //!
 //! Best-effort readers match both reliable and best-effort writers (`ros2 topic pub` is
 //! reliable, sensor drivers are often best-effort). The input depth of 100 holds 100 ms of a

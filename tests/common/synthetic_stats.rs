@@ -91,3 +91,47 @@ pub fn expected(
         b_eff_hz: track_ms * track_ms / (track_var * t),
     }
 }
+
+/// The prediction of a channel's unweighted mean square in [lo, hi] from its track PSD `psd`
+/// on `grid` and its lines (each wheel's complex part `terms`, acceleration), with the same
+/// sampling statistics as [`expected`]: ∫S df + Σ_k Σ_j |c_jk|²/2 with Var from the track's
+/// ∫S² df/T, the track × line terms and the wheels' cross terms at the record's drift.
+#[allow(clippy::too_many_arguments)]
+pub fn expected_unweighted(
+    grid: &[f64],
+    psd: &[f64],
+    line_mean_square: f64,
+    terms: &[metro_ride::response::WheelLineTerms],
+    record: &Record,
+    f_w: f64,
+    (lo, hi): (f64, f64),
+    t: f64,
+) -> Expected {
+    let track_ms = integrate(grid, psd, lo, hi);
+    let squared: Vec<f64> = psd.iter().map(|x| x * x).collect();
+    let track_var = integrate(grid, &squared, lo, hi) / t;
+    let psd_at = |f: f64| {
+        let i = grid.partition_point(|&g| g < f).clamp(1, grid.len() - 1);
+        let u = (f - grid[i - 1]) / (grid[i] - grid[i - 1]);
+        (1.0 - u) * psd[i - 1] + u * psd[i]
+    };
+    let (mut cross_var, mut lines_var) = (0.0, 0.0);
+    for term in terms.iter().filter(|l| (lo..=hi).contains(&l.freq_hz)) {
+        let c2: Vec<f64> = term.each_wheel.iter().map(|x| x.norm_sqr()).collect();
+        cross_var += c2.iter().sum::<f64>() * psd_at(term.freq_hz) / t;
+        for j in 0..N_WHEEL {
+            for l in j + 1..N_WHEEL {
+                let rate = |e: f64| 2.0 * PI * term.harmonic as f64 * f_w / (1.0 + e);
+                let dw = rate(record.drift.radius_offset[j]) - rate(record.drift.radius_offset[l]);
+                let x = 0.5 * dw * t;
+                let sinc = if x == 0.0 { 1.0 } else { x.sin() / x };
+                lines_var += c2[j] * c2[l] * sinc * sinc / 2.0;
+            }
+        }
+    }
+    Expected {
+        mean_square: track_ms + line_mean_square,
+        sigma: (track_var + cross_var + lines_var).sqrt(),
+        b_eff_hz: track_ms * track_ms / (track_var * t),
+    }
+}
