@@ -37,19 +37,21 @@ impl ZoomSpectrum {
     }
 }
 
-/// The zoom spectrum of `(m, z_m)` pairs (m increasing), or `None` when empty or longer than
+/// The FFT length for pieces of up to `revolutions` at `oversample`, or `None` beyond
 /// [`MAX_REVOLUTIONS`].
-pub fn zoom(
-    sequence: &[(u64, Complex64)],
-    max_offset: f64,
-    oversample: usize,
-) -> Option<ZoomSpectrum> {
+pub fn fft_length(revolutions: u64, oversample: usize) -> Option<usize> {
+    (revolutions <= MAX_REVOLUTIONS)
+        .then(|| ((revolutions.max(1) as usize) * oversample.max(1)).next_power_of_two())
+}
+
+/// The zoom spectrum of `(m, z_m)` pairs (m increasing) on an `n`-point grid, or `None` when
+/// empty or longer than `n`.
+pub fn zoom(sequence: &[(u64, Complex64)], max_offset: f64, n: usize) -> Option<ZoomSpectrum> {
     let (&(first, _), &(last, _)) = (sequence.first()?, sequence.last()?);
     let length = last.checked_sub(first)? + 1;
-    if length > MAX_REVOLUTIONS {
+    if length as usize > n || n < 4 {
         return None;
     }
-    let n = ((length as usize) * oversample.max(1)).next_power_of_two();
     let mut buffer = vec![Complex64::new(0.0, 0.0); n];
     for &(m, z) in sequence {
         buffer[(m - first) as usize] += z;
