@@ -35,6 +35,8 @@
 //! - [`synthetic`]: synthetic measured IMU records from the model: the track part as a
 //!   Gaussian process with the predicted PSD, the wheel lines with drifting wheel angles, over a
 //!   speed/load history (gravity and angular rates as an IMU measures them).
+//! - [`tyres`]: which tyre: each tyre's out-of-roundness and rolling radius from the
+//!   order-tracked IMU channels against each tyre's line in the model.
 //! - [`compare`]: measured against predicted: the prediction integrated over the operating
 //!   points of a meter window (time-weighted mean squares), the ratio per axis, and the watch
 //!   that calls a lasting excess over the worst case a probable defect; the predicted EN 12299
@@ -95,6 +97,7 @@ pub mod study;
 pub mod study_report;
 pub mod synthetic;
 pub mod thesis;
+pub mod tyres;
 pub mod units;
 pub mod validate;
 mod vector_width;
