@@ -369,6 +369,37 @@ pub enum Command {
         #[arg(long)]
         en12299: bool,
     },
+    /// Which tyre: each tyre's out-of-roundness and rolling radius from a bag's IMUs (floor and
+    /// bogies) by order tracking against the model's line of each tyre (see docs/tyres.md).
+    Tyres {
+        /// The bag directory (or its .mcap file).
+        bag: PathBuf,
+        /// Model configuration YAML (default: the built-in MR-73 one).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// The IMU topics to use, comma-separated (default: every one of /ride/measured/imu,
+        /// /ride/measured/bogie_front/imu and /ride/measured/bogie_rear/imu the bag holds).
+        #[arg(long, value_delimiter = ',', value_name = "TOPICS")]
+        imu_topics: Vec<String>,
+        /// The speed topic (std_msgs/msg/Float64, m/s).
+        #[arg(long, default_value = "/train/speed")]
+        speed_topic: String,
+        /// The load topic (std_msgs/msg/Float64, fraction of the rated load).
+        #[arg(long, default_value = "/train/load")]
+        load_topic: String,
+        /// The motion used: the last this many seconds of revolutions above --min-speed-kmh.
+        #[arg(long, default_value_t = crate::tyres::DEFAULT_SPAN_S)]
+        span: f64,
+        /// Slowest revolution counted (km/h).
+        #[arg(long, default_value_t = crate::tyres::DEFAULT_MIN_SPEED_M_PER_S * crate::units::KMH_PER_M_PER_S)]
+        min_speed_kmh: f64,
+        /// Print the estimate as JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+        /// Also draw the harmonic-1 order spectrum with each tyre's line marked into this SVG.
+        #[arg(long, value_name = "SVG")]
+        plot: Option<PathBuf>,
+    },
     /// Bag tools (see docs/bags.md).
     Bag {
         #[command(subcommand)]

@@ -24,6 +24,7 @@ pub mod rms;
 pub mod study;
 pub mod sweep;
 pub mod synth;
+pub mod tyres;
 pub mod validate;
 
 use std::io::Write as _;
@@ -223,6 +224,27 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             json,
             svg: svg.as_deref(),
             en12299,
+        }),
+        Command::Tyres {
+            bag,
+            config,
+            imu_topics,
+            speed_topic,
+            load_topic,
+            span,
+            min_speed_kmh,
+            json,
+            plot,
+        } => tyres::run(&tyres::TyresArgs {
+            bag: &bag,
+            config: config.as_deref(),
+            imu_topics: &imu_topics,
+            speed_topic: &speed_topic,
+            load_topic: &load_topic,
+            span_s: span,
+            min_speed_kmh,
+            json,
+            plot: plot.as_deref(),
         }),
         Command::Bag {
             command: args::BagCommand::Recover { damaged, out_dir },

@@ -187,6 +187,19 @@ pub fn sample_of(imu: &Imu) -> Sample {
     }
 }
 
+/// The IMU's vertical specific force, roll rate and pitch rate in the model's axes, as the
+/// order tracker takes them (NaN where absent by [`sample_of`]'s rule): REP 103's rate about
+/// +y (y left) is nose-down, the model's φ nose-up, so the pitch rate is its negative. The
+/// meter's [`sample_of`] keeps the message's sign (an rms does not see it).
+pub fn model_channels(imu: &Imu) -> [f64; 3] {
+    let s = sample_of(imu);
+    [
+        s.vertical_m_per_s2.unwrap_or(f64::NAN),
+        s.roll_rate_rad_per_s.unwrap_or(f64::NAN),
+        s.pitch_rate_rad_per_s.map_or(f64::NAN, |y| -y),
+    ]
+}
+
 /// The EN 12299 meter's sample from an IMU message: the three linear accelerations (REP 103
 /// body frame: x forward, y left, z up), absent by [`sample_of`]'s rule.
 pub fn linear_sample_of(imu: &Imu) -> LinearSample {

@@ -57,6 +57,22 @@ pub enum TyreError {
     Model(String),
 }
 
+/// The span of motion an estimate uses by default (s): the last 10 minutes (issue 32).
+pub const DEFAULT_SPAN_S: f64 = 600.0;
+/// Slowest revolution counted by default (m/s, 18 km/h): below it the lines sit under 2 Hz,
+/// among the car-body modes, and the tyre's response is small.
+pub const DEFAULT_MIN_SPEED_M_PER_S: f64 = 5.0;
+/// Out-of-roundness ratio flagged by default: twice the spread a healthy car's estimates
+/// show in the tests (within 25 % of 1), half the smallest defect the issue plants (2×).
+pub const DEFAULT_FLAG_RATIO: f64 = 1.5;
+/// Largest |e| searched by default: a 3 % radius difference, twice the widest spread the
+/// issue asks to handle.
+pub const DEFAULT_MAX_OFFSET: f64 = 0.03;
+/// False-line probability per run by default.
+pub const DEFAULT_FALSE_ALARM: f64 = 1e-3;
+/// Longest speed silence bridged by default (s).
+pub const DEFAULT_MAX_SPEED_GAP_S: f64 = 2.0;
+
 /// How to estimate.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TyreSettings {
@@ -70,6 +86,29 @@ pub struct TyreSettings {
     pub flag_ratio: f64,
     /// The configured radius-deviation amplitude of each tyre's harmonics 1 and 2 (m).
     pub nominal_harmonic_m: [[f64; N_WHEEL]; N_HARMONIC],
+}
+
+impl TyreSettings {
+    /// The defaults for the evaluator's configuration (its rolling radius and tyres).
+    pub fn for_model(evaluator: &crate::evaluate::Evaluator) -> TyreSettings {
+        TyreSettings {
+            radius_m: evaluator.config().vehicle.tyre.radius_m,
+            max_offset: DEFAULT_MAX_OFFSET,
+            false_alarm: DEFAULT_FALSE_ALARM,
+            flag_ratio: DEFAULT_FLAG_RATIO,
+            nominal_harmonic_m: model::nominal_harmonics(evaluator),
+        }
+    }
+
+    /// The order tracker's settings that go with these.
+    pub fn tracker(&self, span_s: f64, min_speed_m_per_s: f64) -> crate::orders::TrackerConfig {
+        crate::orders::TrackerConfig {
+            radius_m: self.radius_m,
+            min_speed_m_per_s,
+            span_s,
+            max_speed_gap_s: DEFAULT_MAX_SPEED_GAP_S,
+        }
+    }
 }
 
 /// One line found, and the tyres at it.
