@@ -126,6 +126,9 @@ pub struct TyreLine {
     /// second best.
     pub best_tyre: usize,
     pub margin: f64,
+    /// √(statistic / the energy of the best tyre's configured line): about the line's
+    /// amplitude over that tyre's configured one.
+    pub excess: f64,
     /// Whether the tyres sharing it are told apart by their patterns (one tyre: true).
     pub separable: bool,
 }
@@ -159,7 +162,10 @@ pub struct TyreReport {
     pub resolution: f64,
     pub lines: Vec<TyreLine>,
     pub tyres: Vec<TyreEstimate>,
-    /// The tyre with the largest harmonic-2 ratio among those seen.
+    /// The best-matching tyre of the line that stands highest above its configured size
+    /// ([`TyreLine::excess`]): unlike the ratios, it does not depend on how tyres the IMUs
+    /// barely tell apart were assigned (with the floor IMU alone the leading and trailing
+    /// axles of a bogie).
     pub worst_tyre: Option<usize>,
 }
 
@@ -213,11 +219,7 @@ fn report(
             }
         })
         .collect();
-    let worst_tyre = (0..N_WHEEL)
-        .filter_map(|p| tyres[p].ratio[1].map(|r| (p, r)))
-        .max_by(|a, b| a.1.total_cmp(&b.1))
-        .map(|(p, _)| p);
-    let lines = found
+    let lines: Vec<TyreLine> = found
         .iter()
         .enumerate()
         .map(|(l, f)| TyreLine {
@@ -229,9 +231,14 @@ fn report(
                 .collect(),
             best_tyre: f.best_tyre,
             margin: f.margin,
+            excess: excess(rows, f),
             separable: assignment.separable[l],
         })
         .collect();
+    let worst_tyre = lines
+        .iter()
+        .max_by(|a, b| a.excess.total_cmp(&b.excess))
+        .map(|l| l.best_tyre);
     TyreReport {
         revolutions: rows.len(),
         pieces: rows.pieces(),
@@ -239,6 +246,20 @@ fn report(
         lines,
         tyres,
         worst_tyre,
+    }
+}
+
+/// √(T / N) of a line: N the energy of its best tyre's configured line over the run.
+fn excess(rows: &rows::Rows, f: &search::Found) -> f64 {
+    let energy: f64 = (0..rows.channels())
+        .flat_map(|c| rows.pattern[c].iter())
+        .flat_map(|h| h.iter())
+        .map(|g| g[f.best_tyre].norm_sqr())
+        .sum();
+    if energy > 0.0 {
+        (f.statistic / energy).sqrt()
+    } else {
+        0.0
     }
 }
 

@@ -157,22 +157,23 @@ fn with_bogie_imus_a_planted_defect_is_named_sized_and_every_radius_found() {
 }
 
 #[test]
-fn with_the_floor_alone_the_strongest_line_is_put_on_the_right_bogie_and_side() {
+fn with_the_floor_alone_the_named_tyre_is_on_the_right_bogie_and_side() {
     // The floor's roll tells left from right and its pitch front from rear; leading from
     // trailing axle of one bogie it barely can (docs/tyres.md), so only bogie and side count.
     let wheel = 4;
     let record = record(Some((wheel, 3.0)), 13, 0.005);
     let report = estimate_sites(&record, &[ImuSite::Floor]);
-    let strongest = report.lines.first().expect("a line");
     let all = crate::model::Wheel::all();
-    let truth = all[wheel];
-    assert!(!strongest.tyres.is_empty(), "{report:#?}");
-    for &p in &strongest.tyres {
-        assert_eq!(all[p].axle.bogie(), truth.axle.bogie(), "{report:#?}");
-        assert_eq!(all[p].side, truth.side, "{report:#?}");
-    }
+    let (truth, named) = (all[wheel], all[report.worst_tyre.expect("a tyre named")]);
+    assert_eq!(named.axle.bogie(), truth.axle.bogie(), "{report:#?}");
+    assert_eq!(named.side, truth.side, "{report:#?}");
     assert_eq!(truth.axle.bogie(), BogieId::Rear);
     assert_eq!(truth.side, Side::Left);
+    // The line it comes from stands well over the configured size (harmonic 1 carries the
+    // unscaled unbalance, so the excess is a ranking, not the factor), a healthy one near 1.
+    let mut excess: Vec<f64> = report.lines.iter().map(|l| l.excess).collect();
+    excess.sort_by(|a, b| b.total_cmp(a));
+    assert!(excess[0] > 2.0 && excess[1] < 1.5, "{excess:?}");
 }
 
 #[test]

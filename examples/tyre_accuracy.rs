@@ -1,0 +1,271 @@
+//! The accuracy of tyre identification (issue 32, item 4): synthetic 10-minute runs on the
+//! demo's station-to-station profile (config/demo_profile.csv, looped), one tyre out of round
+//! at 2-6× its configured out-of-roundness, each of the 8 tyres in turn, loads 0.2-1.0, the
+//! car's radius spread σ(Δr/r) drawn per run in 0.1-1.5 %, every run seeded. Each record is
+//! estimated twice: with the floor and both bogie IMUs, and with the floor IMU alone. Prints
+//! the confusion matrices, the share of right answers against the issue's targets, and the
+//! distributions of the out-of-roundness and relative-radius errors.
+//!
+//! Run: `cargo run --release --example tyre_accuracy [RUNS] [FIRST_SEED]` (default 48 runs
+//! from seed 1000: each tyre six times). The figures in docs/tyres.md come from it.
+
+use metro_ride::dds::demo::Profile;
+use metro_ride::evaluate::{Evaluator, OperatingPoint};
+use metro_ride::model::{Wheel, N_WHEEL};
+use metro_ride::orders::{OrderTracker, SpeedSample};
+use metro_ride::params::Config;
+use metro_ride::response::ImuSite;
+use metro_ride::synthetic::{generate, Defect, History, Record, SynthSpec, TimedPoint};
+use metro_ride::tyres::model::ImuLines;
+use metro_ride::tyres::{
+    estimate, SiteRevolutions, TyreReport, TyreSettings, DEFAULT_MIN_SPEED_M_PER_S, DEFAULT_SPAN_S,
+};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::process::ExitCode;
+
+const RUN_S: f64 = 600.0;
+const FACTORS: [f64; 5] = [2.0, 3.0, 4.0, 5.0, 6.0];
+const LOADS: [f64; 5] = [0.2, 0.4, 0.6, 0.8, 1.0];
+
+/// One run's answers.
+struct Outcome {
+    wheel: usize,
+    factor: f64,
+    named_all: Option<usize>,
+    named_floor: Option<usize>,
+    /// Harmonic-2 ratio of the planted tyre over the planted factor, minus 1 (all IMUs).
+    oor_error: Option<f64>,
+    /// Each tyre's relative-radius error (m, all IMUs).
+    radius_errors: Vec<f64>,
+}
+
+fn history(profile: &Profile, load: f64) -> Result<History, String> {
+    let length = profile.duration_s();
+    let points: Vec<TimedPoint> = (0..=(RUN_S * 2.0) as usize)
+        .map(|i| {
+            let t = i as f64 * 0.5;
+            TimedPoint {
+                time_s: t,
+                operating_point: OperatingPoint {
+                    speed_m_per_s: profile.sample(t % length).0,
+                    load_fraction: load,
+                },
+            }
+        })
+        .collect();
+    History::from_series(&points, RUN_S, 5.0).map_err(|e| e.to_string())
+}
+
+/// The record tracked on `sites` and estimated against the configuration without the defect.
+fn tyres(record: &Record, sites: &[ImuSite], load: f64) -> Result<TyreReport, String> {
+    let mut evaluator = Evaluator::new(Config::mr73()).map_err(|e| e.to_string())?;
+    let settings = TyreSettings::for_model(&evaluator);
+    let config = settings.tracker(DEFAULT_SPAN_S, DEFAULT_MIN_SPEED_M_PER_S);
+    let mut tracker = OrderTracker::new(config, &vec![3; sites.len()]);
+    let mut inputs = record.inputs.iter().peekable();
+    for i in 0..record.len() {
+        let t = record.time_s(i);
+        while let Some(p) = inputs.next_if(|p| p.time_s <= t) {
+            tracker.push_speed(SpeedSample {
+                time_s: p.time_s,
+                speed_m_per_s: p.operating_point.speed_m_per_s,
+            });
+        }
+        for (k, &site) in sites.iter().enumerate() {
+            let values = match record.bogie(site) {
+                Some(b) => [
+                    b.vertical_m_per_s2[i],
+                    b.roll_rate_rad_per_s[i],
+                    b.pitch_rate_rad_per_s[i],
+                ],
+                None => [
+                    record.vertical_m_per_s2[i],
+                    record.roll_rate_rad_per_s[i],
+                    record.pitch_rate_rad_per_s[i],
+                ],
+            };
+            tracker.push_imu(k, t, &values);
+        }
+    }
+    let revolutions: Vec<SiteRevolutions> = (0..sites.len())
+        .map(|k| SiteRevolutions {
+            channels: 3,
+            revolutions: tracker.revolutions(k).cloned().collect(),
+        })
+        .collect();
+    let mut model = ImuLines {
+        channels: sites.iter().flat_map(|s| s.channels()).collect(),
+        evaluator: &mut evaluator,
+    };
+    estimate(&revolutions, &|_| load, &mut model, &settings).map_err(|e| e.to_string())
+}
+
+fn run(profile: &Profile, index: usize, seed: u64) -> Result<Outcome, String> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let wheel = index % N_WHEEL;
+    let factor = FACTORS[(index / N_WHEEL) % FACTORS.len()];
+    let load = LOADS[rng.random_range(0..LOADS.len())];
+    let spread = 0.001 + 0.014 * rng.random::<f64>();
+    let config = Defect {
+        wheel,
+        oor_factor: factor,
+    }
+    .apply(&Config::mr73())
+    .map_err(|e| e.to_string())?;
+    let mut evaluator = Evaluator::new(config).map_err(|e| e.to_string())?;
+    let spec = SynthSpec {
+        seed,
+        radius_spread: spread,
+        bogie_imus: true,
+        ..SynthSpec::default()
+    };
+    let record =
+        generate(&mut evaluator, &history(profile, load)?, &spec).map_err(|e| e.to_string())?;
+    let all = tyres(&record, &ImuSite::ALL, load)?;
+    let floor = tyres(&record, &[ImuSite::Floor], load)?;
+    let oor_error = all.tyres[wheel].ratio[1].map(|r| r / factor - 1.0);
+    let r0 = 0.45;
+    let seen: Vec<usize> = (0..N_WHEEL)
+        .filter(|&p| all.tyres[p].line.is_some())
+        .collect();
+    let mean = seen
+        .iter()
+        .map(|&p| r0 * (1.0 + record.drift.radius_offset[p]))
+        .sum::<f64>()
+        / seen.len().max(1) as f64;
+    let radius_errors = seen
+        .iter()
+        .filter_map(|&p| {
+            all.tyres[p]
+                .relative_radius_m
+                .map(|r| r - (r0 * (1.0 + record.drift.radius_offset[p]) - mean))
+        })
+        .collect();
+    eprintln!(
+        "run {index:>3} seed {seed}: tyre {wheel} × {factor}, load {load}, σ {:.2} %: all → {:?}, floor → {:?}",
+        100.0 * spread,
+        all.worst_tyre,
+        floor.worst_tyre
+    );
+    Ok(Outcome {
+        wheel,
+        factor,
+        named_all: all.worst_tyre,
+        named_floor: floor.worst_tyre,
+        oor_error,
+        radius_errors,
+    })
+}
+
+fn percentiles(mut v: Vec<f64>) -> String {
+    if v.is_empty() {
+        return "none".into();
+    }
+    v.sort_by(f64::total_cmp);
+    let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+    format!(
+        "median {:.4}, 90 % {:.4}, 95 % {:.4}, max {:.4} (n = {})",
+        at(0.5),
+        at(0.9),
+        at(0.95),
+        at(1.0),
+        v.len()
+    )
+}
+
+fn bogie_side(p: usize) -> usize {
+    let w = Wheel::all()[p];
+    2 * w.axle.bogie() as usize + w.side as usize
+}
+
+fn main() -> ExitCode {
+    let mut args = std::env::args().skip(1);
+    let runs: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(48);
+    let first_seed: u64 = args.next().and_then(|a| a.parse().ok()).unwrap_or(1000);
+    let profile = match Profile::bundled() {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("demo profile: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let mut outcomes = Vec::new();
+    for i in 0..runs {
+        match run(&profile, i, first_seed + i as u64) {
+            Ok(o) => outcomes.push(o),
+            Err(e) => {
+                eprintln!("run {i}: {e}");
+                return ExitCode::FAILURE;
+            }
+        }
+    }
+    let n = outcomes.len() as f64;
+    let mut confusion = [[0usize; N_WHEEL + 1]; N_WHEEL];
+    let mut floor_confusion = [[0usize; 5]; 4];
+    for o in &outcomes {
+        confusion[o.wheel][o.named_all.unwrap_or(N_WHEEL)] += 1;
+        floor_confusion[bogie_side(o.wheel)][o.named_floor.map_or(4, bogie_side)] += 1;
+    }
+    let right_all = outcomes
+        .iter()
+        .filter(|o| o.named_all == Some(o.wheel))
+        .count() as f64;
+    let right_floor = outcomes
+        .iter()
+        .filter(|o| o.named_floor.map(bogie_side) == Some(bogie_side(o.wheel)))
+        .count() as f64;
+    let oor: Vec<f64> = outcomes
+        .iter()
+        .filter_map(|o| o.oor_error.map(f64::abs))
+        .collect();
+    let within_oor = oor.iter().filter(|e| **e < 0.25).count() as f64;
+    let radius: Vec<f64> = outcomes
+        .iter()
+        .flat_map(|o| o.radius_errors.iter().map(|e| e.abs()))
+        .collect();
+    let within_radius = radius.iter().filter(|e| **e < 0.5e-3).count() as f64;
+    println!(
+        "{} runs from seed {first_seed}, factors {FACTORS:?}, loads {LOADS:?}, σ 0.1-1.5 %\n",
+        outcomes.len()
+    );
+    println!(
+        "right tyre, floor + bogie IMUs: {:.1} % (target ≥ 95 %)",
+        100.0 * right_all / n
+    );
+    println!(
+        "right bogie and side, floor IMU alone: {:.1} % (target ≥ 90 %)",
+        100.0 * right_floor / n
+    );
+    println!(
+        "out-of-roundness within 25 %: {:.1} % of runs (|ratio/factor − 1|: {})",
+        100.0 * within_oor / n,
+        percentiles(oor)
+    );
+    println!(
+        "relative radius within 0.5 mm: {:.1} % of tyres (|error| m: {})\n",
+        100.0 * within_radius / radius.len().max(1) as f64,
+        percentiles(radius)
+    );
+    println!("confusion, floor + bogie IMUs (rows planted, columns named, last column none):");
+    for (p, row) in confusion.iter().enumerate() {
+        let cells: Vec<String> = row.iter().map(|c| format!("{c:>3}")).collect();
+        println!("  {:<13} {}", Wheel::all()[p].to_string(), cells.join(" "));
+    }
+    println!("\nconfusion, floor IMU alone, bogie and side (front left, front right, rear left, rear right, none):");
+    for (g, row) in floor_confusion.iter().enumerate() {
+        let cells: Vec<String> = row.iter().map(|c| format!("{c:>3}")).collect();
+        println!("  {g} {}", cells.join(" "));
+    }
+    println!("\nright tyre by planted factor, floor + bogie IMUs / floor alone (bogie and side):");
+    for f in FACTORS {
+        let of: Vec<&Outcome> = outcomes.iter().filter(|o| o.factor == f).collect();
+        let all = of.iter().filter(|o| o.named_all == Some(o.wheel)).count();
+        let floor = of
+            .iter()
+            .filter(|o| o.named_floor.map(bogie_side) == Some(bogie_side(o.wheel)))
+            .count();
+        println!("  {f}×: {all}/{} and {floor}/{}", of.len(), of.len());
+    }
+    ExitCode::SUCCESS
+}
