@@ -36,8 +36,9 @@ struct Outcome {
     named_floor: Option<usize>,
     /// Harmonic-2 ratio of the planted tyre over the planted factor, minus 1 (all IMUs).
     oor_error: Option<f64>,
-    /// Each tyre's relative-radius error (m, all IMUs).
-    radius_errors: Vec<f64>,
+    /// Each tyre's relative-radius error (m, all IMUs), and whether the tyre was alone on its
+    /// line and that line's best match.
+    radius_errors: Vec<(f64, bool)>,
 }
 
 fn history(profile: &Profile, load: f64) -> Result<History, String> {
@@ -129,17 +130,23 @@ fn run(profile: &Profile, index: usize, seed: u64) -> Result<Outcome, String> {
     let seen: Vec<usize> = (0..N_WHEEL)
         .filter(|&p| all.tyres[p].line.is_some())
         .collect();
-    let mean = seen
+    let reference = &all.radius_reference;
+    let mean = reference
         .iter()
         .map(|&p| r0 * (1.0 + record.drift.radius_offset[p]))
         .sum::<f64>()
-        / seen.len().max(1) as f64;
+        / reference.len().max(1) as f64;
     let radius_errors = seen
         .iter()
         .filter_map(|&p| {
-            all.tyres[p]
-                .relative_radius_m
-                .map(|r| r - (r0 * (1.0 + record.drift.radius_offset[p]) - mean))
+            let line = &all.lines[all.tyres[p].line?];
+            let sure = line.tyres.len() == 1 && line.best_tyre == p;
+            all.tyres[p].relative_radius_m.map(|r| {
+                (
+                    r - (r0 * (1.0 + record.drift.radius_offset[p]) - mean),
+                    sure,
+                )
+            })
         })
         .collect();
     eprintln!(
@@ -222,9 +229,14 @@ fn main() -> ExitCode {
     let within_oor = oor.iter().filter(|e| **e < 0.25).count() as f64;
     let radius: Vec<f64> = outcomes
         .iter()
-        .flat_map(|o| o.radius_errors.iter().map(|e| e.abs()))
+        .flat_map(|o| o.radius_errors.iter().map(|e| e.0.abs()))
         .collect();
     let within_radius = radius.iter().filter(|e| **e < 0.5e-3).count() as f64;
+    let sure: Vec<f64> = outcomes
+        .iter()
+        .flat_map(|o| o.radius_errors.iter().filter(|e| e.1).map(|e| e.0.abs()))
+        .collect();
+    let within_sure = sure.iter().filter(|e| **e < 0.5e-3).count() as f64;
     println!(
         "{} runs from seed {first_seed}, factors {FACTORS:?}, loads {LOADS:?}, σ 0.1-1.5 %\n",
         outcomes.len()
@@ -245,7 +257,13 @@ fn main() -> ExitCode {
     println!(
         "relative radius within 0.5 mm: {:.1} % of tyres (|error| m: {})\n",
         100.0 * within_radius / radius.len().max(1) as f64,
-        percentiles(radius)
+        percentiles(radius.clone())
+    );
+    println!(
+        "  of them alone on their line and its best match: {:.1} % of the tyres, {:.1} % of those within 0.5 mm ({})\n",
+        100.0 * sure.len() as f64 / radius.len().max(1) as f64,
+        100.0 * within_sure / sure.len().max(1) as f64,
+        percentiles(sure)
     );
     println!("confusion, floor + bogie IMUs (rows planted, columns named, last column none):");
     for (p, row) in confusion.iter().enumerate() {

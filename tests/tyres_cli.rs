@@ -81,10 +81,12 @@ fn a_planted_tyre_is_named_and_sized_and_the_table_flags_it_alone() {
     assert!((ratio / 3.0 - 1.0).abs() < 0.25, "{ratio}");
     let flagged: Vec<usize> = (0..8).filter(|&p| tyres[p]["flagged"] == true).collect();
     assert_eq!(flagged, vec![5]);
-    // Relative radii sum to zero over the tyres seen (they are against their mean).
-    let sum: f64 = tyres
+    // Relative radii sum to zero over the reference tyres (they are against their mean).
+    let reference = json["radius_reference"].as_array().expect("reference");
+    assert!(reference.len() >= 4, "{json:#}");
+    let sum: f64 = reference
         .iter()
-        .filter_map(|t| t["relative_radius_m"].as_f64())
+        .filter_map(|p| tyres[p.as_u64().expect("index") as usize]["relative_radius_m"].as_f64())
         .sum();
     assert!(sum.abs() < 1e-9, "{sum}");
     let table = tyres_table(path);

@@ -140,7 +140,7 @@ pub struct TyreEstimate {
     pub position: String,
     /// The line it was given, if it showed one.
     pub line: Option<usize>,
-    /// Rolling radius minus the mean of the tyres seen (m), with 1σ.
+    /// Rolling radius minus the mean of [`TyreReport::radius_reference`] (m), with 1σ.
     pub relative_radius_m: Option<f64>,
     pub relative_radius_sigma_m: Option<f64>,
     /// Estimated over configured amplitude of harmonics 1 and 2, with 1σ.
@@ -162,6 +162,9 @@ pub struct TyreReport {
     pub resolution: f64,
     pub lines: Vec<TyreLine>,
     pub tyres: Vec<TyreEstimate>,
+    /// The tyres whose mean radius the relative radii are against: those alone on their line
+    /// and its best match (all the tyres seen when none is).
+    pub radius_reference: Vec<usize>,
     /// The best-matching tyre of the line that stands highest above its configured size
     /// ([`TyreLine::excess`]): unlike the ratios, it does not depend on how tyres the IMUs
     /// barely tell apart were assigned (with the floor IMU alone the leading and trailing
@@ -192,10 +195,12 @@ fn report(
     settings: &TyreSettings,
 ) -> TyreReport {
     let radius = |e: f64| settings.radius_m / (1.0 + e);
-    let seen: Vec<f64> = (0..N_WHEEL)
-        .filter_map(|p| assignment.line_of[p].map(|l| radius(found[l].offset)))
-        .collect();
-    let mean_radius = seen.iter().sum::<f64>() / seen.len().max(1) as f64;
+    let radius_reference = reference_tyres(found, assignment);
+    let mean_radius = radius_reference
+        .iter()
+        .filter_map(|&p| assignment.line_of[p].map(|l| radius(found[l].offset)))
+        .sum::<f64>()
+        / radius_reference.len().max(1) as f64;
     let tyres: Vec<TyreEstimate> = Wheel::all()
         .iter()
         .enumerate()
@@ -245,7 +250,28 @@ fn report(
         resolution: rows.resolution(),
         lines,
         tyres,
+        radius_reference,
         worst_tyre,
+    }
+}
+
+/// The tyres alone on their line and its best match: a tyre given to a line another tyre
+/// matches better, or sharing one, may carry another tyre's radius, and one such radius 10 mm
+/// off moves the mean of eight by 1.2 mm (the accuracy runs in docs/tyres.md).
+fn reference_tyres(found: &[search::Found], assignment: &assign::Assignment) -> Vec<usize> {
+    let alone = |p: usize| {
+        assignment.line_of[p].is_some_and(|l| {
+            found[l].best_tyre == p
+                && assignment.line_of.iter().filter(|x| **x == Some(l)).count() == 1
+        })
+    };
+    let sure: Vec<usize> = (0..N_WHEEL).filter(|&p| alone(p)).collect();
+    if sure.is_empty() {
+        (0..N_WHEEL)
+            .filter(|&p| assignment.line_of[p].is_some())
+            .collect()
+    } else {
+        sure
     }
 }
 

@@ -118,11 +118,12 @@ fn estimate_sites(record: &Record, sites: &[ImuSite]) -> TyreReport {
 fn radius_errors(report: &TyreReport, record: &Record) -> Vec<f64> {
     let r = 0.45;
     let seen: Vec<usize> = (0..8).filter(|&p| report.tyres[p].line.is_some()).collect();
-    let mean: f64 = seen
+    let reference = &report.radius_reference;
+    let mean: f64 = reference
         .iter()
         .map(|&p| r * (1.0 + record.drift.radius_offset[p]))
         .sum::<f64>()
-        / seen.len() as f64;
+        / reference.len() as f64;
     seen.iter()
         .map(|&p| {
             let truth = r * (1.0 + record.drift.radius_offset[p]) - mean;
