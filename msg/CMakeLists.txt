@@ -19,6 +19,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/RideMeasured.msg"
   "msg/RideModes.msg"
   "msg/RideRms.msg"
+  "msg/RideTyre.msg"
+  "msg/RideTyres.msg"
   DEPENDENCIES std_msgs builtin_interfaces
 )
 
