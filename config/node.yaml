@@ -19,6 +19,9 @@
     imu_topic: /ride/measured/imu        # in:  sensor_msgs/msg/Imu, floor accelerometer behind the operator (best effort)
     measured_topic: /ride/measured       # out: ride_msgs/msg/RideMeasured, measured against predicted, per window
     en12299_topic: /ride/en12299         # out: ride_msgs/msg/RideComfortEn12299, EN 12299 C_C every second, latest zone's N_MV
+    bogie_front_imu_topic: /ride/measured/bogie_front/imu  # in: sensor_msgs/msg/Imu, front bogie IMU (optional, best effort)
+    bogie_rear_imu_topic: /ride/measured/bogie_rear/imu    # in: sensor_msgs/msg/Imu, rear bogie IMU (optional, best effort)
+    tyres_topic: /ride/tyres             # out: ride_msgs/msg/RideTyres, which tyre, every tyres.period_s
 
     # When to evaluate.
     evaluation_rate_hz: 1.0              # at least one evaluation per period, Hz
@@ -61,6 +64,14 @@
     measured_hold_s: 30.0                # above the bound this long: WARN, probable wheel or track defect, s
     measured_harmonics: 4                # wheel harmonics k = 1..4 whose measured lines are checked (1..20)
     imu_gap_limit_s: 0.25                # a longer hole in the IMU stamps restarts the filters, s
+
+    # Which tyre (/ride/tyres, docs/tyres.md): every IMU (floor, and the bogies when fitted)
+    # order-tracked against the nominal wheel, each tyre's out-of-roundness and rolling radius.
+    tyres:
+      min_speed_m_per_s: 5.0             # slowest mean speed over a revolution that is tracked, m/s
+      span_s: 600.0                      # estimate from the last this-long of tracked motion, s (60-3600)
+      period_s: 60.0                     # an estimate every this-long of IMU stamps, s (1-3600)
+      flag_ratio: 1.5                    # harmonic-2 out-of-roundness at least this x configured: flagged (WARN)
 
     # stdout_format: none                # none, text (one line per evaluation) or json (every published
                                          # message); left unset here so that --demo defaults to text

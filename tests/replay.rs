@@ -14,7 +14,7 @@ use metro_ride::evaluate::Evaluator;
 use metro_ride::exposure::REFERENCE_DURATION_S;
 use metro_ride::msg::{
     from_cdr, Clock, DiagnosticArray, Float64, Imu, RideAdvice, RideComfort, RideComfortEn12299,
-    RideExposure, RideMeasured, RideModes, RideRms,
+    RideExposure, RideMeasured, RideModes, RideRms, RideTyres,
 };
 use metro_ride::node_config::settings::NodeSettings;
 use metro_ride::params::Config;
@@ -357,6 +357,9 @@ fn node_records_a_bag_that_decodes_and_passes_check() {
             // The demo IMU is synthetic: x and y absent, flagged so (docs/en12299.md).
             "/ride/en12299" => from_cdr::<RideComfortEn12299>(&m.data)
                 .is_ok_and(|c| !c.c_cx_present && !c.c_cy_present && c.c_cz_present),
+            // Once 200 revolutions are kept and a minute of stamps passed: the demo may not
+            // run that long; the bogie IMUs are not fed by it.
+            "/ride/tyres" => from_cdr::<RideTyres>(&m.data).is_ok(),
             other => panic!("unexpected topic {other}"),
         };
         assert!(ok, "{} at {} does not decode", m.topic(), m.log_time_ns);

@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 
 use metro_ride::msg::{
     Clock, DiagnosticArray, Float64, Imu, RideAdvice, RideComfort, RideComfortEn12299,
-    RideExposure, RideMeasured, RideModes, RideRms, RosMessage,
+    RideExposure, RideMeasured, RideModes, RideRms, RideTyres, RosMessage,
 };
 use ros2_client::dds::rustdds::discovery::{DiscoveredReaderData, DiscoveredWriterData};
 use ros2_client::dds::rustdds::DomainParticipantBuilder;
@@ -69,6 +69,7 @@ fn scenario() {
             "RideComfortEn12299_",
             RideComfortEn12299::TYPE_HASH,
         ),
+        ("rt/ride/tyres", "RideTyres_", RideTyres::TYPE_HASH),
         (
             "rt/diagnostics",
             "DiagnosticArray_",
@@ -80,6 +81,8 @@ fn scenario() {
         ("rt/train/speed", "Float64_", Float64::TYPE_HASH),
         ("rt/train/load", "Float64_", Float64::TYPE_HASH),
         ("rt/ride/measured/imu", "Imu_", Imu::TYPE_HASH),
+        ("rt/ride/measured/bogie_front/imu", "Imu_", Imu::TYPE_HASH),
+        ("rt/ride/measured/bogie_rear/imu", "Imu_", Imu::TYPE_HASH),
         ("rt/clock", "Clock_", Clock::TYPE_HASH),
     ];
 

@@ -42,11 +42,13 @@ use crate::engine::synthetic_imu::imu_message;
 use crate::engine::Engine;
 use crate::msg::{
     dds_type_name, message_type_name, Clock, DiagnosticArray, Float64, Imu, RideAdvice,
-    RideComfort, RideComfortEn12299, RideExposure, RideMeasured, RideModes, RideRms, RosMessage,
+    RideComfort, RideComfortEn12299, RideExposure, RideMeasured, RideModes, RideRms, RideTyres,
+    RosMessage,
 };
 use crate::node_config::qos;
 use crate::node_config::security::suspect_files;
 use crate::node_config::settings::NodeSettings;
+use crate::response::ImuSite;
 use crate::synthetic::Record as SynthRecord;
 
 /// Errors that stop the node at start-up.
@@ -441,6 +443,7 @@ struct DdsOutputs {
     diagnostics: Publisher<DiagnosticArray>,
     measured: Publisher<RideMeasured>,
     en12299: Publisher<RideComfortEn12299>,
+    tyres: Publisher<RideTyres>,
 }
 
 impl DdsOutputs {
@@ -455,6 +458,7 @@ impl DdsOutputs {
             diagnostics: publisher(node, &t.diagnostics, qos::output())?,
             measured: publisher(node, &t.measured, qos::output())?,
             en12299: publisher(node, &t.en12299, qos::output())?,
+            tyres: publisher(node, &t.tyres, qos::output())?,
         })
     }
 }
@@ -479,6 +483,7 @@ impl Outputs for DdsOutputs {
             Message::Diagnostics(m) => send(&self.diagnostics, r.topic, m),
             Message::Measured(m) => send(&self.measured, r.topic, m),
             Message::En12299(m) => send(&self.en12299, r.topic, m),
+            Message::Tyres(m) => send(&self.tyres, r.topic, m),
             Message::Speed(_) | Message::Load(_) | Message::Clock(_) | Message::Imu(_) => Ok(()),
         }
     }
@@ -631,7 +636,8 @@ struct Io {
     speed: Subscription<Float64>,
     load: Subscription<Float64>,
     clock: Option<Subscription<Clock>>,
-    imu: Subscription<Imu>,
+    /// The IMUs in [`ImuSite::ALL`]'s order: the floor's, then the bogies' (optional inputs).
+    imus: [Subscription<Imu>; 3],
     demo: Option<DemoFeed>,
 }
 
@@ -641,11 +647,15 @@ impl Io {
             .use_sim_time
             .then(|| subscription::<Clock>(node, &s.topics.clock, qos::clock()))
             .transpose()?;
+        let t = &s.topics;
+        let imu = |topic: &String| subscription::<Imu>(node, topic, qos::imu_input());
+        let [floor, front, rear] = [&t.imu, &t.bogie_front_imu, &t.bogie_rear_imu].map(imu);
+        let imus = [floor?, front?, rear?];
         Ok(Io {
-            speed: subscription(node, &s.topics.speed, qos::input())?,
-            load: subscription(node, &s.topics.load, qos::input())?,
+            speed: subscription(node, &t.speed, qos::input())?,
+            load: subscription(node, &t.load, qos::input())?,
             clock,
-            imu: subscription(node, &s.topics.imu, qos::imu_input())?,
+            imus,
             demo,
         })
     }
@@ -663,7 +673,7 @@ enum Event {
     Input(InputKind, ros2_client::ReadResult<(Float64, MessageInfo)>),
     Clock(ros2_client::ReadResult<(Clock, MessageInfo)>),
     /// Boxed: an Imu is ten times the size of the other events.
-    Imu(Box<ros2_client::ReadResult<(Imu, MessageInfo)>>),
+    Imu(ImuSite, Box<ros2_client::ReadResult<(Imu, MessageInfo)>>),
     Demo,
     Tick,
     Timer,
@@ -709,19 +719,20 @@ fn drain(
     }
 }
 
-/// Takes `first` and everything queued on the IMU subscription, in order (every sample counts).
+/// Takes `first` and everything queued on `site`'s IMU subscription, in order (all count).
 fn drain_imu(
     engine: &mut Engine,
+    site: ImuSite,
     first: ros2_client::ReadResult<(Imu, MessageInfo)>,
     sub: &Subscription<Imu>,
 ) {
-    engine.on_imu(first.map(|(m, _)| m), Instant::now());
+    engine.on_site_imu(site, first.map(|(m, _)| m), Instant::now());
     for _ in 0..2 * qos::IMU_DEPTH {
         match sub.take() {
-            Ok(Some((m, _))) => engine.on_imu(Ok(m), Instant::now()),
+            Ok(Some((m, _))) => engine.on_site_imu(site, Ok(m), Instant::now()),
             Ok(None) => break,
             Err(e) => {
-                engine.on_imu(Err(e), Instant::now());
+                engine.on_site_imu(site, Err(e), Instant::now());
                 break;
             }
         }
@@ -747,8 +758,8 @@ async fn main_loop(
     let mut parameter_requests = services.parameters.requests();
     let speed = io.speed.async_stream();
     let load = io.load.async_stream();
-    let imu = io.imu.async_stream();
-    pin_mut!(speed, load, imu);
+    let [floor, front, rear] = io.imus.each_ref().map(|s| s.async_stream());
+    pin_mut!(speed, load, floor, front, rear);
     let mut clock = io.clock.as_ref().map(|c| Box::pin(c.async_stream()));
     let mut tick = tokio::time::interval(Duration::from_secs(1));
     loop {
@@ -759,7 +770,9 @@ async fn main_loop(
             Some(r) = speed.next() => Event::Input(InputKind::Speed, r),
             Some(r) = load.next() => Event::Input(InputKind::Load, r),
             Some(r) = next_or_pending(&mut clock) => Event::Clock(r),
-            Some(r) = imu.next() => Event::Imu(Box::new(r)),
+            Some(r) = floor.next() => Event::Imu(ImuSite::Floor, Box::new(r)),
+            Some(r) = front.next() => Event::Imu(ImuSite::BogieFront, Box::new(r)),
+            Some(r) = rear.next() => Event::Imu(ImuSite::BogieRear, Box::new(r)),
             Some(r) = parameter_requests.next() => Event::Parameters(r),
             _ = demo_tick(&mut io.demo) => Event::Demo,
             _ = tick.tick() => Event::Tick,
@@ -775,7 +788,8 @@ async fn main_loop(
                 drain(engine, kind, first, sub);
             }
             Event::Clock(r) => engine.on_clock(r.map(|(m, _)| m), Instant::now()),
-            Event::Imu(first) => drain_imu(engine, *first, &io.imu),
+            // ImuSite's declaration order is ALL's, the order of `imus`.
+            Event::Imu(site, first) => drain_imu(engine, site, *first, &io.imus[site as usize]),
             Event::Demo => feed_demo(engine, &mut io.demo),
             Event::Tick => engine.tick_outputs(),
             Event::Timer => {}

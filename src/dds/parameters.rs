@@ -301,7 +301,7 @@ mod tests {
         let s = settings();
         let all = list(&s, &[], 0);
         assert_eq!(all.names.len(), s.values.len());
-        assert_eq!(all.prefixes, vec!["fleet".to_string()]);
+        assert_eq!(all.prefixes, ["fleet", "tyres"]);
         // Depth 1: the names without a dot only.
         let top = list(&s, &[], 1);
         assert!(

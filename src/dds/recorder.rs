@@ -21,7 +21,7 @@ use crate::bag::{BagError, BagWriter, Topic};
 use crate::engine::outputs::{Message, OutputError, Outputs, Record};
 use crate::msg::{
     Clock, DiagnosticArray, Float64, Imu, RideAdvice, RideComfort, RideComfortEn12299,
-    RideExposure, RideMeasured, RideModes, RideRms,
+    RideExposure, RideMeasured, RideModes, RideRms, RideTyres,
 };
 use crate::node_config::qos;
 use crate::node_config::settings::Topics;
@@ -43,6 +43,9 @@ struct Handles {
     imu: Topic<Imu>,
     measured: Topic<RideMeasured>,
     en12299: Topic<RideComfortEn12299>,
+    bogie_front_imu: Topic<Imu>,
+    bogie_rear_imu: Topic<Imu>,
+    tyres: Topic<RideTyres>,
 }
 
 /// Records the node's traffic to a bag.
@@ -81,6 +84,10 @@ impl Recorder {
             imu: w.add_topic(&topics.imu, qos_of(&topics.imu))?,
             measured: w.add_topic(&topics.measured, qos_of(&topics.measured))?,
             en12299: w.add_topic(&topics.en12299, qos_of(&topics.en12299))?,
+            bogie_front_imu: w
+                .add_topic(&topics.bogie_front_imu, qos_of(&topics.bogie_front_imu))?,
+            bogie_rear_imu: w.add_topic(&topics.bogie_rear_imu, qos_of(&topics.bogie_rear_imu))?,
+            tyres: w.add_topic(&topics.tyres, qos_of(&topics.tyres))?,
         };
         w.flush()?;
         Ok(Recorder {
@@ -114,9 +121,17 @@ impl Recorder {
             Message::Exposure(m) => w.write(h.exposure, log, nanos(&m.header.stamp), m),
             Message::Modes(m) => w.write(h.modes, log, nanos(&m.header.stamp), m),
             Message::Diagnostics(m) => w.write(h.diagnostics, log, nanos(&m.header.stamp), m),
-            Message::Imu(m) => w.write(h.imu, log, nanos(&m.header.stamp), m),
+            Message::Imu(m) => {
+                let topic = match r.topic {
+                    t if t == self.topics.bogie_front_imu => h.bogie_front_imu,
+                    t if t == self.topics.bogie_rear_imu => h.bogie_rear_imu,
+                    _ => h.imu,
+                };
+                w.write(topic, log, nanos(&m.header.stamp), m)
+            }
             Message::Measured(m) => w.write(h.measured, log, nanos(&m.header.stamp), m),
             Message::En12299(m) => w.write(h.en12299, log, nanos(&m.header.stamp), m),
+            Message::Tyres(m) => w.write(h.tyres, log, nanos(&m.header.stamp), m),
         };
         result.map_err(|e| self.stop(e))
     }

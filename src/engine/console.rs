@@ -124,6 +124,7 @@ pub fn json_line(r: &Record<'_>) -> String {
         Message::Diagnostics(m) => json(r, m),
         Message::Measured(m) => json(r, m),
         Message::En12299(m) => json(r, m),
+        Message::Tyres(m) => json(r, m),
         Message::Imu(m) => json(r, m),
     }
 }

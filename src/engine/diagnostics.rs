@@ -1,8 +1,8 @@
 //! The engine's `/diagnostics`: one status per publication, whose level and message come
 //! from [`convert::level_and_message`] (errors, a stale speed, rejected inputs) plus a stalled
 //! simulated clock and a suspected wheel or track defect (the measured vibration above the
-//! predicted worst case for `measured_hold_s`), and whose values say what the engine has seen
-//! and done. The statuses of the output sinks that report one (the fleet link) follow it.
+//! predicted worst case for `measured_hold_s`) and the tyres the latest tyre estimate flagged
+//! (`/ride/tyres`), and whose values say what the engine has seen and done. The statuses of the output sinks that report one (the fleet link) follow it.
 
 use std::time::Instant;
 
@@ -11,6 +11,7 @@ use crate::engine::convert::{self, Health, Stale};
 use crate::engine::input::InputKind;
 use crate::engine::outputs::Message;
 use crate::msg::{DiagnosticStatus, KeyValue};
+use crate::response::ImuSite;
 
 use super::Engine;
 use crate::engine::logging::site;
@@ -52,12 +53,15 @@ impl Engine {
                 format!("{message}; {stall}")
             };
         }
-        if let Some(defect) = self.defect_text() {
+        for warning in [self.defect_text(), self.tyres.flagged_text()]
+            .into_iter()
+            .flatten()
+        {
             level = level.max(DiagnosticStatus::WARN);
             message = if level == DiagnosticStatus::WARN && message == "OK" {
-                defect
+                warning
             } else {
-                format!("{message}; {defect}")
+                format!("{message}; {warning}")
             };
         }
         DiagnosticStatus {
@@ -123,6 +127,7 @@ impl Engine {
             };
             v.push(kv("measured_state", state));
         }
+        self.tyre_values(&mut v);
         for kind in [InputKind::Speed, InputKind::Load] {
             if let Some(r) = self.input.last_rejection(kind) {
                 let ago = now.saturating_duration_since(r.at).as_secs_f64();
@@ -131,5 +136,35 @@ impl Engine {
             }
         }
         v
+    }
+
+    /// The tyre estimate's values, once it has taken an IMU sample of any site (a node fed no
+    /// IMU says nothing of it): estimates made, the latest one's revolutions and worst tyre,
+    /// its failure, and each bogie IMU's intake counts (the floor's are in `/ride/measured`).
+    fn tyre_values(&self, v: &mut Vec<KeyValue>) {
+        use convert::key_value as kv;
+        if !self.tyres.has_samples() {
+            return;
+        }
+        v.push(kv("tyres_estimates", self.tyres.estimates()));
+        v.push(kv("tyres_revolutions_kept", self.tyres.revolutions()));
+        if let Some(report) = self.tyres.latest() {
+            let worst = report.worst_tyre.and_then(|p| report.tyres.get(p));
+            let text = worst.map_or("none".to_string(), |t| {
+                let ratio = t.ratio[1].map_or("none".to_string(), |r| format!("{r:.3}"));
+                format!("{} (harmonic-2 ratio {ratio})", t.position)
+            });
+            v.push(kv("tyres_worst", text));
+        }
+        if let Some(e) = self.tyres.error() {
+            v.push(kv("tyres_last_error", e));
+        }
+        for site in ImuSite::BOGIES {
+            let c = self.tyres.counts(site);
+            let name = site.name();
+            v.push(kv(&format!("{name}_imu_accepted"), c.accepted));
+            v.push(kv(&format!("{name}_imu_dropped"), c.dropped));
+            v.push(kv(&format!("{name}_imu_bad_values"), c.bad_values));
+        }
     }
 }

@@ -13,8 +13,10 @@
 //! [`convert::level_and_message`]. The start-up log lines are in `start_log.rs`. Bag replay
 //! (`metro_ride replay`) drives this engine on the bag's log times, so its messages are the
 //! node's. The floor IMU goes through [`measured`] (`RideMeasured` per window) and
-//! [`en12299`] (`RideComfortEn12299` per second of its stamps). Failures never stop the
-//! engine: they become ERROR diagnostics and one log line per distinct error.
+//! [`en12299`] (`RideComfortEn12299` per second of its stamps); every IMU (floor and bogies)
+//! and every accepted speed go through [`tyres`] (`RideTyres` every `tyres.period_s` of
+//! stamps). Failures never stop the engine: they become ERROR diagnostics and one log line per
+//! distinct error.
 //!
 //! Time: the stamp of an evaluation's messages is [`TimeSource::now`] (wall clock, or the
 //! latest `/clock` with `use_sim_time`, fed through [`Engine::on_clock`]); scheduling uses the
@@ -35,6 +37,7 @@ pub mod outputs;
 mod reconfigure;
 mod start_log;
 pub mod synthetic_imu;
+pub mod tyres;
 
 use std::time::{Duration, Instant};
 
@@ -49,14 +52,16 @@ use crate::engine::advisor::Advisor;
 use crate::engine::clock::TimeSource;
 use crate::engine::dosimeter::{Dosimeter, Interval};
 use crate::engine::en12299::En12299Side;
-use crate::engine::input::{Due, InputKind, InputState, Reason, Rejection};
+use crate::engine::input::{Accepted, Due, InputKind, InputState, Reason, Rejection};
 use crate::engine::logging::{site, NodeLog, Site, Throttle};
 use crate::engine::measured::MeasuredSide;
 use crate::engine::outputs::{Evaluation, Fanout, Message, OutputError, Outputs, Record};
+use crate::engine::tyres::{Intake, TyreSide};
 use crate::meter::stream::Restart;
 use crate::meter::{MeterError, Pushed};
 use crate::msg::{Clock, Float64, Header, Imu};
 use crate::node_config::settings::NodeSettings;
+use crate::response::ImuSite;
 
 /// Everything the loop updates: model, input state, clock, log and outputs.
 pub struct Engine {
@@ -67,6 +72,7 @@ pub struct Engine {
     dosimeter: Dosimeter,
     measured: MeasuredSide,
     en12299: En12299Side,
+    tyres: TyreSide,
     time: TimeSource,
     log: NodeLog,
     outputs: Fanout,
@@ -84,6 +90,10 @@ pub struct Engine {
     imu_log: Throttle,
     /// Whether the latest measured window was a suspected defect.
     defect_suspected: bool,
+    /// The tyres flagged by the latest estimate, as said in the log.
+    tyres_flagged: Option<String>,
+    /// The latest tyre estimate failure logged.
+    logged_tyres_error: Option<String>,
     /// The "rebuilt the modal model" INFO: one per second at most.
     rebuild_log: Throttle,
     /// Whether the diagnostics carry the wall-clock durations (`last_evaluation_ms`,
@@ -136,6 +146,7 @@ impl Engine {
             dosimeter: Dosimeter::new(&settings.exposure)?,
             measured: MeasuredSide::new(settings.measured)?,
             en12299: En12299Side::new(settings.measured.gap_limit_s)?,
+            tyres: TyreSide::new(settings.tyres, &evaluator, initial.load_fraction),
             time: TimeSource::new(settings.use_sim_time, now),
             settings,
             evaluator,
@@ -154,6 +165,8 @@ impl Engine {
             read_error_log: Throttle::new(LOG_THROTTLE),
             imu_log: Throttle::new(LOG_THROTTLE),
             defect_suspected: false,
+            tyres_flagged: None,
+            logged_tyres_error: None,
             rebuild_log: Throttle::new(LOG_THROTTLE),
             wall_clock_values: true,
         })
@@ -221,8 +234,14 @@ impl Engine {
             InputKind::Load => self.input.offer_load(msg.data, now, &self.evaluator),
         };
         // A load change is logged where the model is rebuilt (`evaluate`), not per message.
-        if let Err(rejection) = offered {
-            self.log_rejection(&rejection, now);
+        match offered {
+            Err(rejection) => self.log_rejection(&rejection, now),
+            Ok(Accepted::LoadChanged { to, .. }) => self.tyres.on_load(to, now),
+            Ok(Accepted::Value) if kind == InputKind::Speed => {
+                let speed = self.input.operating_point().speed_m_per_s;
+                self.tyres.on_speed(speed, now);
+            }
+            Ok(Accepted::Value) => {}
         }
     }
 
@@ -276,6 +295,100 @@ impl Engine {
         for comfort in self.en12299.on_imu(&msg, &self.settings.frame_id) {
             self.emit(Message::En12299(&comfort));
         }
+        self.track_tyres(ImuSite::Floor, &msg, now);
+    }
+
+    /// One message (or a read error) of the IMU at `site`, received at `now`: the floor's goes
+    /// to [`on_imu`](Self::on_imu); a bogie's only to the tyre estimate.
+    pub fn on_site_imu(&mut self, site: ImuSite, r: Result<Imu, ReadError>, now: Instant) {
+        let topic = match site {
+            ImuSite::Floor => return self.on_imu(r, now),
+            ImuSite::BogieFront => &self.settings.topics.bogie_front_imu,
+            ImuSite::BogieRear => &self.settings.topics.bogie_rear_imu,
+        };
+        let msg = match r {
+            Ok(msg) => msg,
+            Err(e) => {
+                let what = format!("{} IMU", site.name());
+                return self.read_error(&what, &e.to_string(), now);
+            }
+        };
+        let record = Record {
+            topic,
+            wall_time: Time::now(),
+            message: Message::Imu(&msg),
+        };
+        let result = self.outputs.received(&record);
+        self.note_output(result);
+        self.track_tyres(site, &msg, now);
+    }
+
+    /// The sample into the tyres' tracker, and the estimate when one is due.
+    fn track_tyres(&mut self, site: ImuSite, msg: &Imu, now: Instant) {
+        let (intake, due) = self.tyres.on_imu(site, msg, now);
+        // The floor's drops are said by the meter's log line (the same rule).
+        if site != ImuSite::Floor {
+            let topic = match site {
+                ImuSite::BogieFront => &self.settings.topics.bogie_front_imu,
+                _ => &self.settings.topics.bogie_rear_imu,
+            };
+            let text = match intake {
+                Intake::Dropped {
+                    reason,
+                    first_in_burst: true,
+                } => Some(format!(
+                    "IMU on {topic}: sample dropped ({reason:?} stamp), counted"
+                )),
+                Intake::Accepted { bad_values } if bad_values > 0 => Some(format!(
+                    "IMU on {topic}: {bad_values} non-finite value(s), taken as absent for that revolution, counted"
+                )),
+                _ => None,
+            };
+            if let Some(text) = text {
+                if self.imu_log.allow(now).is_some() {
+                    self.log.warn(site!(), self.time.now(), &text);
+                }
+            }
+        }
+        if !due {
+            return;
+        }
+        let estimate = self
+            .tyres
+            .estimate(&mut self.evaluator, &self.settings.frame_id);
+        match (estimate, self.tyres.error().map(str::to_string)) {
+            (Some(msg), _) => {
+                self.logged_tyres_error = None;
+                self.note_tyres();
+                self.emit(Message::Tyres(&msg));
+            }
+            (None, Some(error)) => {
+                if self.logged_tyres_error.as_deref() != Some(error.as_str()) {
+                    let text = format!(
+                        "{error} (the previous estimate on {} stays the latest)",
+                        self.settings.topics.tyres
+                    );
+                    self.log.warn(site!(), self.time.now(), &text);
+                    self.logged_tyres_error = Some(error);
+                }
+            }
+            (None, None) => {}
+        }
+    }
+
+    /// Logs a change of the flagged tyres.
+    fn note_tyres(&mut self) {
+        let flagged = self.tyres.flagged_text();
+        if flagged == self.tyres_flagged {
+            return;
+        }
+        match &flagged {
+            Some(text) => self.log.warn(site!(), self.time.now(), text),
+            None => self
+                .log
+                .info(site!(), self.time.now(), "tyres: no tyre flagged any more"),
+        }
+        self.tyres_flagged = flagged;
     }
 
     fn log_imu(&mut self, outcome: &Pushed, now: Instant) {
@@ -570,6 +683,7 @@ impl Engine {
             Message::Diagnostics(_) => &t.diagnostics,
             Message::Measured(_) => &t.measured,
             Message::En12299(_) => &t.en12299,
+            Message::Tyres(_) => &t.tyres,
             Message::Imu(_) => &t.imu,
             Message::Speed(_) => &t.speed,
             Message::Load(_) => &t.load,

@@ -26,7 +26,7 @@ use crate::evaluate::RideReport;
 use crate::engine::input::Reason;
 use crate::msg::{
     Clock, DiagnosticArray, DiagnosticStatus, Float64, Imu, RideAdvice, RideComfort,
-    RideComfortEn12299, RideExposure, RideMeasured, RideModes, RideRms,
+    RideComfortEn12299, RideExposure, RideMeasured, RideModes, RideRms, RideTyres,
 };
 
 /// One message of the node, borrowed.
@@ -38,7 +38,7 @@ pub enum Message<'a> {
     Load(&'a Float64),
     /// Received on `/clock`.
     Clock(&'a Clock),
-    /// Received from the floor IMU.
+    /// Received from an IMU: the floor's, or a bogie's (the record's topic says which).
     Imu(&'a Imu),
     /// Published comfort rating.
     Comfort(&'a RideComfort),
@@ -56,6 +56,8 @@ pub enum Message<'a> {
     Measured(&'a RideMeasured),
     /// Published EN 12299 comfort (a continuous-comfort reading, every second of IMU stamps).
     En12299(&'a RideComfortEn12299),
+    /// Published tyre estimate (every `tyres.period_s` of IMU stamps).
+    Tyres(&'a RideTyres),
 }
 
 /// A message with its topic and the wall-clock time the node received or published it (the

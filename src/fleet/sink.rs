@@ -97,6 +97,7 @@ impl Outputs for FleetSink {
             Message::Measured(m) => self.queue(Output::Measured, m),
             Message::Diagnostics(_)
             | Message::En12299(_)
+            | Message::Tyres(_)
             | Message::Speed(_)
             | Message::Load(_)
             | Message::Clock(_)

@@ -97,7 +97,8 @@ const fn live(
 
 /// The default floor-IMU topic (also what `metro_ride synth` records it on).
 pub const DEFAULT_IMU_TOPIC: &str = "/ride/measured/imu";
-/// The bogie IMUs' topics (`metro_ride synth --bogie-imus` records them; not node inputs yet).
+/// The bogie IMUs' default topics (the node's `bogie_front_imu_topic` and `bogie_rear_imu_topic`;
+/// `metro_ride synth --bogie-imus` records them).
 pub const BOGIE_FRONT_IMU_TOPIC: &str = "/ride/measured/bogie_front/imu";
 pub const BOGIE_REAR_IMU_TOPIC: &str = "/ride/measured/bogie_rear/imu";
 
@@ -125,6 +126,13 @@ pub const PARAMETERS: &[ParamSpec] = &[
     spec("imu_topic", Default::Str(DEFAULT_IMU_TOPIC), "", "input sensor_msgs/msg/Imu, the car's floor accelerometer behind the operator (best effort)"),
     spec("measured_topic", Default::Str("/ride/measured"), "", "output ride_msgs/msg/RideMeasured, measured against predicted, once per measurement window"),
     spec("en12299_topic", Default::Str("/ride/en12299"), "", "output ride_msgs/msg/RideComfortEn12299, EN 12299 comfort C_C every second of IMU stamps, with the latest 5-minute zone's N_MV"),
+    spec("bogie_front_imu_topic", Default::Str(BOGIE_FRONT_IMU_TOPIC), "", "input sensor_msgs/msg/Imu, the front bogie's IMU (optional; best effort, the floor IMU's rules)"),
+    spec("bogie_rear_imu_topic", Default::Str(BOGIE_REAR_IMU_TOPIC), "", "input sensor_msgs/msg/Imu, the rear bogie's IMU (optional; best effort, the floor IMU's rules)"),
+    spec("tyres_topic", Default::Str("/ride/tyres"), "", "output ride_msgs/msg/RideTyres, which tyre: each tyre's out-of-roundness and rolling radius, every tyres.period_s of IMU stamps"),
+    spec("tyres.min_speed_m_per_s", Default::F64(5.0), "m/s", "which tyre: slowest mean speed over a wheel revolution that is tracked"),
+    spec("tyres.span_s", Default::F64(600.0), "s", "which tyre: the estimate uses the last this-long of tracked motion (60 s to 1 h)"),
+    spec("tyres.period_s", Default::F64(60.0), "s", "which tyre: an estimate every this-long of IMU stamps, once 200 revolutions are kept"),
+    spec("tyres.flag_ratio", Default::F64(1.5), "", "which tyre: a tyre whose harmonic-2 out-of-roundness is at least this x the configured one is flagged (WARN)"),
     spec("measured_window_s", Default::F64(10.0), "s", "measurement window of the IMU metrics (ISO 2631-1 a_w, MTVV, VDV, ...), in the IMU's stamps"),
     live("measured_margin", Default::F64(0.25), "fraction", "measured above (1 + this) x the predicted worst case counts as above the bound"),
     live("measured_hold_s", Default::F64(30.0), "s", "above the bound for this long: WARN, probable wheel or track defect"),

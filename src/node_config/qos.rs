@@ -16,6 +16,8 @@
 //! | the floor IMU (subscription; and the `--demo` IMU publisher) | best effort | volatile | keep last 1000 |
 //! | `/ride/measured` | reliable | volatile | keep last 10 |
 //! | `/ride/en12299` | reliable | volatile | keep last 10 |
+//! | the bogie IMUs (subscriptions) | best effort | volatile | keep last 1000 |
+//! | `/ride/tyres` | reliable | volatile | keep last 10 |
 //! | the node's services (`~/get_parameters`, ...) | reliable | volatile | keep last 10 |
 //! | `--demo` synthetic IMU on `/ride/measured/imu` (publisher; also `metro_ride synth`'s bag, with its bogie IMUs) | best effort | volatile | keep last 1000 |
 //!
@@ -176,7 +178,7 @@ pub struct Endpoint {
 pub fn endpoints(t: &Topics, use_sim_time: bool) -> Vec<Endpoint> {
     use crate::msg::{
         Clock, DiagnosticArray, Float64, Imu, RideAdvice, RideComfort, RideComfortEn12299,
-        RideExposure, RideMeasured, RideModes, RideRms, RosMessage,
+        RideExposure, RideMeasured, RideModes, RideRms, RideTyres, RosMessage,
     };
     let e = |topic: &str, type_name, role, qos| Endpoint {
         topic: topic.to_string(),
@@ -221,6 +223,19 @@ pub fn endpoints(t: &Topics, use_sim_time: bool) -> Vec<Endpoint> {
             Role::Publisher,
             output(),
         ),
+        e(
+            &t.bogie_front_imu,
+            Imu::TYPE_NAME,
+            Role::Subscription,
+            imu_input(),
+        ),
+        e(
+            &t.bogie_rear_imu,
+            Imu::TYPE_NAME,
+            Role::Subscription,
+            imu_input(),
+        ),
+        e(&t.tyres, RideTyres::TYPE_NAME, Role::Publisher, output()),
     ];
     if use_sim_time {
         out.push(e(&t.clock, Clock::TYPE_NAME, Role::Subscription, clock()));
@@ -297,25 +312,31 @@ mod tests {
             imu: "/i".into(),
             measured: "/me".into(),
             en12299: "/en".into(),
+            bogie_front_imu: "/bf".into(),
+            bogie_rear_imu: "/br".into(),
+            tyres: "/ty".into(),
         };
-        assert_eq!(endpoints(&t, false).len(), 11);
+        assert_eq!(endpoints(&t, false).len(), 14);
         let all = endpoints(&t, true);
-        assert_eq!(all.len(), 12);
+        assert_eq!(all.len(), 15);
         for (topic, type_name) in [
             ("/a", "ride_msgs/msg/RideAdvice"),
             ("/e", "ride_msgs/msg/RideExposure"),
             ("/me", "ride_msgs/msg/RideMeasured"),
             ("/en", "ride_msgs/msg/RideComfortEn12299"),
+            ("/ty", "ride_msgs/msg/RideTyres"),
         ] {
             assert!(all.iter().any(|e| e.topic == topic
                 && e.type_name == type_name
                 && e.qos == output()
                 && e.role == Role::Publisher));
         }
-        assert!(all.iter().any(|e| e.topic == "/i"
-            && e.type_name == "sensor_msgs/msg/Imu"
-            && e.qos == imu_input()
-            && e.role == Role::Subscription));
+        for topic in ["/i", "/bf", "/br"] {
+            assert!(all.iter().any(|e| e.topic == topic
+                && e.type_name == "sensor_msgs/msg/Imu"
+                && e.qos == imu_input()
+                && e.role == Role::Subscription));
+        }
         assert!(all
             .iter()
             .any(|e| e.topic == "/clock" && e.type_name == "rosgraph_msgs/msg/Clock"));

@@ -46,6 +46,14 @@ pub const MEASURED_HOLD_S: Range = Range::closed(0.0, 86_400.0, "s");
 /// Gap limit of the IMU stamps, s.
 pub const IMU_GAP_LIMIT_S: Range = Range::closed(0.001, 10.0, "s");
 
+/// Which tyre: the motion kept, s (a minute to an hour: the revolutions kept, 3 complex values
+/// per channel each, and the cost of one estimate grow with it).
+pub const TYRES_SPAN_S: Range = Range::closed(60.0, 3600.0, "s");
+/// Which tyre: the estimate's period in IMU stamps, s (1 s to 1 h).
+pub const TYRES_PERIOD_S: Range = Range::closed(1.0, 3600.0, "s");
+/// Which tyre: the flag ratio (above 1: a tyre as configured is never flagged).
+pub const TYRES_FLAG_RATIO: Range = Range::above(1.0, 100.0, "");
+
 /// A closed range of integers, `min..=max`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct IntRange {
@@ -89,6 +97,10 @@ pub fn range_of(name: &str) -> Option<Range> {
         "measured_window_s" => MEASURED_WINDOW_S,
         "measured_hold_s" => MEASURED_HOLD_S,
         "imu_gap_limit_s" => IMU_GAP_LIMIT_S,
+        "tyres.min_speed_m_per_s" => POSITIVE_SPEED_M_PER_S,
+        "tyres.span_s" => TYRES_SPAN_S,
+        "tyres.period_s" => TYRES_PERIOD_S,
+        "tyres.flag_ratio" => TYRES_FLAG_RATIO,
         "resonance_margin" => RESONANCE_MARGIN,
         "exposure_utc_offset_s" => UTC_OFFSET_S,
         "exposure_caution_lower_m_per_s2" | "exposure_caution_upper_m_per_s2" => CAUTION_M_PER_S2,

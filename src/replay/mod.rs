@@ -44,7 +44,7 @@ use crate::evaluate::{EvaluateError, Evaluator, OperatingPoint};
 use crate::exposure::ExposureError;
 use crate::msg::{
     Clock, DiagnosticArray, Float64, Header, Imu, RideAdvice, RideComfort, RideComfortEn12299,
-    RideExposure, RideMeasured, RideModes, RideRms,
+    RideExposure, RideMeasured, RideModes, RideRms, RideTyres,
 };
 use crate::node_config::qos;
 use crate::node_config::settings::NodeSettings;
@@ -79,6 +79,8 @@ pub struct ReplayOutputs {
     pub measured: Vec<(u64, RideMeasured)>,
     /// `/ride/en12299` (when the bag holds the IMU).
     pub en12299: Vec<(u64, RideComfortEn12299)>,
+    /// `/ride/tyres` (when the bag holds the IMU and enough revolutions).
+    pub tyres: Vec<(u64, RideTyres)>,
     /// Input messages offered (speed, load and IMU).
     pub inputs: usize,
     /// Evaluations published (reused reports included).
@@ -145,6 +147,8 @@ pub struct ReplayCounts {
     pub measured: usize,
     /// `/ride/en12299`.
     pub en12299: usize,
+    /// `/ride/tyres`.
+    pub tyres: usize,
     /// Input messages offered (speed, load and IMU).
     pub inputs: usize,
     /// Model evaluations actually computed.
@@ -164,6 +168,7 @@ impl ReplayCounts {
             Kind::Diagnostics => self.diagnostics += 1,
             Kind::Measured => self.measured += 1,
             Kind::En12299 => self.en12299 += 1,
+            Kind::Tyres => self.tyres += 1,
         }
     }
 }
@@ -458,6 +463,7 @@ impl ReplayOutputs {
             Out::Diagnostics(m) => self.diagnostics.push((ns, m)),
             Out::Measured(m) => self.measured.push((ns, m)),
             Out::En12299(m) => self.en12299.push((ns, m)),
+            Out::Tyres(m) => self.tyres.push((ns, m)),
         }
     }
 }
@@ -477,12 +483,13 @@ enum Out {
     Diagnostics(DiagnosticArray),
     Measured(RideMeasured),
     En12299(RideComfortEn12299),
+    Tyres(RideTyres),
 }
 
 impl Out {
     /// The log time (ns) and a copy of an output message; `None` for an input. The log time is
-    /// the stamp, but for a measured window and an EN 12299 reading (stamped by the IMU)
-    /// `clock_ns`, the decision's.
+    /// the stamp, but for a measured window, an EN 12299 reading and a tyre estimate (stamped
+    /// by the IMU) `clock_ns`, the decision's.
     fn of(message: &Message<'_>, clock_ns: u64) -> Option<(u64, Out)> {
         let ns = |h: &Header| h.stamp.to_nanos().max(0) as u64;
         Some(match message {
@@ -494,6 +501,7 @@ impl Out {
             Message::Diagnostics(m) => (ns(&m.header), Out::Diagnostics((*m).clone())),
             Message::Measured(m) => (clock_ns, Out::Measured((*m).clone())),
             Message::En12299(m) => (clock_ns, Out::En12299((*m).clone())),
+            Message::Tyres(m) => (clock_ns, Out::Tyres((*m).clone())),
             Message::Speed(_) | Message::Load(_) | Message::Clock(_) | Message::Imu(_) => {
                 return None
             }
@@ -510,6 +518,7 @@ impl Out {
             Out::Diagnostics(_) => Kind::Diagnostics,
             Out::Measured(_) => Kind::Measured,
             Out::En12299(_) => Kind::En12299,
+            Out::Tyres(_) => Kind::Tyres,
         }
     }
 }
@@ -575,6 +584,7 @@ struct OutputBag {
     /// Only when the inputs hold the IMU (no topic that can never carry a message).
     measured: Option<Topic<RideMeasured>>,
     en12299: Option<Topic<RideComfortEn12299>>,
+    tyres: Option<Topic<RideTyres>>,
 }
 
 impl OutputBag {
@@ -589,17 +599,19 @@ impl OutputBag {
         for name in &inputs.topics {
             input_topics.push(w.add_topic::<Float64>(name, qos::bag_qos(&qos::input()))?);
         }
-        let (mut imu, mut measured, mut en12299) = (None, None, None);
+        let (mut imu, mut measured, mut en12299, mut tyres) = (None, None, None, None);
         if let (Some(name), true) = (&inputs.imu_topic, inputs.imu > 0) {
             imu = Some(w.add_topic::<Imu>(name, qos::bag_qos(&qos::imu_feed()))?);
             measured = Some(w.add_topic(&t.measured, qos::bag_qos(&qos::output()))?);
             en12299 = Some(w.add_topic(&t.en12299, qos::bag_qos(&qos::output()))?);
+            tyres = Some(w.add_topic(&t.tyres, qos::bag_qos(&qos::output()))?);
         }
         Ok(OutputBag {
             input_topics,
             imu,
             measured,
             en12299,
+            tyres,
             comfort: w.add_topic(&t.comfort, qos::bag_qos(&qos::output()))?,
             rms: w.add_topic(&t.rms, qos::bag_qos(&qos::output()))?,
             advice: w.add_topic(&t.advice, qos::bag_qos(&qos::output()))?,
@@ -646,6 +658,10 @@ impl OutputBag {
                 Some(topic) => w.write(topic, tn, tn, m),
                 None => Ok(()),
             },
+            Out::Tyres(m) => match self.tyres {
+                Some(topic) => w.write(topic, tn, tn, m),
+                None => Ok(()),
+            },
         }
     }
 
@@ -678,6 +694,7 @@ pub fn write_outputs(
             Kind::Diagnostics => Out::Diagnostics(out.diagnostics[i].1.clone()),
             Kind::Measured => Out::Measured(out.measured[i].1.clone()),
             Kind::En12299 => Out::En12299(out.en12299[i].1.clone()),
+            Kind::Tyres => Out::Tyres(out.tyres[i].1.clone()),
         };
         bag.write(tn, &msg)?;
     }
@@ -695,6 +712,7 @@ enum Kind {
     Diagnostics,
     Measured,
     En12299,
+    Tyres,
 }
 
 /// (stamp, topic, index) of every output message: by stamp, and within one stamp in the
@@ -711,6 +729,7 @@ fn publishing_order(out: &ReplayOutputs) -> Vec<(u64, Kind, usize)> {
         .chain(times(&out.diagnostics, Kind::Diagnostics))
         .chain(times(&out.measured, Kind::Measured))
         .chain(times(&out.en12299, Kind::En12299))
+        .chain(times(&out.tyres, Kind::Tyres))
         .collect();
     order.sort();
     order

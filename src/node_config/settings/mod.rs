@@ -23,8 +23,10 @@ use crate::node_config::parameters::{show, spec_of, Change, PARAMETERS};
 
 mod fleet;
 mod measured;
+mod tyres;
 pub use fleet::{FleetMode, FleetSettings};
 pub use measured::MeasuredSettings;
+pub use tyres::TyresSettings;
 
 /// The node's name when no `__node` remap is given (params file key `/metro_ride:`).
 pub const DEFAULT_NODE_NAME: &str = "metro_ride";
@@ -112,11 +114,17 @@ pub struct Topics {
     pub measured: String,
     /// Output: EN 12299 comfort.
     pub en12299: String,
+    /// Input: the front bogie's IMU.
+    pub bogie_front_imu: String,
+    /// Input: the rear bogie's IMU.
+    pub bogie_rear_imu: String,
+    /// Output: which tyre.
+    pub tyres: String,
 }
 
 impl Topics {
     /// Each topic parameter's name with its resolved topic (all but the clock).
-    fn by_parameter(&self) -> [(&'static str, &String); 11] {
+    fn by_parameter(&self) -> [(&'static str, &String); 14] {
         let t = self;
         [
             ("speed_topic", &t.speed),
@@ -130,6 +138,9 @@ impl Topics {
             ("imu_topic", &t.imu),
             ("measured_topic", &t.measured),
             ("en12299_topic", &t.en12299),
+            ("bogie_front_imu_topic", &t.bogie_front_imu),
+            ("bogie_rear_imu_topic", &t.bogie_rear_imu),
+            ("tyres_topic", &t.tyres),
         ]
     }
 }
@@ -209,6 +220,8 @@ pub struct NodeSettings {
     pub exposure: ExposureSettings,
     /// The meter on the floor IMU and its comparison with the prediction.
     pub measured: MeasuredSettings,
+    /// Which tyre (`tyres.*`).
+    pub tyres: TyresSettings,
     /// Stdout output.
     pub stdout_format: StdoutFormat,
     /// Demo feed settings (used with `--demo`).
@@ -265,6 +278,7 @@ impl NodeSettings {
             advice: advice_settings(&v)?,
             exposure: exposure_settings(&v)?,
             measured: measured::settings(&v)?,
+            tyres: tyres::settings(&v)?,
             stdout_format: stdout_format(&v)?,
             demo: demo_settings(&v)?,
             fleet: fleet::settings(&v)?,
@@ -394,6 +408,9 @@ fn resolved_topics(v: &Values, remap: &impl Fn(&str) -> String) -> Result<Topics
         imu: topic("imu_topic")?,
         measured: topic("measured_topic")?,
         en12299: topic("en12299_topic")?,
+        bogie_front_imu: topic("bogie_front_imu_topic")?,
+        bogie_rear_imu: topic("bogie_rear_imu_topic")?,
+        tyres: topic("tyres_topic")?,
     })
 }
 
