@@ -65,6 +65,7 @@ if not MISSING:
     RideAdvice = ros2_env.message_type("ride_msgs/msg/RideAdvice")
     RideComfort = ros2_env.message_type("ride_msgs/msg/RideComfort")
     RideComfortEn12299 = ros2_env.message_type("ride_msgs/msg/RideComfortEn12299")
+    RideTyres = ros2_env.message_type("ride_msgs/msg/RideTyres")
     RideExposure = ros2_env.message_type("ride_msgs/msg/RideExposure")
     RideMeasured = ros2_env.message_type("ride_msgs/msg/RideMeasured")
     RideModes = ros2_env.message_type("ride_msgs/msg/RideModes")
@@ -102,6 +103,7 @@ PUBLISHED = {
     "/ride/modes": "ride_msgs/msg/RideModes",
     "/ride/measured": "ride_msgs/msg/RideMeasured",
     "/ride/en12299": "ride_msgs/msg/RideComfortEn12299",
+    "/ride/tyres": "ride_msgs/msg/RideTyres",
     "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
     "/rosout": "rcl_interfaces/msg/Log",
     "/parameter_events": "rcl_interfaces/msg/ParameterEvent",
@@ -110,6 +112,8 @@ SUBSCRIBED = {
     "/train/speed": "std_msgs/msg/Float64",
     "/train/load": "std_msgs/msg/Float64",
     "/ride/measured/imu": "sensor_msgs/msg/Imu",
+    "/ride/measured/bogie_front/imu": "sensor_msgs/msg/Imu",
+    "/ride/measured/bogie_rear/imu": "sensor_msgs/msg/Imu",
 }
 PARAMETER_SERVICES = {
     f"/{NODE}/{name}": f"rcl_interfaces/srv/{srv}" for name, srv in (
@@ -131,12 +135,15 @@ if not MISSING:
         "/train/speed": (BEST_EFFORT, VOLATILE),
         "/train/load": (BEST_EFFORT, VOLATILE),
         "/ride/measured/imu": (BEST_EFFORT, VOLATILE),
+        "/ride/measured/bogie_front/imu": (BEST_EFFORT, VOLATILE),
+        "/ride/measured/bogie_rear/imu": (BEST_EFFORT, VOLATILE),
         "/ride/comfort": (RELIABLE, VOLATILE),
         "/ride/rms": (RELIABLE, VOLATILE),
         "/ride/advice": (RELIABLE, VOLATILE),
         "/ride/exposure": (RELIABLE, VOLATILE),
         "/ride/measured": (RELIABLE, VOLATILE),
         "/ride/en12299": (RELIABLE, VOLATILE),
+        "/ride/tyres": (RELIABLE, VOLATILE),
         "/ride/modes": (RELIABLE, TRANSIENT_LOCAL),
         "/diagnostics": (RELIABLE, VOLATILE),
         "/rosout": (RELIABLE, TRANSIENT_LOCAL),
@@ -278,7 +285,8 @@ def main(bin_dir: Path):
         for topic, msg_type in (("/ride/comfort", RideComfort), ("/ride/rms", RideRms),
                                 ("/ride/advice", RideAdvice), ("/ride/exposure", RideExposure),
                                 ("/ride/measured", RideMeasured),
-                                ("/ride/en12299", RideComfortEn12299)):
+                                ("/ride/en12299", RideComfortEn12299),
+                                ("/ride/tyres", RideTyres)):
             inbox[topic] = peer.subscribe(topic, msg_type, qos(depth=100))
         # Transient local asks for more than the volatile writer offers: rcl must report it.
         control = peer.subscribe("/ride/comfort", RideComfort, qos(transient_local=True))

@@ -19,6 +19,8 @@ EXPECTED = {
     "ride_msgs/msg/RideRms",
     "ride_msgs/msg/RideMeasured",
     "ride_msgs/msg/RideComfortEn12299",
+    "ride_msgs/msg/RideTyres",
+    "ride_msgs/msg/RideTyre",
     "ride_msgs/msg/MeasuredAxis",
     "ride_msgs/msg/FleetSummary",
     "ride_msgs/msg/FleetCar",

@@ -34,6 +34,7 @@ WRITERS = {
     "rt/ride/modes": "ride_msgs/msg/RideModes",
     "rt/ride/measured": "ride_msgs/msg/RideMeasured",
     "rt/ride/en12299": "ride_msgs/msg/RideComfortEn12299",
+    "rt/ride/tyres": "ride_msgs/msg/RideTyres",
     "rt/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
     "rt/rosout": "rcl_interfaces/msg/Log",
 }
@@ -41,6 +42,8 @@ READERS = {
     "rt/train/speed": "std_msgs/msg/Float64",
     "rt/train/load": "std_msgs/msg/Float64",
     "rt/ride/measured/imu": "sensor_msgs/msg/Imu",
+    "rt/ride/measured/bogie_front/imu": "sensor_msgs/msg/Imu",
+    "rt/ride/measured/bogie_rear/imu": "sensor_msgs/msg/Imu",
     "rt/clock": "rosgraph_msgs/msg/Clock",
 }
 
