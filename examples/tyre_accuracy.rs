@@ -6,8 +6,12 @@
 //! the confusion matrices, the share of right answers against the targets, and the
 //! distributions of the out-of-roundness and relative-radius errors.
 //!
-//! Run: `cargo run --release --example tyre_accuracy [RUNS] [FIRST_SEED]` (default 48 runs
-//! from seed 1000: each tyre six times). The figures in docs/tyres.md come from it.
+//! Then HEALTHY_RUNS healthy cars (seeds from FIRST_SEED + 100000) and how many runs flag a
+//! tyre.
+//!
+//! Run: `cargo run --release --example tyre_accuracy [RUNS] [FIRST_SEED] [HEALTHY_RUNS]`
+//! (default 48 runs from seed 1000, each tyre six times, and 50 healthy ones). The figures in
+//! docs/tyres.md come from it.
 
 use metro_ride::dds::demo::Profile;
 use metro_ride::evaluate::{Evaluator, OperatingPoint};
@@ -165,6 +169,26 @@ fn run(profile: &Profile, index: usize, seed: u64) -> Result<Outcome, String> {
     })
 }
 
+/// A healthy car's run: how many tyres each estimate flags (all IMUs, floor alone).
+fn healthy(profile: &Profile, seed: u64) -> Result<(usize, usize), String> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let load = LOADS[rng.random_range(0..LOADS.len())];
+    let spread = 0.001 + 0.014 * rng.random::<f64>();
+    let mut evaluator = Evaluator::new(Config::mr73()).map_err(|e| e.to_string())?;
+    let spec = SynthSpec {
+        seed,
+        radius_spread: spread,
+        bogie_imus: true,
+        ..SynthSpec::default()
+    };
+    let record =
+        generate(&mut evaluator, &history(profile, load)?, &spec).map_err(|e| e.to_string())?;
+    let flags = |r: &TyreReport| r.tyres.iter().filter(|t| t.flagged).count();
+    let all = tyres(&record, &ImuSite::ALL, load)?;
+    let floor = tyres(&record, &[ImuSite::Floor], load)?;
+    Ok((flags(&all), flags(&floor)))
+}
+
 fn percentiles(mut v: Vec<f64>) -> String {
     if v.is_empty() {
         return "none".into();
@@ -190,6 +214,7 @@ fn main() -> ExitCode {
     let mut args = std::env::args().skip(1);
     let runs: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(48);
     let first_seed: u64 = args.next().and_then(|a| a.parse().ok()).unwrap_or(1000);
+    let healthy_runs: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(50);
     let profile = match Profile::bundled() {
         Ok(p) => p,
         Err(e) => {
@@ -275,6 +300,23 @@ fn main() -> ExitCode {
         let cells: Vec<String> = row.iter().map(|c| format!("{c:>3}")).collect();
         println!("  {g} {}", cells.join(" "));
     }
+    let (mut flagged_all, mut flagged_floor) = (0, 0);
+    for k in 0..healthy_runs {
+        match healthy(&profile, first_seed + 100_000 + k as u64) {
+            Ok((a, f)) => {
+                flagged_all += usize::from(a > 0);
+                flagged_floor += usize::from(f > 0);
+            }
+            Err(e) => {
+                eprintln!("healthy run {k}: {e}");
+                return ExitCode::FAILURE;
+            }
+        }
+    }
+    println!(
+        "healthy cars (seeds from {}): {flagged_all} of {healthy_runs} runs flag a tyre with floor + bogie IMUs, {flagged_floor} with the floor alone\n",
+        first_seed + 100_000
+    );
     println!("\nright tyre by planted factor, floor + bogie IMUs / floor alone (bogie and side):");
     for f in FACTORS {
         let of: Vec<&Outcome> = outcomes.iter().filter(|o| o.factor == f).collect();

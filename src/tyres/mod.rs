@@ -149,7 +149,10 @@ pub struct TyreEstimate {
     /// Radius-deviation amplitude of harmonics 1 and 2 (m): the ratio times the configured.
     pub harmonic_m: [Option<f64>; N_HARMONIC],
     /// Out of round beyond [`TyreSettings::flag_ratio`]: judged at harmonic 2, the tread's
-    /// shape alone (harmonic 1 carries the unbalance too).
+    /// shape alone (harmonic 1 carries the unbalance too), and only for the tyre whose pattern
+    /// matches its line best (a tyre the assignment put on another's line, as the floor IMU
+    /// alone does with the axles of a bogie, carries that tyre's ratio: 13 of 50 healthy
+    /// floor-alone runs flagged one before this rule, docs/tyres.md).
     pub flagged: bool,
 }
 
@@ -220,7 +223,8 @@ fn report(
                 harmonic_m: std::array::from_fn(|h| {
                     ratio[h].map(|r| r * settings.nominal_harmonic_m[h][p])
                 }),
-                flagged: ratio[1].is_some_and(|r| r >= settings.flag_ratio),
+                flagged: ratio[1].is_some_and(|r| r >= settings.flag_ratio)
+                    && line.is_some_and(|l| found[l].best_tyre == p),
             }
         })
         .collect();
