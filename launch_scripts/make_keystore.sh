@@ -11,7 +11,8 @@
 #   DIR/enclaves/<enclave>/{identity_ca.cert.pem, permissions_ca.cert.pem, cert.pem, key.pem,
 #                           governance.p7s, permissions.xml, permissions.p7s}
 # Enclaves (docs/security.md has the policy of each):
-#   /metro_ride          the node: subscribes /train/*, /clock, /ride/measured/imu; publishes
+#   /metro_ride          the node: subscribes /train/*, /clock, /ride/measured/imu and the
+#                        bogie IMUs /ride/measured/bogie_{front,rear}/imu; publishes
 #                        /ride/*, /diagnostics, /rosout, /parameter_events; its parameter services
 #   /peers/telemetry     publishes /train/speed and /train/load, reads /ride/*
 #   /peers/monitor       reads /ride/comfort only (not /train/load)
@@ -184,10 +185,13 @@ id_cert=$ks/public/identity_ca.cert.pem
 graph="ros_discovery_info rt/parameter_events"
 peer_graph="$graph rt/rosout"
 node_services_in="rq/metro_ride/*Request"
+# The node's optional bogie IMU inputs (docs/tyres.md); it subscribes to them whether or not a
+# bogie IMU is fitted.
+bogie_imus="rt/ride/measured/bogie_front/imu rt/ride/measured/bogie_rear/imu"
 node_services_out="rr/metro_ride/*Reply"
 enclave /metro_ride "$id_key" "$id_cert" \
     "rt/ride/* rt/diagnostics rt/rosout $node_services_out $graph" \
-    "rt/train/* rt/clock rt/ride/measured/imu $node_services_in $graph"
+    "rt/train/* rt/clock rt/ride/measured/imu $bogie_imus $node_services_in $graph"
 enclave /peers/telemetry "$id_key" "$id_cert" \
     "rt/train/speed rt/train/load $peer_graph" "rt/ride/* $graph"
 enclave /peers/monitor "$id_key" "$id_cert" "$peer_graph" "rt/ride/comfort $graph"
