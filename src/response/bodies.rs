@@ -134,20 +134,14 @@ mod tests {
     use super::super::peaks::{find, PeakRule};
     use super::*;
     use crate::excitation::wheel::WheelExcitation;
-    use crate::modal::{Family, ModalModel, Mode};
-    use crate::model::{AxleId, BogieId, Model};
+    use crate::modal::{Family, Mode};
+    use crate::model::{AxleId, BogieId};
     use crate::params::Config;
     use crate::response::Output;
     use crate::units::KMH_PER_M_PER_S;
 
-    /// The pipeline's response model at full load: Table 4.3's damping ratios on the modes.
     fn response(config: &Config) -> ResponseModel {
-        let model = Model::new(config, 1.0).expect("model");
-        let modal = ModalModel::new(&model)
-            .expect("modal")
-            .with_damping(&config.damping);
-        let wheels = WheelExcitation::from_config(config);
-        ResponseModel::new(config, modal, &wheels).expect("response")
+        super::super::tests::with_table_damping(config)
     }
 
     fn track(config: &Config) -> TrackSpectrum {

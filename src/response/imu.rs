@@ -154,17 +154,10 @@ mod tests {
     use super::*;
     use crate::excitation::track::TrackSpectrum;
     use crate::excitation::wheel::WheelExcitation;
-    use crate::modal::ModalModel;
-    use crate::model::Model;
     use crate::params::Config;
 
     fn response(config: &Config) -> ResponseModel {
-        let model = Model::new(config, 1.0).expect("model");
-        let modal = ModalModel::new(&model)
-            .expect("modal")
-            .with_damping(&config.damping);
-        let wheels = WheelExcitation::from_config(config);
-        ResponseModel::new(config, modal, &wheels).expect("response")
+        super::super::tests::with_table_damping(config)
     }
 
     #[test]

@@ -15,6 +15,17 @@ fn nominal(config: &Config) -> ResponseModel {
     ResponseModel::new(config, ModalModel::new(&model).expect("modal"), &wheels).expect("response")
 }
 
+/// The response model at full load with Table 4.3's damping ratios on the modes (the
+/// pipeline's), for the tests of the submodules.
+pub(super) fn with_table_damping(config: &Config) -> ResponseModel {
+    let model = Model::new(config, 1.0).expect("model");
+    let modal = ModalModel::new(&model)
+        .expect("modal")
+        .with_damping(&config.damping);
+    let wheels = WheelExcitation::from_config(config);
+    ResponseModel::new(config, modal, &wheels).expect("response")
+}
+
 fn output_vectors(config: &Config) -> [DofVector; N_OUTPUT] {
     let op = &config.operator_point;
     [
