@@ -11,8 +11,7 @@ use metro_ride::orders::{OrderTracker, SpeedSample};
 use metro_ride::params::Config;
 use metro_ride::response::ImuSite;
 use metro_ride::synthetic::{generate, History, Segment, SynthSpec};
-use metro_ride::tyres::model::ImuLines;
-use metro_ride::tyres::{estimate, SiteRevolutions, TyreSettings, DEFAULT_MIN_SPEED_M_PER_S};
+use metro_ride::tyres::{estimate, track_record, TyreSettings, DEFAULT_MIN_SPEED_M_PER_S};
 use std::f64::consts::TAU;
 use std::hint::black_box;
 
@@ -30,7 +29,7 @@ fn tracker_minute(c: &mut Criterion) {
     let rev_hz = speed / (TAU * settings.radius_m);
     c.bench_function("order tracker: one minute of 3 IMUs at 1 kHz", |b| {
         b.iter(|| {
-            let mut tracker = OrderTracker::new(config, &[3, 3, 3]);
+            let mut tracker = OrderTracker::new(config, 3);
             for n in 0..samples {
                 let t = n as f64 / IMU_HZ;
                 if n % per_speed == 0 {
@@ -41,7 +40,7 @@ fn tracker_minute(c: &mut Criterion) {
                 }
                 let x = (TAU * 1.003 * rev_hz * t).sin();
                 for site in 0..3 {
-                    tracker.push_imu(site, t, &[9.8 + x, 0.1 * x, 0.05 * x]);
+                    tracker.push_imu(site, t, [9.8 + x, 0.1 * x, 0.05 * x]);
                 }
             }
             black_box(tracker.revolutions(0).count())
@@ -66,57 +65,16 @@ fn estimate_span(c: &mut Criterion) {
     };
     let record = generate(&mut evaluator, &history, &spec).expect("record");
     let settings = TyreSettings::for_model(&evaluator);
-    let mut tracker = OrderTracker::new(
+    let sites = track_record(
+        &record,
+        &ImuSite::ALL,
         settings.tracker(600.0, DEFAULT_MIN_SPEED_M_PER_S),
-        &[3, 3, 3],
     );
-    let mut inputs = record.inputs.iter().peekable();
-    for i in 0..record.len() {
-        let t = record.time_s(i);
-        while let Some(p) = inputs.next_if(|p| p.time_s <= t) {
-            tracker.push_speed(SpeedSample {
-                time_s: p.time_s,
-                speed_m_per_s: p.operating_point.speed_m_per_s,
-            });
-        }
-        tracker.push_imu(
-            0,
-            t,
-            &[
-                record.vertical_m_per_s2[i],
-                record.roll_rate_rad_per_s[i],
-                record.pitch_rate_rad_per_s[i],
-            ],
-        );
-        for (k, site) in ImuSite::BOGIES.into_iter().enumerate() {
-            let b = record.bogie(site).expect("bogie series");
-            tracker.push_imu(
-                k + 1,
-                t,
-                &[
-                    b.vertical_m_per_s2[i],
-                    b.roll_rate_rad_per_s[i],
-                    b.pitch_rate_rad_per_s[i],
-                ],
-            );
-        }
-    }
-    let sites: Vec<SiteRevolutions> = (0..3)
-        .map(|k| SiteRevolutions {
-            channels: 3,
-            revolutions: tracker.revolutions(k).cloned().collect(),
-        })
-        .collect();
-    let channels: Vec<_> = ImuSite::ALL.iter().flat_map(|s| s.channels()).collect();
     let mut group = c.benchmark_group("tyre estimate");
     group.sample_size(10);
     group.bench_function("10 minutes, 3 IMUs", |b| {
         b.iter(|| {
-            let mut model = ImuLines {
-                evaluator: &mut evaluator,
-                channels: channels.clone(),
-            };
-            black_box(estimate(&sites, &|_| 0.6, &mut model, &settings).expect("estimate"))
+            black_box(estimate(&sites, &|_| 0.6, &mut evaluator, &settings).expect("estimate"))
         })
     });
     group.finish();

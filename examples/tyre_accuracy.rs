@@ -16,13 +16,11 @@
 use metro_ride::dds::demo::Profile;
 use metro_ride::evaluate::{Evaluator, OperatingPoint};
 use metro_ride::model::{Wheel, N_WHEEL};
-use metro_ride::orders::{OrderTracker, SpeedSample};
 use metro_ride::params::Config;
 use metro_ride::response::ImuSite;
 use metro_ride::synthetic::{generate, Defect, History, Record, SynthSpec, TimedPoint};
-use metro_ride::tyres::model::ImuLines;
 use metro_ride::tyres::{
-    estimate, SiteRevolutions, TyreReport, TyreSettings, DEFAULT_MIN_SPEED_M_PER_S, DEFAULT_SPAN_S,
+    estimate, track_record, TyreReport, TyreSettings, DEFAULT_MIN_SPEED_M_PER_S, DEFAULT_SPAN_S,
 };
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -67,57 +65,26 @@ fn tyres(record: &Record, sites: &[ImuSite], load: f64) -> Result<TyreReport, St
     let mut evaluator = Evaluator::new(Config::mr73()).map_err(|e| e.to_string())?;
     let settings = TyreSettings::for_model(&evaluator);
     let config = settings.tracker(DEFAULT_SPAN_S, DEFAULT_MIN_SPEED_M_PER_S);
-    let mut tracker = OrderTracker::new(config, &vec![3; sites.len()]);
-    let mut inputs = record.inputs.iter().peekable();
-    for i in 0..record.len() {
-        let t = record.time_s(i);
-        while let Some(p) = inputs.next_if(|p| p.time_s <= t) {
-            tracker.push_speed(SpeedSample {
-                time_s: p.time_s,
-                speed_m_per_s: p.operating_point.speed_m_per_s,
-            });
-        }
-        for (k, &site) in sites.iter().enumerate() {
-            let values = match record.bogie(site) {
-                Some(b) => [
-                    b.vertical_m_per_s2[i],
-                    b.roll_rate_rad_per_s[i],
-                    b.pitch_rate_rad_per_s[i],
-                ],
-                None => [
-                    record.vertical_m_per_s2[i],
-                    record.roll_rate_rad_per_s[i],
-                    record.pitch_rate_rad_per_s[i],
-                ],
-            };
-            tracker.push_imu(k, t, &values);
-        }
-    }
-    let revolutions: Vec<SiteRevolutions> = (0..sites.len())
-        .map(|k| SiteRevolutions {
-            channels: 3,
-            revolutions: tracker.revolutions(k).cloned().collect(),
-        })
-        .collect();
-    let mut model = ImuLines {
-        channels: sites.iter().flat_map(|s| s.channels()).collect(),
-        evaluator: &mut evaluator,
-    };
-    estimate(&revolutions, &|_| load, &mut model, &settings).map_err(|e| e.to_string())
+    let revolutions = track_record(record, sites, config);
+    estimate(&revolutions, &|_| load, &mut evaluator, &settings).map_err(|e| e.to_string())
 }
 
-fn run(profile: &Profile, index: usize, seed: u64) -> Result<Outcome, String> {
+/// One seeded car on the profile: its load and radius spread drawn from the seed.
+struct Car {
+    record: Record,
+    load: f64,
+    spread: f64,
+}
+
+/// The car of `seed` with `defect` applied.
+fn car(profile: &Profile, seed: u64, defect: Option<Defect>) -> Result<Car, String> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let wheel = index % N_WHEEL;
-    let factor = FACTORS[(index / N_WHEEL) % FACTORS.len()];
     let load = LOADS[rng.random_range(0..LOADS.len())];
     let spread = 0.001 + 0.014 * rng.random::<f64>();
-    let config = Defect {
-        wheel,
-        oor_factor: factor,
-    }
-    .apply(&Config::mr73())
-    .map_err(|e| e.to_string())?;
+    let config = match defect {
+        Some(d) => d.apply(&Config::mr73()).map_err(|e| e.to_string())?,
+        None => Config::mr73(),
+    };
     let mut evaluator = Evaluator::new(config).map_err(|e| e.to_string())?;
     let spec = SynthSpec {
         seed,
@@ -127,6 +94,25 @@ fn run(profile: &Profile, index: usize, seed: u64) -> Result<Outcome, String> {
     };
     let record =
         generate(&mut evaluator, &history(profile, load)?, &spec).map_err(|e| e.to_string())?;
+    Ok(Car {
+        record,
+        load,
+        spread,
+    })
+}
+
+fn run(profile: &Profile, index: usize, seed: u64) -> Result<Outcome, String> {
+    let wheel = index % N_WHEEL;
+    let factor = FACTORS[(index / N_WHEEL) % FACTORS.len()];
+    let defect = Defect {
+        wheel,
+        oor_factor: factor,
+    };
+    let Car {
+        record,
+        load,
+        spread,
+    } = car(profile, seed, Some(defect))?;
     let all = tyres(&record, &ImuSite::ALL, load)?;
     let floor = tyres(&record, &[ImuSite::Floor], load)?;
     let oor_error = all.tyres[wheel].ratio[1].map(|r| r / factor - 1.0);
@@ -171,18 +157,7 @@ fn run(profile: &Profile, index: usize, seed: u64) -> Result<Outcome, String> {
 
 /// A healthy car's run: how many tyres each estimate flags (all IMUs, floor alone).
 fn healthy(profile: &Profile, seed: u64) -> Result<(usize, usize), String> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let load = LOADS[rng.random_range(0..LOADS.len())];
-    let spread = 0.001 + 0.014 * rng.random::<f64>();
-    let mut evaluator = Evaluator::new(Config::mr73()).map_err(|e| e.to_string())?;
-    let spec = SynthSpec {
-        seed,
-        radius_spread: spread,
-        bogie_imus: true,
-        ..SynthSpec::default()
-    };
-    let record =
-        generate(&mut evaluator, &history(profile, load)?, &spec).map_err(|e| e.to_string())?;
+    let Car { record, load, .. } = car(profile, seed, None)?;
     let flags = |r: &TyreReport| r.tyres.iter().filter(|t| t.flagged).count();
     let all = tyres(&record, &ImuSite::ALL, load)?;
     let floor = tyres(&record, &[ImuSite::Floor], load)?;

@@ -17,7 +17,6 @@ use crate::node_config::parameters::imu_topic;
 use crate::orders::{fft_length, zoom, OrderTracker, SpeedSample};
 use crate::plot::{line_plot, Figure, Markers, Series};
 use crate::response::ImuSite;
-use crate::tyres::model::ImuLines;
 use crate::tyres::{estimate, SiteRevolutions, TyreReport, TyreSettings};
 use crate::units::KMH_PER_M_PER_S;
 
@@ -61,7 +60,7 @@ pub fn run(args: &TyresArgs<'_>) -> Result<(), CliError> {
     let reader = BagReader::open(args.bag)?;
     let sites = sites_of(&reader, args)?;
     let tracker_config = settings.tracker(args.span_s, args.min_speed_kmh / KMH_PER_M_PER_S);
-    let mut tracker = OrderTracker::new(tracker_config, &vec![3; sites.len()]);
+    let mut tracker = OrderTracker::new(tracker_config, sites.len());
     let mut loads: Vec<(f64, f64)> = Vec::new();
     let mut damage = None;
     for item in reader.into_messages() {
@@ -80,7 +79,7 @@ pub fn run(args: &TyresArgs<'_>) -> Result<(), CliError> {
                 continue;
             };
             let stamp_s = imu.header.stamp.to_nanos() as f64 * 1e-9;
-            tracker.push_imu(k, stamp_s, &model_channels(&imu));
+            tracker.push_imu(k, stamp_s, model_channels(&imu));
         } else if topic == args.speed_topic {
             if let Ok(v) = from_cdr::<Float64>(&msg.data) {
                 tracker.push_speed(SpeedSample {
@@ -102,9 +101,11 @@ pub fn run(args: &TyresArgs<'_>) -> Result<(), CliError> {
             args.bag.display()
         );
     }
-    let revolutions: Vec<SiteRevolutions> = (0..sites.len())
-        .map(|k| SiteRevolutions {
-            channels: 3,
+    let revolutions: Vec<SiteRevolutions> = sites
+        .iter()
+        .enumerate()
+        .map(|(k, &site)| SiteRevolutions {
+            site,
             revolutions: tracker.revolutions(k).cloned().collect(),
         })
         .collect();
@@ -116,11 +117,7 @@ pub fn run(args: &TyresArgs<'_>) -> Result<(), CliError> {
         )));
     };
     let load_at = |t: f64| load_at(&loads, t, first_load);
-    let mut model = ImuLines {
-        channels: sites.iter().flat_map(|s| s.channels()).collect(),
-        evaluator: &mut evaluator,
-    };
-    let report = estimate(&revolutions, &load_at, &mut model, &settings)
+    let report = estimate(&revolutions, &load_at, &mut evaluator, &settings)
         .map_err(|e| usage(format!("{}: {e}", args.bag.display())))?;
     if let Some(path) = args.plot {
         plot(path, &revolutions[0], &report, settings.max_offset)?;

@@ -29,7 +29,6 @@ use crate::msg::{Header, Imu, RideTyre, RideTyres};
 use crate::node_config::settings::TyresSettings;
 use crate::orders::{OrderTracker, SpeedSample};
 use crate::response::ImuSite;
-use crate::tyres::model::ImuLines;
 use crate::tyres::{self, SiteRevolutions, TyreReport, TyreSettings};
 
 /// Revolutions kept (on the site with the most) before the first estimate: 200 revolutions
@@ -38,8 +37,6 @@ pub const MIN_REVOLUTIONS: usize = 200;
 /// Most load changes remembered (older ones than the oldest kept revolution are dropped
 /// first).
 const MAX_LOADS: usize = 10_000;
-/// Channels per site: vertical, roll rate, pitch rate.
-const CHANNELS: usize = 3;
 
 /// What the intake did with one IMU message.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -101,7 +98,7 @@ impl TyreSide {
         };
         let tracker = OrderTracker::new(
             estimator.tracker(settings.span_s, settings.min_speed_m_per_s),
-            &[CHANNELS; 3],
+            ImuSite::ALL.len(),
         );
         TyreSide {
             estimator,
@@ -178,7 +175,7 @@ impl TyreSide {
         ];
         let bad = present.iter().flatten().filter(|x| !x.is_finite()).count() as u32;
         counts.bad_values += u64::from(bad);
-        self.tracker.push_imu(index(site), t, &values);
+        self.tracker.push_imu(index(site), t, values);
         if self.clock.is_none_or(|(latest, _)| t > latest) {
             self.clock = Some((t, now));
         }
@@ -214,7 +211,7 @@ impl TyreSide {
         let revolutions: Vec<SiteRevolutions> = sites
             .iter()
             .map(|&s| SiteRevolutions {
-                channels: CHANNELS,
+                site: s,
                 revolutions: self.tracker.revolutions(index(s)).cloned().collect(),
             })
             .collect();
@@ -228,11 +225,7 @@ impl TyreSide {
                 .or(loads.front())
                 .map_or(0.0, |&(_, load)| load)
         };
-        let mut model = ImuLines {
-            evaluator,
-            channels: sites.iter().flat_map(|s| s.channels()).collect(),
-        };
-        match tyres::estimate(&revolutions, &load_at, &mut model, &self.estimator) {
+        match tyres::estimate(&revolutions, &load_at, evaluator, &self.estimator) {
             Ok(report) => {
                 self.estimates += 1;
                 self.error = None;

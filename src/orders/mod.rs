@@ -16,4 +16,6 @@ pub mod tracker;
 
 pub use odometry::{SpeedSample, SpeedTrace};
 pub use spectrum::{fft_length, zoom, ZoomSpectrum};
-pub use tracker::{OrderTracker, Revolution, TrackerConfig, HARMONICS, N_HARMONIC};
+pub use tracker::{
+    ImuValues, OrderTracker, Revolution, TrackerConfig, CHANNELS, HARMONICS, N_HARMONIC,
+};

@@ -19,12 +19,18 @@
 //! ends the phase-continuous *piece*: the angle after it cannot be joined to the angle before,
 //! so the next revolutions start a new piece (the estimator treats each piece's phase as its
 //! own). Memory: per site, a buffer of the samples since the last speed sample and the kept
-//! revolutions, at most the span's worth.
+//! revolutions, at most the span's worth; no sample allocates (fixed-size channels).
 
 use super::odometry::SpeedSample;
 use num_complex::Complex64;
 use std::collections::VecDeque;
 use std::f64::consts::PI;
+
+/// Channels of an IMU site, in this order: vertical specific force (m/s²), roll rate and pitch
+/// rate (rad/s; the model's axes, pitch nose-up).
+pub const CHANNELS: usize = 3;
+/// One sample of an IMU site's channels (NaN where a channel is absent).
+pub type ImuValues = [f64; CHANNELS];
 
 /// The harmonics tracked: the tyre's first two, what the car body and bogies see of a rubber
 /// tyre's out-of-roundness.
@@ -63,7 +69,7 @@ pub struct Revolution {
     pub speed_m_per_s: f64,
     /// y_ckm per channel c and harmonic ([`HARMONICS`] order); `None` where the channel was
     /// absent in the revolution.
-    pub values: Vec<Option<[Complex64; N_HARMONIC]>>,
+    pub values: [Option<[Complex64; N_HARMONIC]>; CHANNELS],
 }
 
 /// One channel's running integrals over the current revolution.
@@ -83,39 +89,38 @@ struct Accumulator {
     /// ∫e^{−i2πkρ}dρ per harmonic, and ∫dρ, over the covered part.
     basis: [Complex64; N_HARMONIC],
     covered: f64,
-    channels: Vec<Integrals>,
+    channels: [Integrals; CHANNELS],
 }
 
 impl Accumulator {
-    fn new(channels: usize, start_time_s: f64) -> Accumulator {
+    fn new(start_time_s: f64) -> Accumulator {
         Accumulator {
             start_time_s,
             basis: [Complex64::new(0.0, 0.0); N_HARMONIC],
             covered: 0.0,
-            channels: vec![Integrals::default(); channels],
+            channels: [Integrals::default(); CHANNELS],
         }
     }
 }
 
 /// A sample waiting for the speed sample after it.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Copy)]
 struct Pending {
     time_s: f64,
-    values: Vec<f64>,
+    values: ImuValues,
 }
 
 /// A sample placed on the angle.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Copy)]
 struct Placed {
     time_s: f64,
     rev: f64,
-    values: Vec<f64>,
+    values: ImuValues,
 }
 
 /// One IMU site's stream.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 struct Site {
-    channels: usize,
     pending: Vec<Pending>,
     last: Option<Placed>,
     current: Option<(u64, Accumulator)>,
@@ -142,24 +147,13 @@ pub struct OrderTracker {
 }
 
 impl OrderTracker {
-    /// A tracker for sites of the given channel counts.
-    pub fn new(config: TrackerConfig, site_channels: &[usize]) -> OrderTracker {
-        let sites = site_channels
-            .iter()
-            .map(|&channels| Site {
-                channels,
-                pending: Vec::new(),
-                last: None,
-                current: None,
-                kept: VecDeque::new(),
-                kept_s: 0.0,
-            })
-            .collect();
+    /// A tracker for `sites` IMU sites.
+    pub fn new(config: TrackerConfig, sites: usize) -> OrderTracker {
         OrderTracker {
             config,
             angle: None,
             next_piece: 0,
-            sites,
+            sites: vec![Site::default(); sites],
         }
     }
 
@@ -191,10 +185,12 @@ impl OrderTracker {
         let to_rev = 1.0 / (2.0 * PI * self.config.radius_m);
         let rev_at = |t: f64| angle.rev + angle.at.distance_to(sample, t) * to_rev;
         for s in 0..self.sites.len() {
-            let pending = std::mem::take(&mut self.sites[s].pending);
-            let (ready, later): (Vec<_>, Vec<_>) =
-                pending.into_iter().partition(|p| p.time_s <= sample.time_s);
-            for p in ready {
+            // Pending samples are in time order: those up to this speed sample are placed.
+            let ready = self.sites[s]
+                .pending
+                .partition_point(|p| p.time_s <= sample.time_s);
+            for i in 0..ready {
+                let p = self.sites[s].pending[i];
                 let placed = Placed {
                     rev: rev_at(p.time_s),
                     time_s: p.time_s,
@@ -202,7 +198,7 @@ impl OrderTracker {
                 };
                 self.place(s, angle.piece, placed);
             }
-            self.sites[s].pending = later;
+            self.sites[s].pending.drain(..ready);
         }
         self.angle = Some(Angle {
             piece: angle.piece,
@@ -211,9 +207,9 @@ impl OrderTracker {
         });
     }
 
-    /// One sample of `site`'s channels (NaN where a channel is absent). Samples before the
-    /// first speed sample, or older than the last speed sample, have no angle and are dropped.
-    pub fn push_imu(&mut self, site: usize, time_s: f64, values: &[f64]) {
+    /// One sample of `site`'s channels. Samples before the first speed sample, or older than
+    /// the last speed sample, have no angle and are dropped.
+    pub fn push_imu(&mut self, site: usize, time_s: f64, values: ImuValues) {
         let Some(angle) = self.angle else { return };
         let Some(s) = self.sites.get_mut(site) else {
             return;
@@ -222,16 +218,13 @@ impl OrderTracker {
         // starts a new piece.
         let placeable =
             time_s >= angle.at.time_s && time_s - angle.at.time_s <= self.config.max_speed_gap_s;
-        if values.len() != s.channels || !placeable {
+        if !placeable {
             return;
         }
         if s.pending.last().is_some_and(|p| p.time_s >= time_s) {
             return;
         }
-        s.pending.push(Pending {
-            time_s,
-            values: values.to_vec(),
-        });
+        s.pending.push(Pending { time_s, values });
     }
 
     /// Drops every site's open revolution and starts a new piece at `sample` (or none until a
@@ -259,12 +252,12 @@ impl OrderTracker {
         let config = self.config;
         let s = &mut self.sites[site];
         let Some(a) = s.last.take() else {
-            s.current = Some((b.rev.floor() as u64, Accumulator::new(s.channels, b.time_s)));
+            s.current = Some((b.rev.floor() as u64, Accumulator::new(b.time_s)));
             s.last = Some(b);
             return;
         };
         if b.rev - a.rev > MAX_SAMPLE_GAP_REV {
-            s.current = Some((b.rev.floor() as u64, Accumulator::new(s.channels, b.time_s)));
+            s.current = Some((b.rev.floor() as u64, Accumulator::new(b.time_s)));
             s.last = Some(b);
             return;
         }
@@ -273,13 +266,13 @@ impl OrderTracker {
             let m = lo.rev.floor();
             let boundary = m + 1.0;
             let hi = if b.rev < boundary {
-                b.clone()
+                b
             } else {
                 interpolate(&lo, &b, boundary)
             };
             let index = m as u64;
             if s.current.as_ref().is_none_or(|(i, _)| *i != index) {
-                s.current = Some((index, Accumulator::new(s.channels, lo.time_s)));
+                s.current = Some((index, Accumulator::new(lo.time_s)));
             }
             if let Some((_, acc)) = s.current.as_mut() {
                 add_segment(acc, &lo, &hi);
@@ -290,7 +283,7 @@ impl OrderTracker {
                         keep(s, r, config.span_s);
                     }
                 }
-                s.current = Some((boundary as u64, Accumulator::new(s.channels, hi.time_s)));
+                s.current = Some((boundary as u64, Accumulator::new(hi.time_s)));
             }
             lo = hi;
         }
@@ -304,12 +297,7 @@ fn interpolate(a: &Placed, b: &Placed, rev: f64) -> Placed {
     Placed {
         time_s: a.time_s + u * (b.time_s - a.time_s),
         rev,
-        values: a
-            .values
-            .iter()
-            .zip(&b.values)
-            .map(|(x, y)| x + u * (y - x))
-            .collect(),
+        values: std::array::from_fn(|c| a.values[c] + u * (b.values[c] - a.values[c])),
     }
 }
 
@@ -357,16 +345,12 @@ fn close(
     if acc.covered < 1.0 - 1e-9 || !(speed_m_per_s >= config.min_speed_m_per_s) {
         return None;
     }
-    let values = acc
-        .channels
-        .iter()
-        .map(|c| {
-            (!c.absent).then(|| {
-                let mean = c.mean / acc.covered;
-                std::array::from_fn(|h| c.signal[h] - acc.basis[h] * mean)
-            })
+    let values = acc.channels.map(|c| {
+        (!c.absent).then(|| {
+            let mean = c.mean / acc.covered;
+            std::array::from_fn(|h| c.signal[h] - acc.basis[h] * mean)
         })
-        .collect();
+    });
     Some(Revolution {
         piece,
         index,
@@ -419,7 +403,7 @@ mod tests {
             })
             .collect();
         let trace = SpeedTrace::new(feed.iter().copied());
-        let mut tracker = OrderTracker::new(config(), &[1]);
+        let mut tracker = OrderTracker::new(config(), 1);
         let mut next = 0;
         for n in 0..(seconds * rate_hz) as usize {
             let t = n as f64 / rate_hz;
@@ -431,7 +415,7 @@ mod tests {
             let x = 9.8
                 + 0.3 * (2.0 * PI * order * rho + 0.5).cos()
                 + 0.1 * (2.0 * PI * 2.0 * order * rho).cos();
-            tracker.push_imu(0, t, &[x]);
+            tracker.push_imu(0, t, [x, 0.0, 0.0]);
         }
         tracker
     }
@@ -480,7 +464,7 @@ mod tests {
                 span_s: 10.0,
                 ..config()
             },
-            &[1],
+            1,
         );
         for n in 0..20_000 {
             let t = n as f64 / 200.0;
@@ -490,7 +474,7 @@ mod tests {
                     speed_m_per_s: 10.0,
                 });
             }
-            short.push_imu(0, t, &[0.0]);
+            short.push_imu(0, t, [0.0; CHANNELS]);
         }
         let kept: f64 = short.revolutions(0).map(|r| r.duration_s).sum();
         assert!(kept <= 10.0 && kept > 9.5, "{kept} s kept");
@@ -498,7 +482,7 @@ mod tests {
 
     #[test]
     fn a_silent_speed_feed_starts_a_new_piece_and_a_sample_gap_drops_its_revolution() {
-        let mut tracker = OrderTracker::new(config(), &[2]);
+        let mut tracker = OrderTracker::new(config(), 1);
         let mut t = 0.0;
         for n in 0..4000 {
             t = n as f64 / 200.0;
@@ -512,7 +496,7 @@ mod tests {
             let gap = (15.0..15.1).contains(&t);
             let absent = (5.0..6.0).contains(&t);
             if !gap {
-                tracker.push_imu(0, t, &[1.0, if absent { f64::NAN } else { 1.0 }]);
+                tracker.push_imu(0, t, [1.0, if absent { f64::NAN } else { 1.0 }, 1.0]);
             }
         }
         assert!(t > 19.9);

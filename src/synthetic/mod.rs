@@ -31,7 +31,7 @@ mod wheels;
 use crate::evaluate::{EvaluateError, Evaluator};
 use crate::limits::{Range, RangeError};
 use crate::model::N_WHEEL;
-use crate::orders::{SpeedSample, SpeedTrace};
+use crate::orders::{ImuValues, SpeedSample, SpeedTrace};
 use crate::params::Config;
 use crate::response::{ImuSite, Output};
 use rand::SeedableRng;
@@ -226,6 +226,27 @@ impl Record {
     pub fn bogie(&self, site: ImuSite) -> Option<&ImuSeries> {
         let b = site.bogie()?;
         self.bogies.as_ref().map(|s| &s[b.index()])
+    }
+
+    /// Sample `i` of `site`'s IMU as the order tracker takes it: vertical specific force, roll
+    /// rate, pitch rate in the model's axes (`None` for a bogie the record lacks).
+    pub fn imu_values(&self, site: ImuSite, i: usize) -> Option<ImuValues> {
+        let (vertical, roll, pitch) = match site.bogie() {
+            None => (
+                &self.vertical_m_per_s2,
+                &self.roll_rate_rad_per_s,
+                &self.pitch_rate_rad_per_s,
+            ),
+            Some(_) => {
+                let b = self.bogie(site)?;
+                (
+                    &b.vertical_m_per_s2,
+                    &b.roll_rate_rad_per_s,
+                    &b.pitch_rate_rad_per_s,
+                )
+            }
+        };
+        Some([*vertical.get(i)?, *roll.get(i)?, *pitch.get(i)?])
     }
 
     /// The distance run as the speed samples give it ([`crate::orders::SpeedTrace`]).

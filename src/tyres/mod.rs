@@ -16,14 +16,19 @@
 //! - [`fit`]: every assigned tyre's complex amplitude at harmonics 1 and 2 by one least-squares
 //!   fit per piece, in units of its configured line.
 //!
+//! [`record`] feeds a synthetic record through the tracker, for the tests, the accuracy
+//! script and the benchmark.
+//!
 //! The method, its limits and what a maintainer does with the output: docs/tyres.md.
 
 pub mod assign;
 pub mod fit;
 pub mod model;
+pub mod record;
 pub mod rows;
 pub mod search;
 
+pub use record::track_record;
 pub use rows::SiteRevolutions;
 
 use crate::model::{Wheel, N_WHEEL};
@@ -47,8 +52,10 @@ pub trait LineModel {
 
 #[derive(Debug, thiserror::Error)]
 pub enum TyreError {
-    #[error("tyres: no revolution above {min_speed_m_per_s} m/s with every channel's samples")]
-    NoRevolutions { min_speed_m_per_s: f64 },
+    #[error(
+        "tyres: no revolution counted (none run above the minimum speed with its samples whole)"
+    )]
+    NoRevolutions,
     #[error("tyres: a piece of {0} revolutions is longer than the order spectra allow")]
     TooLong(u64),
     #[error("tyres: the model gave {got} channels, the sites have {expected}")]
@@ -175,15 +182,19 @@ pub struct TyreReport {
     pub worst_tyre: Option<usize>,
 }
 
-/// Estimates the tyres from the revolutions of each site (channels joined in site order),
-/// with the load at each revolution's time from `load_at`.
+/// Estimates the tyres from the revolutions of each site against `evaluator`'s model (the
+/// car as configured), with the load at each revolution's time from `load_at`.
 pub fn estimate(
     sites: &[SiteRevolutions],
     load_at: &dyn Fn(f64) -> f64,
-    model: &mut dyn LineModel,
+    evaluator: &mut crate::evaluate::Evaluator,
     settings: &TyreSettings,
 ) -> Result<TyreReport, TyreError> {
-    let rows = rows::Rows::join(sites, load_at, model, settings)?;
+    let mut model = model::ImuLines {
+        evaluator,
+        channels: sites.iter().flat_map(|s| s.site.channels()).collect(),
+    };
+    let rows = rows::Rows::join(sites, load_at, &mut model, settings)?;
     let found = search::lines(&rows, settings)?;
     let assignment = assign::assign(&rows, &found, settings);
     let fitted = fit::fit(&rows, &found, &assignment);

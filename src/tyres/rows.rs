@@ -8,7 +8,8 @@
 
 use super::{ChannelLines, LineModel, TyreError, TyreSettings};
 use crate::model::N_WHEEL;
-use crate::orders::{fft_length, zoom, Revolution, N_HARMONIC};
+use crate::orders::{fft_length, zoom, Revolution, CHANNELS, N_HARMONIC};
+use crate::response::ImuSite;
 use num_complex::Complex64;
 use std::collections::{BTreeMap, HashMap};
 use std::ops::Range;
@@ -19,10 +20,10 @@ pub const OVERSAMPLE: usize = 8;
 /// inside the half-power width of the lightest-damped mode a line crosses.
 pub const SPEED_STEP_M_PER_S: f64 = 0.05;
 
-/// One site's channel count and kept revolutions.
+/// One IMU site and its kept revolutions.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SiteRevolutions {
-    pub channels: usize,
+    pub site: ImuSite,
     pub revolutions: Vec<Revolution>,
 }
 
@@ -71,12 +72,10 @@ impl Rows {
         model: &mut dyn LineModel,
         settings: &TyreSettings,
     ) -> Result<Rows, TyreError> {
-        let channels: usize = sites.iter().map(|s| s.channels).sum();
+        let channels = sites.len() * CHANNELS;
         let joined = join_sites(sites, channels);
         if joined.is_empty() {
-            return Err(TyreError::NoRevolutions {
-                min_speed_m_per_s: 0.0,
-            });
+            return Err(TyreError::NoRevolutions);
         }
         let mut cache: HashMap<(i64, u64), Vec<ChannelLines>> = HashMap::new();
         let zero = Complex64::new(0.0, 0.0);
@@ -211,11 +210,9 @@ fn join_sites(sites: &[SiteRevolutions], channels: usize) -> BTreeMap<(u32, u64)
                 speed_m_per_s: r.speed_m_per_s,
                 values: vec![None; channels],
             });
-            for (c, v) in r.values.iter().take(site.channels).enumerate() {
-                entry.values[offset + c] = *v;
-            }
+            entry.values[offset..offset + CHANNELS].copy_from_slice(&r.values);
         }
-        offset += site.channels;
+        offset += CHANNELS;
     }
     joined
 }

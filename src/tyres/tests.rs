@@ -1,11 +1,9 @@
 //! Planted defects on synthetic records (the model's own, docs/synthetic.md): the tyre named,
 //! its size, every tyre's radius, and what a healthy car and equal radii give.
 
-use super::model::{nominal_harmonics, ImuLines};
 use super::*;
 use crate::evaluate::{Evaluator, OperatingPoint};
 use crate::model::{BogieId, Side};
-use crate::orders::{OrderTracker, SpeedSample, TrackerConfig};
 use crate::params::Config;
 use crate::response::ImuSite;
 use crate::synthetic::{generate, Defect, History, Record, Segment, SynthSpec};
@@ -15,16 +13,6 @@ const LOAD: f64 = 0.6;
 const RADIUS_TOLERANCE_M: f64 = 0.5e-3;
 /// The target of issue 32: out-of-roundness within 25 %.
 const OOR_TOLERANCE: f64 = 0.25;
-
-fn settings(evaluator: &Evaluator) -> TyreSettings {
-    TyreSettings {
-        radius_m: evaluator.config().vehicle.tyre.radius_m,
-        max_offset: 0.03,
-        false_alarm: 1e-3,
-        flag_ratio: 1.5,
-        nominal_harmonic_m: nominal_harmonics(evaluator),
-    }
-}
 
 /// Ten minutes between stations: cruising at three speeds with the steps between them.
 fn history() -> History {
@@ -62,56 +50,10 @@ fn record(defect: Option<(usize, f64)>, seed: u64, spread: f64) -> Record {
 /// (what the car is expected to be).
 fn estimate_sites(record: &Record, sites: &[ImuSite]) -> TyreReport {
     let mut evaluator = Evaluator::new(Config::mr73()).expect("evaluator");
-    let s = settings(&evaluator);
-    let mut tracker = OrderTracker::new(
-        TrackerConfig {
-            radius_m: s.radius_m,
-            min_speed_m_per_s: 3.0,
-            span_s: 3600.0,
-            max_speed_gap_s: 2.0,
-        },
-        &vec![3; sites.len()],
-    );
-    let mut inputs = record.inputs.iter().peekable();
-    for i in 0..record.len() {
-        let t = record.time_s(i);
-        while let Some(p) = inputs.next_if(|p| p.time_s <= t) {
-            tracker.push_speed(SpeedSample {
-                time_s: p.time_s,
-                speed_m_per_s: p.operating_point.speed_m_per_s,
-            });
-        }
-        for (k, &site) in sites.iter().enumerate() {
-            let series = match site.bogie() {
-                None => [
-                    record.vertical_m_per_s2[i],
-                    record.roll_rate_rad_per_s[i],
-                    record.pitch_rate_rad_per_s[i],
-                ],
-                Some(_) => {
-                    let b = record.bogie(site).expect("bogie series");
-                    [
-                        b.vertical_m_per_s2[i],
-                        b.roll_rate_rad_per_s[i],
-                        b.pitch_rate_rad_per_s[i],
-                    ]
-                }
-            };
-            tracker.push_imu(k, t, &series);
-        }
-    }
-    let revolutions: Vec<SiteRevolutions> = (0..sites.len())
-        .map(|k| SiteRevolutions {
-            channels: 3,
-            revolutions: tracker.revolutions(k).cloned().collect(),
-        })
-        .collect();
-    let channels = sites.iter().flat_map(|s| s.channels()).collect();
-    let mut model = ImuLines {
-        evaluator: &mut evaluator,
-        channels,
-    };
-    estimate(&revolutions, &|_| LOAD, &mut model, &s).expect("estimate")
+    let settings = TyreSettings::for_model(&evaluator);
+    // Every revolution above 3 m/s of the whole record.
+    let revolutions = track_record(record, sites, settings.tracker(3600.0, 3.0));
+    estimate(&revolutions, &|_| LOAD, &mut evaluator, &settings).expect("estimate")
 }
 
 /// Each tyre's relative radius error against the record's drawn radii (m).
