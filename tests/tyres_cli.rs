@@ -81,14 +81,20 @@ fn a_planted_tyre_is_named_and_sized_and_the_table_flags_it_alone() {
     assert!((ratio / 3.0 - 1.0).abs() < 0.25, "{ratio}");
     let flagged: Vec<usize> = (0..8).filter(|&p| tyres[p]["flagged"] == true).collect();
     assert_eq!(flagged, vec![5]);
-    // Relative radii sum to zero over the reference tyres (they are against their mean).
     let reference = json["radius_reference"].as_array().expect("reference");
     assert!(reference.len() >= 4, "{json:#}");
-    let sum: f64 = reference
+    // The radii scatter as synth drew them: 8 offsets Δr/r ~ N(0, 0.005²) (--radius-spread)
+    // have a sample standard deviation within [0.37, 1.71] σ with 99 % probability (χ² with 7
+    // degrees of freedom, its 0.5 % and 99.5 % quantiles 0.99 and 20.3).
+    let radii: Vec<f64> = tyres
         .iter()
-        .filter_map(|p| tyres[p.as_u64().expect("index") as usize]["relative_radius_m"].as_f64())
-        .sum();
-    assert!(sum.abs() < 1e-9, "{sum}");
+        .filter_map(|t| t["relative_radius_m"].as_f64())
+        .collect();
+    assert_eq!(radii.len(), 8, "{json:#}");
+    let mean = radii.iter().sum::<f64>() / 8.0;
+    let sd = (radii.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / 7.0).sqrt();
+    let sigma = 0.005 * 0.45;
+    assert!((0.37..=1.71).contains(&(sd / sigma)), "{radii:?}: sd {sd}");
     let table = tyres_table(path);
     let flagged_rows: Vec<&str> = table
         .lines()
